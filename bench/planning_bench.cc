@@ -1,0 +1,115 @@
+// Planner benchmarks on the paper's scenario (21-D task, K = 12, 3 s at 10 ms, ~30 collision
+// pairs): the whole plan, one forward pass (rollout + costs, with and without gradient
+// bookkeeping), one backward pass in each gradient mode, and the collision queries alone.
+//
+//   build/bench/planning_bench --benchmark_repetitions=5 --benchmark_report_aggregates_only
+
+#include <benchmark/benchmark.h>
+
+#include "fg/models/scenario.h"
+#include "fg/planning/planner.h"
+#include "fg/planning/rollout.h"
+
+namespace {
+
+using namespace fg;
+
+std::shared_ptr<const models::Scenario> Scenario() {
+  static auto s = std::make_shared<const models::Scenario>(models::MakePaperBasketScenario("near"));
+  return s;
+}
+
+void BM_PlanPaperBasket(benchmark::State& bench) {
+  const planning::PlanningProblem problem = planning::MakeHandleTargetProblem(Scenario());
+  planning::PlannerOptions options;
+  options.optimizer = static_cast<planning::OptimizerType>(bench.range(0));
+  options.gradient = static_cast<planning::GradientMode>(bench.range(1));
+  planning::PlanResult result;
+  for (auto _ : bench) {
+    result = planning::Plan(problem, options);
+    benchmark::DoNotOptimize(result.cost);
+  }
+  bench.counters["iterations"] = result.iterations;
+  bench.counters["cost"] = result.cost;
+  bench.counters["success"] = result.status == planning::PlanStatus::kSuccess;
+  bench.counters["forward_ms"] = result.forward_ms;
+  bench.counters["backward_ms"] = result.backward_ms;
+  bench.SetLabel(std::string(planning::ToString(options.optimizer)) + "/" +
+                 planning::ToString(options.gradient));
+}
+BENCHMARK(BM_PlanPaperBasket)
+    ->Args({0, 0})
+    ->Args({0, 1})
+    ->Args({1, 0})
+    ->Args({1, 1})
+    ->Unit(benchmark::kMillisecond);
+
+// A rollout with the same terms as the planner's, for pass-level timings.
+struct Passes {
+  planning::PlanningProblem problem = planning::MakeHandleTargetProblem(Scenario());
+  std::unique_ptr<planning::Rollout> rollout;
+  Eigen::MatrixXd attractors;
+  explicit Passes(bool collisions = true) {
+    const auto& s = *problem.scenario;
+    planning::PlannerOptions o;
+    o.controller.inverse_weights = Eigen::VectorXd::Ones(s.model.num_dofs());
+    for (const int f : s.finger_dofs) o.controller.inverse_weights[f] = 0.0;
+    std::vector<std::unique_ptr<planning::CostTerm>> terms;
+    terms.push_back(std::make_unique<planning::TargetCost>(s.task, problem.target_rows, problem.target,
+                                                           problem.target_row_weights, 1e3));
+    if (collisions) {
+      terms.push_back(std::make_unique<planning::CollisionCost>(
+          std::make_shared<const models::CollisionModel>(s.model, s.pairs), 1e3));
+    }
+    terms.push_back(std::make_unique<planning::JointLimitCost>(s.model, 0.05, 1.0));
+    terms.push_back(std::make_unique<planning::TrajectoryLengthCost>(1.0));
+    terms.push_back(std::make_unique<planning::FinalVelocityCost>(1.0));
+    rollout = std::make_unique<planning::Rollout>(
+        s.model, planning::WholeBodyController(s.model, s.task, o.controller), o.attractor,
+        std::move(terms));
+    const Eigen::VectorXd x0 = rollout->TaskState(problem.q_start);
+    Eigen::VectorXd goal = x0;
+    for (size_t i = 0; i < problem.target_rows.size(); ++i) goal[problem.target_rows[i]] = problem.target[i];
+    attractors = planning::LinearAttractors(x0, goal, o.attractor.num_attractors);
+  }
+};
+
+void BM_ForwardPass(benchmark::State& bench) {
+  Passes p(bench.range(1) != 0);
+  const bool gradient = bench.range(0) != 0;
+  for (auto _ : bench) benchmark::DoNotOptimize(p.rollout->Forward(p.problem.q_start, p.attractors, gradient));
+  bench.SetLabel(std::string(gradient ? "with" : "without") + " gradient bookkeeping, " +
+                 (bench.range(1) ? "with" : "without") + " collision term");
+}
+BENCHMARK(BM_ForwardPass)->Args({0, 1})->Args({1, 1})->Args({1, 0})->Unit(benchmark::kMillisecond);
+
+void BM_BackwardPass(benchmark::State& bench) {
+  Passes p;
+  p.rollout->Forward(p.problem.q_start, p.attractors, true);
+  const auto mode = static_cast<planning::GradientMode>(bench.range(0));
+  Eigen::MatrixXd grad;
+  for (auto _ : bench) {
+    p.rollout->Backward(mode, &grad);
+    benchmark::DoNotOptimize(grad.data());
+  }
+  bench.SetLabel(planning::ToString(mode));
+}
+BENCHMARK(BM_BackwardPass)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond);
+
+void BM_CollisionDistancesOneStep(benchmark::State& bench) {
+  const auto& s = *Scenario();
+  const models::CollisionModel collision(s.model, s.pairs);
+  models::KinematicState state(s.model);
+  state.Update(s.q_start);
+  std::vector<models::PairDistance> out;
+  for (auto _ : bench) {
+    collision.ComputeDistances(state, &out);
+    benchmark::DoNotOptimize(out.data());
+  }
+  bench.counters["pairs"] = collision.num_pairs();
+}
+BENCHMARK(BM_CollisionDistancesOneStep)->Unit(benchmark::kMicrosecond);
+
+}  // namespace
+
+BENCHMARK_MAIN();

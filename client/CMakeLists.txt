@@ -1,0 +1,8 @@
+# fg::client — the C++ client API, the `fluentgrasp` CLI and `fluentgrasp-robot-sim`.
+find_package(nlohmann_json 3 REQUIRED)
+find_package(CLI11 REQUIRED)
+
+add_executable(fluentgrasp src/cli_main.cc src/cli_models.cc src/cli_plan.cc)
+target_link_libraries(fluentgrasp PRIVATE fg::planning fg::models nlohmann_json::nlohmann_json CLI11::CLI11)
+target_compile_features(fluentgrasp PRIVATE cxx_std_17)
+install(TARGETS fluentgrasp RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

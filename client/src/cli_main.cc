@@ -1,0 +1,29 @@
+// fluentgrasp — the command-line client. Thin main: parse, dispatch, exit code.
+
+#include <CLI/CLI.hpp>
+#include <exception>
+#include <iostream>
+
+#include "cli.h"
+
+int main(int argc, char** argv) {
+  CLI::App app{"fluentgrasp — grasp-and-reach motion planning (Gienger et al., Humanoids 2008)"};
+  app.require_subcommand(1);
+  fg::cli::ModelsCommand models;
+  fg::cli::AddModelsCommand(&app, &models);
+  fg::cli::PlanCommand plan;
+  fg::cli::AddPlanCommand(&app, &plan);
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e);
+  }
+  try {
+    if (app.got_subcommand("models")) return fg::cli::RunModels(models);
+    if (app.got_subcommand("plan")) return fg::cli::RunPlan(plan);
+  } catch (const std::exception& e) {
+    std::cerr << "fluentgrasp: " << e.what() << "\n";
+    return 1;
+  }
+  return 2;
+}

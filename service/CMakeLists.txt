@@ -1,0 +1,19 @@
+# fg::planning — controller, rollout, costs, optimizer (and later task maps and their store);
+# the DDS server fluentgrasp-service comes with the service issue.
+add_library(fg_planning
+  src/planning/attractor.cc
+  src/planning/controller.cc
+  src/planning/cost.cc
+  src/planning/rollout.cc
+  src/planning/planner.cc
+)
+add_library(fg::planning ALIAS fg_planning)
+set_target_properties(fg_planning PROPERTIES EXPORT_NAME planning OUTPUT_NAME fluentgrasp_planning)
+target_compile_features(fg_planning PUBLIC cxx_std_17)
+target_include_directories(fg_planning PUBLIC
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+target_link_libraries(fg_planning PUBLIC fg::models)
+install(TARGETS fg_planning EXPORT fluentgraspTargets
+  LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR} ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR})
+install(DIRECTORY include/fg DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})

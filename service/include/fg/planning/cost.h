@@ -1,0 +1,142 @@
+#pragma once
+/// @file
+/// Cost terms of (A.1): C = Σ_t g(q_t) + Σ_t h(q_t, q_{t+1}). Each term has its own weight and
+/// reports its own value, so a caller sees which term dominates. The task-map terms plug into
+/// the same interface.
+
+#include <Eigen/Core>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "fg/models/collision.h"
+#include "fg/models/kinematics.h"
+#include "fg/models/task.h"
+
+namespace fg::planning {
+
+/// What a step cost sees at step t: the configuration's kinematics, φ(q_t) and J(q_t).
+struct StepContext {
+  int t = 0;                                  ///< step index, 0..T
+  int num_steps = 0;                          ///< T
+  double dt_s = 0.01;
+  const models::KinematicState* state = nullptr;  ///< FK of q_t
+  const Eigen::VectorXd* x = nullptr;         ///< φ(q_t) of the controlled task vector
+  const Eigen::MatrixXd* J = nullptr;         ///< its Jacobian
+  bool need_gradient = true;
+};
+
+class CostTerm {
+ public:
+  virtual ~CostTerm() = default;
+  virtual std::string name() const = 0;
+
+  /// Called before each rollout (e.g. a nearest-neighbour query once per iteration).
+  virtual void BeginRollout() {}
+  /// g(q_t), weighted. If ctx.need_gradient, adds ∂g/∂q_t into grad (size n).
+  virtual double StepCost(const StepContext& ctx, Eigen::Ref<Eigen::VectorXd> grad) {
+    (void)ctx;
+    (void)grad;
+    return 0.0;
+  }
+  /// h(q_t, q_{t+1}), weighted, for t = 0..T−1; adds its partials into grad_t, grad_next.
+  virtual double TransitionCost(int t, int num_steps, double dt_s,
+                                const Eigen::Ref<const Eigen::VectorXd>& q,
+                                const Eigen::Ref<const Eigen::VectorXd>& q_next, bool need_gradient,
+                                Eigen::Ref<Eigen::VectorXd> grad, Eigen::Ref<Eigen::VectorXd> grad_next) {
+    (void)t, (void)num_steps, (void)dt_s, (void)q, (void)q_next, (void)need_gradient;
+    (void)grad, (void)grad_next;
+    return 0.0;
+  }
+  /// A copy for another worker thread (terms keep per-rollout scratch).
+  virtual std::unique_ptr<CostTerm> Clone() const = 0;
+};
+
+/// g at the final step: weight · ‖(x_sel(q_T) − target)‖² over chosen rows of the controlled
+/// task vector (angles wrapped) — "distance of the final task state to a target".
+class TargetCost : public CostTerm {
+ public:
+  /// `rows` index the task vector; `target` has one entry per row.
+  TargetCost(const models::TaskVector& task, std::vector<int> rows, Eigen::VectorXd target,
+             Eigen::VectorXd row_weights, double weight);
+  std::string name() const override { return "target"; }
+  double StepCost(const StepContext& ctx, Eigen::Ref<Eigen::VectorXd> grad) override;
+  std::unique_ptr<CostTerm> Clone() const override;
+  /// The unweighted residual per row at the last evaluated final step.
+  const Eigen::VectorXd& residual() const { return residual_; }
+
+ private:
+  std::vector<int> rows_;
+  std::vector<bool> angular_;
+  Eigen::VectorXd target_, row_weights_, residual_;
+  double weight_;
+};
+
+/// g at every step: Σ_pairs weight · c(d), with c the collision model's one-sided penalty
+/// below each pair's threshold. Records the minimum signed distance over the rollout.
+class CollisionCost : public CostTerm {
+ public:
+  CollisionCost(std::shared_ptr<const models::CollisionModel> collision, double weight);
+  std::string name() const override { return "collision"; }
+  void BeginRollout() override;
+  double StepCost(const StepContext& ctx, Eigen::Ref<Eigen::VectorXd> grad) override;
+  std::unique_ptr<CostTerm> Clone() const override;
+  double min_distance() const { return min_distance_; }
+  const std::string& min_pair() const { return min_pair_; }
+
+ private:
+  std::shared_ptr<const models::CollisionModel> collision_;
+  models::CollisionState state_;
+  double weight_;
+  std::vector<models::PairDistance> distances_;
+  Eigen::RowVectorXd pair_grad_;
+  double min_distance_ = 0.0;
+  std::string min_pair_;
+};
+
+/// g at every step: joint-limit proximity, weight · Σ_i ((q_i − (u_i − m_i)) / m_i)² where a
+/// limited DoF comes within the margin m_i = margin_fraction · range of a limit (both sides).
+/// DoF with moved[i] ≤ 0 (locked out of the controller, e.g. the fingers) are not watched.
+class JointLimitCost : public CostTerm {
+ public:
+  JointLimitCost(const models::KinematicModel& model, double margin_fraction, double weight,
+                 const Eigen::VectorXd& moved = {});
+  std::string name() const override { return "joint_limits"; }
+  double StepCost(const StepContext& ctx, Eigen::Ref<Eigen::VectorXd> grad) override;
+  std::unique_ptr<CostTerm> Clone() const override;
+
+ private:
+  Eigen::VectorXd lower_, upper_, margin_;
+  double weight_;
+};
+
+/// h: trajectory length in joint space, weight · Σ_t ‖q_{t+1} − q_t‖² / dt (squared, so smooth).
+class TrajectoryLengthCost : public CostTerm {
+ public:
+  explicit TrajectoryLengthCost(double weight, Eigen::VectorXd dof_weights = {});
+  std::string name() const override { return "length"; }
+  double TransitionCost(int t, int num_steps, double dt_s, const Eigen::Ref<const Eigen::VectorXd>& q,
+                        const Eigen::Ref<const Eigen::VectorXd>& q_next, bool need_gradient,
+                        Eigen::Ref<Eigen::VectorXd> grad, Eigen::Ref<Eigen::VectorXd> grad_next) override;
+  std::unique_ptr<CostTerm> Clone() const override;
+
+ private:
+  double weight_;
+  Eigen::VectorXd dof_weights_;
+};
+
+/// h at the end: velocity at the last step, weight · ‖(q_T − q_{T−1}) / dt‖².
+class FinalVelocityCost : public CostTerm {
+ public:
+  explicit FinalVelocityCost(double weight);
+  std::string name() const override { return "final_velocity"; }
+  double TransitionCost(int t, int num_steps, double dt_s, const Eigen::Ref<const Eigen::VectorXd>& q,
+                        const Eigen::Ref<const Eigen::VectorXd>& q_next, bool need_gradient,
+                        Eigen::Ref<Eigen::VectorXd> grad, Eigen::Ref<Eigen::VectorXd> grad_next) override;
+  std::unique_ptr<CostTerm> Clone() const override;
+
+ private:
+  double weight_;
+};
+
+}  // namespace fg::planning

@@ -1,0 +1,116 @@
+#pragma once
+/// @file
+/// The planner: optimizes the attractor sequence of a planning problem by gradient descent
+/// through the whole rollout (paper §III-A), from a linear initialization (§III-B).
+
+#include <chrono>
+#include <functional>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "fg/models/collision.h"
+#include "fg/models/scenario.h"
+#include "fg/planning/rollout.h"
+
+namespace fg::planning {
+
+enum class OptimizerType { kRprop, kLbfgs };
+const char* ToString(OptimizerType type);
+
+struct CostWeights {
+  double target = 1e4;          ///< final task-state distance [1/m²], ≥ 0
+  double collision = 1e3;       ///< collision / proximity penalty [1/m²], ≥ 0
+  double joint_limits = 1.0;    ///< joint-limit proximity, ≥ 0
+  double length = 0.1;          ///< joint-space trajectory length, ≥ 0
+  double final_velocity = 1.0;  ///< velocity at the end [s²], ≥ 0
+};
+
+struct PlannerOptions {
+  AttractorOptions attractor;
+  ControllerOptions controller;
+  CostWeights weights;
+  double joint_limit_margin = 0.05;  ///< fraction of each range that counts as "near", (0, 0.5)
+  OptimizerType optimizer = OptimizerType::kRprop;
+  GradientMode gradient = GradientMode::kExact;
+  int max_iterations = 100;        ///< ≥ 1
+  /// Stop when the relative cost decrease over the last 5 iterations is below this, ≥ 0.
+  double tolerance = 1e-4;
+  double time_budget_s = 10.0;     ///< wall-clock limit; the best so far is returned, > 0
+  double rprop_initial_step = 0.01;  ///< RPROP initial step [m or rad], > 0
+  bool IsValid(int num_dofs, std::string* why) const;
+};
+
+/// What to plan: a scenario's model, task and collision pairs, a start posture, and an
+/// explicit target for chosen task rows (e.g. the hand's pose relative to the basket).
+struct PlanningProblem {
+  std::shared_ptr<const models::Scenario> scenario;
+  Eigen::VectorXd q_start;
+  std::vector<int> target_rows;      ///< rows of the scenario's task vector
+  Eigen::VectorXd target;            ///< their goal values
+  Eigen::VectorXd target_row_weights;  ///< per row (e.g. metres vs radians); empty = 1
+  /// Goal of the whole task vector for the linear initialization; empty: the start task
+  /// state with the target rows replaced by the target.
+  Eigen::VectorXd x_goal;
+};
+
+enum class PlanStatus {
+  kSuccess,
+  kTimeout,           ///< the time budget ran out; best so far returned
+  kNotConverged,      ///< max iterations reached with a remaining violation
+  kTargetNotReached,  ///< converged, but the final state misses the target
+  kInCollision,       ///< converged, but the motion still penetrates
+  kStartInCollision,
+  kTargetOutOfReach,
+  kInvalidOptions,
+  kInvalidInput,
+  kCancelled,
+};
+const char* ToString(PlanStatus status);
+
+struct IterationRecord {
+  int iteration = 0;
+  double total = 0.0;
+  std::vector<double> terms;  ///< in the order of PlanResult::term_names
+  double time_ms = 0.0;       ///< since the start of the optimization
+};
+
+struct PlanResult {
+  PlanStatus status = PlanStatus::kInvalidInput;
+  std::string message;
+  int iterations = 0;
+  double plan_time_ms = 0.0;
+  double cost = 0.0;
+  std::vector<std::string> term_names;
+  std::vector<double> term_values;
+  std::vector<IterationRecord> history;
+  Eigen::MatrixXd attractors;     ///< d × K, the optimized x*_1..x*_K
+  std::vector<std::string> task_layout;  ///< names of the d task components
+  Eigen::MatrixXd q_trajectory;   ///< n × (T+1)
+  double dt_s = 0.01;
+  double min_clearance_m = 0.0;   ///< minimum signed distance over all pairs and steps
+  std::string min_clearance_pair;
+  double target_error = 0.0;      ///< weighted norm of the final target residual
+  Eigen::VectorXd target_residual;  ///< final task value − target, per target row
+  // Timing (means over the run)
+  double forward_ms = 0.0;
+  double backward_ms = 0.0;
+  int forward_passes = 0;
+  int backward_passes = 0;
+};
+
+/// Cancellation: return true to stop (checked once per iteration).
+using CancelCallback = std::function<bool()>;
+/// Per-iteration progress (e.g. published over DDS).
+using ProgressCallback = std::function<void(const IterationRecord&)>;
+
+/// Plans; never throws for bad input: every problem becomes a status and message.
+PlanResult Plan(const PlanningProblem& problem, const PlannerOptions& options,
+                const CancelCallback& cancel = nullptr, const ProgressCallback& progress = nullptr);
+
+/// The paper scenario's reference problem: grasp the basket's top bar at its centre from the
+/// robot's side (palm 3.5 cm in front of the bar's axis, facing it, the palm's grasp axis along
+/// the bar), as an explicit target.
+PlanningProblem MakeHandleTargetProblem(std::shared_ptr<const models::Scenario> scenario);
+
+}  // namespace fg::planning

@@ -1,0 +1,72 @@
+#pragma once
+/// @file
+/// The rollout of an attractor sequence through the attractor dynamics and the whole-body
+/// controller (A.2–A.5) over T steps, the cost (A.1) along it, and dC/dx* for every attractor
+/// by one forward and one backward pass (A.6–A.17). One Rollout per worker thread: it owns
+/// every buffer, sized once.
+
+#include <Eigen/Core>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "fg/models/task_derivatives.h"
+#include "fg/planning/attractor.h"
+#include "fg/planning/controller.h"
+#include "fg/planning/cost.h"
+
+namespace fg::planning {
+
+enum class GradientMode {
+  /// The whole of (A.11), including the ∂J#/∂q terms (second-order task kinematics).
+  kExact,
+  /// (A.11) without the ∂J#/∂q and ∂(J#J)/∂q terms: cheaper, approximate.
+  kFirstOrder,
+};
+const char* ToString(GradientMode mode);
+
+class Rollout {
+ public:
+  /// `model` must outlive the rollout. Cost terms are owned.
+  Rollout(const models::KinematicModel& model, WholeBodyController controller,
+          AttractorOptions attractor, std::vector<std::unique_ptr<CostTerm>> terms);
+
+  int task_dim() const { return controller_.task().dim(); }
+  int num_dofs() const { return model_->num_dofs(); }
+  int num_steps() const { return T_; }
+  const AttractorOptions& attractor_options() const { return attractor_; }
+  const WholeBodyController& controller() const { return controller_; }
+  const std::vector<std::unique_ptr<CostTerm>>& terms() const { return terms_; }
+
+  /// The task state φ(q) of a configuration.
+  Eigen::VectorXd TaskState(const Eigen::Ref<const Eigen::VectorXd>& q);
+
+  /// Runs the rollout from q_start for attractors (d × (K+1), column 0 = φ(q_start)) and
+  /// returns the total cost. With need_gradient, keeps what Backward() needs.
+  double Forward(const Eigen::Ref<const Eigen::VectorXd>& q_start,
+                 const Eigen::Ref<const Eigen::MatrixXd>& attractors, bool need_gradient);
+  /// dC/dx*_1..K (d × K) of the last Forward(need_gradient = true).
+  void Backward(GradientMode mode, Eigen::MatrixXd* grad);
+
+  /// Per-term values of the last Forward(), in the order of terms().
+  const std::vector<double>& term_values() const { return term_values_; }
+  /// q_0..q_T and x_0..x_T of the last Forward() (columns).
+  const Eigen::MatrixXd& q_trajectory() const { return q_; }
+  const Eigen::MatrixXd& x_trajectory() const { return x_; }
+
+ private:
+  const models::KinematicModel* model_;
+  WholeBodyController controller_;
+  AttractorOptions attractor_;
+  std::vector<std::unique_ptr<CostTerm>> terms_;
+  int T_ = 0;
+  models::KinematicState state_;
+  models::TaskDerivativeWorkspace derivatives_;
+  Eigen::MatrixXd q_, x_;                       // n × (T+1), d × (T+1)
+  std::vector<ControllerWorkspace> steps_;      // linearization at q_t, t = 0..T
+  Eigen::MatrixXd dCdq_;                        // ∂C/∂q_t, n × (T+1)
+  std::vector<double> term_values_;
+  Eigen::VectorXd r_;
+};
+
+}  // namespace fg::planning

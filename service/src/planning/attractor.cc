@@ -1,0 +1,61 @@
+#include "fg/planning/attractor.h"
+
+#include <algorithm>
+
+#include "fg/models/error.h"
+
+namespace fg::planning {
+
+bool AttractorOptions::IsValid(std::string* why) const {
+  auto fail = [&](const std::string& m) {
+    if (why) *why = m;
+    return false;
+  };
+  if (num_attractors < 1) return fail("num_attractors must be ≥ 1, got " + std::to_string(num_attractors));
+  if (!(dt_s > 0.0) || !std::isfinite(dt_s)) return fail("dt_s must be > 0, got " + std::to_string(dt_s));
+  if (!(duration_s > 0.0) || !std::isfinite(duration_s)) {
+    return fail("duration_s must be > 0, got " + std::to_string(duration_s));
+  }
+  if (num_steps() < num_attractors) {
+    return fail("the movement has " + std::to_string(num_steps()) + " steps, fewer than the " +
+                std::to_string(num_attractors) + " attractors");
+  }
+  if (num_steps() > 100000) return fail("the movement has more than 100000 steps");
+  if (!(b >= 0.0 && b < 1.0)) return fail("b must be in [0, 1), got " + std::to_string(b));
+  if (!(a > 0.0 && a <= 1.0)) return fail("a must be in (0, 1], got " + std::to_string(a));
+  // Stability of x_{t+1} = (1 − a + b) x_t − b x_{t−1} + a r: both poles inside the unit circle.
+  if (!(1.0 - a + b < 1.0 + b)) return fail("a and b give unstable attractor dynamics");
+  return true;
+}
+
+ReferenceWeights ReferenceAt(int t, int num_steps, int num_attractors) {
+  // (A.5) k = ⌊tK/T⌋, τ = (t − kT/K)/(T/K)
+  const int k = std::min(static_cast<int>((static_cast<long>(t) * num_attractors) / num_steps),
+                         num_attractors);
+  const double segment = static_cast<double>(num_steps) / num_attractors;
+  const double tau = k >= num_attractors ? 0.0 : (t - k * segment) / segment;
+  return {k, 1.0 - tau, tau};
+}
+
+void Reference(const Eigen::Ref<const Eigen::MatrixXd>& attractors, int t, int num_steps,
+               Eigen::Ref<Eigen::VectorXd> r) {
+  const int K = static_cast<int>(attractors.cols()) - 1;
+  const ReferenceWeights w = ReferenceAt(t, num_steps, K);
+  const int k1 = std::min(w.k + 1, K);
+  r.noalias() = w.w0 * attractors.col(w.k) + w.w1 * attractors.col(k1);
+}
+
+Eigen::MatrixXd LinearAttractors(const Eigen::Ref<const Eigen::VectorXd>& x_start,
+                                 const Eigen::Ref<const Eigen::VectorXd>& x_goal,
+                                 int num_attractors) {
+  FG_THROW_UNLESS(x_start.size() == x_goal.size(), "start and goal task states differ in size: ",
+                  x_start.size(), " and ", x_goal.size());
+  Eigen::MatrixXd X(x_start.size(), num_attractors + 1);
+  for (int k = 0; k <= num_attractors; ++k) {
+    const double s = static_cast<double>(k) / num_attractors;
+    X.col(k) = (1.0 - s) * x_start + s * x_goal;
+  }
+  return X;
+}
+
+}  // namespace fg::planning

@@ -1,0 +1,174 @@
+#include "fg/planning/cost.h"
+
+#include <cmath>
+#include <limits>
+
+#include "fg/models/error.h"
+
+namespace fg::planning {
+namespace {
+
+double WrapAngle(double a) {
+  a = std::remainder(a, 2.0 * M_PI);
+  return a <= -M_PI ? a + 2.0 * M_PI : a;
+}
+
+}  // namespace
+
+TargetCost::TargetCost(const models::TaskVector& task, std::vector<int> rows,
+                       Eigen::VectorXd target, Eigen::VectorXd row_weights, double weight)
+    : rows_(std::move(rows)), target_(std::move(target)), row_weights_(std::move(row_weights)),
+      weight_(weight) {
+  FG_THROW_UNLESS(static_cast<int>(rows_.size()) == target_.size(), "target has ",
+                  target_.size(), " values for ", rows_.size(), " task rows");
+  if (row_weights_.size() == 0) row_weights_ = Eigen::VectorXd::Ones(target_.size());
+  FG_THROW_UNLESS(row_weights_.size() == target_.size(), "target row weights have ",
+                  row_weights_.size(), " values for ", rows_.size(), " rows");
+  FG_THROW_UNLESS(target_.allFinite(), "the target has a non-finite value");
+  std::vector<bool> angular;
+  for (const auto& e : task.elements()) {
+    for (const bool a : e.AngularComponents()) angular.push_back(a);
+  }
+  for (const int r : rows_) {
+    FG_THROW_UNLESS(r >= 0 && r < task.dim(), "target row ", r, " is outside the ", task.dim(),
+                    "-D task vector");
+    angular_.push_back(angular[r]);
+  }
+  residual_ = Eigen::VectorXd::Zero(target_.size());
+}
+
+double TargetCost::StepCost(const StepContext& ctx, Eigen::Ref<Eigen::VectorXd> grad) {
+  if (ctx.t != ctx.num_steps) return 0.0;
+  double value = 0.0;
+  for (size_t i = 0; i < rows_.size(); ++i) {
+    double r = (*ctx.x)[rows_[i]] - target_[i];
+    if (angular_[i]) r = WrapAngle(r);
+    residual_[i] = r;
+    value += row_weights_[i] * r * r;
+    if (ctx.need_gradient) grad += (2.0 * weight_ * row_weights_[i] * r) * ctx.J->row(rows_[i]).transpose();
+  }
+  return weight_ * value;
+}
+
+std::unique_ptr<CostTerm> TargetCost::Clone() const { return std::make_unique<TargetCost>(*this); }
+
+CollisionCost::CollisionCost(std::shared_ptr<const models::CollisionModel> collision,
+                             double weight)
+    : collision_(std::move(collision)), state_(*collision_), weight_(weight) {}
+
+void CollisionCost::BeginRollout() {
+  min_distance_ = std::numeric_limits<double>::infinity();
+  min_pair_.clear();
+}
+
+double CollisionCost::StepCost(const StepContext& ctx, Eigen::Ref<Eigen::VectorXd> grad) {
+  collision_->ComputeDistances(*ctx.state, &distances_);
+  const auto& pairs = collision_->pairs();
+  double value = 0.0;
+  for (size_t p = 0; p < distances_.size(); ++p) {
+    const models::PairDistance& pd = distances_[p];
+    if (pd.distance_m < min_distance_) {
+      min_distance_ = pd.distance_m;
+      min_pair_ = pairs[p].name;
+    }
+    const double theta = pairs[p].threshold_m;
+    if (pd.distance_m >= theta || theta <= 0.0) continue;
+    // ((θ − d)/θ)² below the pair's threshold, integrated over time.
+    const double s = (theta - pd.distance_m) / theta;
+    value += s * s;
+    if (ctx.need_gradient) {
+      if (pair_grad_.size() != grad.size()) pair_grad_.resize(grad.size());
+      state_.DistanceGradient(*ctx.state, pd, pair_grad_);
+      grad -= (weight_ * ctx.dt_s * 2.0 * s / theta) * pair_grad_.transpose();
+    }
+  }
+  return weight_ * ctx.dt_s * value;
+}
+
+std::unique_ptr<CostTerm> CollisionCost::Clone() const {
+  return std::make_unique<CollisionCost>(collision_, weight_);
+}
+
+JointLimitCost::JointLimitCost(const models::KinematicModel& model, double margin_fraction,
+                               double weight, const Eigen::VectorXd& moved)
+    : weight_(weight) {
+  const int n = model.num_dofs();
+  lower_ = Eigen::VectorXd::Zero(n);
+  upper_ = Eigen::VectorXd::Zero(n);
+  margin_ = Eigen::VectorXd::Zero(n);  // 0: not watched
+  for (int i = 0; i < n; ++i) {
+    const models::Dof& d = model.dof(i);
+    if (!d.limited || d.upper <= d.lower) continue;
+    if (moved.size() == n && moved[i] <= 0.0) continue;  // locked: nothing can change it
+    margin_[i] = margin_fraction * (d.upper - d.lower);
+    lower_[i] = d.lower + margin_[i];
+    upper_[i] = d.upper - margin_[i];
+  }
+}
+
+double JointLimitCost::StepCost(const StepContext& ctx, Eigen::Ref<Eigen::VectorXd> grad) {
+  const Eigen::VectorXd& q = ctx.state->q();
+  double value = 0.0;
+  const double w = weight_ * ctx.dt_s;
+  for (int i = 0; i < q.size(); ++i) {
+    if (margin_[i] <= 0.0) continue;
+    double s = 0.0;
+    if (q[i] > upper_[i]) s = (q[i] - upper_[i]) / margin_[i];
+    if (q[i] < lower_[i]) s = (q[i] - lower_[i]) / margin_[i];
+    if (s == 0.0) continue;
+    value += s * s;
+    if (ctx.need_gradient) grad[i] += w * 2.0 * s / margin_[i];
+  }
+  return w * value;
+}
+
+std::unique_ptr<CostTerm> JointLimitCost::Clone() const {
+  return std::make_unique<JointLimitCost>(*this);
+}
+
+TrajectoryLengthCost::TrajectoryLengthCost(double weight, Eigen::VectorXd dof_weights)
+    : weight_(weight), dof_weights_(std::move(dof_weights)) {}
+
+double TrajectoryLengthCost::TransitionCost(int, int, double dt_s,
+                                            const Eigen::Ref<const Eigen::VectorXd>& q,
+                                            const Eigen::Ref<const Eigen::VectorXd>& q_next,
+                                            bool need_gradient, Eigen::Ref<Eigen::VectorXd> grad,
+                                            Eigen::Ref<Eigen::VectorXd> grad_next) {
+  // ∫ q̇ᵀ M q̇ dt ≈ Σ (Δq)ᵀ M Δq / dt
+  const Eigen::VectorXd dq = q_next - q;
+  const Eigen::VectorXd Mdq =
+      dof_weights_.size() == dq.size() ? Eigen::VectorXd(dof_weights_.cwiseProduct(dq)) : dq;
+  if (need_gradient) {
+    const double c = 2.0 * weight_ / dt_s;
+    grad -= c * Mdq;
+    grad_next += c * Mdq;
+  }
+  return weight_ * dq.dot(Mdq) / dt_s;
+}
+
+std::unique_ptr<CostTerm> TrajectoryLengthCost::Clone() const {
+  return std::make_unique<TrajectoryLengthCost>(*this);
+}
+
+FinalVelocityCost::FinalVelocityCost(double weight) : weight_(weight) {}
+
+double FinalVelocityCost::TransitionCost(int t, int num_steps, double dt_s,
+                                         const Eigen::Ref<const Eigen::VectorXd>& q,
+                                         const Eigen::Ref<const Eigen::VectorXd>& q_next,
+                                         bool need_gradient, Eigen::Ref<Eigen::VectorXd> grad,
+                                         Eigen::Ref<Eigen::VectorXd> grad_next) {
+  if (t != num_steps - 1) return 0.0;
+  const Eigen::VectorXd v = (q_next - q) / dt_s;
+  if (need_gradient) {
+    const double c = 2.0 * weight_ / dt_s;
+    grad -= c * v;
+    grad_next += c * v;
+  }
+  return weight_ * v.squaredNorm();
+}
+
+std::unique_ptr<CostTerm> FinalVelocityCost::Clone() const {
+  return std::make_unique<FinalVelocityCost>(*this);
+}
+
+}  // namespace fg::planning

@@ -1,0 +1,457 @@
+#include "fg/planning/planner.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <deque>
+#include <limits>
+#include <sstream>
+
+#include "fg/models/error.h"
+
+namespace fg::planning {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+double Ms(Clock::duration d) { return std::chrono::duration<double, std::milli>(d).count(); }
+
+PlanResult Fail(PlanStatus status, std::string message) {
+  PlanResult r;
+  r.status = status;
+  r.message = std::move(message);
+  return r;
+}
+
+std::string Fmt(double v, int precision = 3) {
+  std::ostringstream s;
+  s.precision(precision);
+  s << v;
+  return s.str();
+}
+
+// The variables are the attractors x*_1..x*_K (columns 1..K of the d × (K+1) matrix).
+struct Objective {
+  Rollout* rollout;
+  const Eigen::VectorXd* q_start;
+  Eigen::MatrixXd attractors;  // column 0 fixed at φ(q_start)
+  GradientMode mode;
+  double forward_ms = 0.0, backward_ms = 0.0;
+  int forwards = 0, backwards = 0;
+
+  double Value(const Eigen::VectorXd& v, bool gradient) {
+    const int d = static_cast<int>(attractors.rows());
+    attractors.rightCols(attractors.cols() - 1) =
+        Eigen::Map<const Eigen::MatrixXd>(v.data(), d, attractors.cols() - 1);
+    const auto t0 = Clock::now();
+    const double c = rollout->Forward(*q_start, attractors, gradient);
+    forward_ms += Ms(Clock::now() - t0);
+    ++forwards;
+    return c;
+  }
+  void Gradient(Eigen::VectorXd* g) {
+    Eigen::MatrixXd G;
+    const auto t0 = Clock::now();
+    rollout->Backward(mode, &G);
+    backward_ms += Ms(Clock::now() - t0);
+    ++backwards;
+    *g = Eigen::Map<const Eigen::VectorXd>(G.data(), G.size());
+  }
+};
+
+}  // namespace
+
+const char* ToString(OptimizerType type) {
+  switch (type) {
+    case OptimizerType::kRprop: return "rprop";
+    case OptimizerType::kLbfgs: return "lbfgs";
+  }
+  return "?";
+}
+
+const char* ToString(PlanStatus status) {
+  switch (status) {
+    case PlanStatus::kSuccess: return "success";
+    case PlanStatus::kTimeout: return "timeout";
+    case PlanStatus::kNotConverged: return "not_converged";
+    case PlanStatus::kTargetNotReached: return "target_not_reached";
+    case PlanStatus::kInCollision: return "in_collision";
+    case PlanStatus::kStartInCollision: return "start_in_collision";
+    case PlanStatus::kTargetOutOfReach: return "target_out_of_reach";
+    case PlanStatus::kInvalidOptions: return "invalid_options";
+    case PlanStatus::kInvalidInput: return "invalid_input";
+    case PlanStatus::kCancelled: return "cancelled";
+  }
+  return "?";
+}
+
+bool PlannerOptions::IsValid(int num_dofs, std::string* why) const {
+  auto fail = [&](const std::string& m) {
+    if (why) *why = m;
+    return false;
+  };
+  if (!attractor.IsValid(why)) return false;
+  if (!controller.IsValid(num_dofs, why)) return false;
+  for (const auto& [name, w] : {std::pair{"target", weights.target},
+                                {"collision", weights.collision},
+                                {"joint_limits", weights.joint_limits},
+                                {"length", weights.length},
+                                {"final_velocity", weights.final_velocity}}) {
+    if (!(w >= 0.0) || !std::isfinite(w)) {
+      return fail(std::string("weight '") + name + "' must be finite and ≥ 0, got " + Fmt(w));
+    }
+  }
+  if (!(joint_limit_margin > 0.0 && joint_limit_margin < 0.5)) {
+    return fail("joint_limit_margin must be in (0, 0.5), got " + Fmt(joint_limit_margin));
+  }
+  if (max_iterations < 1) return fail("max_iterations must be ≥ 1, got " + std::to_string(max_iterations));
+  if (!(tolerance >= 0.0)) return fail("tolerance must be ≥ 0, got " + Fmt(tolerance));
+  if (!(time_budget_s > 0.0) || !std::isfinite(time_budget_s)) {
+    return fail("time_budget_s must be > 0, got " + Fmt(time_budget_s));
+  }
+  if (!(rprop_initial_step > 0.0)) return fail("rprop_initial_step must be > 0");
+  return true;
+}
+
+PlanningProblem MakeHandleTargetProblem(std::shared_ptr<const models::Scenario> scenario) {
+  FG_DEMAND(scenario != nullptr);
+  const models::KinematicModel& m = scenario->model;
+  models::KinematicState state(m);
+  state.Update(scenario->q_start);
+  const Eigen::Isometry3d& X_WO = state.X_WB(scenario->object);
+  const Eigen::Isometry3d X_OH = X_WO.inverse() * state.X_WB(m.BodyIndex("handle_top"));
+  // Grasp from the robot's side: the palm 3.5 cm in front of the bar's axis (2.3 cm clear of it, a
+  // pregrasp the hand closes from), facing it (world
+  // +x), fingers up, so its grasp axis y = z × x lies along the bar.
+  const Eigen::Vector3d approach_W = Eigen::Vector3d::UnitX();
+  const Eigen::Vector3d p_O =
+      X_OH.translation() - 0.035 * (X_WO.linear().transpose() * approach_W);
+  const Eigen::Vector3d palm_y_W = approach_W.cross(Eigen::Vector3d::UnitZ());
+  const Eigen::Vector3d bar_O = X_WO.linear().transpose() * palm_y_W;
+  PlanningProblem p;
+  p.scenario = scenario;
+  p.q_start = scenario->q_start;
+  const int position = scenario->task.FindElement("hand_position");
+  const int axis = scenario->task.FindElement("hand_axis");
+  FG_DEMAND(position >= 0 && axis >= 0);
+  for (int i = 0; i < 3; ++i) p.target_rows.push_back(scenario->task.offset(position) + i);
+  for (int i = 0; i < 2; ++i) p.target_rows.push_back(scenario->task.offset(axis) + i);
+  p.target.resize(5);
+  p.target << p_O, std::atan2(bar_O.y(), bar_O.x()), std::atan2(bar_O.head<2>().norm(), bar_O.z());
+  p.target_row_weights.resize(5);
+  p.target_row_weights << 1.0, 1.0, 1.0, 0.01, 0.01;  // 0.1 rad weighs as 1 cm
+  return p;
+}
+
+PlanResult Plan(const PlanningProblem& problem, const PlannerOptions& options_in,
+                const CancelCallback& cancel, const ProgressCallback& progress) {
+  const auto start_time = Clock::now();
+  if (problem.scenario == nullptr) return Fail(PlanStatus::kInvalidInput, "the problem has no scenario");
+  const models::Scenario& scenario = *problem.scenario;
+  const models::KinematicModel& model = scenario.model;
+  const int n = model.num_dofs();
+  PlannerOptions options = options_in;
+  if (options.controller.inverse_weights.size() == 0) {
+    // The scenario's mobility; the coupled finger DoF are never driven by the inverse kinematics.
+    options.controller.inverse_weights = scenario.inverse_weights.size() == n
+                                             ? scenario.inverse_weights
+                                             : Eigen::VectorXd::Ones(n);
+    for (const int f : scenario.finger_dofs) options.controller.inverse_weights[f] = 0.0;
+  }
+  std::string why;
+  if (!options.IsValid(n, &why)) return Fail(PlanStatus::kInvalidOptions, why);
+  if (problem.q_start.size() != n) {
+    return Fail(PlanStatus::kInvalidInput, "start configuration has " +
+                                               std::to_string(problem.q_start.size()) +
+                                               " entries, the robot has " + std::to_string(n) + " DoF");
+  }
+  if (!problem.q_start.allFinite()) {
+    return Fail(PlanStatus::kInvalidInput, "start configuration has a non-finite entry");
+  }
+  if (problem.target_rows.size() != static_cast<size_t>(problem.target.size())) {
+    return Fail(PlanStatus::kInvalidInput, "target has " + std::to_string(problem.target.size()) +
+                                               " values for " + std::to_string(problem.target_rows.size()) +
+                                               " task rows");
+  }
+  if (!problem.target.allFinite()) return Fail(PlanStatus::kInvalidInput, "the target has a non-finite value");
+
+  try {
+    auto collision = std::make_shared<const models::CollisionModel>(model, scenario.pairs);
+    models::KinematicState state(model);
+    state.Update(problem.q_start);
+    // Start in collision: a penetrating pair at q_start cannot be planned out of reliably.
+    {
+      std::vector<models::PairDistance> distances;
+      collision->ComputeDistances(state, &distances);
+      for (size_t i = 0; i < distances.size(); ++i) {
+        if (distances[i].distance_m < 0.0) {
+          return Fail(PlanStatus::kStartInCollision,
+                      "the start posture penetrates pair " + scenario.pairs[i].name + " by " +
+                          Fmt(-distances[i].distance_m * 1000.0) + " mm");
+        }
+      }
+    }
+    // Target out of reach: farther from the first joint of the effector's chain than the chain
+    // can stretch, with 0.5 m for leaning and stepping of the base.
+    for (const auto& e : scenario.task.elements()) {
+      if (e.type != models::TaskType::kPosition || e.dim() != 3) continue;
+      const int row0 = scenario.task.offset(&e - scenario.task.elements().data());
+      std::vector<int> idx;
+      for (int i = 0; i < 3; ++i) {
+        const auto it = std::find(problem.target_rows.begin(), problem.target_rows.end(), row0 + i);
+        if (it != problem.target_rows.end()) idx.push_back(static_cast<int>(it - problem.target_rows.begin()));
+      }
+      if (idx.size() != 3) continue;
+      const Eigen::Vector3d p_W = state.X_WB(e.reference) *
+                                  Eigen::Vector3d(problem.target[idx[0]], problem.target[idx[1]],
+                                                  problem.target[idx[2]]);
+      // The chain's joints after the floating base, root first; its reach is the sum of the
+      // distances between consecutive joint origins and on to the effector point.
+      std::vector<int> chain;
+      for (const int s : model.body(e.effector).support) {
+        const models::Body& body = model.body(s);
+        if (body.joint_type != models::JointType::kPrismatic && model.dof(body.dof).limited) {
+          chain.push_back(s);
+        }
+      }
+      if (chain.empty()) continue;
+      const int first = chain.front();
+      const Eigen::Vector3d o = state.X_WB(first).translation();
+      double reach = 0.0;
+      for (size_t i = 1; i < chain.size(); ++i) {
+        reach += (state.X_WB(chain[i]).translation() - state.X_WB(chain[i - 1]).translation()).norm();
+      }
+      reach += (state.X_WB(e.effector) * e.point_E - state.X_WB(chain.back()).translation()).norm();
+      const double distance = (p_W - o).norm();
+      if (distance > reach + 0.5) {
+        return Fail(PlanStatus::kTargetOutOfReach,
+                    "target for " + e.name + " is " + Fmt(distance) + " m from " +
+                        model.body(first).joint_name + ", beyond the chain's reach of " +
+                        Fmt(reach) + " m plus 0.5 m");
+      }
+    }
+
+    std::vector<std::unique_ptr<CostTerm>> terms;
+    terms.push_back(std::make_unique<TargetCost>(scenario.task, problem.target_rows, problem.target,
+                                                 problem.target_row_weights, options.weights.target));
+    terms.push_back(std::make_unique<CollisionCost>(collision, options.weights.collision));
+    terms.push_back(std::make_unique<JointLimitCost>(model, options.joint_limit_margin,
+                                                     options.weights.joint_limits,
+                                                     options.controller.inverse_weights));
+    terms.push_back(std::make_unique<TrajectoryLengthCost>(options.weights.length));
+    terms.push_back(std::make_unique<FinalVelocityCost>(options.weights.final_velocity));
+    WholeBodyController controller(model, scenario.task, options.controller);
+    Rollout rollout(model, controller, options.attractor, std::move(terms));
+
+    // (III-B) linear initialization from the start task state to the goal.
+    const Eigen::VectorXd x_start = rollout.TaskState(problem.q_start);
+    Eigen::VectorXd x_goal = problem.x_goal;
+    if (x_goal.size() == 0) {
+      x_goal = x_start;
+      // The target rows go to the target (angles the short way round), the rest stay.
+      Eigen::VectorXd target_full = x_start;
+      for (size_t i = 0; i < problem.target_rows.size(); ++i) {
+        target_full[problem.target_rows[i]] = problem.target[i];
+      }
+      x_goal = x_start + scenario.task.Difference(target_full, x_start);
+    }
+    if (x_goal.size() != x_start.size()) {
+      return Fail(PlanStatus::kInvalidInput, "goal task state has " + std::to_string(x_goal.size()) +
+                                                 " entries for a " + std::to_string(x_start.size()) + "-D task");
+    }
+    const int K = options.attractor.num_attractors, d = rollout.task_dim();
+    Objective objective{&rollout, &problem.q_start, LinearAttractors(x_start, x_goal, K),
+                        options.gradient};
+    Eigen::VectorXd v = Eigen::Map<const Eigen::VectorXd>(
+        objective.attractors.rightCols(K).eval().data(), d * K);
+
+    PlanResult result;
+    result.dt_s = options.attractor.dt_s;
+    result.task_layout = scenario.task.ComponentNames();
+    for (const auto& term : rollout.terms()) result.term_names.push_back(term->name());
+
+    const auto deadline = start_time + std::chrono::duration_cast<Clock::duration>(
+                                           std::chrono::duration<double>(options.time_budget_s));
+    Eigen::VectorXd g(v.size()), g_prev = Eigen::VectorXd::Zero(v.size());
+    double cost = objective.Value(v, true);
+    objective.Gradient(&g);
+    Eigen::VectorXd best = v;
+    double best_cost = cost;
+    auto record = [&](int iteration, double c) {
+      IterationRecord rec;
+      rec.iteration = iteration;
+      rec.total = c;
+      rec.terms = rollout.term_values();
+      rec.time_ms = Ms(Clock::now() - start_time);
+      result.history.push_back(rec);
+      if (progress) progress(rec);
+    };
+    record(0, cost);
+    PlanStatus stop = PlanStatus::kNotConverged;
+    bool converged = false;
+    // RPROP (iRprop−) state
+    Eigen::VectorXd step = Eigen::VectorXd::Constant(v.size(), options.rprop_initial_step);
+    // L-BFGS state
+    std::deque<Eigen::VectorXd> S, Y;
+    int iteration = 0;
+    for (iteration = 1; iteration <= options.max_iterations; ++iteration) {
+      if (cancel && cancel()) {
+        stop = PlanStatus::kCancelled;
+        break;
+      }
+      if (Clock::now() >= deadline) {
+        stop = PlanStatus::kTimeout;
+        break;
+      }
+      if (options.optimizer == OptimizerType::kRprop) {
+        for (int i = 0; i < v.size(); ++i) {
+          const double s = g[i] * g_prev[i];
+          if (s > 0.0) {
+            step[i] = std::min(step[i] * 1.2, 0.2);
+          } else if (s < 0.0) {
+            step[i] = std::max(step[i] * 0.5, 1e-7);
+            g[i] = 0.0;
+          }
+          if (g[i] > 0.0) v[i] -= step[i];
+          if (g[i] < 0.0) v[i] += step[i];
+        }
+        g_prev = g;
+        cost = objective.Value(v, true);
+        objective.Gradient(&g);
+      } else {
+        // L-BFGS two-loop recursion with a backtracking (Armijo) line search.
+        Eigen::VectorXd q = g;
+        std::vector<double> alphas(S.size());
+        for (int i = static_cast<int>(S.size()) - 1; i >= 0; --i) {
+          alphas[i] = S[i].dot(q) / Y[i].dot(S[i]);
+          q -= alphas[i] * Y[i];
+        }
+        double gamma = S.empty() ? options.rprop_initial_step / std::max(g.cwiseAbs().maxCoeff(), 1e-12)
+                                 : S.back().dot(Y.back()) / Y.back().squaredNorm();
+        q *= gamma;
+        for (size_t i = 0; i < S.size(); ++i) {
+          const double beta = Y[i].dot(q) / Y[i].dot(S[i]);
+          q += (alphas[i] - beta) * S[i];
+        }
+        Eigen::VectorXd dir = -q;
+        double slope = g.dot(dir);
+        if (!(slope < 0.0)) {
+          S.clear();
+          Y.clear();
+          dir = -g * (options.rprop_initial_step / std::max(g.cwiseAbs().maxCoeff(), 1e-12));
+          slope = g.dot(dir);
+        }
+        double t = 1.0, c_new = 0.0;
+        Eigen::VectorXd v_new;
+        bool accepted = false;
+        for (int ls = 0; ls < 20; ++ls) {
+          v_new = v + t * dir;
+          c_new = objective.Value(v_new, true);
+          if (c_new <= cost + 1e-4 * t * slope) {
+            accepted = true;
+            break;
+          }
+          t *= 0.5;
+        }
+        if (!accepted) {
+          converged = true;  // no descent possible along the direction: a local minimum
+          objective.Value(v, true);
+          break;
+        }
+        Eigen::VectorXd g_new;
+        objective.Gradient(&g_new);
+        const Eigen::VectorXd s = v_new - v, y = g_new - g;
+        if (s.dot(y) > 1e-12) {
+          S.push_back(s);
+          Y.push_back(y);
+          if (S.size() > 8) {
+            S.pop_front();
+            Y.pop_front();
+          }
+        }
+        v = v_new;
+        g = g_new;
+        cost = c_new;
+      }
+      if (cost < best_cost) {
+        best_cost = cost;
+        best = v;
+      }
+      record(iteration, cost);
+      // Converged when the best cost fell by less than the tolerance over 5 iterations.
+      const size_t h = result.history.size();
+      if (h > 6) {
+        double old_best = std::numeric_limits<double>::infinity();
+        for (size_t i = 0; i + 5 < h; ++i) old_best = std::min(old_best, result.history[i].total);
+        if (old_best - best_cost <= options.tolerance * std::max(1e-12, std::abs(old_best))) {
+          converged = true;
+          break;
+        }
+      }
+    }
+    result.iterations = std::min(iteration, options.max_iterations);
+    // Final rollout of the best attractors.
+    cost = objective.Value(best, false);
+    result.cost = cost;
+    result.term_values = rollout.term_values();
+    result.attractors = objective.attractors.rightCols(K);
+    result.q_trajectory = rollout.q_trajectory();
+    const auto* collision_term = static_cast<const CollisionCost*>(rollout.terms()[1].get());
+    result.min_clearance_m = collision_term->min_distance();
+    result.min_clearance_pair = collision_term->min_pair();
+    const auto* target_term = static_cast<const TargetCost*>(rollout.terms()[0].get());
+    const Eigen::VectorXd residual = target_term->residual();
+    const Eigen::VectorXd row_weights = problem.target_row_weights.size() == residual.size()
+                                            ? problem.target_row_weights
+                                            : Eigen::VectorXd::Ones(residual.size());
+    result.target_error = std::sqrt((residual.array().square() * row_weights.array()).sum());
+    result.target_residual = residual;
+    result.forward_ms = objective.forward_ms / std::max(1, objective.forwards);
+    result.backward_ms = objective.backward_ms / std::max(1, objective.backwards);
+    result.forward_passes = objective.forwards;
+    result.backward_passes = objective.backwards;
+    // Joint limits along the motion.
+    double worst_limit = 0.0;
+    std::string worst_dof;
+    for (int t = 0; t < result.q_trajectory.cols(); ++t) {
+      for (int i = 0; i < n; ++i) {
+        const double q = result.q_trajectory(i, t);
+        const double over = std::max(model.lower_limits()[i] - q, q - model.upper_limits()[i]);
+        if (over > worst_limit) {
+          worst_limit = over;
+          worst_dof = model.dof(i).name;
+        }
+      }
+    }
+    const bool reached = result.target_error < 0.01;  // 1 cm (0.1 rad weighs as 1 cm)
+    const bool free = result.min_clearance_m >= 0.0;
+    std::string summary = "cost " + Fmt(cost, 4) + " after " + std::to_string(result.iterations) +
+                          " iterations; target error " + Fmt(result.target_error * 1000.0) +
+                          " mm; minimum clearance " + Fmt(result.min_clearance_m * 1000.0) + " mm (" +
+                          result.min_clearance_pair + ")";
+    if (worst_limit > 1e-3) summary += "; joint " + worst_dof + " exceeds its limit by " + Fmt(worst_limit) + " rad";
+    if (stop == PlanStatus::kCancelled || stop == PlanStatus::kTimeout) {
+      result.status = stop;
+      result.message = std::string(stop == PlanStatus::kTimeout ? "time budget reached, best so far: "
+                                                                 : "cancelled, best so far: ") + summary;
+    } else if (!free) {
+      result.status = PlanStatus::kInCollision;
+      result.message = "the motion still penetrates: " + summary;
+    } else if (!reached) {
+      result.status = PlanStatus::kTargetNotReached;
+      result.message = "the motion misses the target: " + summary;
+    } else if (worst_limit > 1e-3) {
+      result.status = PlanStatus::kNotConverged;
+      result.message = summary;
+    } else {
+      result.status = PlanStatus::kSuccess;
+      result.message = std::string(converged ? "converged: " : "iteration limit: ") + summary;
+    }
+    result.plan_time_ms = Ms(Clock::now() - start_time);
+    return result;
+  } catch (const InputError& e) {
+    return Fail(PlanStatus::kInvalidInput, e.what());
+  }
+}
+
+}  // namespace fg::planning

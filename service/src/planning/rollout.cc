@@ -1,0 +1,141 @@
+#include "fg/planning/rollout.h"
+
+#include "fg/models/error.h"
+#include "fg/models/task_derivatives.h"
+
+namespace fg::planning {
+
+const char* ToString(GradientMode mode) {
+  switch (mode) {
+    case GradientMode::kExact: return "exact";
+    case GradientMode::kFirstOrder: return "first_order";
+  }
+  return "?";
+}
+
+Rollout::Rollout(const models::KinematicModel& model, WholeBodyController controller,
+                 AttractorOptions attractor, std::vector<std::unique_ptr<CostTerm>> terms)
+    : model_(&model),
+      controller_(std::move(controller)),
+      attractor_(attractor),
+      terms_(std::move(terms)),
+      T_(attractor.num_steps()),
+      state_(model),
+      derivatives_(model) {
+  std::string why;
+  FG_THROW_UNLESS(attractor_.IsValid(&why), "invalid attractor options: ", why);
+  const int d = task_dim(), n = num_dofs();
+  q_.resize(n, T_ + 1);
+  x_.resize(d, T_ + 1);
+  steps_.resize(T_ + 1);
+  for (ControllerWorkspace& ws : steps_) ws.Resize(d, n);
+  dCdq_.resize(n, T_ + 1);
+  term_values_.assign(terms_.size(), 0.0);
+  r_.resize(d);
+}
+
+Eigen::VectorXd Rollout::TaskState(const Eigen::Ref<const Eigen::VectorXd>& q) {
+  state_.Update(q);
+  Eigen::VectorXd x(task_dim());
+  controller_.task().Evaluate(state_, x, nullptr);
+  return x;
+}
+
+double Rollout::Forward(const Eigen::Ref<const Eigen::VectorXd>& q_start,
+                        const Eigen::Ref<const Eigen::MatrixXd>& attractors, bool need_gradient) {
+  FG_THROW_UNLESS(q_start.size() == num_dofs(), "start configuration has ", q_start.size(),
+                  " entries for ", num_dofs(), " DoF");
+  FG_THROW_UNLESS(attractors.rows() == task_dim() &&
+                      attractors.cols() == attractor_.num_attractors + 1,
+                  "attractors are ", attractors.rows(), " × ", attractors.cols(), ", expected ",
+                  task_dim(), " × ", attractor_.num_attractors + 1);
+  FG_THROW_UNLESS(attractors.allFinite(), "an attractor has a non-finite value");
+  const double a = attractor_.a, b = attractor_.b, dt = attractor_.dt_s;
+  for (auto& term : terms_) term->BeginRollout();
+  std::fill(term_values_.begin(), term_values_.end(), 0.0);
+  dCdq_.setZero();
+
+  q_.col(0) = q_start;
+  state_.Update(q_start);
+  controller_.Linearize(state_, &steps_[0]);
+  x_.col(0) = steps_[0].x;
+  StepContext ctx;
+  ctx.num_steps = T_;
+  ctx.dt_s = dt;
+  ctx.state = &state_;
+  ctx.need_gradient = need_gradient;
+  for (int t = 0;; ++t) {
+    ctx.t = t;
+    ctx.x = &steps_[t].x;
+    ctx.J = &steps_[t].J;
+    for (size_t i = 0; i < terms_.size(); ++i) {
+      term_values_[i] += terms_[i]->StepCost(ctx, dCdq_.col(t));
+    }
+    if (t == T_) break;
+    // (A.3, A.4) x_{t+1} = x_t + a (r_{t+1} − x_t) + b (x_t − x_{t−1}),  x_{−1} = x_0
+    Reference(attractors, t + 1, T_, r_);
+    const auto x_prev = x_.col(t > 0 ? t - 1 : 0);
+    x_.col(t + 1) = x_.col(t) + a * (r_ - x_.col(t)) + b * (x_.col(t) - x_prev);
+    // (A.2)
+    controller_.Step(q_.col(t), x_.col(t + 1), &steps_[t], q_.col(t + 1));
+    for (size_t i = 0; i < terms_.size(); ++i) {
+      term_values_[i] += terms_[i]->TransitionCost(t, T_, dt, q_.col(t), q_.col(t + 1),
+                                                   need_gradient, dCdq_.col(t), dCdq_.col(t + 1));
+    }
+    FG_THROW_UNLESS(q_.col(t + 1).allFinite(), "the rollout diverged at step ", t + 1);
+    state_.Update(q_.col(t + 1));
+    controller_.Linearize(state_, &steps_[t + 1]);
+  }
+  double total = 0.0;
+  for (const double v : term_values_) total += v;
+  return total;
+}
+
+void Rollout::Backward(GradientMode mode, Eigen::MatrixXd* grad) {
+  const int d = task_dim(), n = num_dofs(), K = attractor_.num_attractors;
+  const double a = attractor_.a, b = attractor_.b;
+  const double alpha = controller_.options().null_space_gain;
+  const Eigen::VectorXd& P = controller_.inverse_weights();
+  const Eigen::VectorXd& Hdiag = controller_.joint_limits().hessian_diagonal();
+  Eigen::MatrixXd nu(d, T_ + 1);  // ν_t = ∂C/∂x_{t+1} through q_{t+1}
+  nu.setZero();
+  Eigen::VectorXd lambda = dCdq_.col(T_);  // dC/dq_{t+1}
+  Eigen::VectorXd lambdaN(n), PlambdaN(n), g(n), contracted(n);
+  Eigen::MatrixXd G(d, n);
+  for (int t = T_ - 1; t >= 0; --t) {
+    ControllerWorkspace& ws = steps_[t];
+    // (A.12) ∂q_{t+1}/∂x_{t+1} = J#:  ν = J#ᵀ λ = A⁻¹ J W⁻¹ λ
+    auto nu_t = nu.col(t);
+    nu_t.noalias() = ws.J * P.cwiseProduct(lambda);
+    ws.llt.solveInPlace(nu_t);
+    // (A.11)ᵀ λ: (I − J#J)ᵀλ − α ∂²H W⁻¹ (I − J#J)ᵀλ + [∂J# terms]
+    lambdaN = lambda;
+    lambdaN.noalias() -= ws.J.transpose() * nu_t;
+    PlambdaN = P.cwiseProduct(lambdaN);
+    g = lambdaN - alpha * Hdiag.cwiseProduct(PlambdaN);
+    if (mode == GradientMode::kExact) {
+      // ∇_q ⟨G, J(q)⟩ with G = y (W⁻¹ λ_N)ᵀ − ν Δqᵀ collects every ∂J/∂q term of (A.11).
+      G.noalias() = ws.y * PlambdaN.transpose();
+      G.noalias() -= nu_t * ws.dq.transpose();
+      state_.Update(q_.col(t));
+      models::ContractedJacobianGradient(controller_.task(), state_, G, contracted, &derivatives_);
+      g += contracted;
+    }
+    lambda = dCdq_.col(t) + g;  // (A.6)
+  }
+  // (A.7) dC/dx_t = ν_{t−1} + (1 − a + b) dC/dx_{t+1} − b dC/dx_{t+2}, t = T..1
+  Eigen::MatrixXd dCdx = Eigen::MatrixXd::Zero(d, T_ + 3);
+  for (int t = T_; t >= 1; --t) {
+    dCdx.col(t) = nu.col(t - 1) + (1.0 - a + b) * dCdx.col(t + 1) - b * dCdx.col(t + 2);
+  }
+  // (A.8, A.9) dC/dr_t = a dC/dx_t;  dC/dx*_l = Σ_t ∂r_t/∂x*_l dC/dr_t
+  grad->setZero(d, K);
+  for (int t = 1; t <= T_; ++t) {
+    const ReferenceWeights w = ReferenceAt(t, T_, K);
+    if (w.k >= 1) grad->col(w.k - 1) += (a * w.w0) * dCdx.col(t);
+    const int k1 = std::min(w.k + 1, K);
+    if (k1 >= 1 && w.w1 != 0.0) grad->col(k1 - 1) += (a * w.w1) * dCdx.col(t);
+  }
+}
+
+}  // namespace fg::planning

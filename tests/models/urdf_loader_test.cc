@@ -1,0 +1,229 @@
+// Loading every shipped model, URDFs as users bring them (meshes, package:// and relative
+// paths, mimic chains), and every broken-file case with an error naming file, element, problem.
+
+#include "fg/models/urdf_loader.h"
+
+#include <gtest/gtest.h>
+
+#include <string>
+
+#include "fg/models/error.h"
+#include "fg/models/kinematics.h"
+
+namespace fg::models {
+namespace {
+
+const std::string kData = FG_TESTS_DATA_DIR;
+
+UrdfOptions TestPackages() {
+  UrdfOptions options;
+  options.package_dirs["fg_test"] = kData;
+  return options;
+}
+
+// Loads `file` expecting an InputError whose message contains every one of `parts`.
+void ExpectLoadError(const std::string& file, const std::vector<std::string>& parts,
+                     const UrdfOptions& options = TestPackages()) {
+  try {
+    LoadUrdf(file, options);
+    FAIL() << file << " loaded without error";
+  } catch (const InputError& e) {
+    const std::string what = e.what();
+    for (const std::string& part : parts) {
+      EXPECT_NE(what.find(part), std::string::npos)
+          << "message \"" << what << "\" does not mention \"" << part << "\"";
+    }
+  }
+}
+
+TEST(UrdfLoaderTest, HumanoidHasThePapersStructure) {
+  UrdfOptions options;
+  options.floating_base = true;
+  const KinematicModel model = LoadUrdf(ModelPath("humanoid"), options);
+  // floating base 6 + legs 2×6 + arms 2×5 + head 2 + one coupled finger DoF per hand
+  EXPECT_EQ(model.num_dofs(), 6 + 12 + 10 + 2 + 2);
+  EXPECT_EQ(model.num_mimic_joints(), 2 * 5);
+  EXPECT_GT(model.total_mass(), 45.0);
+  EXPECT_LT(model.total_mass(), 55.0);
+  for (const char* name : {"torso", "r_palm", "l_palm", "r_sole", "l_sole", "camera", "head",
+                           "r_thumb_distal", "r_index_distal", "r_middle_distal"}) {
+    EXPECT_GE(model.FindBody(name), 0) << name;
+  }
+  for (const char* name : {"base_x", "base_roll", "r_shoulder_pitch", "l_knee_pitch",
+                           "head_pan", "head_tilt", "r_index_proximal_joint"}) {
+    EXPECT_GE(model.FindDof(name), 0) << name;
+  }
+  EXPECT_EQ(model.FindDof("r_thumb_proximal_joint"), -1) << "mimic joints have no DoF of their own";
+  int capsules = 0;
+  for (const Body& b : model.bodies()) {
+    for (const Shape& s : b.collision) capsules += s.type == ShapeType::kCapsule;
+  }
+  EXPECT_GE(capsules, 10);
+  // Standing at zero: head above 1.1 m over the soles.
+  KinematicState state(model);
+  state.Update(model.NeutralConfiguration());
+  const double height = state.X_WB(model.BodyIndex("head")).translation().z() -
+                        state.X_WB(model.BodyIndex("r_sole")).translation().z();
+  EXPECT_GT(height, 1.0);
+  EXPECT_LT(height, 1.3);
+}
+
+TEST(UrdfLoaderTest, Arm7HasSevenJointsAndACoupledHand) {
+  const KinematicModel model = LoadUrdf(ModelPath("arm7"));
+  EXPECT_EQ(model.num_dofs(), 8);
+  EXPECT_EQ(model.num_mimic_joints(), 5);
+  for (int i = 1; i <= 7; ++i) EXPECT_GE(model.FindDof("joint" + std::to_string(i)), 0);
+  EXPECT_GE(model.FindBody("palm"), 0);
+}
+
+TEST(UrdfLoaderTest, ObjectsAreRigidWithCollisionGeometry) {
+  for (const char* name : {"table", "basket", "mug", "box", "cylinder"}) {
+    const KinematicModel model = LoadUrdf(ModelPath(name));
+    EXPECT_EQ(model.num_dofs(), 0) << name;
+    EXPECT_GT(model.num_shapes(), 0) << name;
+    EXPECT_GT(model.total_mass(), 0.0) << name;
+  }
+  const KinematicModel basket = LoadUrdf(ModelPath("basket"));
+  for (const char* bar : {"handle_top", "handle_left", "handle_right"}) {
+    EXPECT_GE(basket.FindBody(bar), 0) << bar;
+  }
+}
+
+TEST(UrdfLoaderTest, SceneOfSeveralUrdfsWithPrefixAndPose) {
+  ModelBuilder builder;
+  UrdfOptions robot;
+  robot.floating_base = true;
+  AddUrdf(ModelPath("humanoid"), robot, &builder);
+  UrdfOptions table;
+  table.X_PR.translation() << 0.5, 0, 0;
+  AddUrdf(ModelPath("table"), table, &builder);
+  UrdfOptions second;
+  second.prefix = "other_";
+  second.X_PR.translation() << 0.5, 0.3, 0.7;
+  AddUrdf(ModelPath("box"), second, &builder);
+  AddUrdf(ModelPath("box"), UrdfOptions{}, &builder);
+  const KinematicModel model = std::move(builder).Build();
+  EXPECT_GE(model.FindBody("other_box"), 0);
+  EXPECT_GE(model.FindBody("box"), 0);
+  KinematicState state(model);
+  EXPECT_TRUE(state.X_WB(model.BodyIndex("other_box"))
+                  .translation()
+                  .isApprox(Eigen::Vector3d(0.5, 0.3, 0.7)));
+  // The same URDF twice without a prefix clashes, and the message says which name.
+  ModelBuilder twice;
+  AddUrdf(ModelPath("box"), UrdfOptions{}, &twice);
+  try {
+    AddUrdf(ModelPath("box"), UrdfOptions{}, &twice);
+    FAIL();
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("box"), std::string::npos);
+  }
+}
+
+TEST(UrdfLoaderTest, MeshesFromPackageAndRelativePaths) {
+  const KinematicModel model = LoadUrdf(kData + "/urdf/mesh_robot.urdf", TestPackages());
+  int meshes = 0;
+  size_t triangles = 0;
+  for (const Body& b : model.bodies()) {
+    for (const Shape& s : b.collision) {
+      if (s.type != ShapeType::kMesh) continue;
+      ++meshes;
+      ASSERT_NE(s.mesh, nullptr);
+      triangles += s.mesh->triangles.size();
+      for (const Eigen::Vector3i& t : s.mesh->triangles) {
+        ASSERT_LT(t.maxCoeff(), static_cast<int>(s.mesh->vertices.size()));
+      }
+    }
+  }
+  EXPECT_EQ(meshes, 4);  // STL, OBJ, DAE (scaled), STL (scaled)
+  EXPECT_EQ(triangles, 12u + 4u + 8u + 12u);
+  EXPECT_EQ(model.num_dofs(), 3);
+}
+
+TEST(UrdfLoaderTest, PackageSearchPathAndEnvironment) {
+  UrdfOptions options;
+  options.package_search_path = {kData + "/.."};  // …/tests/fg_test does not exist
+  ExpectLoadError(kData + "/urdf/mesh_robot.urdf", {"mesh_robot.urdf", "fg_test", "not found"},
+                  options);
+  // A search path holding a directory named after the package resolves it.
+  UrdfOptions found;
+  found.package_search_path = {kData + "/packages"};
+  EXPECT_NO_THROW(LoadUrdf(kData + "/urdf/mesh_robot.urdf", found));
+}
+
+TEST(UrdfLoaderTest, MimicChainAndJointTypes) {
+  const KinematicModel model = LoadUrdf(kData + "/urdf/mimic_chain.urdf", TestPackages());
+  EXPECT_EQ(model.num_mimic_joints(), 1);
+  bool continuous = false, prismatic = false, fixed = false, mimic = false;
+  for (const Body& b : model.bodies()) {
+    continuous |= b.joint_type == JointType::kContinuous;
+    prismatic |= b.joint_type == JointType::kPrismatic;
+    fixed |= b.joint_type == JointType::kFixed && b.parent > 0;
+    if (b.dof >= 0 && b.multiplier != 1.0) {
+      mimic = true;
+      EXPECT_DOUBLE_EQ(b.multiplier, -0.5);
+      EXPECT_DOUBLE_EQ(b.offset, 0.1);
+    }
+  }
+  EXPECT_TRUE(continuous && prismatic && fixed && mimic);
+  for (const Dof& d : model.dofs()) {
+    if (model.body(d.body).joint_type == JointType::kContinuous) EXPECT_FALSE(d.limited);
+  }
+}
+
+TEST(UrdfLoaderTest, MissingFile) {
+  ExpectLoadError(kData + "/urdf/no_such_robot.urdf", {"no_such_robot.urdf", "no such file"});
+}
+
+TEST(UrdfLoaderTest, MalformedXml) {
+  ExpectLoadError(kData + "/urdf/malformed.urdf", {"malformed.urdf", "malformed XML", "line"});
+}
+
+TEST(UrdfLoaderTest, UnknownJointType) {
+  ExpectLoadError(kData + "/urdf/unknown_joint_type.urdf",
+                  {"unknown_joint_type.urdf", "<joint", "unknown type", "screw"});
+}
+
+TEST(UrdfLoaderTest, MissingMesh) {
+  ExpectLoadError(kData + "/urdf/missing_mesh.urdf",
+                  {"missing_mesh.urdf", "<link", "does_not_exist.stl", "not found"});
+}
+
+TEST(UrdfLoaderTest, Loop) {
+  ExpectLoadError(kData + "/urdf/loop.urdf", {"loop.urdf", "loop"});
+}
+
+TEST(UrdfLoaderTest, NoSingleRoot) {
+  ExpectLoadError(kData + "/urdf/no_root.urdf", {"no_root.urdf", "root links"});
+}
+
+TEST(UrdfLoaderTest, NoLinks) {
+  ExpectLoadError(kData + "/urdf/empty_robot.urdf", {"empty_robot.urdf", "no <link>"});
+}
+
+TEST(UrdfLoaderTest, MimicOfMissingJoint) {
+  const std::string xml = R"(<robot name="r">
+    <link name="a"/><link name="b"/>
+    <joint name="j" type="revolute"><parent link="a"/><child link="b"/><axis xyz="0 0 1"/>
+      <limit lower="-1" upper="1" effort="1" velocity="1"/><mimic joint="ghost"/></joint>
+  </robot>)";
+  ModelBuilder builder;
+  try {
+    AddUrdfString(xml, "inline.urdf", ".", UrdfOptions{}, &builder);
+    FAIL();
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("ghost"), std::string::npos) << e.what();
+  }
+}
+
+TEST(UrdfLoaderTest, UnknownModelNameListsKnownOnes) {
+  try {
+    ModelPath("robot9000");
+    FAIL();
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("humanoid"), std::string::npos);
+  }
+}
+
+}  // namespace
+}  // namespace fg::models

@@ -1,0 +1,111 @@
+// The planner on the paper's scenario: from the straight-line initialization the optimizer
+// removes collisions and joint-limit violations and converges; bad problems give statuses.
+
+#include "fg/planning/planner.h"
+
+#include <gtest/gtest.h>
+
+#include <iostream>
+
+#include "fg/models/scenario.h"
+
+namespace fg::planning {
+namespace {
+
+std::shared_ptr<const models::Scenario> Basket(const char* placement = "near") {
+  return std::make_shared<const models::Scenario>(models::MakePaperBasketScenario(placement));
+}
+
+TEST(PlannerTest, PaperScenarioConvergesCollisionFree) {
+  const PlanningProblem problem = MakeHandleTargetProblem(Basket());
+  PlannerOptions options;
+  const PlanResult result = Plan(problem, options);
+  std::cout << ToString(result.status) << ": " << result.message << "\n";
+  for (size_t i = 0; i < result.term_names.size(); ++i) {
+    std::cout << "  " << result.term_names[i] << " " << result.history.front().terms[i] << " -> "
+              << result.term_values[i] << "\n";
+  }
+  std::cout << "  iterations " << result.iterations << ", plan time " << result.plan_time_ms
+            << " ms, forward " << result.forward_ms << " ms, backward " << result.backward_ms
+            << " ms\n";
+  ASSERT_EQ(result.status, PlanStatus::kSuccess) << result.message;
+  EXPECT_GE(result.min_clearance_m, 0.0);
+  EXPECT_LT(result.target_error, 0.01);
+  // The initialization collides; the optimum does not (collision term index 1).
+  EXPECT_GT(result.history.front().terms[1], 0.0);
+  EXPECT_LT(result.term_values[1], 0.1 * result.history.front().terms[1]);
+  EXPECT_LT(result.cost, 0.2 * result.history.front().total);
+  EXPECT_EQ(result.attractors.cols(), options.attractor.num_attractors);
+  EXPECT_EQ(result.attractors.rows(), 21);
+  EXPECT_EQ(result.q_trajectory.cols(), options.attractor.num_steps() + 1);
+}
+
+TEST(PlannerTest, InvalidOptionsAreReported) {
+  const PlanningProblem problem = MakeHandleTargetProblem(Basket());
+  PlannerOptions options;
+  options.attractor.num_attractors = 0;
+  PlanResult r = Plan(problem, options);
+  EXPECT_EQ(r.status, PlanStatus::kInvalidOptions);
+  EXPECT_NE(r.message.find("num_attractors"), std::string::npos) << r.message;
+  options = PlannerOptions{};
+  options.weights.collision = -1.0;
+  r = Plan(problem, options);
+  EXPECT_EQ(r.status, PlanStatus::kInvalidOptions);
+  EXPECT_NE(r.message.find("collision"), std::string::npos) << r.message;
+  options = PlannerOptions{};
+  options.time_budget_s = std::nan("");
+  EXPECT_EQ(Plan(problem, options).status, PlanStatus::kInvalidOptions);
+}
+
+TEST(PlannerTest, InvalidInputIsReported) {
+  PlanningProblem problem = MakeHandleTargetProblem(Basket());
+  problem.q_start.resize(3);
+  EXPECT_EQ(Plan(problem, PlannerOptions{}).status, PlanStatus::kInvalidInput);
+  problem = MakeHandleTargetProblem(Basket());
+  problem.q_start[0] = std::nan("");
+  EXPECT_EQ(Plan(problem, PlannerOptions{}).status, PlanStatus::kInvalidInput);
+  problem = MakeHandleTargetProblem(Basket());
+  problem.target[0] = INFINITY;
+  EXPECT_EQ(Plan(problem, PlannerOptions{}).status, PlanStatus::kInvalidInput);
+  problem.scenario = nullptr;
+  EXPECT_EQ(Plan(problem, PlannerOptions{}).status, PlanStatus::kInvalidInput);
+}
+
+TEST(PlannerTest, StartInCollisionIsReported) {
+  PlanningProblem problem = MakeHandleTargetProblem(Basket());
+  // Walk the robot into the table.
+  problem.q_start[problem.scenario->model.DofIndex("base_x")] += 0.5;
+  const PlanResult r = Plan(problem, PlannerOptions{});
+  EXPECT_EQ(r.status, PlanStatus::kStartInCollision) << r.message;
+  EXPECT_NE(r.message.find("penetrates pair"), std::string::npos) << r.message;
+}
+
+TEST(PlannerTest, TargetOutOfReachIsReported) {
+  PlanningProblem problem = MakeHandleTargetProblem(Basket());
+  problem.target[0] += 3.0;  // 3 m beyond the basket
+  const PlanResult r = Plan(problem, PlannerOptions{});
+  EXPECT_EQ(r.status, PlanStatus::kTargetOutOfReach) << r.message;
+}
+
+TEST(PlannerTest, TimeBudgetReturnsBestSoFar) {
+  const PlanningProblem problem = MakeHandleTargetProblem(Basket());
+  PlannerOptions options;
+  options.time_budget_s = 0.05;
+  const PlanResult r = Plan(problem, options);
+  EXPECT_EQ(r.status, PlanStatus::kTimeout) << r.message;
+  EXPECT_GE(r.iterations, 0);
+  EXPECT_EQ(r.q_trajectory.cols(), options.attractor.num_steps() + 1);
+  EXPECT_LE(r.cost, r.history.front().total);
+  EXPECT_LT(r.plan_time_ms, 2000.0);
+}
+
+TEST(PlannerTest, CancelStopsTheOptimization) {
+  const PlanningProblem problem = MakeHandleTargetProblem(Basket());
+  int calls = 0;
+  const PlanResult r = Plan(problem, PlannerOptions{}, [&] { return ++calls > 2; });
+  EXPECT_EQ(r.status, PlanStatus::kCancelled);
+  EXPECT_LE(r.iterations, 3);
+}
+
+}  // namespace
+}  // namespace fg::planning

@@ -1,0 +1,104 @@
+// dC/dx* of the forward/backward pass (A.6–A.17) against central finite differences of the
+// very rollout's cost, on the paper scenario with collisions active.
+
+#include <gtest/gtest.h>
+
+#include <iostream>
+
+#include "fg/models/scenario.h"
+#include "fg/planning/planner.h"
+#include "fg/planning/rollout.h"
+
+namespace fg::planning {
+namespace {
+
+struct GradientSetup {
+  std::shared_ptr<const models::Scenario> scenario;
+  PlanningProblem problem;
+  std::unique_ptr<Rollout> rollout;
+  Eigen::MatrixXd attractors;
+};
+
+// A shortened movement (1 s, K = 6) keeps the 2·d·K finite-difference rollouts quick while
+// exercising every term: the straight-line initialization runs the hand through the table and
+// basket, so collision, target, joint-limit, length and velocity terms are all active.
+GradientSetup MakeSetup(double duration_s, int K) {
+  GradientSetup s;
+  s.scenario = std::make_shared<const models::Scenario>(models::MakePaperBasketScenario("near"));
+  s.problem = MakeHandleTargetProblem(s.scenario);
+  PlannerOptions options;
+  options.attractor.duration_s = duration_s;
+  options.attractor.num_attractors = K;
+  options.controller.inverse_weights = Eigen::VectorXd::Ones(s.scenario->model.num_dofs());
+  for (const int f : s.scenario->finger_dofs) options.controller.inverse_weights[f] = 0.0;
+  const models::KinematicModel& m = s.scenario->model;
+  auto collision = std::make_shared<const models::CollisionModel>(m, s.scenario->pairs);
+  std::vector<std::unique_ptr<CostTerm>> terms;
+  terms.push_back(std::make_unique<TargetCost>(s.scenario->task, s.problem.target_rows,
+                                               s.problem.target, s.problem.target_row_weights,
+                                               options.weights.target));
+  terms.push_back(std::make_unique<CollisionCost>(collision, options.weights.collision));
+  terms.push_back(std::make_unique<JointLimitCost>(m, 0.05, options.weights.joint_limits));
+  terms.push_back(std::make_unique<TrajectoryLengthCost>(options.weights.length));
+  terms.push_back(std::make_unique<FinalVelocityCost>(options.weights.final_velocity));
+  s.rollout = std::make_unique<Rollout>(
+      m, WholeBodyController(m, s.scenario->task, options.controller), options.attractor,
+      std::move(terms));
+  const Eigen::VectorXd x0 = s.rollout->TaskState(s.problem.q_start);
+  Eigen::VectorXd goal = x0;
+  for (size_t i = 0; i < s.problem.target_rows.size(); ++i) {
+    goal[s.problem.target_rows[i]] = s.problem.target[i];
+  }
+  s.attractors = LinearAttractors(x0, goal, K);
+  return s;
+}
+
+double MaxRelativeError(GradientSetup& s, GradientMode mode, Eigen::MatrixXd* analytic,
+                        Eigen::MatrixXd* numeric) {
+  s.rollout->Forward(s.problem.q_start, s.attractors, true);
+  s.rollout->Backward(mode, analytic);
+  const double h = 1e-6;
+  numeric->resize(analytic->rows(), analytic->cols());
+  for (int k = 0; k < analytic->cols(); ++k) {
+    for (int i = 0; i < analytic->rows(); ++i) {
+      Eigen::MatrixXd p = s.attractors, m = s.attractors;
+      p(i, k + 1) += h;
+      m(i, k + 1) -= h;
+      (*numeric)(i, k) = (s.rollout->Forward(s.problem.q_start, p, false) -
+                          s.rollout->Forward(s.problem.q_start, m, false)) /
+                         (2 * h);
+    }
+  }
+  return (*analytic - *numeric).cwiseAbs().maxCoeff() / numeric->cwiseAbs().maxCoeff();
+}
+
+TEST(RolloutGradientTest, ExactGradientMatchesFiniteDifferencesWithCollisionsActive) {
+  GradientSetup s = MakeSetup(1.0, 6);
+  s.rollout->Forward(s.problem.q_start, s.attractors, false);
+  const auto& values = s.rollout->term_values();
+  for (size_t i = 0; i < values.size(); ++i) {
+    std::cout << s.rollout->terms()[i]->name() << " = " << values[i] << "\n";
+  }
+  ASSERT_GT(values[1], 0.0) << "the collision term must be active for this test to mean much";
+  Eigen::MatrixXd analytic, numeric;
+  const double err = MaxRelativeError(s, GradientMode::kExact, &analytic, &numeric);
+  std::cout << "exact gradient: max |analytic − numeric| / max |numeric| = " << err << "\n";
+  EXPECT_LT(err, 1e-4) << "analytic:\n" << analytic.transpose() << "\nnumeric:\n"
+                       << numeric.transpose();
+}
+
+TEST(RolloutGradientTest, FirstOrderModeErrorIsMeasured) {
+  GradientSetup s = MakeSetup(1.0, 6);
+  Eigen::MatrixXd analytic, numeric;
+  const double err = MaxRelativeError(s, GradientMode::kFirstOrder, &analytic, &numeric);
+  std::cout << "first-order gradient (∂J# terms dropped): relative error " << err << "\n";
+  RecordProperty("first_order_relative_error", std::to_string(err));
+  // An approximation, but a descent direction: its inner product with the true gradient is
+  // positive.
+  const double cosine = (analytic.array() * numeric.array()).sum() / (analytic.norm() * numeric.norm());
+  std::cout << "cosine to the true gradient " << cosine << "\n";
+  EXPECT_GT(cosine, 0.5);
+}
+
+}  // namespace
+}  // namespace fg::planning
