@@ -59,7 +59,7 @@ struct Passes {
                                                            problem.target_row_weights, 1e3));
     if (collisions) {
       terms.push_back(std::make_unique<planning::CollisionCost>(
-          std::make_shared<const models::CollisionModel>(s.model, s.pairs), 1e3));
+          s.model, std::make_shared<const models::CollisionModel>(s.model, s.pairs), 1e3));
     }
     terms.push_back(std::make_unique<planning::JointLimitCost>(s.model, 0.05, 1.0));
     terms.push_back(std::make_unique<planning::TrajectoryLengthCost>(1.0));

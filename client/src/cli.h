@@ -27,7 +27,7 @@ struct PlanCommand {
   std::string placement = "near";
   std::string optimizer = "rprop";
   std::string gradient = "exact";
-  int max_iterations = 100;
+  int max_iterations = 150;
   double time_budget_s = 10.0;
   bool json = false;
   bool history = false;

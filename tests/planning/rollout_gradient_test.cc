@@ -37,7 +37,7 @@ GradientSetup MakeSetup(double duration_s, int K) {
   terms.push_back(std::make_unique<TargetCost>(s.scenario->task, s.problem.target_rows,
                                                s.problem.target, s.problem.target_row_weights,
                                                options.weights.target));
-  terms.push_back(std::make_unique<CollisionCost>(collision, options.weights.collision));
+  terms.push_back(std::make_unique<CollisionCost>(m, collision, options.weights.collision));
   terms.push_back(std::make_unique<JointLimitCost>(m, 0.05, options.weights.joint_limits));
   terms.push_back(std::make_unique<TrajectoryLengthCost>(options.weights.length));
   terms.push_back(std::make_unique<FinalVelocityCost>(options.weights.final_velocity));

@@ -52,26 +52,90 @@ double TargetCost::StepCost(const StepContext& ctx, Eigen::Ref<Eigen::VectorXd> 
 
 std::unique_ptr<CostTerm> TargetCost::Clone() const { return std::make_unique<TargetCost>(*this); }
 
-CollisionCost::CollisionCost(std::shared_ptr<const models::CollisionModel> collision,
+namespace {
+
+// A sphere in the body frame around every point of a shape (not tight, but cheap and safe).
+void ShapeBound(const models::Shape& shape, Eigen::Vector3d* center, double* radius) {
+  *center = shape.X_BS.translation();
+  switch (shape.type) {
+    case models::ShapeType::kSphere: *radius = shape.radius; break;
+    case models::ShapeType::kBox: *radius = 0.5 * shape.box_size.norm(); break;
+    case models::ShapeType::kCapsule: *radius = 0.5 * shape.length + shape.radius; break;
+    case models::ShapeType::kCylinder: *radius = std::hypot(0.5 * shape.length, shape.radius); break;
+    case models::ShapeType::kMesh: {
+      *radius = 0.0;
+      if (shape.mesh == nullptr) {
+        *radius = std::numeric_limits<double>::infinity();
+        break;
+      }
+      for (const Eigen::Vector3d& v : shape.mesh->vertices) {
+        *radius = std::max(*radius, (shape.X_BS * v - *center).norm());
+      }
+      break;
+    }
+  }
+}
+
+}  // namespace
+
+CollisionCost::CollisionCost(const models::KinematicModel& model,
+                             std::shared_ptr<const models::CollisionModel> collision,
                              double weight)
-    : collision_(std::move(collision)), state_(*collision_), weight_(weight) {}
+    : collision_(std::move(collision)), state_(*collision_), weight_(weight) {
+  bounds_.resize(model.num_bodies());
+  for (int b = 0; b < model.num_bodies(); ++b) {
+    const auto& shapes = model.body(b).collision;
+    // Bodies with an octree have more geometries than shapes: never skip them.
+    if (shapes.empty() || collision_->num_geometries(b) != static_cast<int>(shapes.size())) continue;
+    // Centre: mean of the shape centres; radius: enclosing all shape spheres.
+    Eigen::Vector3d c = Eigen::Vector3d::Zero();
+    for (const auto& shape : shapes) c += shape.X_BS.translation();
+    c /= static_cast<double>(shapes.size());
+    double r = 0.0;
+    for (const auto& shape : shapes) {
+      Eigen::Vector3d sc;
+      double sr;
+      ShapeBound(shape, &sc, &sr);
+      r = std::max(r, (sc - c).norm() + sr);
+    }
+    bounds_[b] = {c, r};
+  }
+}
 
 void CollisionCost::BeginRollout() {
   min_distance_ = std::numeric_limits<double>::infinity();
   min_pair_.clear();
+  queries_ = skipped_ = 0;
 }
 
 double CollisionCost::StepCost(const StepContext& ctx, Eigen::Ref<Eigen::VectorXd> grad) {
-  collision_->ComputeDistances(*ctx.state, &distances_);
   const auto& pairs = collision_->pairs();
   double value = 0.0;
-  for (size_t p = 0; p < distances_.size(); ++p) {
-    const models::PairDistance& pd = distances_[p];
+  for (int p = 0; p < static_cast<int>(pairs.size()); ++p) {
+    const models::CollisionPair& pair = pairs[p];
+    const double theta = pair.threshold_m;
+    const Bound& ba = bounds_[pair.body_a];
+    const Bound& bb = bounds_[pair.body_b];
+    if (!exact_clearance_ && std::isfinite(ba.radius) && std::isfinite(bb.radius)) {
+      const double lower = (ctx.state->X_WB(pair.body_a) * ba.center_B -
+                            ctx.state->X_WB(pair.body_b) * bb.center_B)
+                               .norm() -
+                           ba.radius - bb.radius;
+      if (lower >= theta) {  // farther than the threshold: no cost, no gradient
+        ++skipped_;
+        if (lower < min_distance_) {
+          min_distance_ = lower;
+          min_pair_ = pair.name;
+        }
+        continue;
+      }
+    }
+    ++queries_;
+    const models::PairDistance pd = collision_->ComputeDistance(*ctx.state, p);
     if (pd.distance_m < min_distance_) {
       min_distance_ = pd.distance_m;
-      min_pair_ = pairs[p].name;
+      min_pair_ = pair.name;
     }
-    const double theta = pairs[p].threshold_m;
     if (pd.distance_m >= theta || theta <= 0.0) continue;
     // ((θ − d)/θ)² below the pair's threshold, integrated over time.
     const double s = (theta - pd.distance_m) / theta;
@@ -86,7 +150,9 @@ double CollisionCost::StepCost(const StepContext& ctx, Eigen::Ref<Eigen::VectorX
 }
 
 std::unique_ptr<CostTerm> CollisionCost::Clone() const {
-  return std::make_unique<CollisionCost>(collision_, weight_);
+  auto copy = std::make_unique<CollisionCost>(*this);
+  copy->state_ = models::CollisionState(*collision_);
+  return copy;
 }
 
 JointLimitCost::JointLimitCost(const models::KinematicModel& model, double margin_fraction,

@@ -234,7 +234,7 @@ PlanResult Plan(const PlanningProblem& problem, const PlannerOptions& options_in
     std::vector<std::unique_ptr<CostTerm>> terms;
     terms.push_back(std::make_unique<TargetCost>(scenario.task, problem.target_rows, problem.target,
                                                  problem.target_row_weights, options.weights.target));
-    terms.push_back(std::make_unique<CollisionCost>(collision, options.weights.collision));
+    terms.push_back(std::make_unique<CollisionCost>(model, collision, options.weights.collision));
     terms.push_back(std::make_unique<JointLimitCost>(model, options.joint_limit_margin,
                                                      options.weights.joint_limits,
                                                      options.controller.inverse_weights));
@@ -291,6 +291,8 @@ PlanResult Plan(const PlanningProblem& problem, const PlannerOptions& options_in
     bool converged = false;
     // RPROP (iRprop−) state
     Eigen::VectorXd step = Eigen::VectorXd::Constant(v.size(), options.rprop_initial_step);
+    Eigen::VectorXd last_move = Eigen::VectorXd::Zero(v.size());
+    double previous_cost = cost;
     // L-BFGS state
     std::deque<Eigen::VectorXd> S, Y;
     int iteration = 0;
@@ -304,18 +306,28 @@ PlanResult Plan(const PlanningProblem& problem, const PlannerOptions& options_in
         break;
       }
       if (options.optimizer == OptimizerType::kRprop) {
+        // iRprop+ (Igel & Hüsken): per-coordinate steps grow while the gradient keeps its sign
+        // and shrink when it flips; a flip after a cost increase takes that coordinate's last
+        // step back.
+        const bool worse = cost > previous_cost;
         for (int i = 0; i < v.size(); ++i) {
           const double s = g[i] * g_prev[i];
           if (s > 0.0) {
             step[i] = std::min(step[i] * 1.2, 0.2);
+            last_move[i] = g[i] > 0.0 ? -step[i] : step[i];
+            v[i] += last_move[i];
           } else if (s < 0.0) {
             step[i] = std::max(step[i] * 0.5, 1e-7);
+            if (worse) v[i] -= last_move[i];
+            last_move[i] = 0.0;
             g[i] = 0.0;
+          } else {
+            last_move[i] = g[i] > 0.0 ? -step[i] : (g[i] < 0.0 ? step[i] : 0.0);
+            v[i] += last_move[i];
           }
-          if (g[i] > 0.0) v[i] -= step[i];
-          if (g[i] < 0.0) v[i] += step[i];
         }
         g_prev = g;
+        previous_cost = cost;
         cost = objective.Value(v, true);
         objective.Gradient(&g);
       } else {
@@ -378,11 +390,11 @@ PlanResult Plan(const PlanningProblem& problem, const PlannerOptions& options_in
         best = v;
       }
       record(iteration, cost);
-      // Converged when the best cost fell by less than the tolerance over 5 iterations.
+      // Converged when the best cost fell by less than the tolerance over 10 iterations.
       const size_t h = result.history.size();
-      if (h > 6) {
+      if (h > 11) {
         double old_best = std::numeric_limits<double>::infinity();
-        for (size_t i = 0; i + 5 < h; ++i) old_best = std::min(old_best, result.history[i].total);
+        for (size_t i = 0; i + 10 < h; ++i) old_best = std::min(old_best, result.history[i].total);
         if (old_best - best_cost <= options.tolerance * std::max(1e-12, std::abs(old_best))) {
           converged = true;
           break;
@@ -390,13 +402,14 @@ PlanResult Plan(const PlanningProblem& problem, const PlannerOptions& options_in
       }
     }
     result.iterations = std::min(iteration, options.max_iterations);
-    // Final rollout of the best attractors.
+    // Final rollout of the best attractors, with every pair's distance for the true clearance.
+    auto* collision_term = static_cast<CollisionCost*>(rollout.terms()[1].get());
+    collision_term->set_exact_clearance(true);
     cost = objective.Value(best, false);
     result.cost = cost;
     result.term_values = rollout.term_values();
     result.attractors = objective.attractors.rightCols(K);
     result.q_trajectory = rollout.q_trajectory();
-    const auto* collision_term = static_cast<const CollisionCost*>(rollout.terms()[1].get());
     result.min_clearance_m = collision_term->min_distance();
     result.min_clearance_pair = collision_term->min_pair();
     const auto* target_term = static_cast<const TargetCost*>(rollout.terms()[0].get());

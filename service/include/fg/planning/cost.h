@@ -5,6 +5,7 @@
 /// the same interface.
 
 #include <Eigen/Core>
+#include <limits>
 #include <memory>
 #include <string>
 #include <vector>
@@ -72,26 +73,40 @@ class TargetCost : public CostTerm {
   double weight_;
 };
 
-/// g at every step: Σ_pairs weight · c(d), with c the collision model's one-sided penalty
-/// below each pair's threshold. Records the minimum signed distance over the rollout.
+/// g at every step: Σ_pairs weight · dt · ((θ − d)/θ)² below each pair's threshold θ.
+/// A broad phase skips pairs whose bounding spheres are farther apart than θ (they cost
+/// nothing); with exact_clearance() on, every pair is computed so that min_distance() is the
+/// true minimum signed distance over the rollout, else a lower bound where pairs were skipped.
 class CollisionCost : public CostTerm {
  public:
-  CollisionCost(std::shared_ptr<const models::CollisionModel> collision, double weight);
+  /// `model` gives the shapes for the broad phase; it is the model `collision` was built from.
+  CollisionCost(const models::KinematicModel& model,
+                std::shared_ptr<const models::CollisionModel> collision, double weight);
   std::string name() const override { return "collision"; }
   void BeginRollout() override;
   double StepCost(const StepContext& ctx, Eigen::Ref<Eigen::VectorXd> grad) override;
   std::unique_ptr<CostTerm> Clone() const override;
+  void set_exact_clearance(bool exact) { exact_clearance_ = exact; }
   double min_distance() const { return min_distance_; }
   const std::string& min_pair() const { return min_pair_; }
+  /// Pair distance queries made in the last rollout, and pairs the broad phase skipped.
+  int queries() const { return queries_; }
+  int skipped() const { return skipped_; }
 
  private:
+  struct Bound {
+    Eigen::Vector3d center_B = Eigen::Vector3d::Zero();
+    double radius = std::numeric_limits<double>::infinity();  // ∞: never skipped
+  };
   std::shared_ptr<const models::CollisionModel> collision_;
   models::CollisionState state_;
+  std::vector<Bound> bounds_;  // per body
   double weight_;
-  std::vector<models::PairDistance> distances_;
+  bool exact_clearance_ = false;
   Eigen::RowVectorXd pair_grad_;
   double min_distance_ = 0.0;
   std::string min_pair_;
+  int queries_ = 0, skipped_ = 0;
 };
 
 /// g at every step: joint-limit proximity, weight · Σ_i ((q_i − (u_i − m_i)) / m_i)² where a

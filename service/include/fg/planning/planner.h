@@ -33,11 +33,11 @@ struct PlannerOptions {
   double joint_limit_margin = 0.05;  ///< fraction of each range that counts as "near", (0, 0.5)
   OptimizerType optimizer = OptimizerType::kRprop;
   GradientMode gradient = GradientMode::kExact;
-  int max_iterations = 100;        ///< ≥ 1
-  /// Stop when the relative cost decrease over the last 5 iterations is below this, ≥ 0.
+  int max_iterations = 150;        ///< ≥ 1
+  /// Stop when the best cost fell by less than this fraction over the last 10 iterations, ≥ 0.
   double tolerance = 1e-4;
   double time_budget_s = 10.0;     ///< wall-clock limit; the best so far is returned, > 0
-  double rprop_initial_step = 0.01;  ///< RPROP initial step [m or rad], > 0
+  double rprop_initial_step = 0.005;  ///< RPROP initial step [m or rad], > 0
   bool IsValid(int num_dofs, std::string* why) const;
 };
 
