@@ -1,10 +1,9 @@
 #!/usr/bin/env bash
 # The main job, as far as the project has grown: load the paper's scenario (humanoid, table,
-# basket) at each placement and describe what was loaded. Later stages replace this with the
-# planner, and then with the full service + robot-sim + client demo.
+# basket), describe it, and plan the reach to the basket's top bar in-process. The full demo
+# (service + simulated robot + client over DDS) replaces this with the service issue.
 set -euo pipefail
 top=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
 bin="$top/build/bin"
-for placement in near far left; do
-  "$bin/fluentgrasp" models --scenario paper-basket --placement "$placement"
-done
+"$bin/fluentgrasp" models --scenario paper-basket --placement near
+"$bin/fluentgrasp" plan --scenario paper-basket --placement near
