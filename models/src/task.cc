@@ -16,11 +16,6 @@ Eigen::Matrix3d Skew(const Eigen::Vector3d& v) {
   return S;
 }
 
-double WrapAngle(double a) {
-  a = std::remainder(a, 2.0 * M_PI);  // into [−π, π]
-  return a <= -M_PI ? a + 2.0 * M_PI : a;
-}
-
 // Orthonormal u, v with u × v = w for a unit w: the camera's image axes for a view axis w.
 void ImageAxes(const Eigen::Vector3d& w, Eigen::Vector3d* u, Eigen::Vector3d* v) {
   Eigen::Vector3d e = Eigen::Vector3d::UnitX();
@@ -34,6 +29,11 @@ void ImageAxes(const Eigen::Vector3d& w, Eigen::Vector3d* u, Eigen::Vector3d* v)
 const char* kXyz[3] = {"x", "y", "z"};
 
 }  // namespace
+
+double WrapAngle(double a) {
+  a = std::remainder(a, 2.0 * M_PI);  // into [−π, π]
+  return a <= -M_PI ? a + 2.0 * M_PI : a;
+}
 
 const char* ToString(TaskType type) {
   switch (type) {

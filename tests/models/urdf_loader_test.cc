@@ -167,7 +167,9 @@ TEST(UrdfLoaderTest, MimicChainAndJointTypes) {
   }
   EXPECT_TRUE(continuous && prismatic && fixed && mimic);
   for (const Dof& d : model.dofs()) {
-    if (model.body(d.body).joint_type == JointType::kContinuous) EXPECT_FALSE(d.limited);
+    if (model.body(d.body).joint_type == JointType::kContinuous) {
+      EXPECT_FALSE(d.limited);
+    }
   }
 }
 

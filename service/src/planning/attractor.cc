@@ -58,4 +58,43 @@ Eigen::MatrixXd LinearAttractors(const Eigen::Ref<const Eigen::VectorXd>& x_star
   return X;
 }
 
+JointAttractor::JointAttractor(std::vector<int> dofs, double a, double b)
+    : dofs_(std::move(dofs)), a_(a), b_(b) {
+  FG_THROW_UNLESS(a_ > 0.0 && a_ <= 1.0 && b_ >= 0.0 && b_ < 1.0, "joint attractor gains a = ", a_,
+                  ", b = ", b_, " outside a ∈ (0, 1], b ∈ [0, 1)");
+  const int n = static_cast<int>(dofs_.size());
+  x_ = x_prev_ = goal_ = Eigen::VectorXd::Zero(n);
+}
+
+void JointAttractor::Reset(const Eigen::Ref<const Eigen::VectorXd>& q) {
+  for (size_t i = 0; i < dofs_.size(); ++i) {
+    FG_THROW_UNLESS(dofs_[i] >= 0 && dofs_[i] < q.size(), "joint attractor DoF ", dofs_[i],
+                    " outside a configuration of ", q.size());
+    x_[i] = q[dofs_[i]];
+  }
+  x_prev_ = x_;
+  goal_ = x_;
+}
+
+void JointAttractor::SetGoal(const Eigen::Ref<const Eigen::VectorXd>& goal) {
+  FG_THROW_UNLESS(goal.size() == x_.size(), "joint attractor goal has ", goal.size(),
+                  " values for ", x_.size(), " DoF");
+  FG_THROW_UNLESS(goal.allFinite(), "joint attractor goal is not finite");
+  goal_ = goal;
+}
+
+void JointAttractor::Step(Eigen::Ref<Eigen::VectorXd> q) {
+  // (A.4) on the joint coordinates
+  const Eigen::VectorXd next = x_ + a_ * (goal_ - x_) + b_ * (x_ - x_prev_);
+  x_prev_ = x_;
+  x_ = next;
+  for (size_t i = 0; i < dofs_.size(); ++i) q[dofs_[i]] = x_[i];
+}
+
+void JointAttractor::Hold(const Eigen::Ref<const Eigen::VectorXd>& q) {
+  for (size_t i = 0; i < dofs_.size(); ++i) x_[i] = q[dofs_[i]];
+  x_prev_ = x_;
+  goal_ = x_;
+}
+
 }  // namespace fg::planning

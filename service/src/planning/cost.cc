@@ -6,15 +6,6 @@
 #include "fg/models/error.h"
 
 namespace fg::planning {
-namespace {
-
-double WrapAngle(double a) {
-  a = std::remainder(a, 2.0 * M_PI);
-  return a <= -M_PI ? a + 2.0 * M_PI : a;
-}
-
-}  // namespace
-
 TargetCost::TargetCost(const models::TaskVector& task, std::vector<int> rows,
                        Eigen::VectorXd target, Eigen::VectorXd row_weights, double weight)
     : rows_(std::move(rows)), target_(std::move(target)), row_weights_(std::move(row_weights)),
@@ -42,7 +33,7 @@ double TargetCost::StepCost(const StepContext& ctx, Eigen::Ref<Eigen::VectorXd> 
   double value = 0.0;
   for (size_t i = 0; i < rows_.size(); ++i) {
     double r = (*ctx.x)[rows_[i]] - target_[i];
-    if (angular_[i]) r = WrapAngle(r);
+    if (angular_[i]) r = models::WrapAngle(r);
     residual_[i] = r;
     value += row_weights_[i] * r * r;
     if (ctx.need_gradient) grad += (2.0 * weight_ * row_weights_[i] * r) * ctx.J->row(rows_[i]).transpose();

@@ -23,6 +23,9 @@ enum class TaskType {
 };
 const char* ToString(TaskType type);
 
+/// An angle wrapped into (−π, π] [rad].
+double WrapAngle(double angle_rad);
+
 /// One task element. Build it with the factories; `reference` = 0 (the world) for absolute.
 struct TaskElement {
   TaskType type = TaskType::kPosition;

@@ -7,6 +7,7 @@
 #include <Eigen/Core>
 #include <cmath>
 #include <string>
+#include <vector>
 
 namespace fg::planning {
 
@@ -42,5 +43,29 @@ ReferenceWeights ReferenceAt(int t, int num_steps, int num_attractors);
 Eigen::MatrixXd LinearAttractors(const Eigen::Ref<const Eigen::VectorXd>& x_start,
                                  const Eigen::Ref<const Eigen::VectorXd>& x_goal,
                                  int num_attractors);
+
+/// The same attractor dynamics (A.4) on coordinates that are not driven through the inverse
+/// kinematics, e.g. the coupled finger DoF closing to a power grasp (paper §III: "the same
+/// attractor dynamics are applied to other controllers ... such as closing the fingers").
+class JointAttractor {
+ public:
+  /// `dofs` index the configuration; gains a, b as in AttractorOptions.
+  JointAttractor(std::vector<int> dofs, double a, double b);
+  /// Restarts from the coordinates' current values in q (at rest).
+  void Reset(const Eigen::Ref<const Eigen::VectorXd>& q);
+  /// Sets the goal, one value per DoF (e.g. the fully closed finger angle).
+  void SetGoal(const Eigen::Ref<const Eigen::VectorXd>& goal);
+  /// One step: x_{t+1} = x_t + a (goal − x_t) + b (x_t − x_{t−1}), written into q.
+  void Step(Eigen::Ref<Eigen::VectorXd> q);
+  /// Holds the coordinates where they are now (e.g. fingers stopped by contact).
+  void Hold(const Eigen::Ref<const Eigen::VectorXd>& q);
+  const std::vector<int>& dofs() const { return dofs_; }
+  const Eigen::VectorXd& state() const { return x_; }
+
+ private:
+  std::vector<int> dofs_;
+  double a_, b_;
+  Eigen::VectorXd x_, x_prev_, goal_;
+};
 
 }  // namespace fg::planning
