@@ -4,7 +4,6 @@
 #include <fcl/geometry/octree/octree.h>
 #include <fcl/geometry/shape/box.h>
 #include <fcl/geometry/shape/capsule.h>
-#include <fcl/geometry/shape/convex.h>
 #include <fcl/geometry/shape/cylinder.h>
 #include <fcl/geometry/shape/sphere.h>
 #include <fcl/math/bv/OBBRSS.h>
@@ -15,29 +14,36 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
-#include <exception>
 #include <set>
-#include <tuple>
 #include <unordered_map>
 #include <utility>
 
 #include "fg/models/error.h"
 
-// Notes on FCL 0.7.0 (Debian 12), from its issue tracker, confirmed by collision_test.cc:
+// Where FCL is used. This library computes exactly, itself: spheres, capsules and boxes among
+// each other; spheres and capsules against cylinders and closed convex meshes (apart and in
+// contact); boxes and convex meshes among each other; anything convex against an octree (down
+// the octree, cell by cell); and the contact of convex pairs with a cylinder (within an
+// inscribed prism's error). FCL (0.7.0, GST_INDEP) is left with: the separated distance of a
+// cylinder against a box, cylinder or convex mesh; non-convex meshes (its BVH); and an octree
+// against a non-convex mesh. What its issue tracker and collision_test.cc showed about it:
 //  - libccd's GJK misreports some box–box distances (fcl#508: two unit cubes 3 m apart give
-//    3.162); the independent GJK (GST_INDEP) does not. Only GST_INDEP is used here.
-//  - libccd's EPA (the signed-distance path) fails near touching contact (fcl#493, #495),
-//    and Debian builds libfcl with assertions on, so on some penetrating box and capsule pairs
-//    it aborts the process (ComputeVisiblePatch: isOutsidePolytopeFace). It is never called:
-//    penetration comes from collide() with GST_INDEP, whose EPA gives exact depths for convex
-//    pairs (convex meshes queried as fcl::Convex copies).
+//    3.162). The independent GJK does better but also stops short now and then: two boxes at
+//    0.0765 m came out at 0.0928 m, and right with the poses rounded at 1e-16. Both are upper
+//    bounds, so FCLUnsigned() takes the smaller of both argument orders.
+//  - libccd's EPA fails near touching contact (fcl#493, #495), and Debian builds libfcl with
+//    assertions on: on some penetrating box and capsule pairs it aborts the process
+//    (ComputeVisiblePatch: isOutsidePolytopeFace). Never called here.
+//  - The independent EPA's capsule depths are often far off (a fifth of random penetrating
+//    capsule pairs, by up to 0.2 m), its normals come in the first shape's local frame, and
+//    sphere–triangle contacts carry a negative depth. Its contacts are only used for
+//    non-convex meshes, by their depth's magnitude and the contact triangle's own normal.
 //  - With enable_signed_distance, meshes and octrees in contact report distance 0 or a depth
 //    from an arbitrary contact (fcl#221, #491), and the fallback can index contact −1
 //    (fcl#544). Signed distance is never requested.
-//  - Sphere–triangle contacts carry a negative penetration depth; the magnitude is used.
-//  - Mesh–sphere nearest points come back in the two objects' local frames (the
-//    sphere–triangle routine), other mesh–shape pairs in the world; the witness points of a
-//    mesh against a sphere or capsule are recomputed here, exactly, on the triangle FCL found.
+//  - Mesh–sphere nearest points come back in the two objects' local frames (the sphere–
+//    triangle routine), other mesh–shape pairs in the world; against spheres and capsules the
+//    witness points are recomputed here, exactly, on the triangle FCL found.
 //  - The order of the nearest points follows FCL's internal order, not the caller's, for
 //    octrees and shape–mesh (fcl#504); DistanceResult::o1 and Contact::o1 tell which is which.
 
@@ -63,20 +69,21 @@ enum class Kind { kSphere, kCapsule, kBox, kCylinder, kMesh, kOctree };
 struct Geometry {
   Kind kind = Kind::kSphere;
   int body = -1;
-  Isometry3d X_BG = Isometry3d::Identity();  // geometry frame G in body frame B
-  double radius = 0.0;                       // sphere, capsule, cylinder [m]
-  double half_length = 0.0;                  // capsule segment, cylinder height, halved [m]
-  Vector3d half_size = Vector3d::Zero();     // box [m]
-  Vector3d center_G = Vector3d::Zero();      // bounding sphere centre, in G [m]
-  double bound_radius = 0.0;                 // bounding sphere radius [m]
-  bool empty = false;                        // an octree without occupied cells
+  Isometry3d X_BG = Isometry3d::Identity();      // geometry frame G in body frame B
+  double radius = 0.0;                           // sphere, capsule, cylinder [m]
+  double half_length = 0.0;                      // capsule segment, cylinder height, halved [m]
+  Vector3d half_size = Vector3d::Zero();         // box [m]
+  Vector3d center_G = Vector3d::Zero();          // bounding sphere centre, in G [m]
+  double bound_radius = 0.0;                     // bounding sphere radius [m]
+  bool empty = false;                            // an octree without occupied cells
   std::shared_ptr<fcl::CollisionGeometryd> fcl;  // shape, BVHModel<OBBRSS> or OcTree
-  std::shared_ptr<fcl::Convexd> convex;          // closed convex meshes only
+  bool convex = false;                           // a closed convex mesh
   std::shared_ptr<const octomap::OcTree> octree;
   std::shared_ptr<const TriangleMesh> mesh;
-  std::vector<Eigen::Vector4d> planes_G;  // convex mesh faces: n·x ≤ w, as (n, w)
+  std::vector<Eigen::Vector4d> planes_G;    // convex mesh faces: n·x ≤ w, as (n, w)
   std::vector<Vector3d> face_normals_G;     // convex mesh: distinct face directions
   std::vector<Vector3d> edge_directions_G;  // convex mesh: distinct edge directions
+  std::vector<std::pair<int, int>> edges;   // convex mesh: vertex pairs of its edges
   std::string name;
 };
 
@@ -462,8 +469,8 @@ void EdgesAgainstBox(const Matrix3d& R_KE, const Vector3d& p_KE, const Vector3d&
     const Vector3d w = R_KE.col(k) * (2.0 * hE[k]);
     for (const double si : {-1.0, 1.0}) {
       for (const double sj : {-1.0, 1.0}) {
-        const Vector3d p0 = p_KE + R_KE.col(i) * (si * hE[i]) + R_KE.col(j) * (sj * hE[j]) -
-                            R_KE.col(k) * hE[k];
+        const Vector3d p0 =
+            p_KE + R_KE.col(i) * (si * hE[i]) + R_KE.col(j) * (sj * hE[j]) - R_KE.col(k) * hE[k];
         const double t = SegmentBoxParameter(p0, w, hK);
         const Vector3d s = p0 + t * w;
         const Vector3d b = s.cwiseMax(-hK).cwiseMin(hK);
@@ -735,9 +742,9 @@ Geometry MakeShapeGeometry(const Body& body, int index) {
       FG_THROW_UNLESS(shape.mesh != nullptr, what, " has no mesh");
       const TriangleMesh& mesh = *shape.mesh;
       const std::string source = mesh.source.empty() ? "" : " from '" + mesh.source + "'";
-      FG_THROW_UNLESS(!mesh.vertices.empty() && !mesh.triangles.empty(), what, ": the mesh",
-                      source, " has ", mesh.vertices.size(), " vertices and ",
-                      mesh.triangles.size(), " triangles");
+      FG_THROW_UNLESS(!mesh.vertices.empty() && !mesh.triangles.empty(), what, ": the mesh", source,
+                      " has ", mesh.vertices.size(), " vertices and ", mesh.triangles.size(),
+                      " triangles");
       const int nv = static_cast<int>(mesh.vertices.size());
       Eigen::AlignedBox3d box;
       for (const Vector3d& v : mesh.vertices) {
@@ -764,14 +771,7 @@ Geometry MakeShapeGeometry(const Body& body, int index) {
       bvh->endModel();
       g.fcl = bvh;
       if (ClosedConvex(mesh, &g.planes_G)) {
-        auto vertices = std::make_shared<std::vector<Vector3d>>(mesh.vertices);
-        auto faces = std::make_shared<std::vector<int>>();
-        faces->reserve(4 * mesh.triangles.size());
-        for (const Eigen::Vector3i& t : mesh.triangles) {
-          faces->insert(faces->end(), {3, t[0], t[1], t[2]});
-        }
-        g.convex = std::make_shared<fcl::Convexd>(
-            vertices, static_cast<int>(mesh.triangles.size()), faces);
+        g.convex = true;
         // Distinct face and edge directions (up to sign), the separating-axis candidates.
         auto add_direction = [](std::vector<Vector3d>* list, const Vector3d& u) {
           for (const Vector3d& v : *list) {
@@ -782,10 +782,22 @@ Geometry MakeShapeGeometry(const Body& body, int index) {
         for (const Eigen::Vector4d& plane : g.planes_G) {
           add_direction(&g.face_normals_G, plane.head<3>());
         }
-        for (const Eigen::Vector3i& t : mesh.triangles) {
+        // Edges between coplanar triangles (the diagonals of a triangulated face) are not
+        // edges of the polytope; keep the others, once each.
+        std::unordered_map<std::uint64_t, int> first_face;
+        for (int f = 0; f < static_cast<int>(mesh.triangles.size()); ++f) {
+          const Eigen::Vector3i& t = mesh.triangles[f];
           for (int k = 0; k < 3; ++k) {
-            const Vector3d e = mesh.vertices[t[(k + 1) % 3]] - mesh.vertices[t[k]];
-            if (e.norm() > 0.0) add_direction(&g.edge_directions_G, e.normalized());
+            const int i = std::min(t[k], t[(k + 1) % 3]);
+            const int j = std::max(t[k], t[(k + 1) % 3]);
+            const std::uint64_t key = (static_cast<std::uint64_t>(i) << 32) | j;
+            const auto [it, first] = first_face.emplace(key, f);
+            if (first) continue;
+            const Vector3d n0 = g.planes_G[it->second].head<3>();
+            const Vector3d n1 = g.planes_G[f].head<3>();
+            if (n0.dot(n1) > 1.0 - 1e-12) continue;
+            g.edges.emplace_back(i, j);
+            add_direction(&g.edge_directions_G, (mesh.vertices[j] - mesh.vertices[i]).normalized());
           }
         }
       } else {
@@ -802,7 +814,7 @@ Geometry MakeShapeGeometry(const Body& body, int index) {
 
 bool IsConvex(const Geometry& g) {
   return g.kind == Kind::kSphere || g.kind == Kind::kCapsule || g.kind == Kind::kBox ||
-         g.kind == Kind::kCylinder || (g.kind == Kind::kMesh && g.convex != nullptr);
+         g.kind == Kind::kCylinder || (g.kind == Kind::kMesh && g.convex);
 }
 
 // The point of convex g (pose X_WG) that is extreme in direction v (world); where that is an
@@ -878,8 +890,7 @@ Vector3d ViewSupport(const View& v, const Vector3d& n, bool prism, const Vector3
     const double a = n.dot(axis);
     double z = a > 1e-9 ? g.half_length : -g.half_length;
     if (std::abs(a) <= 1e-9) {
-      z = std::min(g.half_length,
-                   std::max(-g.half_length, axis.dot(target - v.X.translation())));
+      z = std::min(g.half_length, std::max(-g.half_length, axis.dot(target - v.X.translation())));
     }
     return v.X.translation() + z * axis;
   }
@@ -942,11 +953,16 @@ void ForEachEdge(const View& v, F f) {
 
 long NumEdges(const View& v) {
   switch (v.g->kind) {
-    case Kind::kBox: return 3;
-    case Kind::kMesh: return static_cast<long>(v.g->edge_directions_G.size());
-    case Kind::kCylinder: return kPrismSides / 2 + 1;
-    case Kind::kCapsule: return v.g->half_length > 0.0 ? 1 : 0;
-    default: return 0;
+    case Kind::kBox:
+      return 3;
+    case Kind::kMesh:
+      return static_cast<long>(v.g->edge_directions_G.size());
+    case Kind::kCylinder:
+      return kPrismSides / 2 + 1;
+    case Kind::kCapsule:
+      return v.g->half_length > 0.0 ? 1 : 0;
+    default:
+      return 0;
   }
 }
 
@@ -1006,6 +1022,131 @@ double LeastOverlap(const View& a, const View& b, Vector3d* best_n) {
   best = ViewOverlap(a, b, *best_n, false);  // the exact shapes
   if (cylinder || !crosses) RefineDirection(a, b, best_n, &best);
   return best;
+}
+
+// The support feature of a view in direction n (world, unit): a vertex (p0 = p1), an edge
+// [p0, p1], or a face, given by its point nearest `target` (p0 = p1, face = true).
+struct Feature {
+  Vector3d p0 = Vector3d::Zero();
+  Vector3d p1 = Vector3d::Zero();
+  bool face = false;
+  bool edge() const { return !face && (p1 - p0).squaredNorm() > 0.0; }
+};
+
+Feature SupportFeature(const View& v, const Vector3d& n, const Vector3d& target) {
+  constexpr double kFlat = 1e-9;
+  const Geometry& g = *v.g;
+  const Matrix3d R = v.X.linear();
+  const Vector3d w = R.transpose() * n;
+  Feature f;
+  auto free_axes_box = [&](const Vector3d& h) {
+    // Coordinates fixed by the sign of w, free ones span the feature.
+    Vector3d x;
+    int free_count = 0, free_axis = -1;
+    const Vector3d t = R.transpose() * (target - v.X.translation());
+    for (int k = 0; k < 3; ++k) {
+      if (w[k] > kFlat) {
+        x[k] = h[k];
+      } else if (w[k] < -kFlat) {
+        x[k] = -h[k];
+      } else {
+        x[k] = std::min(h[k], std::max(-h[k], t[k]));
+        ++free_count;
+        free_axis = k;
+      }
+    }
+    f.p0 = f.p1 = v.X * x;
+    if (free_count == 1) {
+      Vector3d x0 = x, x1 = x;
+      x0[free_axis] = -h[free_axis];
+      x1[free_axis] = h[free_axis];
+      f.p0 = v.X * x0;
+      f.p1 = v.X * x1;
+    } else if (free_count > 1) {
+      f.face = true;
+    }
+  };
+  if (IsSwept(g)) {
+    // The core: an end, or the whole segment where it is square to n.
+    const Vector3d axis = R.col(2) * g.half_length;
+    if (std::abs(w.z()) <= kFlat && g.half_length > 0.0) {
+      f.p0 = v.X.translation() - axis;
+      f.p1 = v.X.translation() + axis;
+    } else {
+      f.p0 = f.p1 = v.X.translation() + (w.z() > 0.0 ? axis : Vector3d(-axis));
+    }
+    return f;
+  }
+  switch (g.kind) {
+    case Kind::kBox:
+      free_axes_box(g.half_size);
+      break;
+    case Kind::kCylinder: {
+      f.p0 = f.p1 = Support(g, v.X, n, target);
+      const double radial = std::hypot(w.x(), w.y());
+      if (radial <= kFlat) {
+        f.face = true;  // a cap
+      } else if (std::abs(w.z()) <= kFlat) {
+        const Vector3d rim = (g.radius / radial) * Vector3d(w.x(), w.y(), 0.0);  // a side line
+        f.p0 = v.X * Vector3d(rim.x(), rim.y(), -g.half_length);
+        f.p1 = v.X * Vector3d(rim.x(), rim.y(), g.half_length);
+      }
+      break;
+    }
+    case Kind::kMesh: {
+      // The vertices within rounding of the support: one, two (an edge) or more (a face).
+      double best = -kInf;
+      for (const Vector3d& vertex : g.mesh->vertices) best = std::max(best, vertex.dot(w));
+      const double tol = 1e-9 * (1.0 + g.bound_radius);
+      int count = 0;
+      Vector3d sum = Vector3d::Zero();
+      for (const Vector3d& vertex : g.mesh->vertices) {
+        if (vertex.dot(w) < best - tol) continue;
+        if (count == 0) f.p0 = v.X * vertex;
+        if (count == 1) f.p1 = v.X * vertex;
+        sum += vertex;
+        ++count;
+      }
+      if (count == 1) f.p1 = f.p0;
+      if (count > 2) {
+        f.face = true;
+        f.p0 = f.p1 = v.X * Vector3d(sum / count);
+      }
+      break;
+    }
+    default:
+      f.p0 = f.p1 = v.X.translation();
+  }
+  return f;
+}
+
+// Witness points of a penetration of depth o along n (from B toward A): on the support
+// features of A (toward −n) and B (toward n), on one line along n, and for an edge–edge
+// contact at the edges' closest points, so that ∂d/∂q = nᵀ(J_A p_A − J_B p_B) holds.
+void PenetrationWitness(const View& a, const View& b, const Vector3d& n, double o, Vector3d* p_A,
+                        Vector3d* p_B) {
+  const Feature fa = SupportFeature(a, -n, b.X * b.g->center_G);
+  const Feature fb = SupportFeature(b, n, a.X * a.g->center_G);
+  if (!fb.face && !fb.edge()) {
+    *p_B = fb.p0;
+    *p_A = *p_B - o * n;
+    return;
+  }
+  if (!fa.face && !fa.edge()) {
+    *p_A = fa.p0;
+  } else if (fa.edge() && fb.edge() &&
+             (fa.p1 - fa.p0).cross(fb.p1 - fb.p0).norm() >
+                 1e-9 * (fa.p1 - fa.p0).norm() * (fb.p1 - fb.p0).norm()) {
+    Vector3d c_b;
+    ClosestSegmentSegment(fa.p0, fa.p1, fb.p0, fb.p1, p_A, &c_b);
+  } else if (fa.edge()) {
+    // A's edge against B's face (or a parallel edge): its point nearest B's feature.
+    Vector3d c_b;
+    ClosestSegmentSegment(fa.p0, fa.p1, fb.p0, fb.p1, p_A, &c_b);
+  } else {
+    *p_A = fa.p0;
+  }
+  *p_B = *p_A + o * n;
 }
 
 // Golden-section minimum over t ∈ [0, 1] of a convex function.
@@ -1093,7 +1234,7 @@ double SegmentConvexDistance(const Vector3d& p0, const Vector3d& p1, const Geome
 Result ConvexContact(const Geometry& A, const Isometry3d& X_WA, const Geometry& B,
                      const Isometry3d& X_WB) {
   Result r;
-  r.method = DistanceMethod::kFcl;
+  r.method = DistanceMethod::kAnalytic;
   if (IsSwept(A) || IsSwept(B)) {
     const bool a_swept = IsSwept(A);
     const Geometry& S = a_swept ? A : B;
@@ -1131,11 +1272,13 @@ Result ConvexContact(const Geometry& A, const Isometry3d& X_WA, const Geometry& 
       const View x_view{&X, X_WX};
       Vector3d n;
       const double o = LeastOverlap(core_view, x_view, &n);
-      const Vector3d c = ViewSupport(core_view, -n, false, X_WX.translation());
+      if (X.kind == Kind::kCylinder) r.method = DistanceMethod::kEstimate;
+      Vector3d c, c_X;
+      PenetrationWitness(core_view, x_view, n, o, &c, &c_X);
       r.n = n;
       r.d = -o - S.radius;
       r.p_A = c - S.radius * n;
-      r.p_B = c + o * n;
+      r.p_B = c_X;
     }
     return a_swept ? r : Flipped(r);
   }
@@ -1143,10 +1286,10 @@ Result ConvexContact(const Geometry& A, const Isometry3d& X_WA, const Geometry& 
   const View b{&B, X_WB};
   Vector3d n;
   const double o = LeastOverlap(a, b, &n);
+  if (A.kind == Kind::kCylinder || B.kind == Kind::kCylinder) r.method = DistanceMethod::kEstimate;
   r.n = n;
   r.d = -o;
-  r.p_A = Support(A, X_WA, -n, X_WB * B.center_G);
-  r.p_B = r.p_A + o * n;
+  PenetrationWitness(a, b, n, o, &r.p_A, &r.p_B);
   return r;
 }
 
@@ -1217,49 +1360,281 @@ Vector3d FallbackNormal(const Geometry& A, const Isometry3d& X_WA, const Geometr
   return norm > kTouch_m ? Vector3d(v / norm) : Vector3d::UnitZ();
 }
 
-// Convex geometry X (body A) against the occupied cells of octree O (body B) near it, cell by
-// cell with the exact routines: the deepest cell decides. An estimate of the penetration of
-// the union of cells, exact while only one cell is entered.
-Result OctreeCells(const Geometry& X, const Isometry3d& X_WX, const Geometry& O,
-                   const Isometry3d& X_WO) {
-  const octomap::OcTree& tree = *O.octree;
-  const Vector3d c = X_WO.inverse() * (X_WX * X.center_G);
-  const double reach = X.bound_radius + 1e-9;
-  const octomap::point3d lo(static_cast<float>(c.x() - reach), static_cast<float>(c.y() - reach),
-                            static_cast<float>(c.z() - reach));
-  const octomap::point3d hi(static_cast<float>(c.x() + reach), static_cast<float>(c.y() + reach),
-                            static_cast<float>(c.z() + reach));
-  Geometry cell;
-  cell.kind = Kind::kBox;
-  Result best;
-  for (auto it = tree.begin_leafs_bbx(lo, hi), end = tree.end_leafs_bbx(); it != end; ++it) {
-    if (!tree.isNodeOccupied(*it)) continue;
-    const octomap::point3d p = it.getCoordinate();
-    const double half = 0.5 * it.getSize();
-    cell.half_size.setConstant(half);
-    cell.bound_radius = half * std::sqrt(3.0);
-    const Isometry3d X_WC = X_WO * Eigen::Translation3d(p.x(), p.y(), p.z());
-    const Result r = (IsSwept(X) || X.kind == Kind::kBox) ? GeometryDistance(X, X_WX, cell, X_WC)
-                                                           : ConvexContact(X, X_WX, cell, X_WC);
-    if (r.d < best.d) best = r;
+// Convex geometry X (body A) against the occupied cells of octree O (body B), by branch and
+// bound down the octree: a node's box bounds the distance to every cell in it, children are
+// visited nearest first, and nodes no nearer than the best so far are skipped. Each cell is a
+// box for this library's routines. Apart, that is the exact distance to the union of cells; in
+// contact the deepest cell decides, an estimate of the penetration of the union (exact while
+// one cell is entered). Does not allocate.
+class OctreeSearch {
+ public:
+  OctreeSearch(const Geometry& X, const Isometry3d& X_WX, const Geometry& O, const Isometry3d& X_WO)
+      : X_(X),
+        X_WX_(X_WX),
+        O_(O),
+        X_WO_(X_WO),
+        tree_(*O.octree),
+        exact_bound_(IsSwept(X) || X.kind == Kind::kBox),
+        centre_O_(X_WO.inverse() * (X_WX * X.center_G)) {
+    cell_.kind = Kind::kBox;
+    cell_.fcl = std::shared_ptr<fcl::CollisionGeometryd>(std::shared_ptr<void>(), &fcl_box_);
   }
-  best.method = DistanceMethod::kEstimate;
+
+  Result Run() {
+    const octomap::OcTreeNode* root = tree_.getRoot();
+    if (root != nullptr) Visit(root, Vector3d::Zero(), 0.5 * tree_.getNodeSize(0));
+    if (best_.d < 0.0) best_.method = DistanceMethod::kEstimate;
+    return best_;
+  }
+
+ private:
+  // The node's box (centre c in O, half size h) as a cell geometry, and a lower bound on the
+  // distance from X to anything in it.
+  double Bound(const Vector3d& c, double h) {
+    if (exact_bound_) return Distance(c, h).d;
+    const double outside =
+        ((centre_O_ - c).cwiseAbs() - Vector3d::Constant(h)).cwiseMax(0.0).norm();
+    return outside - X_.bound_radius;
+  }
+
+  Result Distance(const Vector3d& c, double h) {
+    cell_.half_size.setConstant(h);
+    cell_.bound_radius = h * std::sqrt(3.0);
+    fcl_box_.side.setConstant(2.0 * h);
+    return GeometryDistance(X_, X_WX_, cell_, X_WO_ * Eigen::Translation3d(c));
+  }
+
+  void Visit(const octomap::OcTreeNode* node, const Vector3d& c, double h) {
+    if (!tree_.isNodeOccupied(node)) return;  // inner nodes hold their children's maximum
+    if (!tree_.nodeHasChildren(node)) {
+      const Result r = Distance(c, h);
+      if (r.d < best_.d) best_ = r;
+      return;
+    }
+    // Children nearest first.
+    const octomap::OcTreeNode* child[8];
+    Vector3d centre[8];
+    double bound[8];
+    int order[8];
+    int count = 0;
+    for (unsigned i = 0; i < 8; ++i) {
+      if (!tree_.nodeChildExists(node, i)) continue;
+      child[count] = tree_.getNodeChild(node, i);
+      if (!tree_.isNodeOccupied(child[count])) continue;
+      centre[count] = c + 0.5 * h * Vector3d(i & 1 ? 1 : -1, i & 2 ? 1 : -1, i & 4 ? 1 : -1);
+      bound[count] = Bound(centre[count], 0.5 * h);
+      order[count] = count;
+      ++count;
+    }
+    for (int k = 1; k < count; ++k) {  // insertion sort of at most 8
+      for (int j = k; j > 0 && bound[order[j]] < bound[order[j - 1]]; --j) {
+        std::swap(order[j], order[j - 1]);
+      }
+    }
+    for (int k = 0; k < count; ++k) {
+      const int i = order[k];
+      if (bound[i] >= best_.d) break;
+      Visit(child[i], centre[i], 0.5 * h);
+    }
+  }
+
+  const Geometry& X_;
+  const Isometry3d& X_WX_;
+  const Geometry& O_;
+  const Isometry3d& X_WO_;
+  const octomap::OcTree& tree_;
+  const bool exact_bound_;   // the node-box distance is cheap and exact: use it as the bound
+  const Vector3d centre_O_;  // X's bounding-sphere centre in O
+  fcl::Boxd fcl_box_{1.0, 1.0, 1.0};
+  Geometry cell_;
+  Result best_;
+};
+
+// FCL's unsigned distance: the smaller of both argument orders. Each is an upper bound (its
+// points lie on the shapes), but the independent GJK occasionally stops short: two boxes were
+// seen 0.0928 m apart by FCL, 0.0765 m in truth, and right again with the poses rounded at
+// 1e-16; the reversed query fails independently.
+struct FclApart {
+  double d = kInf;
+  Vector3d q_A = Vector3d::Zero();
+  Vector3d q_B = Vector3d::Zero();
+  std::intptr_t part_A = -1;  // triangle index, for meshes
+  std::intptr_t part_B = -1;
+};
+
+FclApart FclUnsigned(const Geometry& A, const Isometry3d& X_WA, const Geometry& B,
+                     const Isometry3d& X_WB) {
+  FclApart best;
+  const fcl::DistanceRequestd request(true, false, 0.0, 0.0, kFclTolerance, fcl::GST_INDEP);
+  for (const bool a_first : {true, false}) {
+    fcl::DistanceResultd result;
+    if (a_first) {
+      fcl::distance(A.fcl.get(), X_WA, B.fcl.get(), X_WB, request, result);
+    } else {
+      fcl::distance(B.fcl.get(), X_WB, A.fcl.get(), X_WA, request, result);
+    }
+    if (!(result.min_distance < best.d)) continue;
+    const bool first_is_a = result.o1 == A.fcl.get();  // FCL may reorder (fcl#504)
+    best.d = result.min_distance;
+    best.q_A = result.nearest_points[first_is_a ? 0 : 1];
+    best.q_B = result.nearest_points[first_is_a ? 1 : 0];
+    best.part_A = first_is_a ? result.b1 : result.b2;
+    best.part_B = first_is_a ? result.b2 : result.b1;
+  }
   return best;
+}
+
+Result ApartResult(const FclApart& f, const Geometry& A, const Isometry3d& X_WA, const Geometry& B,
+                   const Isometry3d& X_WB) {
+  Result r;
+  r.method = DistanceMethod::kFcl;
+  r.d = f.d;
+  r.p_A = f.q_A;
+  r.p_B = f.q_B;
+  const Vector3d v = f.q_A - f.q_B;
+  const double norm = v.norm();
+  r.n = norm > 0.5 * r.d ? Vector3d(v / norm) : FallbackNormal(A, X_WA, B, X_WB);
+  return r;
+}
+
+// Segment [p0, p1] (world) against a box or convex mesh: its distance, with s on the segment
+// and q on the polytope (0 where they meet).
+double SegmentPolytopeDistance(const Vector3d& p0, const Vector3d& p1, const Geometry& P,
+                               const Isometry3d& X_WP, Vector3d* s, Vector3d* q) {
+  if (P.kind == Kind::kMesh) return SegmentConvexDistance(p0, p1, P, X_WP, s, q);
+  const Isometry3d X_PW = X_WP.inverse();
+  const Vector3d a = X_PW * p0;
+  const Vector3d w = X_PW * p1 - a;
+  const Vector3d s_P = a + SegmentBoxParameter(a, w, P.half_size) * w;
+  const Vector3d q_P = s_P.cwiseMax(-P.half_size).cwiseMin(P.half_size);
+  *s = X_WP * s_P;
+  *q = X_WP * q_P;
+  return (s_P - q_P).norm();
+}
+
+// Calls f(end0, end1) (world) for every edge of a box or convex mesh.
+template <typename F>
+void ForEachEdgeSegment(const Geometry& P, const Isometry3d& X_WP, F f) {
+  if (P.kind == Kind::kMesh) {
+    for (const auto& [i, j] : P.edges) f(X_WP * P.mesh->vertices[i], X_WP * P.mesh->vertices[j]);
+    return;
+  }
+  const Vector3d& h = P.half_size;
+  for (int k = 0; k < 3; ++k) {
+    const int i = (k + 1) % 3;
+    const int j = (k + 2) % 3;
+    for (const double si : {-1.0, 1.0}) {
+      for (const double sj : {-1.0, 1.0}) {
+        Vector3d e0;
+        e0[i] = si * h[i];
+        e0[j] = sj * h[j];
+        e0[k] = -h[k];
+        Vector3d e1 = e0;
+        e1[k] = h[k];
+        f(X_WP * e0, X_WP * e1);
+      }
+    }
+  }
+}
+
+// Two convex polytopes (boxes, convex meshes) apart: the least distance of the edges of each
+// to the other (a closest pair always has a point on an edge). False if they meet.
+bool PolytopesApart(const Geometry& A, const Isometry3d& X_WA, const Geometry& B,
+                    const Isometry3d& X_WB, Result* r) {
+  ClosestPairs closest;
+  ForEachEdgeSegment(A, X_WA, [&](const Vector3d& e0, const Vector3d& e1) {
+    Vector3d s = e0, q = e0;
+    const double d = SegmentPolytopeDistance(e0, e1, B, X_WB, &s, &q);
+    closest.Add(d * d, s, q);
+  });
+  ForEachEdgeSegment(B, X_WB, [&](const Vector3d& e0, const Vector3d& e1) {
+    Vector3d s = e0, q = e0;
+    const double d = SegmentPolytopeDistance(e0, e1, A, X_WA, &s, &q);
+    closest.Add(d * d, q, s);
+  });
+  if (!(closest.best > kTouch_m * kTouch_m)) return false;
+  r->method = DistanceMethod::kAnalytic;
+  r->p_A = closest.sum_A / closest.count;
+  r->p_B = closest.sum_B / closest.count;
+  r->d = (r->p_A - r->p_B).norm();
+  r->n = (r->p_A - r->p_B) / r->d;
+  return true;
+}
+
+// The point of convex geometry g (box, cylinder or convex mesh) nearest p (world).
+Vector3d ClosestPoint(const Geometry& g, const Isometry3d& X_WG, const Vector3d& p) {
+  const Vector3d p_G = X_WG.inverse() * p;
+  if (g.kind == Kind::kBox)
+    return X_WG * Vector3d(p_G.cwiseMax(-g.half_size).cwiseMin(g.half_size));
+  if (g.kind == Kind::kCylinder) {
+    Vector3d q;
+    PointCylinder(p_G, g.radius, g.half_length, &q);
+    return X_WG * q;
+  }
+  bool inside = true;
+  for (const Eigen::Vector4d& plane : g.planes_G) {
+    inside = inside && plane.head<3>().dot(p_G) <= plane[3];
+  }
+  if (inside) return p;
+  double best = kInf;
+  Vector3d q_best = p_G;
+  for (const Eigen::Vector3i& t : g.mesh->triangles) {
+    const Vector3d q = ClosestPointTriangle(p_G, g.mesh->vertices[t[0]], g.mesh->vertices[t[1]],
+                                            g.mesh->vertices[t[2]]);
+    if ((q - p_G).squaredNorm() < best) {
+      best = (q - p_G).squaredNorm();
+      q_best = q;
+    }
+  }
+  return X_WG * q_best;
+}
+
+// Polishes a pair of points of two convex geometries apart toward their closest pair by
+// alternating projections (each step can only shorten the distance): FCL's GJK witness points
+// are good to about 1e-6 m only, and its distance occasionally long.
+void AlternatingProjections(const Geometry& A, const Isometry3d& X_WA, const Geometry& B,
+                            const Isometry3d& X_WB, Vector3d* p_A, Vector3d* p_B) {
+  double d = (*p_A - *p_B).norm();
+  for (int i = 0; i < 100; ++i) {
+    const Vector3d a = ClosestPoint(A, X_WA, *p_B);
+    const Vector3d b = ClosestPoint(B, X_WB, a);
+    const double next = (a - b).norm();
+    if (!(next < d)) break;
+    const bool done = d - next < 1e-15;
+    *p_A = a;
+    *p_B = b;
+    d = next;
+    if (done) break;
+  }
 }
 
 Result FclDistance(const Geometry& A, const Isometry3d& X_WA, const Geometry& B,
                    const Isometry3d& X_WB) {
-  // 1. Unsigned distance (with nearest points) by the independent GJK.
-  fcl::DistanceRequestd request(true, false, 0.0, 0.0, kFclTolerance, fcl::GST_INDEP);
-  fcl::DistanceResultd result;
-  fcl::distance(A.fcl.get(), X_WA, B.fcl.get(), X_WB, request, result);
-  const bool a_first = result.o1 == A.fcl.get();
-  const Vector3d& q_A = result.nearest_points[a_first ? 0 : 1];
-  const Vector3d& q_B = result.nearest_points[a_first ? 1 : 0];
-  const std::intptr_t part_A = a_first ? result.b1 : result.b2;  // triangle, for meshes
-  const std::intptr_t part_B = a_first ? result.b2 : result.b1;
+  // Convex pairs (one a cylinder or a convex mesh): in this library where it can be exact.
+  if (IsConvex(A) && IsConvex(B)) {
+    if (IsSwept(A) || IsSwept(B)) return ConvexContact(A, X_WA, B, X_WB);
+    if (A.kind != Kind::kCylinder && B.kind != Kind::kCylinder) {
+      Result r;
+      return PolytopesApart(A, X_WA, B, X_WB, &r) ? r : ConvexContact(A, X_WA, B, X_WB);
+    }
+    FclApart f = FclUnsigned(A, X_WA, B, X_WB);
+    if (!(f.d > kTouch_m)) return ConvexContact(A, X_WA, B, X_WB);
+    AlternatingProjections(A, X_WA, B, X_WB, &f.q_A, &f.q_B);
+    f.d = (f.q_A - f.q_B).norm();
+    return f.d > kTouch_m ? ApartResult(f, A, X_WA, B, X_WB) : ConvexContact(A, X_WA, B, X_WB);
+  }
+  // An octree against a convex geometry: down the tree, cell by cell.
+  if (B.kind == Kind::kOctree && IsConvex(A)) return OctreeSearch(A, X_WA, B, X_WB).Run();
+  if (A.kind == Kind::kOctree && IsConvex(B)) return Flipped(OctreeSearch(B, X_WB, A, X_WA).Run());
+
+  // Non-convex meshes (and octrees against them): FCL's BVH distance, witness points recomputed
+  // on FCL's triangle against spheres and capsules.
+  const FclApart f = FclUnsigned(A, X_WA, B, X_WB);
+  const Vector3d& q_A = f.q_A;
+  const std::intptr_t part_A = f.part_A;
+  const std::intptr_t part_B = f.part_B;
   const bool inside = ContainsPointOf(A, X_WA, B, X_WB) || ContainsPointOf(B, X_WB, A, X_WA);
-  if (result.min_distance > kTouch_m && !inside) {
+  if (f.d > kTouch_m && !inside) {
     Result r;
     if (A.kind == Kind::kMesh && IsSwept(B) && SweptTriangle(B, X_WB, A, X_WA, part_A, &r)) {
       return Flipped(r);
@@ -1267,20 +1642,8 @@ Result FclDistance(const Geometry& A, const Isometry3d& X_WA, const Geometry& B,
     if (B.kind == Kind::kMesh && IsSwept(A) && SweptTriangle(A, X_WA, B, X_WB, part_B, &r)) {
       return r;
     }
-    r.method = DistanceMethod::kFcl;
-    r.d = result.min_distance;
-    r.p_A = q_A;
-    r.p_B = q_B;
-    const Vector3d v = q_A - q_B;
-    const double norm = v.norm();
-    r.n = norm > 0.5 * r.d ? Vector3d(v / norm) : FallbackNormal(A, X_WA, B, X_WB);
-    return r;
+    return ApartResult(f, A, X_WA, B, X_WB);
   }
-
-  // 2. In contact. FCL's penetration output is not used as it comes (see the notes).
-  if (IsConvex(A) && IsConvex(B)) return ConvexContact(A, X_WA, B, X_WB);
-  if (B.kind == Kind::kOctree && IsConvex(A)) return OctreeCells(A, X_WA, B, X_WB);
-  if (A.kind == Kind::kOctree && IsConvex(B)) return Flipped(OctreeCells(B, X_WB, A, X_WA));
 
   // A non-convex mesh (or an octree against one): FCL's contacts.
   fcl::CollisionRequestd collision_request(kMaxContacts, true, 1, false, true, fcl::GST_INDEP,
@@ -1378,10 +1741,14 @@ Result GeometryDistance(const Geometry& A, const Isometry3d& X_WA, const Geometr
 
 const char* ToString(DistanceMethod method) {
   switch (method) {
-    case DistanceMethod::kNone: return "none";
-    case DistanceMethod::kAnalytic: return "analytic";
-    case DistanceMethod::kFcl: return "fcl";
-    case DistanceMethod::kEstimate: return "estimate";
+    case DistanceMethod::kNone:
+      return "none";
+    case DistanceMethod::kAnalytic:
+      return "analytic";
+    case DistanceMethod::kFcl:
+      return "fcl";
+    case DistanceMethod::kEstimate:
+      return "estimate";
   }
   return "?";
 }
@@ -1417,8 +1784,7 @@ std::vector<CollisionPair> MakePairs(const KinematicModel& model,
   for (const int a : a_index) {
     for (const int b : b_index) {
       if (a == b || !seen.insert({std::min(a, b), std::max(a, b)}).second) continue;
-      pairs.push_back(
-          {a, b, threshold_m, model.body(a).name + "/" + model.body(b).name});
+      pairs.push_back({a, b, threshold_m, model.body(a).name + "/" + model.body(b).name});
     }
   }
   return pairs;
@@ -1433,11 +1799,10 @@ struct CollisionModel::Impl {
 
   void CheckState(const KinematicState& kin) const {
     const KinematicModel& model = kin.model();
-    FG_THROW_UNLESS(model.num_bodies() == static_cast<int>(body_names.size()) &&
-                        model.num_dofs() == num_dofs,
-                    "the kinematic state is of a model with ", model.num_bodies(),
-                    " bodies and ", model.num_dofs(), " DoFs; the collision model has ",
-                    body_names.size(), " and ", num_dofs);
+    FG_THROW_UNLESS(
+        model.num_bodies() == static_cast<int>(body_names.size()) && model.num_dofs() == num_dofs,
+        "the kinematic state is of a model with ", model.num_bodies(), " bodies and ",
+        model.num_dofs(), " DoFs; the collision model has ", body_names.size(), " and ", num_dofs);
   }
 
   PairDistance Compute(const KinematicState& kin, int pair_index) const {
@@ -1459,8 +1824,8 @@ struct CollisionModel::Impl {
         const Isometry3d X_WB = X_WBb * B.X_BG;
         if (prune) {
           // Bounding spheres give a lower bound; skip what cannot beat the best so far.
-          const double lower = (X_WA * A.center_G - X_WB * B.center_G).norm() -
-                               A.bound_radius - B.bound_radius;
+          const double lower =
+              (X_WA * A.center_G - X_WB * B.center_G).norm() - A.bound_radius - B.bound_radius;
           if (lower >= best.distance_m) continue;
         }
         const Result r = GeometryDistance(A, X_WA, B, X_WB);
@@ -1560,16 +1925,16 @@ void CollisionModel::AddPairs(const std::vector<CollisionPair>& pairs) {
     const CollisionPair& p = pairs[i];
     const std::string what = internal::Concat("collision pair ", impl.pairs.size() + i, " '",
                                               p.name, "' (bodies ", p.body_a, ", ", p.body_b, ")");
-    FG_THROW_UNLESS(p.body_a >= 0 && p.body_a < num_bodies && p.body_b >= 0 &&
-                        p.body_b < num_bodies,
-                    what, ": a body index is outside [0, ", num_bodies, ")");
+    FG_THROW_UNLESS(
+        p.body_a >= 0 && p.body_a < num_bodies && p.body_b >= 0 && p.body_b < num_bodies, what,
+        ": a body index is outside [0, ", num_bodies, ")");
     FG_THROW_UNLESS(p.body_a != p.body_b, what, ": a body cannot collide with itself");
     for (const int b : {p.body_a, p.body_b}) {
       FG_THROW_UNLESS(!impl.body_geometries[b].empty(), what, ": body '", impl.body_names[b],
                       "' has no collision geometry");
     }
-    FG_THROW_UNLESS(p.threshold_m >= 0.0 && std::isfinite(p.threshold_m), what,
-                    ": threshold ", p.threshold_m, " m must be finite and ≥ 0");
+    FG_THROW_UNLESS(p.threshold_m >= 0.0 && std::isfinite(p.threshold_m), what, ": threshold ",
+                    p.threshold_m, " m must be finite and ≥ 0");
   }
   impl.pairs.insert(impl.pairs.end(), pairs.begin(), pairs.end());
 }

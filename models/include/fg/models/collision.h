@@ -7,18 +7,27 @@
 /// across threads); every worker owns a CollisionState with its preallocated buffers, like
 /// KinematicState. FCL stays inside collision.cc.
 ///
-/// Which routine answers a pair of shapes (see DistanceMethod):
-///  - sphere, capsule and box among each other: exact closed-form code in this library
-///    (segment–segment closest points, segment–box by a piecewise-quadratic minimization,
-///    box–box by edge–box distances; penetration by the separating-axis test). No allocation.
-///  - anything involving a cylinder, a mesh or an octree: FCL 0.7 for separated pairs (exact up
-///    to its GJK tolerance, 1e-9; mesh witness points against spheres and capsules recomputed
-///    exactly). FCL's penetration results are unreliable (see collision.cc), so in contact:
-///    convex pairs (cylinders, closed convex meshes) search the least overlap of their support
-///    functions; octrees are taken cell by cell with the exact routines; non-convex meshes are
-///    surfaces for spheres and capsules, else FCL's deepest contact depth with the triangle's
-///    normal. These calls allocate and are slower. A shape wholly inside a non-convex mesh is
-///    not detected and is reported at its (positive) distance to the mesh surface.
+/// Which routine answers a pair of shapes (PairDistance::method says which did):
+///  - exact, in this library, no allocation: spheres, capsules and boxes among each other
+///    (segment–segment closest points, segment–box by piecewise-quadratic minimization,
+///    box–box by edge–box distances, penetration by the separating-axis test); about
+///    0.05 µs capsule–capsule, 0.1 µs capsule–box, 1 µs box–box.
+///  - exact, in this library: spheres and capsules against cylinders and closed convex meshes,
+///    convex meshes and boxes among each other (separating axes over the mesh's faces and
+///    edges, so cost grows with the mesh), and any convex shape against an octree, which is
+///    searched cell by cell down the tree. In penetration of an octree the deepest cell
+///    decides (DistanceMethod::kEstimate).
+///  - a cylinder in contact with a box, cylinder or convex mesh, or a capsule whose segment
+///    enters a cylinder: a search from the cylinder's inscribed 64-sided prism, within
+///    1.2e-3 of the radii of the truth and never shallower (kEstimate).
+///  - FCL 0.7's GJK (known to stop short now and then, so the smaller of both argument orders
+///    is taken): a cylinder apart from a box, cylinder or convex mesh (then polished to the
+///    closest pair by alternating projections), and anything against a non-convex mesh (its
+///    BVH; witness points recomputed on FCL's triangle against spheres and capsules), whose
+///    penetration is estimated from FCL's contacts (exactly, as a surface, for spheres and
+///    capsules). A shape wholly inside a non-convex mesh is not detected. About 10–20 µs;
+///    only the non-convex mesh paths allocate.
+/// collision.cc lists the FCL faults found and how each is avoided.
 
 #include <Eigen/Core>
 #include <Eigen/Geometry>
@@ -55,12 +64,12 @@ std::vector<CollisionPair> MakePairs(const KinematicModel& model,
                                      const std::vector<std::string>& group_a,
                                      const std::vector<std::string>& group_b, double threshold_m);
 
-/// Which routine produced a PairDistance.
+/// Which routine produced a PairDistance (see the file comment).
 enum class DistanceMethod {
   kNone,      ///< the pair had no geometry to compare (only empty octrees): distance is +∞
-  kAnalytic,  ///< exact closed-form code (sphere, capsule, box)
-  kFcl,       ///< FCL's distance, or in contact of convex shapes a support-function search
-  kEstimate,  ///< penetration of an octree (cell by cell) or a non-convex mesh: an estimate
+  kAnalytic,  ///< exact, computed by this library
+  kFcl,       ///< FCL's distance (apart), or its BVH's nearest triangle recomputed here
+  kEstimate,  ///< a penetration estimate: octree cells, non-convex mesh, cylinder prism
 };
 const char* ToString(DistanceMethod method);
 
@@ -149,7 +158,7 @@ class CollisionModel {
   ///         out of range.
   PairDistance ComputeDistance(const KinematicState& kin, int pair) const;
   /// All pairs, out->at(i) for pair i. `out` is resized to num_pairs() (no allocation once it
-  /// has that size); on the analytic paths nothing else allocates. Thread-safe.
+  /// has that size); nothing else allocates except pairs with a non-convex mesh. Thread-safe.
   /// @throws InputError as ComputeDistance.
   void ComputeDistances(const KinematicState& kin, std::vector<PairDistance>* out) const;
 

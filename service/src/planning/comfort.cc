@@ -1,0 +1,135 @@
+#include "fg/planning/comfort.h"
+
+#include <cmath>
+#include <limits>
+#include <memory>
+
+#include "fg/models/error.h"
+
+namespace fg::planning {
+
+bool IkOptions::IsValid(std::string* why) const {
+  auto fail = [&](const std::string& m) {
+    if (why) *why = m;
+    return false;
+  };
+  if (max_iterations < 1) return fail("IK max_iterations must be ≥ 1");
+  if (!(gain > 0.0 && gain <= 1.0)) return fail("IK gain must be in (0, 1]");
+  if (!(tolerance > 0.0)) return fail("IK tolerance must be > 0");
+  return true;
+}
+
+std::vector<ComfortResult> EvaluateEndStateComfort(const PlanningProblem& problem,
+                                                   const std::vector<GoalCandidate>& candidates,
+                                                   const PlannerOptions& options,
+                                                   const IkOptions& ik) {
+  FG_THROW_UNLESS(problem.scenario != nullptr, "the problem has no scenario");
+  std::string why;
+  FG_THROW_UNLESS(ik.IsValid(&why), why);
+  const models::Scenario& scenario = *problem.scenario;
+  const models::KinematicModel& model = scenario.model;
+  const int n = model.num_dofs();
+  ControllerOptions controller_options = options.controller;
+  if (controller_options.inverse_weights.size() == 0) {
+    controller_options.inverse_weights =
+        scenario.inverse_weights.size() == n ? scenario.inverse_weights : Eigen::VectorXd::Ones(n);
+    for (const int f : scenario.finger_dofs) controller_options.inverse_weights[f] = 0.0;
+  }
+  const models::CollisionModel collision(model, scenario.pairs);
+  models::KinematicState state(model);
+  ControllerWorkspace ws;
+  std::vector<models::PairDistance> distances;
+  const Eigen::VectorXd& P = controller_options.inverse_weights;
+  Eigen::VectorXd row_weights = problem.target_row_weights.size() == problem.target.size()
+                                    ? problem.target_row_weights
+                                    : Eigen::VectorXd::Ones(problem.target.size());
+  std::vector<ComfortResult> results;
+  for (const GoalCandidate& candidate : candidates) {
+    FG_THROW_UNLESS(candidate.target.size() == static_cast<int>(problem.target_rows.size()),
+                    "goal candidate '", candidate.name, "' has ", candidate.target.size(),
+                    " values for ", problem.target_rows.size(), " target rows");
+    ComfortResult r;
+    r.name = candidate.name;
+    // A posture, not a motion: a joint that reaches a limit is locked there (its W⁻¹ set to
+    // 0) and the redundancy finds the rest; the controller is rebuilt when the set changes.
+    ControllerOptions locked = controller_options;
+    auto controller = std::make_unique<WholeBodyController>(model, scenario.task, locked);
+    Eigen::VectorXd q = problem.q_start, q_next(n);
+    state.Update(q);
+    controller->Linearize(state, &ws);
+    // The goal: the start task state with the target rows replaced by the candidate.
+    Eigen::VectorXd goal = ws.x;
+    for (size_t i = 0; i < problem.target_rows.size(); ++i) goal[problem.target_rows[i]] = candidate.target[i];
+    goal = ws.x + scenario.task.Difference(goal, ws.x);
+    auto residual = [&] {
+      const Eigen::VectorXd e = scenario.task.Difference(goal, ws.x);
+      double s = 0.0;
+      for (size_t i = 0; i < problem.target_rows.size(); ++i) {
+        s += row_weights[i] * e[problem.target_rows[i]] * e[problem.target_rows[i]];
+      }
+      return std::sqrt(s);
+    };
+    for (r.iterations = 0; r.iterations < ik.max_iterations; ++r.iterations) {
+      r.residual = residual();
+      if (r.residual < ik.tolerance) break;
+      const Eigen::VectorXd x_next = ws.x + ik.gain * scenario.task.Difference(goal, ws.x);
+      controller->Step(q, x_next, &ws, q_next);
+      if (!q_next.allFinite()) break;
+      bool changed = false;
+      for (int i = 0; i < n; ++i) {
+        if (locked.inverse_weights[i] > 0.0 &&
+            (q_next[i] < model.lower_limits()[i] || q_next[i] > model.upper_limits()[i])) {
+          locked.inverse_weights[i] = 0.0;
+          changed = true;
+        }
+      }
+      q = q_next.cwiseMax(model.lower_limits()).cwiseMin(model.upper_limits());
+      if (changed && locked.inverse_weights.maxCoeff() > 0.0) {
+        controller = std::make_unique<WholeBodyController>(model, scenario.task, locked);
+      }
+      state.Update(q);
+      controller->Linearize(state, &ws);
+    }
+    r.residual = residual();
+    r.q_goal = q;
+    r.x_goal = ws.x;
+    for (int i = 0; i < n; ++i) {
+      const models::Body& body = model.body(model.dof(i).body);
+      const bool base = !model.dof(i).limited && body.joint_type != models::JointType::kRevolute;
+      if (P[i] > 0.0 && !base && model.dof(i).limited) r.comfort += q[i] * q[i];
+    }
+    if (r.residual >= ik.tolerance) {
+      r.why = "the inverse kinematics stops " + std::to_string(r.residual * 1000.0) +
+              " mm short of the goal";
+    }
+    for (int i = 0; i < n && r.why.empty(); ++i) {
+      if (q[i] < model.lower_limits()[i] - 1e-6 || q[i] > model.upper_limits()[i] + 1e-6) {
+        r.why = "joint " + model.dof(i).name + " is outside its limits at the goal";
+      }
+    }
+    r.reachable = r.why.empty();
+    // A snapshot of the end posture only (III-B): contact is reported, the optimization
+    // resolves it.
+    collision.ComputeDistances(state, &distances);
+    r.min_clearance_m = std::numeric_limits<double>::infinity();
+    for (size_t p = 0; p < distances.size(); ++p) {
+      if (distances[p].distance_m < r.min_clearance_m) {
+        r.min_clearance_m = distances[p].distance_m;
+        r.min_clearance_pair = scenario.pairs[p].name;
+      }
+    }
+    results.push_back(std::move(r));
+  }
+  return results;
+}
+
+int MostComfortable(const std::vector<ComfortResult>& results) {
+  int best = -1;
+  for (size_t i = 0; i < results.size(); ++i) {
+    if (!results[i].reachable) continue;
+    if (best < 0 || results[i].comfort < results[best].comfort) best = static_cast<int>(i);
+  }
+  return best;
+}
+
+}  // namespace fg::planning

@@ -1,0 +1,57 @@
+// End-state comfort (III-B): reachable goals are solved and rated, unreachable ones say why,
+// and the most comfortable reachable goal is chosen.
+
+#include "fg/planning/comfort.h"
+
+#include <gtest/gtest.h>
+
+#include "fg/models/error.h"
+
+namespace fg::planning {
+namespace {
+
+TEST(ComfortTest, RatesReachableAndUnreachableGoals) {
+  auto scenario = std::make_shared<const models::Scenario>(models::MakePaperBasketScenario("near"));
+  const PlanningProblem problem = MakeHandleTargetProblem(scenario);
+  GoalCandidate bar{"top bar", problem.target};
+  GoalCandidate lower = bar;
+  lower.name = "10 cm lower";
+  lower.target[2] -= 0.10;
+  GoalCandidate far = bar;
+  far.name = "1.5 m away";
+  far.target[0] += 1.5;
+  const std::vector<ComfortResult> r = EvaluateEndStateComfort(problem, {bar, lower, far}, PlannerOptions{});
+  ASSERT_EQ(r.size(), 3u);
+  for (const auto& c : r) {
+    std::cout << c.name << ": reachable " << c.reachable << ", comfort " << c.comfort << ", residual "
+              << c.residual << " after " << c.iterations << " steps " << c.why << "\n";
+  }
+  EXPECT_TRUE(r[0].reachable) << r[0].why;
+  EXPECT_LT(r[0].residual, 5e-3);
+  EXPECT_GT(r[0].comfort, 0.0);
+  EXPECT_FALSE(r[2].reachable);
+  EXPECT_FALSE(r[2].why.empty());
+  const int best = MostComfortable(r);
+  ASSERT_GE(best, 0);
+  EXPECT_TRUE(r[best].reachable);
+  for (const auto& c : r) {
+    if (c.reachable) EXPECT_LE(r[best].comfort, c.comfort);
+  }
+  // The goal posture realizes the goal: its task state has the target rows at the target.
+  for (size_t i = 0; i < problem.target_rows.size(); ++i) {
+    EXPECT_NEAR(r[0].x_goal[problem.target_rows[i]], problem.target[i], 0.05);
+  }
+}
+
+TEST(ComfortTest, RejectsMisSizedCandidates) {
+  auto scenario = std::make_shared<const models::Scenario>(models::MakePaperBasketScenario("near"));
+  const PlanningProblem problem = MakeHandleTargetProblem(scenario);
+  EXPECT_THROW(EvaluateEndStateComfort(problem, {{"bad", Eigen::VectorXd::Zero(2)}}, PlannerOptions{}),
+               InputError);
+  IkOptions ik;
+  ik.gain = 0.0;
+  EXPECT_THROW(EvaluateEndStateComfort(problem, {}, PlannerOptions{}, ik), InputError);
+}
+
+}  // namespace
+}  // namespace fg::planning
