@@ -1805,15 +1805,18 @@ struct CollisionModel::Impl {
         model.num_dofs(), " DoFs; the collision model has ", body_names.size(), " and ", num_dofs);
   }
 
-  PairDistance Compute(const KinematicState& kin, int pair_index) const {
+  // With a finite cutoff, geometry pairs that cannot come closer than it are skipped; if none
+  // does, the result has distance +∞ (method kNone): "not closer than the cutoff".
+  PairDistance Compute(const KinematicState& kin, int pair_index, double cutoff = kInf) const {
     const CollisionPair& pair = pairs[pair_index];
     const std::vector<int>& list_a = body_geometries[pair.body_a];
     const std::vector<int>& list_b = body_geometries[pair.body_b];
     const Isometry3d& X_WBa = kin.X_WB(pair.body_a);
     const Isometry3d& X_WBb = kin.X_WB(pair.body_b);
-    const bool prune = list_a.size() * list_b.size() > 1;
+    const bool prune = list_a.size() * list_b.size() > 1 || cutoff < kInf;
     PairDistance best;
     best.pair = pair_index;
+    best.distance_m = cutoff;
     for (std::size_t ia = 0; ia < list_a.size(); ++ia) {
       const Geometry& A = geometries[list_a[ia]];
       if (A.empty) continue;
@@ -1839,6 +1842,10 @@ struct CollisionModel::Impl {
           best.method = r.method;
         }
       }
+    }
+    if (best.shape_a < 0) {
+      best.distance_m = kInf;
+      best.method = DistanceMethod::kNone;
     }
     return best;
   }
@@ -1958,6 +1965,16 @@ PairDistance CollisionModel::ComputeDistance(const KinematicState& kin, int pair
   FG_THROW_UNLESS(pair >= 0 && pair < num_pairs(), "collision pair ", pair, " is outside [0, ",
                   num_pairs(), ")");
   return impl_->Compute(kin, pair);
+}
+
+PairDistance CollisionModel::ComputeDistance(const KinematicState& kin, int pair,
+                                             double cutoff_m) const {
+  impl_->CheckState(kin);
+  FG_THROW_UNLESS(pair >= 0 && pair < num_pairs(), "collision pair ", pair, " is outside [0, ",
+                  num_pairs(), ")");
+  FG_THROW_UNLESS(!(cutoff_m < 0.0) && !std::isnan(cutoff_m), "distance cutoff ", cutoff_m,
+                  " must be ≥ 0");
+  return impl_->Compute(kin, pair, cutoff_m);
 }
 
 void CollisionModel::ComputeDistances(const KinematicState& kin,

@@ -122,7 +122,17 @@ double CollisionCost::StepCost(const StepContext& ctx, Eigen::Ref<Eigen::VectorX
       }
     }
     ++queries_;
-    const models::PairDistance pd = collision_->ComputeDistance(*ctx.state, p);
+    const models::PairDistance pd = exact_clearance_
+                                        ? collision_->ComputeDistance(*ctx.state, p)
+                                        : collision_->ComputeDistance(*ctx.state, p, theta);
+    if (!std::isfinite(pd.distance_m)) {  // not closer than θ
+      ++skipped_;
+      if (theta < min_distance_) {
+        min_distance_ = theta;
+        min_pair_ = pair.name;
+      }
+      continue;
+    }
     if (pd.distance_m < min_distance_) {
       min_distance_ = pd.distance_m;
       min_pair_ = pair.name;

@@ -157,6 +157,10 @@ class CollisionModel {
   /// @throws InputError if kin's model has another number of bodies or DoFs, or if `pair` is
   ///         out of range.
   PairDistance ComputeDistance(const KinematicState& kin, int pair) const;
+  /// The same, but only where the pair is closer than cutoff_m ≥ 0 (e.g. its penalty
+  /// threshold): geometry pairs whose bounding spheres are farther apart are skipped, and a
+  /// pair not closer than the cutoff comes back with distance +∞ and method kNone.
+  PairDistance ComputeDistance(const KinematicState& kin, int pair, double cutoff_m) const;
   /// All pairs, out->at(i) for pair i. `out` is resized to num_pairs() (no allocation once it
   /// has that size); nothing else allocates except pairs with a non-convex mesh. Thread-safe.
   /// @throws InputError as ComputeDistance.
