@@ -7,6 +7,7 @@ add_library(fg_planning
   src/planning/rollout.cc
   src/planning/planner.cc
   src/planning/comfort.cc
+  src/planning/task_map_cost.cc
 )
 add_library(fg::planning ALIAS fg_planning)
 set_target_properties(fg_planning PROPERTIES EXPORT_NAME planning OUTPUT_NAME fluentgrasp_planning)
