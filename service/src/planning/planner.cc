@@ -30,19 +30,31 @@ std::string Fmt(double v, int precision = 3) {
   return s.str();
 }
 
-// The variables are the attractors x*_1..x*_K (columns 1..K of the d × (K+1) matrix).
+// The variables are the optimized rows of the attractors x*_1..x*_K (columns 1..K of the
+// d × (K+1) matrix), row by row within each attractor; the other rows stay as initialized.
 struct Objective {
   Rollout* rollout;
   const Eigen::VectorXd* q_start;
   Eigen::MatrixXd attractors;  // column 0 fixed at φ(q_start)
   GradientMode mode;
+  std::vector<int> rows;       // optimized task rows
   double forward_ms = 0.0, backward_ms = 0.0;
   int forwards = 0, backwards = 0;
 
+  int size() const { return static_cast<int>(rows.size()) * (static_cast<int>(attractors.cols()) - 1); }
+  Eigen::VectorXd Variables() const {
+    Eigen::VectorXd v(size());
+    const int r = static_cast<int>(rows.size());
+    for (int k = 1; k < attractors.cols(); ++k) {
+      for (int i = 0; i < r; ++i) v[(k - 1) * r + i] = attractors(rows[i], k);
+    }
+    return v;
+  }
   double Value(const Eigen::VectorXd& v, bool gradient) {
-    const int d = static_cast<int>(attractors.rows());
-    attractors.rightCols(attractors.cols() - 1) =
-        Eigen::Map<const Eigen::MatrixXd>(v.data(), d, attractors.cols() - 1);
+    const int r = static_cast<int>(rows.size());
+    for (int k = 1; k < attractors.cols(); ++k) {
+      for (int i = 0; i < r; ++i) attractors(rows[i], k) = v[(k - 1) * r + i];
+    }
     const auto t0 = Clock::now();
     const double c = rollout->Forward(*q_start, attractors, gradient);
     forward_ms += Ms(Clock::now() - t0);
@@ -55,7 +67,11 @@ struct Objective {
     rollout->Backward(mode, &G);
     backward_ms += Ms(Clock::now() - t0);
     ++backwards;
-    *g = Eigen::Map<const Eigen::VectorXd>(G.data(), G.size());
+    const int r = static_cast<int>(rows.size());
+    g->resize(size());
+    for (int k = 0; k < G.cols(); ++k) {
+      for (int i = 0; i < r; ++i) (*g)[k * r + i] = G(rows[i], k);
+    }
   }
 };
 
@@ -140,6 +156,15 @@ PlanningProblem MakeHandleTargetProblem(std::shared_ptr<const models::Scenario> 
   p.target << p_O, std::atan2(bar_O.y(), bar_O.x()), std::atan2(bar_O.head<2>().norm(), bar_O.z());
   p.target_row_weights.resize(5);
   p.target_row_weights << 1.0, 1.0, 1.0, 0.01, 0.01;  // 0.1 rad weighs as 1 cm
+  // The gaze travels toward the top bar's centre (its zero), as in the paper (§IV). All rows
+  // are optimized: holding the centre of gravity's and the feet's attractors (the paper's
+  // "constrained") was measured to leave the hand stuck against the basket, in collision.
+  Eigen::VectorXd x(scenario->task.dim());
+  scenario->task.Evaluate(state, x, nullptr);
+  for (size_t i = 0; i < p.target_rows.size(); ++i) x[p.target_rows[i]] = p.target[i];
+  const int gaze = scenario->task.FindElement("gaze");
+  if (gaze >= 0) x.segment(scenario->task.offset(gaze), 2).setZero();
+  p.x_goal = x;
   return p;
 }
 
@@ -260,10 +285,19 @@ PlanResult Plan(const PlanningProblem& problem, const PlannerOptions& options_in
                                                  " entries for a " + std::to_string(x_start.size()) + "-D task");
     }
     const int K = options.attractor.num_attractors, d = rollout.task_dim();
+    std::vector<int> rows = problem.optimized_rows;
+    if (rows.empty()) {
+      for (int i = 0; i < d; ++i) rows.push_back(i);
+    }
+    for (const int r : rows) {
+      if (r < 0 || r >= d) {
+        return Fail(PlanStatus::kInvalidInput, "optimized row " + std::to_string(r) +
+                                                   " is outside the " + std::to_string(d) + "-D task");
+      }
+    }
     Objective objective{&rollout, &problem.q_start, LinearAttractors(x_start, x_goal, K),
-                        options.gradient};
-    Eigen::VectorXd v = Eigen::Map<const Eigen::VectorXd>(
-        objective.attractors.rightCols(K).eval().data(), d * K);
+                        options.gradient, rows};
+    Eigen::VectorXd v = objective.Variables();
 
     PlanResult result;
     result.dt_s = options.attractor.dt_s;

@@ -52,6 +52,9 @@ struct PlanningProblem {
   /// Goal of the whole task vector for the linear initialization; empty: the start task
   /// state with the target rows replaced by the target.
   Eigen::VectorXd x_goal;
+  /// Task rows whose attractors the optimizer moves; the others keep their initialization
+  /// (held rows such as the feet). Empty: every row.
+  std::vector<int> optimized_rows;
 };
 
 enum class PlanStatus {
