@@ -28,3 +28,6 @@ fg_add_test(rollout_gradient_test planning/rollout_gradient_test.cc fg::planning
 fg_add_test(planner_test planning/planner_test.cc fg::planning)
 fg_add_test(comfort_test planning/comfort_test.cc fg::planning)
 fg_add_test(task_map_cost_test planning/task_map_cost_test.cc fg::planning)
+fg_add_test(grasp_quality_test planning/grasp_quality_test.cc fg::planning)
+fg_add_test(clustering_test planning/clustering_test.cc fg::planning)
+fg_add_test(task_map_store_test planning/task_map_store_test.cc fg::planning)
