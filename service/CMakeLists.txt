@@ -13,6 +13,7 @@ add_library(fg_planning
   src/planning/grasp_quality.cc
   src/planning/clustering.cc
   src/planning/task_map.cc
+  src/planning/grasp_sampler.cc
 )
 add_library(fg::planning ALIAS fg_planning)
 set_target_properties(fg_planning PROPERTIES EXPORT_NAME planning OUTPUT_NAME fluentgrasp_planning)

@@ -186,7 +186,13 @@ class Loader {
       attach = builder_->AddFloatingBase(parent, options_.prefix, options_.X_PR);
       X_PR.setIdentity();
     }
-    AddLink(*urdf->getRoot(), attach, nullptr, X_PR);
+    urdf::LinkConstSharedPtr root = urdf->getRoot();
+    if (!options_.root_link.empty()) {
+      root = urdf->getLink(options_.root_link);
+      FG_THROW_UNLESS(root != nullptr, source_, ": no <link name=\"", options_.root_link,
+                      "\"> to load the subtree of");
+    }
+    AddLink(*root, attach, nullptr, X_PR);
     ResolveMimics();
   }
 

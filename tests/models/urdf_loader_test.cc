@@ -120,6 +120,24 @@ TEST(UrdfLoaderTest, SceneOfSeveralUrdfsWithPrefixAndPose) {
   }
 }
 
+TEST(UrdfLoaderTest, SubtreeOfALink) {
+  UrdfOptions options;
+  options.floating_base = true;
+  options.root_link = "r_hand";
+  const KinematicModel hand = LoadUrdf(ModelPath("humanoid"), options);
+  EXPECT_EQ(hand.num_dofs(), 6 + 1);  // the floating base and the coupled finger DoF
+  EXPECT_EQ(hand.num_mimic_joints(), 5);
+  EXPECT_GE(hand.FindBody("r_palm"), 0);
+  EXPECT_EQ(hand.FindBody("torso"), -1);
+  options.root_link = "no_such_link";
+  try {
+    LoadUrdf(ModelPath("humanoid"), options);
+    FAIL();
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("no_such_link"), std::string::npos);
+  }
+}
+
 TEST(UrdfLoaderTest, MeshesFromPackageAndRelativePaths) {
   const KinematicModel model = LoadUrdf(kData + "/urdf/mesh_robot.urdf", TestPackages());
   int meshes = 0;

@@ -25,6 +25,9 @@ struct UrdfOptions {
   Eigen::Isometry3d X_PR = Eigen::Isometry3d::Identity();
   /// Prepended to every link and joint name, to keep names unique in a multi-URDF scene.
   std::string prefix;
+  /// Load only the subtree below this link (e.g. a robot's hand, for grasp sampling);
+  /// empty: the whole tree from the URDF's root.
+  std::string root_link;
   /// package://NAME/rest resolves to package_dirs[NAME]/rest if NAME is mapped here …
   std::map<std::string, std::string> package_dirs;
   /// … else to DIR/NAME/rest for the first DIR of these (then of $FG_PACKAGE_PATH and

@@ -1,0 +1,76 @@
+#pragma once
+/// @file
+/// Task-map acquisition by sampling (paper §II-A): a random point inside the object's volume,
+/// a random hand orientation, the hand placed there, retracted along its approach axis until
+/// it no longer penetrates (palm contact), then the coupled finger DoF closed until the finger
+/// segments touch. Contacts (points, normals, penetration) come from the collision model and
+/// are scored by force closure. Invalid samples are discarded and counted by reason.
+/// Sampling runs on all cores and is reproducible for a seed: attempt i draws from its own
+/// generator, and the first N valid attempts by index are kept.
+
+#include <Eigen/Geometry>
+#include <functional>
+#include <map>
+#include <string>
+#include <vector>
+
+#include "fg/planning/grasp_quality.h"
+
+namespace fg::planning {
+
+/// A hand taken from a robot URDF: the subtree below `root_link`, floating.
+struct HandSpec {
+  std::string name = "humanoid_right_hand";
+  std::string urdf;               ///< e.g. models::ModelPath("humanoid")
+  std::string root_link = "r_hand";
+  std::string palm_link = "r_palm";  ///< +z is the approach axis
+  std::string finger_dof = "r_index_proximal_joint";
+  std::string palm_body = "r_hand";  ///< the body that makes palm contact
+};
+
+/// The paper's humanoid hand (right).
+HandSpec HumanoidRightHand();
+
+struct GraspSamplerOptions {
+  int num_samples = 1000;            ///< valid grasps wanted, ≥ 1
+  int max_attempts = 100000;         ///< ≥ num_samples
+  unsigned seed = 1;
+  int threads = 0;                   ///< 0: every core
+  /// Object bodies whose volume the hand starts in (e.g. the basket's handle bars); empty: all.
+  std::vector<std::string> sample_bodies;
+  double contact_tolerance_m = 0.002;  ///< a segment this close (or closer) touches, > 0
+  double max_penetration_m = 0.002;    ///< deeper contact rejects the sample, > 0
+  double retract_step_m = 0.002;       ///< > 0
+  double max_retract_m = 0.15;         ///< > 0
+  double finger_step_rad = 0.02;       ///< > 0
+  GraspQualityOptions quality;
+  bool IsValid(std::string* why) const;
+};
+
+/// One valid grasp, in the object frame O (the object's root body).
+struct GraspSample {
+  int attempt = -1;                     ///< index of the attempt that produced it
+  Eigen::Isometry3d X_OP = Eigen::Isometry3d::Identity();  ///< palm frame in O
+  double finger = 0.0;                  ///< coupled finger DoF at contact [rad]
+  std::vector<GraspContact> contacts;   ///< palm and finger segments touching
+  std::vector<std::string> contact_bodies;
+  GraspQuality quality;
+};
+
+struct GraspSamplingResult {
+  std::vector<GraspSample> samples;     ///< ordered by attempt
+  int attempts = 0;                     ///< attempts made
+  std::map<std::string, int> rejected;  ///< reason → count
+  double time_ms = 0.0;
+  bool cancelled = false;
+};
+
+/// Samples grasps of the object described by `object_urdf` (its root at the origin).
+/// `progress(valid, wanted)` is called now and then; `cancel()` stops early (best so far).
+/// @throws InputError for invalid options, a bad URDF, or sample bodies the object lacks.
+GraspSamplingResult SampleGrasps(const HandSpec& hand, const std::string& object_urdf,
+                                 const GraspSamplerOptions& options,
+                                 const std::function<void(int, int)>& progress = nullptr,
+                                 const std::function<bool()>& cancel = nullptr);
+
+}  // namespace fg::planning

@@ -1,0 +1,323 @@
+#include "fg/planning/grasp_sampler.h"
+
+#include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <cmath>
+#include <mutex>
+#include <random>
+#include <thread>
+
+#include "fg/models/collision.h"
+#include "fg/models/error.h"
+#include "fg/models/kinematics.h"
+#include "fg/models/urdf_loader.h"
+
+namespace fg::planning {
+namespace {
+
+constexpr const char* kHandPrefix = "hand/";
+
+struct Volume {
+  int body;
+  const models::Shape* shape;
+  double volume;
+};
+
+double ShapeVolume(const models::Shape& s) {
+  switch (s.type) {
+    case models::ShapeType::kSphere: return 4.0 / 3.0 * M_PI * std::pow(s.radius, 3);
+    case models::ShapeType::kBox: return s.box_size.prod();
+    case models::ShapeType::kCapsule:
+      return M_PI * s.radius * s.radius * s.length + 4.0 / 3.0 * M_PI * std::pow(s.radius, 3);
+    case models::ShapeType::kCylinder: return M_PI * s.radius * s.radius * s.length;
+    case models::ShapeType::kMesh: return 0.0;  // not sampled inside
+  }
+  return 0.0;
+}
+
+// A point uniformly inside a shape, in its body frame (rejection from the bounding box).
+Eigen::Vector3d PointInside(const models::Shape& s, std::mt19937_64* rng) {
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  for (;;) {
+    Eigen::Vector3d p(u(*rng), u(*rng), u(*rng));
+    switch (s.type) {
+      case models::ShapeType::kBox: return s.X_BS * (0.5 * s.box_size.cwiseProduct(p));
+      case models::ShapeType::kSphere:
+        if (p.squaredNorm() <= 1.0) return s.X_BS * (s.radius * p);
+        break;
+      case models::ShapeType::kCylinder:
+        if (p.head<2>().squaredNorm() <= 1.0) {
+          return s.X_BS * Eigen::Vector3d(s.radius * p.x(), s.radius * p.y(), 0.5 * s.length * p.z());
+        }
+        break;
+      case models::ShapeType::kCapsule: {
+        const double half = 0.5 * s.length + s.radius;
+        const Eigen::Vector3d q(s.radius * p.x(), s.radius * p.y(), half * p.z());
+        const double z = std::clamp(q.z(), -0.5 * s.length, 0.5 * s.length);
+        if ((q - Eigen::Vector3d(0, 0, z)).norm() <= s.radius) return s.X_BS * q;
+        break;
+      }
+      case models::ShapeType::kMesh: return s.X_BS.translation();
+    }
+  }
+}
+
+Eigen::Quaterniond RandomRotation(std::mt19937_64* rng) {
+  std::normal_distribution<double> n(0.0, 1.0);
+  Eigen::Quaterniond q(n(*rng), n(*rng), n(*rng), n(*rng));
+  return q.normalized();
+}
+
+// Floating-base coordinates (x y z yaw pitch roll) of a root pose.
+void SetBase(const Eigen::Isometry3d& X_WR, int base, Eigen::VectorXd* q) {
+  const Eigen::Matrix3d& R = X_WR.linear();
+  (*q).segment<3>(base) = X_WR.translation();
+  (*q)[base + 3] = std::atan2(R(1, 0), R(0, 0));
+  (*q)[base + 4] = std::atan2(-R(2, 0), std::hypot(R(2, 1), R(2, 2)));
+  (*q)[base + 5] = std::atan2(R(2, 1), R(2, 2));
+}
+
+struct Scene {
+  models::KinematicModel model;
+  std::unique_ptr<models::CollisionModel> collision;
+  int base_dof = 0, finger_dof = -1, palm = -1, palm_body = -1, object = -1;
+  double finger_upper = 0.0;
+  Eigen::Isometry3d X_PR = Eigen::Isometry3d::Identity();  // hand root in palm frame
+  std::vector<Volume> volumes;
+  double total_volume = 0.0;
+};
+
+Scene MakeScene(const HandSpec& hand, const std::string& object_urdf, const GraspSamplerOptions& o) {
+  Scene scene;
+  models::ModelBuilder builder;
+  models::AddUrdf(object_urdf, models::UrdfOptions{}, &builder);
+  const int num_object_bodies = builder.num_bodies();
+  models::UrdfOptions hand_options;
+  hand_options.floating_base = true;
+  hand_options.root_link = hand.root_link;
+  hand_options.prefix = kHandPrefix;
+  models::AddUrdf(hand.urdf, hand_options, &builder);
+  scene.model = std::move(builder).Build();
+  const models::KinematicModel& m = scene.model;
+  scene.object = 1;
+  scene.base_dof = m.DofIndex(std::string(kHandPrefix) + "base_x");
+  scene.finger_dof = m.DofIndex(kHandPrefix + hand.finger_dof);
+  scene.finger_upper = m.dof(scene.finger_dof).upper;
+  scene.palm = m.BodyIndex(kHandPrefix + hand.palm_link);
+  scene.palm_body = m.BodyIndex(kHandPrefix + hand.palm_body);
+  // Every hand body with shapes against every object body with shapes.
+  std::vector<models::CollisionPair> pairs;
+  for (int a = num_object_bodies; a < m.num_bodies(); ++a) {
+    if (m.body(a).collision.empty()) continue;
+    for (int b = 1; b < num_object_bodies; ++b) {
+      if (m.body(b).collision.empty()) continue;
+      pairs.push_back({a, b, 0.0, m.body(a).name + "/" + m.body(b).name});
+    }
+  }
+  FG_THROW_UNLESS(!pairs.empty(), object_urdf, ": the object or the hand has no collision geometry");
+  scene.collision = std::make_unique<models::CollisionModel>(m, pairs);
+  models::KinematicState state(m);
+  state.Update(Eigen::VectorXd::Zero(m.num_dofs()));
+  scene.X_PR = state.X_WB(scene.palm).inverse() * state.X_WB(m.BodyIndex(kHandPrefix + hand.root_link));
+  for (int b = 1; b < num_object_bodies; ++b) {
+    const bool wanted = o.sample_bodies.empty() ||
+                        std::find(o.sample_bodies.begin(), o.sample_bodies.end(), m.body(b).name) !=
+                            o.sample_bodies.end();
+    if (!wanted) continue;
+    for (const models::Shape& s : m.body(b).collision) {
+      const double v = ShapeVolume(s);
+      if (v > 0.0) scene.volumes.push_back({b, &s, v});
+      scene.total_volume += v;
+    }
+  }
+  for (const std::string& name : o.sample_bodies) {
+    const int b = m.FindBody(name);
+    FG_THROW_UNLESS(b > 0 && b < num_object_bodies, object_urdf, ": no object body named '", name, "' to sample in");
+  }
+  FG_THROW_UNLESS(scene.total_volume > 0.0, object_urdf, ": the sampled bodies have no volume");
+  return scene;
+}
+
+// One attempt; returns an empty reason and fills *out for a valid grasp.
+std::string Attempt(const Scene& scene, const GraspSamplerOptions& o, int attempt,
+                    models::KinematicState* state, std::vector<models::PairDistance>* distances,
+                    GraspSample* out) {
+  std::mt19937_64 rng(o.seed * 0x9E3779B97F4A7C15ull + static_cast<uint64_t>(attempt) * 0xBF58476D1CE4E5B9ull + 1);
+  const models::KinematicModel& m = scene.model;
+  // A point inside the volume, a random orientation.
+  std::uniform_real_distribution<double> u(0.0, scene.total_volume);
+  double pick = u(rng);
+  const Volume* volume = &scene.volumes.back();
+  for (const Volume& v : scene.volumes) {
+    if (pick < v.volume) {
+      volume = &v;
+      break;
+    }
+    pick -= v.volume;
+  }
+  Eigen::VectorXd q = Eigen::VectorXd::Zero(m.num_dofs());
+  state->Update(q);
+  const Eigen::Vector3d p_W = state->X_WB(volume->body) * PointInside(*volume->shape, &rng);
+  Eigen::Isometry3d X_WP = Eigen::Isometry3d::Identity();
+  X_WP.linear() = RandomRotation(&rng).toRotationMatrix();
+  X_WP.translation() = p_W;
+  const Eigen::Vector3d approach = X_WP.linear().col(2);
+  auto place = [&](double retract, double finger) {
+    Eigen::Isometry3d X = X_WP;
+    X.translation() -= retract * approach;
+    SetBase(X * scene.X_PR, scene.base_dof, &q);
+    q[scene.finger_dof] = finger;
+    state->Update(q);
+    scene.collision->ComputeDistances(*state, distances);
+  };
+  auto deepest = [&](bool fingers_only) {
+    double d = std::numeric_limits<double>::infinity();
+    for (const auto& pd : *distances) {
+      const int a = scene.collision->pair(pd.pair).body_a;
+      if (fingers_only && a == scene.palm_body) continue;
+      d = std::min(d, pd.distance_m);
+    }
+    return d;
+  };
+  // Retract along the approach axis until nothing penetrates.
+  double retract = 0.0;
+  for (place(retract, 0.0); deepest(false) < 0.0; place(retract, 0.0)) {
+    retract += o.retract_step_m;
+    if (retract > o.max_retract_m) return "no way out along the approach axis";
+  }
+  // Palm contact: the palm is what touches.
+  double palm_distance = std::numeric_limits<double>::infinity();
+  for (const auto& pd : *distances) {
+    if (scene.collision->pair(pd.pair).body_a == scene.palm_body) {
+      palm_distance = std::min(palm_distance, pd.distance_m);
+    }
+  }
+  if (palm_distance > o.retract_step_m + o.contact_tolerance_m) return "no palm contact";
+  // Close the coupled fingers until a segment would penetrate or all touch.
+  double finger = 0.0;
+  for (;;) {
+    const double next = finger + o.finger_step_rad;
+    if (next > scene.finger_upper) break;
+    place(retract, next);
+    if (deepest(true) < -o.max_penetration_m) break;
+    finger = next;
+  }
+  place(retract, finger);
+  if (deepest(false) < -o.max_penetration_m) return "penetration beyond tolerance";
+  // Contacts: every hand body within the tolerance, at its witness on the object.
+  const Eigen::Isometry3d X_OW = state->X_WB(scene.object).inverse();
+  out->contacts.clear();
+  out->contact_bodies.clear();
+  bool finger_contact = false;
+  for (const auto& pd : *distances) {
+    const int a = scene.collision->pair(pd.pair).body_a;
+    // The palm was brought into contact to within one retraction step.
+    const double tolerance = o.contact_tolerance_m + (a == scene.palm_body ? o.retract_step_m : 0.0);
+    if (pd.distance_m > tolerance) continue;
+    GraspContact c;
+    c.p_OC = X_OW * pd.p_B_W;
+    c.n_O = -(X_OW.linear() * pd.n_W).normalized();  // n points from the object to the hand
+    c.penetration_m = std::max(0.0, -pd.distance_m);
+    out->contacts.push_back(c);
+    out->contact_bodies.push_back(m.body(a).name.substr(std::string(kHandPrefix).size()));
+    finger_contact |= a != scene.palm_body;
+  }
+  if (!finger_contact) return "no finger contact";
+  out->attempt = attempt;
+  out->X_OP = X_OW * state->X_WB(scene.palm);
+  out->finger = finger;
+  out->quality = EvaluateGraspQuality(out->contacts, o.quality);
+  return "";
+}
+
+}  // namespace
+
+HandSpec HumanoidRightHand() {
+  HandSpec hand;
+  hand.urdf = models::ModelPath("humanoid");
+  return hand;
+}
+
+bool GraspSamplerOptions::IsValid(std::string* why) const {
+  auto fail = [&](const std::string& m) {
+    if (why) *why = m;
+    return false;
+  };
+  if (num_samples < 1) return fail("num_samples must be ≥ 1");
+  if (max_attempts < num_samples) return fail("max_attempts must be ≥ num_samples");
+  if (threads < 0) return fail("threads must be ≥ 0");
+  for (const auto& [name, v] : {std::pair{"contact_tolerance_m", contact_tolerance_m},
+                                {"max_penetration_m", max_penetration_m},
+                                {"retract_step_m", retract_step_m},
+                                {"max_retract_m", max_retract_m},
+                                {"finger_step_rad", finger_step_rad}}) {
+    if (!(v > 0.0) || !std::isfinite(v)) return fail(std::string(name) + " must be > 0");
+  }
+  return quality.IsValid(why);
+}
+
+GraspSamplingResult SampleGrasps(const HandSpec& hand, const std::string& object_urdf,
+                                 const GraspSamplerOptions& o,
+                                 const std::function<void(int, int)>& progress,
+                                 const std::function<bool()>& cancel) {
+  const auto start = std::chrono::steady_clock::now();
+  std::string why;
+  FG_THROW_UNLESS(o.IsValid(&why), "invalid grasp sampler options: ", why);
+  const Scene scene = MakeScene(hand, object_urdf, o);
+  const int threads = o.threads > 0 ? o.threads : std::max(1u, std::thread::hardware_concurrency());
+  std::atomic<int> next{0}, valid{0};
+  std::atomic<bool> stop{false};
+  std::mutex mutex;
+  GraspSamplingResult result;
+  std::vector<std::pair<int, std::string>> rejections;  // attempt, reason
+  auto work = [&] {
+    models::KinematicState state(scene.model);
+    std::vector<models::PairDistance> distances;
+    std::vector<GraspSample> mine;
+    std::vector<std::pair<int, std::string>> rejected;
+    while (!stop.load()) {
+      const int attempt = next.fetch_add(1);
+      if (attempt >= o.max_attempts) break;
+      GraspSample sample;
+      const std::string reason = Attempt(scene, o, attempt, &state, &distances, &sample);
+      if (reason.empty()) {
+        mine.push_back(std::move(sample));
+        if (valid.fetch_add(1) + 1 >= o.num_samples) stop = true;
+      } else {
+        rejected.emplace_back(attempt, reason);
+      }
+      if (cancel && (attempt % 64) == 0 && cancel()) {
+        stop = true;
+        result.cancelled = true;
+      }
+      if (progress && (attempt % 64) == 0) {
+        std::lock_guard<std::mutex> lock(mutex);
+        progress(std::min(valid.load(), o.num_samples), o.num_samples);
+      }
+    }
+    std::lock_guard<std::mutex> lock(mutex);
+    for (auto& s : mine) result.samples.push_back(std::move(s));
+    for (auto& r : rejected) rejections.push_back(std::move(r));
+  };
+  std::vector<std::thread> pool;
+  for (int i = 0; i < threads; ++i) pool.emplace_back(work);
+  for (auto& t : pool) t.join();
+  // Keep the first num_samples valid attempts by index: the same set whatever the timing.
+  std::sort(result.samples.begin(), result.samples.end(),
+            [](const GraspSample& a, const GraspSample& b) { return a.attempt < b.attempt; });
+  if (static_cast<int>(result.samples.size()) > o.num_samples) result.samples.resize(o.num_samples);
+  // Attempts up to the last kept one (the rest ran past the goal and are not counted).
+  result.attempts = result.samples.size() == static_cast<size_t>(o.num_samples)
+                        ? result.samples.back().attempt + 1
+                        : std::min(next.load(), o.max_attempts);
+  // Rejections below that cutoff only, so the counts do not depend on the timing either.
+  for (const auto& [attempt, reason] : rejections) {
+    if (attempt < result.attempts) ++result.rejected[reason];
+  }
+  if (progress) progress(static_cast<int>(result.samples.size()), o.num_samples);
+  result.time_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
+  return result;
+}
+
+}  // namespace fg::planning

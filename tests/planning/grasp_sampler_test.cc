@@ -1,0 +1,98 @@
+// Grasp sampling (II-A) on the basket's handle with the humanoid's hand: valid grasps touch
+// with the palm and fingers, lie on the handle, are reproducible for a seed whatever the
+// thread count, and the rejections are counted by reason.
+
+#include "fg/planning/grasp_sampler.h"
+
+#include <gtest/gtest.h>
+
+#include <iostream>
+
+#include "fg/models/error.h"
+#include "fg/models/urdf_loader.h"
+
+namespace fg::planning {
+namespace {
+
+GraspSamplerOptions HandleOptions(int n) {
+  GraspSamplerOptions o;
+  o.num_samples = n;
+  o.sample_bodies = {"handle_top", "handle_left", "handle_right"};
+  return o;
+}
+
+TEST(GraspSamplerTest, SamplesValidGraspsOnTheHandle) {
+  const GraspSamplingResult r =
+      SampleGrasps(HumanoidRightHand(), models::ModelPath("basket"), HandleOptions(100));
+  ASSERT_EQ(r.samples.size(), 100u);
+  int closure = 0;
+  for (const GraspSample& s : r.samples) {
+    ASSERT_GE(s.contacts.size(), 2u);
+    bool palm = false;
+    for (const auto& b : s.contact_bodies) palm |= b == "r_hand";
+    EXPECT_TRUE(palm) << "a grasp without palm contact";
+    for (const GraspContact& c : s.contacts) {
+      EXPECT_NEAR(c.n_O.norm(), 1.0, 1e-9);
+      EXPECT_LE(c.penetration_m, 0.002 + 1e-9);
+    }
+    // The palm is near the handle (within a hand's reach of a bar).
+    EXPECT_LT((s.X_OP.translation() - Eigen::Vector3d(0, 0, 0.25)).norm(), 0.3);
+    closure += s.quality.force_closure();
+  }
+  int rejected = 0;
+  for (const auto& [reason, count] : r.rejected) {
+    std::cout << "  rejected: " << reason << " × " << count << "\n";
+    rejected += count;
+  }
+  std::cout << r.samples.size() << " valid of " << r.attempts << " attempts, " << closure
+            << " force closure, " << r.time_ms << " ms\n";
+  EXPECT_EQ(rejected + static_cast<int>(r.samples.size()), r.attempts);
+  EXPECT_GT(closure, 0) << "no force-closure grasp among 100 samples";
+}
+
+TEST(GraspSamplerTest, ReproducibleForASeedWhateverTheThreads) {
+  GraspSamplerOptions one = HandleOptions(40);
+  one.threads = 1;
+  GraspSamplerOptions two = one;
+  two.threads = 2;
+  const auto a = SampleGrasps(HumanoidRightHand(), models::ModelPath("basket"), one);
+  const auto b = SampleGrasps(HumanoidRightHand(), models::ModelPath("basket"), two);
+  ASSERT_EQ(a.samples.size(), b.samples.size());
+  EXPECT_EQ(a.attempts, b.attempts);
+  EXPECT_EQ(a.rejected, b.rejected);
+  for (size_t i = 0; i < a.samples.size(); ++i) {
+    EXPECT_EQ(a.samples[i].attempt, b.samples[i].attempt);
+    EXPECT_TRUE(a.samples[i].X_OP.isApprox(b.samples[i].X_OP, 0.0));
+    EXPECT_EQ(a.samples[i].quality.quality, b.samples[i].quality.quality);
+  }
+  GraspSamplerOptions other = one;
+  other.seed = 2;
+  const auto c = SampleGrasps(HumanoidRightHand(), models::ModelPath("basket"), other);
+  EXPECT_FALSE(c.samples.front().X_OP.isApprox(a.samples.front().X_OP, 1e-9));
+}
+
+TEST(GraspSamplerTest, BadInputIsNamed) {
+  GraspSamplerOptions o = HandleOptions(10);
+  o.sample_bodies = {"no_such_bar"};
+  try {
+    SampleGrasps(HumanoidRightHand(), models::ModelPath("basket"), o);
+    FAIL();
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("no_such_bar"), std::string::npos);
+  }
+  o = HandleOptions(10);
+  o.contact_tolerance_m = -1.0;
+  EXPECT_THROW(SampleGrasps(HumanoidRightHand(), models::ModelPath("basket"), o), InputError);
+  EXPECT_THROW(SampleGrasps(HumanoidRightHand(), "/no/such/object.urdf", HandleOptions(10)), InputError);
+}
+
+TEST(GraspSamplerTest, CancelStopsEarly) {
+  int calls = 0;
+  const auto r = SampleGrasps(HumanoidRightHand(), models::ModelPath("basket"), HandleOptions(1000),
+                              nullptr, [&] { return ++calls > 1; });
+  EXPECT_TRUE(r.cancelled);
+  EXPECT_LT(r.samples.size(), 1000u);
+}
+
+}  // namespace
+}  // namespace fg::planning
