@@ -8,3 +8,5 @@ set_target_properties(kinematics_bench PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMA
 add_executable(planning_bench planning_bench.cc)
 target_link_libraries(planning_bench PRIVATE fg::planning benchmark::benchmark)
 set_target_properties(planning_bench PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bench)
+
+include(${CMAKE_CURRENT_LIST_DIR}/dds.cmake)

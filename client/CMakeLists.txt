@@ -1,6 +1,7 @@
 # fg::client — the C++ client API, the `fluentgrasp` CLI and `fluentgrasp-robot-sim`.
 find_package(nlohmann_json 3 REQUIRED)
 find_package(CLI11 REQUIRED)
+include(${CMAKE_CURRENT_LIST_DIR}/client_lib.cmake)
 
 add_executable(fluentgrasp src/cli_main.cc src/cli_models.cc src/cli_plan.cc)
 target_link_libraries(fluentgrasp PRIVATE fg::planning fg::models nlohmann_json::nlohmann_json CLI11::CLI11)

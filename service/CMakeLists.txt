@@ -25,3 +25,5 @@ target_link_libraries(fg_planning PUBLIC fg::models PRIVATE Qhull::qhullcpp Qhul
 install(TARGETS fg_planning EXPORT fluentgraspTargets
   LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR} ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR})
 install(DIRECTORY include/fg DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+
+include(${CMAKE_CURRENT_LIST_DIR}/service.cmake)

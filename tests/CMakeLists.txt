@@ -32,3 +32,5 @@ fg_add_test(grasp_quality_test planning/grasp_quality_test.cc fg::planning)
 fg_add_test(clustering_test planning/clustering_test.cc fg::planning)
 fg_add_test(task_map_store_test planning/task_map_store_test.cc fg::planning)
 fg_add_test(grasp_sampler_test planning/grasp_sampler_test.cc fg::planning)
+
+include(${CMAKE_CURRENT_LIST_DIR}/service/tests.cmake)

@@ -1,0 +1,264 @@
+#pragma once
+/// @file
+/// fg::client — plan grasp-and-reach motions with a running fluentgrasp-service over DDS.
+///
+///   fg::client::PlanningClient client;              // one DDS participant
+///   if (!client.WaitForService(std::chrono::seconds(5))) { ... no service ... }
+///   fg::client::ClientPlanRequest request;          // paper-basket, near, defaults
+///   std::future<fg::client::ClientPlanReply> f = client.Plan(request, std::chrono::seconds(30));
+///   fg::client::ClientPlanReply reply = f.get();    // always resolves, see ReplyStatus
+///
+/// Every future resolves exactly once: with the service's reply, or with a client-side status
+/// (the service was lost, no service, no reply in time, the client closed). Only plain C++ and
+/// Eigen types appear here; the wire types stay inside the client's DDS adapter.
+
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+#include <chrono>
+#include <cstdint>
+#include <functional>
+#include <future>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace fg::client {
+
+/// Why a plan ended, or why there is none.
+enum class ReplyStatus {
+  // From the planner (fg::planning::PlanStatus)
+  kSuccess,
+  kTimeout,  ///< the request's time budget ran out; best so far returned
+  kNotConverged,
+  kTargetNotReached,
+  kInCollision,
+  kStartInCollision,
+  kTargetOutOfReach,
+  kInvalidOptions,
+  kInvalidInput,
+  kCancelled,
+  // From the service
+  kMalformedRequest,  ///< sizes, NaN, empty id, a broken cloud; the message names the field
+  kInvalidRequest,    ///< unknown scenario, placement, robot, object, DoF or task component
+  kBusy,              ///< all workers busy and the queue full: retry later
+  kInternalError,
+  kShuttingDown,
+  // From the client
+  kServiceLost,    ///< the service that had the request died or left (liveliness lost)
+  kNoService,      ///< no live service was matched when the request was made
+  kReplyTimeout,   ///< no reply within the timeout given to Plan()
+  kClientClosed,   ///< the client was destroyed before the reply came
+  kSendFailed,     ///< the request could not be written
+  kProtocolError,  ///< a reply that does not fit its request (a bug)
+};
+/// "success", "timeout", ..., "service_lost", "no_service", "reply_timeout", ... (snake case).
+const char* ToString(ReplyStatus status);
+
+/// A point cloud in the layout of sensor_msgs/PointCloud2, byte for byte (see MakeXyzCloud()).
+struct PointCloud {
+  struct Field {
+    std::string name;           ///< "x", "y", "z", ...
+    std::uint32_t offset = 0;   ///< bytes from the start of a point
+    std::uint8_t datatype = 7;  ///< sensor_msgs PointField constants: 7 = FLOAT32
+    std::uint32_t count = 1;
+  };
+  std::string frame_id;
+  std::int32_t stamp_sec = 0;
+  std::uint32_t stamp_nanosec = 0;
+  std::uint32_t height = 1;
+  std::uint32_t width = 0;
+  std::vector<Field> fields;
+  bool is_bigendian = false;
+  std::uint32_t point_step = 0;  ///< bytes per point
+  std::uint32_t row_step = 0;    ///< bytes per row
+  std::vector<std::uint8_t> data;
+  bool is_dense = false;
+};
+
+/// An unorganized (height 1) cloud of FLOAT32 x, y, z (point_step 16, as ROS 2 drivers pad)
+/// from the columns of `p_C` (3 × N, metres, in frame `frame_id`).
+PointCloud MakeXyzCloud(const Eigen::Ref<const Eigen::Matrix3Xf>& p_C, const std::string& frame_id);
+
+/// A scenario object (a body fixed to the world, e.g. "basket") moved to a pose.
+struct ObjectPose {
+  std::string name;
+  Eigen::Isometry3d X_WO = Eigen::Isometry3d::Identity();  ///< object O in world W
+};
+
+struct PlanRequestOptions {
+  double time_budget_s = 10.0;      ///< wall clock from the request's arrival [s], (0, 600]
+  int max_iterations = 150;         ///< [1, 100000]
+  std::string optimizer = "rprop";  ///< "rprop" or "lbfgs"
+  std::string gradient = "exact";   ///< "exact" or "first_order"
+  int num_attractors = 12;          ///< K, [1, 100]
+  double duration_s = 3.0;          ///< movement time [s], (0, 60]
+};
+
+/// What to plan. The defaults ask for the paper's scenario, basket near the robot, the
+/// scenario's reference grasp, from its start posture. The client checks nothing here: the
+/// service validates every field and answers with the offending one named.
+struct ClientPlanRequest {
+  std::string request_id;  ///< "" = the client makes a unique one
+  std::string robot;       ///< "" = the scenario's robot
+  std::string scenario = "paper-basket";
+  std::string placement = "near";  ///< "near", "far", "left"
+  std::vector<ObjectPose> objects;
+  std::optional<PointCloud> cloud;
+  /// Explicit target: task component names (ClientPlanReply::task_layout, e.g.
+  /// "hand_position.x"), one goal value each, optional weights (empty = 1 each).
+  std::vector<std::string> target_components;
+  Eigen::VectorXd target_values;
+  Eigen::VectorXd target_weights;
+  /// Or a point [m] in the world frame near the object to grasp.
+  std::optional<Eigen::Vector3d> target_hint_W;
+  /// Start: the named DoF set (one value each, the rest as the scenario has them), or every
+  /// DoF in model order (names empty), or the scenario's start posture (both empty).
+  std::vector<std::string> start_dof_names;
+  Eigen::VectorXd q_start;
+  PlanRequestOptions options;
+};
+
+struct IterationRecord {
+  int iteration = 0;
+  double total = 0.0;
+  std::vector<double> terms;  ///< in the order of ClientPlanReply::term_names
+  double time_ms = 0.0;
+};
+
+struct StageTime {
+  /// "accept", "queue", "setup", "optimize", "forward_pass", "backward_pass", "reply", "total"
+  std::string stage;
+  double ms = 0.0;
+};
+
+struct ClientPlanReply {
+  ReplyStatus status = ReplyStatus::kInternalError;
+  std::string status_name;  ///< ToString(status), or the service's name for a code this client does
+                            ///< not know
+  std::string message;
+  std::string request_id;
+  std::string service_id;  ///< the instance that answered (or had the request)
+
+  std::string scenario, placement, robot;
+  int iterations = 0;
+  double plan_time_ms = 0.0;  ///< the optimizer's own wall time
+  double cost = 0.0;
+  std::vector<std::string> term_names;
+  std::vector<double> term_values;
+  std::vector<IterationRecord> history;
+
+  std::vector<std::string> task_layout;  ///< the d task components
+  Eigen::MatrixXd attractors;            ///< d × K, column k = x*_{k+1}
+  double dt_s = 0.0;
+  double duration_s = 0.0;
+  std::vector<std::string> dof_names;  ///< the n DoF
+  Eigen::MatrixXd q_trajectory;        ///< n × (T+1), column t = q_t
+
+  double min_clearance_m = 0.0;
+  std::string min_clearance_pair;
+  double target_error = 0.0;
+  std::vector<std::string> target_components;
+  Eigen::VectorXd target_residual;
+  std::vector<StageTime> timings_ms;
+  int forward_passes = 0;
+  int backward_passes = 0;
+  bool cache_hit = false;
+  double round_trip_ms = 0.0;  ///< Plan() call to resolution, measured by the client
+
+  bool ok() const { return status == ReplyStatus::kSuccess; }
+};
+
+/// One optimizer iteration of a pending request.
+struct PlanProgress {
+  std::string request_id;
+  int iteration = 0;
+  int max_iterations = 0;
+  double total = 0.0;
+  std::vector<double> terms;  ///< in the order of the reply's term_names
+  double time_ms = 0.0;
+};
+/// Called on a DDS thread: keep it short, and do not call back into the client from it.
+using ProgressCallback = std::function<void(const PlanProgress&)>;
+
+/// What the client knows of a live service instance (from its heartbeat).
+struct ServiceInfo {
+  std::string instance_id;
+  std::string hostname;
+  int pid = 0;
+  int workers = 0;
+  int busy_workers = 0;
+  double load = 0.0;
+  int queue_length = 0;
+  int queue_capacity = 0;
+  std::vector<std::string> scenarios;
+  std::vector<std::string> cached_maps;
+  double last_heard_s = 0.0;  ///< seconds since its last heartbeat
+};
+
+/// Counters of a client since it was made (for tests and monitoring).
+struct ClientStats {
+  std::uint64_t requests_sent = 0;
+  std::uint64_t replies = 0;            ///< replies that resolved a pending request
+  std::uint64_t others_replies = 0;     ///< replies to other clients' requests (ignored)
+  std::uint64_t unmatched_replies = 0;  ///< replies to this client matching no pending request
+                                        ///< (late after a timeout or loss, or duplicates)
+  std::uint64_t progress = 0;           ///< progress samples delivered to callbacks
+};
+
+struct ClientOptions {
+  int domain_id = 0;  ///< DDS domain id, [0, 232]
+  /// Fast DDS XML profiles to load besides FASTRTPS_DEFAULT_PROFILES_FILE; "" = none.
+  std::string profile_file;
+  /// Participant profile; "" = "fluentgrasp" when profile_file is given, else the default QoS.
+  std::string participant_profile;
+  std::string name;  ///< client id in requests and logs; "" = "client-<pid>-<n>"
+  /// The readers' requested liveliness lease [s], ≥ the service's (1 s by default): a dead
+  /// service is reported this long after its last assertion.
+  double liveliness_lease_s = 1.0;
+  /// A service whose heartbeat is silent this long [s] counts as lost too (a second path,
+  /// independent of DDS liveliness), > 0.
+  double service_silence_s = 1.5;
+
+  bool IsValid(std::string* why) const;
+};
+
+/// A client of fluentgrasp-service: one DDS participant, thread-safe. Plan() may be called
+/// from any number of threads; each call's future resolves exactly once.
+class PlanningClient {
+ public:
+  /// Creates the participant and endpoints (discovery starts at once).
+  /// @throws InputError for invalid options or profiles; std::runtime_error if a DDS entity
+  ///         cannot be created.
+  explicit PlanningClient(ClientOptions options = {});
+  /// Resolves every pending future with kClientClosed, then deletes the participant.
+  ~PlanningClient();
+  PlanningClient(const PlanningClient&) = delete;
+  PlanningClient& operator=(const PlanningClient&) = delete;
+
+  /// Waits until a live service is matched on every endpoint (request, reply, progress,
+  /// status) and has sent a heartbeat — only then is a first request safe from the
+  /// discovery race. @returns false on timeout.
+  bool WaitForService(std::chrono::milliseconds timeout);
+
+  /// Sends the request to the least loaded live service and returns the reply's future. It
+  /// resolves with kNoService at once if no live service is matched, with kServiceLost within
+  /// about liveliness_lease_s (≤ service_silence_s) if that service dies, and with
+  /// kReplyTimeout after `timeout`. `progress`, if given, is called per optimizer iteration.
+  std::future<ClientPlanReply> Plan(const ClientPlanRequest& request,
+                                    std::chrono::milliseconds timeout,
+                                    ProgressCallback progress = nullptr);
+
+  /// The live service instances, least loaded first.
+  std::vector<ServiceInfo> Services() const;
+  /// Requests sent and not yet resolved.
+  int pending() const;
+  ClientStats stats() const;
+  const std::string& name() const;
+
+ private:
+  class Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace fg::client

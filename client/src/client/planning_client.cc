@@ -1,0 +1,703 @@
+// The DDS side of fg::client: one participant with a request writer and reply, progress and
+// status readers; pending requests keyed by the request id and by the request's sample
+// identity; a watchdog that times requests out and declares silent services lost.
+
+#include "fg/client/planning_client.h"
+
+#include <fastdds/rtps/common/WriteParams.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <atomic>
+#include <cmath>
+#include <condition_variable>
+#include <cstring>
+#include <fastdds/dds/domain/DomainParticipant.hpp>
+#include <fastdds/dds/domain/DomainParticipantFactory.hpp>
+#include <fastdds/dds/publisher/DataWriter.hpp>
+#include <fastdds/dds/publisher/DataWriterListener.hpp>
+#include <fastdds/dds/publisher/Publisher.hpp>
+#include <fastdds/dds/subscriber/DataReader.hpp>
+#include <fastdds/dds/subscriber/DataReaderListener.hpp>
+#include <fastdds/dds/subscriber/SampleInfo.hpp>
+#include <fastdds/dds/subscriber/Subscriber.hpp>
+#include <fastdds/dds/topic/Topic.hpp>
+#include <fastdds/dds/topic/TypeSupport.hpp>
+#include <map>
+#include <mutex>
+#include <set>
+#include <stdexcept>
+#include <thread>
+
+#include "fg/idl/fluentgraspPubSubTypes.h"
+#include "fg/idl/wire.h"
+#include "fg/models/error.h"
+#include "translation.h"
+
+namespace fg::client {
+
+namespace dds = eprosima::fastdds::dds;
+namespace rtps = eprosima::fastrtps::rtps;
+using ReturnCode_t = eprosima::fastrtps::types::ReturnCode_t;
+using Clock = std::chrono::steady_clock;
+
+namespace {
+
+double Ms(Clock::duration d) { return std::chrono::duration<double, std::milli>(d).count(); }
+
+rtps::GuidPrefix_t PrefixOf(const rtps::InstanceHandle_t& handle) {
+  return rtps::iHandle2GUID(handle).guidPrefix;
+}
+
+std::atomic<int> g_client_count{0};
+
+}  // namespace
+
+const char* ToString(ReplyStatus status) {
+  switch (status) {
+    case ReplyStatus::kSuccess:
+      return "success";
+    case ReplyStatus::kTimeout:
+      return "timeout";
+    case ReplyStatus::kNotConverged:
+      return "not_converged";
+    case ReplyStatus::kTargetNotReached:
+      return "target_not_reached";
+    case ReplyStatus::kInCollision:
+      return "in_collision";
+    case ReplyStatus::kStartInCollision:
+      return "start_in_collision";
+    case ReplyStatus::kTargetOutOfReach:
+      return "target_out_of_reach";
+    case ReplyStatus::kInvalidOptions:
+      return "invalid_options";
+    case ReplyStatus::kInvalidInput:
+      return "invalid_input";
+    case ReplyStatus::kCancelled:
+      return "cancelled";
+    case ReplyStatus::kMalformedRequest:
+      return "malformed_request";
+    case ReplyStatus::kInvalidRequest:
+      return "invalid_request";
+    case ReplyStatus::kBusy:
+      return "busy";
+    case ReplyStatus::kInternalError:
+      return "internal_error";
+    case ReplyStatus::kShuttingDown:
+      return "shutting_down";
+    case ReplyStatus::kServiceLost:
+      return "service_lost";
+    case ReplyStatus::kNoService:
+      return "no_service";
+    case ReplyStatus::kReplyTimeout:
+      return "reply_timeout";
+    case ReplyStatus::kClientClosed:
+      return "client_closed";
+    case ReplyStatus::kSendFailed:
+      return "send_failed";
+    case ReplyStatus::kProtocolError:
+      return "protocol_error";
+  }
+  return "unknown";
+}
+
+PointCloud MakeXyzCloud(const Eigen::Ref<const Eigen::Matrix3Xf>& p_C,
+                        const std::string& frame_id) {
+  PointCloud c;
+  c.frame_id = frame_id;
+  c.height = 1;
+  c.width = static_cast<std::uint32_t>(p_C.cols());
+  c.fields = {{"x", 0, 7, 1}, {"y", 4, 7, 1}, {"z", 8, 7, 1}};
+  c.point_step = 16;
+  c.row_step = c.point_step * c.width;
+  c.data.assign(static_cast<size_t>(c.row_step), 0);
+  bool dense = true;
+  for (Eigen::Index i = 0; i < p_C.cols(); ++i) {
+    const float p[3] = {p_C(0, i), p_C(1, i), p_C(2, i)};
+    std::memcpy(c.data.data() + i * c.point_step, p, sizeof(p));
+    dense = dense && std::isfinite(p[0]) && std::isfinite(p[1]) && std::isfinite(p[2]);
+  }
+  c.is_dense = dense;
+  return c;
+}
+
+bool ClientOptions::IsValid(std::string* why) const {
+  auto fail = [&](const std::string& m) {
+    if (why) *why = m;
+    return false;
+  };
+  if (domain_id < 0 || domain_id > 232) {
+    return fail("domain id " + std::to_string(domain_id) + " is outside [0, 232]");
+  }
+  if (!(liveliness_lease_s > 0.0 && liveliness_lease_s <= 60.0)) {
+    return fail("liveliness lease must be in (0, 60] s, got " + std::to_string(liveliness_lease_s));
+  }
+  if (!(service_silence_s > 0.0 && service_silence_s <= 600.0)) {
+    return fail("service silence must be in (0, 600] s, got " + std::to_string(service_silence_s));
+  }
+  return true;
+}
+
+class PlanningClient::Impl {
+ public:
+  explicit Impl(ClientOptions options);
+  ~Impl();
+
+  bool WaitForService(std::chrono::milliseconds timeout);
+  std::future<ClientPlanReply> Plan(const ClientPlanRequest& request,
+                                    std::chrono::milliseconds timeout, ProgressCallback progress);
+  std::vector<ServiceInfo> Services() const;
+  int pending() const {
+    std::lock_guard<std::mutex> lock(mutex_);
+    return static_cast<int>(pending_.size());
+  }
+  const std::string& name() const { return name_; }
+  ClientStats stats() const {
+    std::lock_guard<std::mutex> lock(mutex_);
+    return stats_;
+  }
+
+ private:
+  enum Endpoint { kRequest, kReply, kProgress, kStatus, kEndpoints };
+
+  class WriterListener : public dds::DataWriterListener {
+   public:
+    explicit WriterListener(Impl* impl) : impl_(impl) {}
+    void on_publication_matched(dds::DataWriter*, const dds::PublicationMatchedStatus& s) override {
+      impl_->Matched(kRequest, s.current_count_change, s.current_count, s.last_subscription_handle);
+    }
+
+   private:
+    Impl* impl_;
+  };
+
+  class ReaderListener : public dds::DataReaderListener {
+   public:
+    ReaderListener(Impl* impl, Endpoint endpoint) : impl_(impl), endpoint_(endpoint) {}
+    void on_data_available(dds::DataReader* reader) override { impl_->Take(endpoint_, reader); }
+    void on_subscription_matched(dds::DataReader*,
+                                 const dds::SubscriptionMatchedStatus& s) override {
+      impl_->Matched(endpoint_, s.current_count_change, s.current_count, s.last_publication_handle);
+    }
+    void on_liveliness_changed(dds::DataReader*, const dds::LivelinessChangedStatus& s) override {
+      if (s.not_alive_count_change > 0 || s.alive_count_change < 0) {
+        impl_->Lost(PrefixOf(s.last_publication_handle), "its liveliness was lost");
+      }
+    }
+
+   private:
+    Impl* impl_;
+    Endpoint endpoint_;
+  };
+
+  struct Instance {
+    ServiceInfo info;
+    Clock::time_point last_heard;
+    bool lost = false;
+  };
+
+  struct Pending {
+    std::promise<ClientPlanReply> promise;
+    Clock::time_point sent;
+    Clock::time_point deadline;
+    rtps::GuidPrefix_t service;
+    std::string service_id;
+    ProgressCallback progress;
+    bool has_identity = false;
+    rtps::SampleIdentity identity;
+  };
+
+  void CreateEntities();
+  void DeleteEntities();
+  void Take(Endpoint endpoint, dds::DataReader* reader);
+  void TakeReplies(dds::DataReader* reader);
+  void TakeProgress(dds::DataReader* reader);
+  void TakeStatus(dds::DataReader* reader);
+  void Matched(Endpoint endpoint, int change, int count, const rtps::InstanceHandle_t& handle);
+  void Lost(const rtps::GuidPrefix_t& prefix, const std::string& why);
+  void LostLocked(const rtps::GuidPrefix_t& prefix, const std::string& why);
+  void Watch();
+  // With mutex_ held: resolves and forgets a pending request.
+  void ResolveLocked(std::map<std::string, Pending>::iterator it, ClientPlanReply reply);
+  ClientPlanReply Local(ReplyStatus status, const std::string& request_id,
+                        std::string message) const;
+  bool ReadyLocked(const rtps::GuidPrefix_t& prefix, const Instance& instance) const;
+
+  ClientOptions options_;
+  std::string name_;
+  std::atomic<std::uint64_t> next_id_{0};
+
+  dds::DomainParticipant* participant_ = nullptr;
+  dds::Publisher* publisher_ = nullptr;
+  dds::Subscriber* subscriber_ = nullptr;
+  dds::DataWriter* request_writer_ = nullptr;
+  dds::DataReader* readers_[kEndpoints] = {nullptr, nullptr, nullptr, nullptr};
+  rtps::GUID_t writer_guid_;
+  WriterListener writer_listener_{this};
+  ReaderListener reply_listener_{this, kReply};
+  ReaderListener progress_listener_{this, kProgress};
+  ReaderListener status_listener_{this, kStatus};
+
+  mutable std::mutex mutex_;
+  std::condition_variable changed_;
+  std::map<rtps::GuidPrefix_t, Instance> instances_;
+  std::set<rtps::GuidPrefix_t> matched_[kEndpoints];  // remote participants per endpoint
+  std::map<std::string, Pending> pending_;
+  std::map<rtps::SampleIdentity, std::string> by_identity_;
+  ClientStats stats_;
+
+  bool stop_ = false;
+  std::thread watchdog_;
+};
+
+PlanningClient::Impl::Impl(ClientOptions options) : options_(std::move(options)) {
+  std::string why;
+  FG_THROW_UNLESS(options_.IsValid(&why), "client options: ", why);
+  name_ = !options_.name.empty()
+              ? options_.name
+              : "client-" + std::to_string(getpid()) + "-" + std::to_string(g_client_count++);
+  try {
+    CreateEntities();
+  } catch (...) {
+    DeleteEntities();
+    throw;
+  }
+  watchdog_ = std::thread([this] { Watch(); });
+}
+
+PlanningClient::Impl::~Impl() {
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    stop_ = true;
+  }
+  changed_.notify_all();
+  if (watchdog_.joinable()) watchdog_.join();
+  DeleteEntities();  // no callback runs after this
+  std::lock_guard<std::mutex> lock(mutex_);
+  while (!pending_.empty()) {
+    const std::string id = pending_.begin()->first;
+    ResolveLocked(pending_.begin(), Local(ReplyStatus::kClientClosed, id,
+                                          "the client was closed before the reply came"));
+  }
+}
+
+void PlanningClient::Impl::CreateEntities() {
+  dds::DomainParticipantFactory* factory = dds::DomainParticipantFactory::get_instance();
+  factory->load_profiles();
+  dds::DomainParticipantQos participant_qos = factory->get_default_participant_qos();
+  if (!options_.profile_file.empty()) {
+    FG_THROW_UNLESS(
+        factory->load_XML_profiles_file(options_.profile_file) == ReturnCode_t::RETCODE_OK,
+        "could not load Fast DDS profiles from \"", options_.profile_file, "\"");
+  }
+  const std::string profile = !options_.participant_profile.empty() ? options_.participant_profile
+                              : !options_.profile_file.empty()      ? "fluentgrasp"
+                                                                    : "";
+  if (!profile.empty()) {
+    FG_THROW_UNLESS(factory->get_participant_qos_from_profile(profile, participant_qos) ==
+                        ReturnCode_t::RETCODE_OK,
+                    "no participant profile \"", profile, "\" in the loaded Fast DDS profiles");
+  }
+  participant_qos.name("fluentgrasp client " + name_);
+  participant_ = factory->create_participant(options_.domain_id, participant_qos);
+  if (participant_ == nullptr) {
+    throw std::runtime_error("could not create a DDS participant on domain " +
+                             std::to_string(options_.domain_id));
+  }
+  auto must = [](auto* entity, const char* what) {
+    if (entity == nullptr) throw std::runtime_error(std::string("could not create the ") + what);
+    return entity;
+  };
+  dds::TypeSupport request_type(new idl::PlanRequestPubSubType());
+  dds::TypeSupport reply_type(new idl::PlanReplyPubSubType());
+  dds::TypeSupport progress_type(new idl::PlanProgressPubSubType());
+  dds::TypeSupport status_type(new idl::ServiceStatusPubSubType());
+  for (dds::TypeSupport* type : {&request_type, &reply_type, &progress_type, &status_type}) {
+    if (type->register_type(participant_) != ReturnCode_t::RETCODE_OK) {
+      throw std::runtime_error("could not register type " + type->get_type_name());
+    }
+  }
+  dds::Topic* request_topic =
+      must(participant_->create_topic(idl::kPlanRequestTopic, request_type.get_type_name(),
+                                      dds::TOPIC_QOS_DEFAULT),
+           "request topic");
+  dds::Topic* reply_topic =
+      must(participant_->create_topic(idl::kPlanReplyTopic, reply_type.get_type_name(),
+                                      dds::TOPIC_QOS_DEFAULT),
+           "reply topic");
+  dds::Topic* progress_topic =
+      must(participant_->create_topic(idl::kPlanProgressTopic, progress_type.get_type_name(),
+                                      dds::TOPIC_QOS_DEFAULT),
+           "progress topic");
+  dds::Topic* status_topic =
+      must(participant_->create_topic(idl::kServiceStatusTopic, status_type.get_type_name(),
+                                      dds::TOPIC_QOS_DEFAULT),
+           "status topic");
+  publisher_ = must(participant_->create_publisher(dds::PUBLISHER_QOS_DEFAULT), "publisher");
+  subscriber_ = must(participant_->create_subscriber(dds::SUBSCRIBER_QOS_DEFAULT), "subscriber");
+
+  const double lease = options_.liveliness_lease_s;
+  dds::StatusMask reader_mask = dds::StatusMask::data_available();
+  reader_mask << dds::StatusMask::subscription_matched() << dds::StatusMask::liveliness_changed();
+  readers_[kReply] =
+      must(subscriber_->create_datareader(
+               reply_topic, idl::ReplyReaderQos(subscriber_->get_default_datareader_qos(), lease),
+               &reply_listener_, reader_mask),
+           "reply reader");
+  readers_[kProgress] = must(
+      subscriber_->create_datareader(
+          progress_topic, idl::ProgressReaderQos(subscriber_->get_default_datareader_qos(), lease),
+          &progress_listener_, reader_mask),
+      "progress reader");
+  readers_[kStatus] =
+      must(subscriber_->create_datareader(
+               status_topic, idl::StatusReaderQos(subscriber_->get_default_datareader_qos(), lease),
+               &status_listener_, reader_mask),
+           "status reader");
+  request_writer_ =
+      must(publisher_->create_datawriter(
+               request_topic, idl::RequestWriterQos(publisher_->get_default_datawriter_qos()),
+               &writer_listener_, dds::StatusMask::publication_matched()),
+           "request writer");
+  writer_guid_ = request_writer_->guid();
+}
+
+void PlanningClient::Impl::DeleteEntities() {
+  if (participant_ == nullptr) return;
+  if (request_writer_ != nullptr) request_writer_->set_listener(nullptr);
+  for (dds::DataReader* reader : readers_) {
+    if (reader != nullptr) reader->set_listener(nullptr);
+  }
+  participant_->delete_contained_entities();
+  dds::DomainParticipantFactory::get_instance()->delete_participant(participant_);
+  participant_ = nullptr;
+}
+
+bool PlanningClient::Impl::ReadyLocked(const rtps::GuidPrefix_t& prefix,
+                                       const Instance& instance) const {
+  if (instance.lost) return false;
+  for (const auto& matched : matched_) {
+    if (matched.count(prefix) == 0) return false;
+  }
+  return true;
+}
+
+bool PlanningClient::Impl::WaitForService(std::chrono::milliseconds timeout) {
+  std::unique_lock<std::mutex> lock(mutex_);
+  return changed_.wait_for(lock, timeout, [this] {
+    for (const auto& [prefix, instance] : instances_) {
+      if (ReadyLocked(prefix, instance)) return true;
+    }
+    return false;
+  });
+}
+
+std::vector<ServiceInfo> PlanningClient::Impl::Services() const {
+  std::lock_guard<std::mutex> lock(mutex_);
+  const Clock::time_point now = Clock::now();
+  std::vector<ServiceInfo> out;
+  for (const auto& [prefix, instance] : instances_) {
+    if (!ReadyLocked(prefix, instance)) continue;
+    ServiceInfo info = instance.info;
+    info.last_heard_s = std::chrono::duration<double>(now - instance.last_heard).count();
+    out.push_back(std::move(info));
+  }
+  std::sort(out.begin(), out.end(), [](const ServiceInfo& a, const ServiceInfo& b) {
+    return a.load < b.load || (a.load == b.load && a.queue_length < b.queue_length);
+  });
+  return out;
+}
+
+ClientPlanReply PlanningClient::Impl::Local(ReplyStatus status, const std::string& request_id,
+                                            std::string message) const {
+  ClientPlanReply reply;
+  reply.status = status;
+  reply.status_name = ToString(status);
+  reply.request_id = request_id;
+  reply.message = std::move(message);
+  return reply;
+}
+
+std::future<ClientPlanReply> PlanningClient::Impl::Plan(const ClientPlanRequest& request,
+                                                        std::chrono::milliseconds timeout,
+                                                        ProgressCallback progress) {
+  const Clock::time_point sent = Clock::now();
+  const std::string request_id =
+      !request.request_id.empty() ? request.request_id : name_ + "-" + std::to_string(++next_id_);
+  std::future<ClientPlanReply> future;
+  std::string service_id;
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    // The least loaded live instance.
+    const std::pair<const rtps::GuidPrefix_t, Instance>* best = nullptr;
+    for (const auto& entry : instances_) {
+      if (!ReadyLocked(entry.first, entry.second)) continue;
+      const ServiceInfo& i = entry.second.info;
+      const double load = (i.busy_workers + i.queue_length) / std::max(1.0, double(i.workers));
+      const double best_load =
+          best ? (best->second.info.busy_workers + best->second.info.queue_length) /
+                     std::max(1.0, double(best->second.info.workers))
+               : 0.0;
+      if (best == nullptr || load < best_load) best = &entry;
+    }
+    std::promise<ClientPlanReply> immediate;
+    if (best == nullptr) {
+      immediate.set_value(Local(ReplyStatus::kNoService, request_id,
+                                "no live fluentgrasp-service is matched on domain " +
+                                    std::to_string(options_.domain_id) +
+                                    " (start one, or WaitForService() first)"));
+      return immediate.get_future();
+    }
+    if (pending_.count(request_id) > 0) {
+      immediate.set_value(Local(ReplyStatus::kInvalidRequest, request_id,
+                                "request id \"" + request_id + "\" is already pending"));
+      return immediate.get_future();
+    }
+    Pending& p = pending_[request_id];
+    p.sent = sent;
+    p.deadline = sent + timeout;
+    p.service = best->first;
+    p.service_id = best->second.info.instance_id;
+    p.progress = std::move(progress);
+    service_id = p.service_id;
+    future = p.promise.get_future();
+    progress = p.progress;  // for the flag below
+  }
+  try {
+    idl::PlanRequest wire;
+    TranslateRequest(request, request_id, name_, service_id, static_cast<bool>(progress), &wire);
+    rtps::WriteParams params;
+    const bool written = request_writer_->write(&wire, params);
+    std::lock_guard<std::mutex> lock(mutex_);
+    const auto it = pending_.find(request_id);
+    if (it == pending_.end()) return future;  // already resolved (reply, loss, timeout)
+    if (!written) {
+      ResolveLocked(
+          it, Local(ReplyStatus::kSendFailed, request_id, "the request could not be written"));
+    } else {
+      ++stats_.requests_sent;
+      it->second.has_identity = true;
+      it->second.identity = params.sample_identity();
+      by_identity_[params.sample_identity()] = request_id;
+    }
+  } catch (const std::exception& e) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    const auto it = pending_.find(request_id);
+    if (it != pending_.end()) {
+      ResolveLocked(it, Local(ReplyStatus::kSendFailed, request_id,
+                              std::string("the request could not be written: ") + e.what()));
+    }
+  }
+  return future;
+}
+
+void PlanningClient::Impl::ResolveLocked(std::map<std::string, Pending>::iterator it,
+                                         ClientPlanReply reply) {
+  Pending& p = it->second;
+  reply.round_trip_ms = Ms(Clock::now() - p.sent);
+  if (reply.request_id.empty()) reply.request_id = it->first;
+  if (reply.service_id.empty()) reply.service_id = p.service_id;
+  if (p.has_identity) by_identity_.erase(p.identity);
+  p.promise.set_value(std::move(reply));
+  pending_.erase(it);
+}
+
+void PlanningClient::Impl::Take(Endpoint endpoint, dds::DataReader* reader) {
+  try {
+    switch (endpoint) {
+      case kReply:
+        TakeReplies(reader);
+        break;
+      case kProgress:
+        TakeProgress(reader);
+        break;
+      case kStatus:
+        TakeStatus(reader);
+        break;
+      default:
+        break;
+    }
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "fg::client %s: %s\n", name_.c_str(), e.what());
+  }
+}
+
+void PlanningClient::Impl::TakeReplies(dds::DataReader* reader) {
+  for (;;) {
+    idl::PlanReply wire;
+    dds::SampleInfo info;
+    if (reader->take_next_sample(&wire, &info) != ReturnCode_t::RETCODE_OK) return;
+    if (!info.valid_data) continue;
+    const rtps::SampleIdentity& related = info.related_sample_identity;
+    std::lock_guard<std::mutex> lock(mutex_);
+    auto it = pending_.end();
+    if (related.writer_guid() == writer_guid_) {
+      const auto by_id = by_identity_.find(related);
+      // Not recorded yet: the reply overtook the bookkeeping after write(); use the payload.
+      it = pending_.find(by_id != by_identity_.end() ? by_id->second : wire.request_id());
+    } else if (related == rtps::SampleIdentity::unknown()) {
+      it = pending_.find(wire.request_id());
+    } else {
+      ++stats_.others_replies;
+      continue;  // another client's reply
+    }
+    if (it == pending_.end()) {
+      ++stats_.unmatched_replies;  // resolved already (timeout, loss), or a duplicate: drop
+      continue;
+    }
+    if (wire.request_id() != it->first ||
+        (it->second.has_identity && related != rtps::SampleIdentity::unknown() &&
+         related != it->second.identity)) {
+      ResolveLocked(it, Local(ReplyStatus::kProtocolError, it->first,
+                              "the reply to request \"" + it->first + "\" carries request id \"" +
+                                  wire.request_id() + "\" or another sample identity"));
+      continue;
+    }
+    ++stats_.replies;
+    ResolveLocked(it, TranslateReply(wire));
+  }
+}
+
+void PlanningClient::Impl::TakeProgress(dds::DataReader* reader) {
+  for (;;) {
+    idl::PlanProgress wire;
+    dds::SampleInfo info;
+    if (reader->take_next_sample(&wire, &info) != ReturnCode_t::RETCODE_OK) return;
+    if (!info.valid_data) continue;
+    ProgressCallback callback;
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      const auto it = pending_.find(wire.request_id());
+      if (it == pending_.end() || !it->second.progress) continue;
+      if (PrefixOf(info.publication_handle) != it->second.service) continue;
+      callback = it->second.progress;
+      ++stats_.progress;
+    }
+    PlanProgress p;
+    p.request_id = wire.request_id();
+    p.iteration = wire.iteration();
+    p.max_iterations = wire.max_iterations();
+    p.total = wire.total();
+    p.terms = wire.terms();
+    p.time_ms = wire.time_ms();
+    callback(p);  // outside the lock: it may take its time
+  }
+}
+
+void PlanningClient::Impl::TakeStatus(dds::DataReader* reader) {
+  for (;;) {
+    idl::ServiceStatus wire;
+    dds::SampleInfo info;
+    if (reader->take_next_sample(&wire, &info) != ReturnCode_t::RETCODE_OK) return;
+    if (!info.valid_data) continue;
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      Instance& instance = instances_[PrefixOf(info.publication_handle)];
+      instance.info = TranslateStatus(wire);
+      instance.last_heard = Clock::now();
+      instance.lost = false;
+    }
+    changed_.notify_all();
+  }
+}
+
+void PlanningClient::Impl::Matched(Endpoint endpoint, int change, int count,
+                                   const rtps::InstanceHandle_t& handle) {
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    // Fast DDS 2.9 names the remote endpoint only when a match is added.
+    if (change > 0) matched_[endpoint].insert(PrefixOf(handle));
+    if (change < 0 && count == 0) matched_[endpoint].clear();
+    if (change < 0 && count == 0 && endpoint == kReply) {
+      // No reply writer left: nothing can answer the pending requests. (A request reader that
+      // goes first is a service stopping: its replies may still come.)
+      std::vector<rtps::GuidPrefix_t> all;
+      for (const auto& entry : instances_) all.push_back(entry.first);
+      for (const auto& prefix : all) LostLocked(prefix, "it left (its reply writer is gone)");
+    }
+  }
+  changed_.notify_all();
+}
+
+void PlanningClient::Impl::Lost(const rtps::GuidPrefix_t& prefix, const std::string& why) {
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    LostLocked(prefix, why);
+  }
+  changed_.notify_all();
+}
+
+void PlanningClient::Impl::LostLocked(const rtps::GuidPrefix_t& prefix, const std::string& why) {
+  auto instance = instances_.find(prefix);
+  std::string id = "(unknown instance)";
+  if (instance != instances_.end()) {
+    instance->second.lost = true;
+    id = instance->second.info.instance_id;
+  }
+  for (auto it = pending_.begin(); it != pending_.end();) {
+    auto next = std::next(it);
+    if (it->second.service == prefix) {
+      ResolveLocked(it,
+                    Local(ReplyStatus::kServiceLost, it->first,
+                          "service " + id + " was lost: " + why + " (" +
+                              std::to_string(static_cast<int>(Ms(Clock::now() - it->second.sent))) +
+                              " ms after the request)"));
+    }
+    it = next;
+  }
+}
+
+void PlanningClient::Impl::Watch() {
+  const auto silence = std::chrono::duration_cast<Clock::duration>(
+      std::chrono::duration<double>(options_.service_silence_s));
+  std::unique_lock<std::mutex> lock(mutex_);
+  while (!stop_) {
+    changed_.wait_for(lock, std::chrono::milliseconds(20));
+    if (stop_) break;
+    const Clock::time_point now = Clock::now();
+    for (auto& [prefix, instance] : instances_) {
+      if (!instance.lost && now - instance.last_heard > silence) {
+        LostLocked(prefix, "its heartbeat has been silent for " +
+                               std::to_string(static_cast<int>(Ms(now - instance.last_heard))) +
+                               " ms");
+      }
+    }
+    for (auto it = pending_.begin(); it != pending_.end();) {
+      auto next = std::next(it);
+      if (now >= it->second.deadline) {
+        ResolveLocked(
+            it,
+            Local(ReplyStatus::kReplyTimeout, it->first,
+                  "no reply from " + it->second.service_id + " within " +
+                      std::to_string(static_cast<int>(Ms(it->second.deadline - it->second.sent))) +
+                      " ms"));
+      }
+      it = next;
+    }
+  }
+}
+
+PlanningClient::PlanningClient(ClientOptions options)
+    : impl_(std::make_unique<Impl>(std::move(options))) {}
+
+PlanningClient::~PlanningClient() = default;
+
+bool PlanningClient::WaitForService(std::chrono::milliseconds timeout) {
+  return impl_->WaitForService(timeout);
+}
+
+std::future<ClientPlanReply> PlanningClient::Plan(const ClientPlanRequest& request,
+                                                  std::chrono::milliseconds timeout,
+                                                  ProgressCallback progress) {
+  return impl_->Plan(request, timeout, std::move(progress));
+}
+
+std::vector<ServiceInfo> PlanningClient::Services() const { return impl_->Services(); }
+
+int PlanningClient::pending() const { return impl_->pending(); }
+
+ClientStats PlanningClient::stats() const { return impl_->stats(); }
+
+const std::string& PlanningClient::name() const { return impl_->name(); }
+
+}  // namespace fg::client

@@ -1,0 +1,61 @@
+#pragma once
+/// @file
+/// The wire contract the service's and the client's DDS adapters share: topic names, the QoS
+/// each endpoint needs for request/reply and for noticing a dead service (DESIGN.md §6), and
+/// the names of the status codes. Internal to those adapters (fg::idl is linked PRIVATE).
+
+#include <fastdds/dds/publisher/qos/DataWriterQos.hpp>
+#include <fastdds/dds/subscriber/qos/DataReaderQos.hpp>
+#include <string>
+
+#include "fg/idl/fluentgrasp.h"
+
+namespace fg::idl {
+
+inline constexpr char kPlanRequestTopic[] = "fg/plan/request";
+inline constexpr char kPlanReplyTopic[] = "fg/plan/reply";
+inline constexpr char kPlanProgressTopic[] = "fg/plan/progress";
+inline constexpr char kServiceStatusTopic[] = "fg/service/status";
+inline constexpr char kRobotStateTopic[] = "fg/robot/state";
+inline constexpr char kExecutionReportTopic[] = "fg/robot/execution_report";
+
+/// History depth of the request and reply endpoints (RELIABLE, KEEP_LAST): more than this many
+/// samples unacknowledged by a reader and the oldest is dropped.
+inline constexpr int kRequestReplyDepth = 256;
+/// History depth of the progress endpoints (RELIABLE, KEEP_LAST): progress may be thinned.
+inline constexpr int kProgressDepth = 64;
+
+/// Liveliness the service offers on its writers: AUTOMATIC, asserted every `announcement_s`,
+/// lost after `lease_s` of silence. Fast DDS 2.9 times a writer's loss by the *reader's*
+/// requested lease, so the client's readers request a finite lease too (≥ the writer's).
+struct Liveliness {
+  double lease_s = 1.0;          ///< > 0 [s]
+  double announcement_s = 0.25;  ///< (0, 0.7 · lease_s) [s]
+};
+
+using eprosima::fastdds::dds::DataReaderQos;
+using eprosima::fastdds::dds::DataWriterQos;
+
+/// Requests, client → service: RELIABLE, KEEP_LAST kRequestReplyDepth, VOLATILE, payloads
+/// reallocated when larger than preallocated (clouds). Only the fields that the protocol
+/// depends on are set; the rest (publish mode, flow control) stay as `base` has them.
+DataWriterQos RequestWriterQos(DataWriterQos base);
+DataReaderQos RequestReaderQos(DataReaderQos base);
+/// Replies, service → client, with the service's liveliness.
+DataWriterQos ReplyWriterQos(DataWriterQos base, const Liveliness& liveliness);
+DataReaderQos ReplyReaderQos(DataReaderQos base, double lease_s);
+/// Progress, service → client (RELIABLE, KEEP_LAST kProgressDepth).
+DataWriterQos ProgressWriterQos(DataWriterQos base, const Liveliness& liveliness);
+DataReaderQos ProgressReaderQos(DataReaderQos base, double lease_s);
+/// The service's heartbeat: RELIABLE, TRANSIENT_LOCAL, KEEP_LAST 1, so a new client gets
+/// every live instance's latest status at once.
+DataWriterQos StatusWriterQos(DataWriterQos base, const Liveliness& liveliness);
+DataReaderQos StatusReaderQos(DataReaderQos base, double lease_s);
+/// The robot's state: RELIABLE, TRANSIENT_LOCAL, KEEP_LAST 1.
+DataWriterQos RobotStateWriterQos(DataWriterQos base);
+DataReaderQos RobotStateReaderQos(DataReaderQos base);
+
+/// "success", "timeout", ..., as listed in fluentgrasp.idl; "unknown" for a value outside.
+const char* StatusName(StatusCode code);
+
+}  // namespace fg::idl

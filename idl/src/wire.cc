@@ -1,0 +1,136 @@
+#include "fg/idl/wire.h"
+
+#include <algorithm>
+
+namespace fg::idl {
+namespace {
+
+using eprosima::fastdds::dds::AUTOMATIC_LIVELINESS_QOS;
+using eprosima::fastdds::dds::KEEP_LAST_HISTORY_QOS;
+using eprosima::fastdds::dds::RELIABLE_RELIABILITY_QOS;
+using eprosima::fastdds::dds::TRANSIENT_LOCAL_DURABILITY_QOS;
+using eprosima::fastdds::dds::VOLATILE_DURABILITY_QOS;
+using eprosima::fastrtps::Duration_t;
+using eprosima::fastrtps::rtps::PREALLOCATED_WITH_REALLOC_MEMORY_MODE;
+
+template <typename Qos>
+void Common(Qos* qos, int depth, bool transient_local) {
+  qos->reliability().kind = RELIABLE_RELIABILITY_QOS;
+  qos->history().kind = KEEP_LAST_HISTORY_QOS;
+  qos->history().depth = depth;
+  qos->durability().kind =
+      transient_local ? TRANSIENT_LOCAL_DURABILITY_QOS : VOLATILE_DURABILITY_QOS;
+  // Unbounded sequences (clouds, trajectories): preallocate the typical size, grow beyond it.
+  qos->endpoint().history_memory_policy = PREALLOCATED_WITH_REALLOC_MEMORY_MODE;
+  // KEEP_LAST bounds the history; the resource limits must not be tighter.
+  qos->resource_limits().max_samples = std::max(qos->resource_limits().max_samples, depth);
+  qos->resource_limits().max_samples_per_instance = depth;
+  qos->resource_limits().allocated_samples = std::min(depth, 16);
+}
+
+void OfferLiveliness(DataWriterQos* qos, const Liveliness& liveliness) {
+  qos->liveliness().kind = AUTOMATIC_LIVELINESS_QOS;
+  qos->liveliness().lease_duration = Duration_t(liveliness.lease_s);
+  qos->liveliness().announcement_period = Duration_t(liveliness.announcement_s);
+}
+
+void RequestLiveliness(DataReaderQos* qos, double lease_s) {
+  qos->liveliness().kind = AUTOMATIC_LIVELINESS_QOS;
+  qos->liveliness().lease_duration = Duration_t(lease_s);
+}
+
+}  // namespace
+
+DataWriterQos RequestWriterQos(DataWriterQos base) {
+  Common(&base, kRequestReplyDepth, false);
+  return base;
+}
+
+DataReaderQos RequestReaderQos(DataReaderQos base) {
+  Common(&base, kRequestReplyDepth, false);
+  return base;
+}
+
+DataWriterQos ReplyWriterQos(DataWriterQos base, const Liveliness& liveliness) {
+  Common(&base, kRequestReplyDepth, false);
+  OfferLiveliness(&base, liveliness);
+  return base;
+}
+
+DataReaderQos ReplyReaderQos(DataReaderQos base, double lease_s) {
+  Common(&base, kRequestReplyDepth, false);
+  RequestLiveliness(&base, lease_s);
+  return base;
+}
+
+DataWriterQos ProgressWriterQos(DataWriterQos base, const Liveliness& liveliness) {
+  Common(&base, kProgressDepth, false);
+  OfferLiveliness(&base, liveliness);
+  return base;
+}
+
+DataReaderQos ProgressReaderQos(DataReaderQos base, double lease_s) {
+  Common(&base, kProgressDepth, false);
+  RequestLiveliness(&base, lease_s);
+  return base;
+}
+
+DataWriterQos StatusWriterQos(DataWriterQos base, const Liveliness& liveliness) {
+  Common(&base, 1, true);
+  OfferLiveliness(&base, liveliness);
+  return base;
+}
+
+DataReaderQos StatusReaderQos(DataReaderQos base, double lease_s) {
+  Common(&base, 1, true);
+  RequestLiveliness(&base, lease_s);
+  return base;
+}
+
+DataWriterQos RobotStateWriterQos(DataWriterQos base) {
+  Common(&base, 1, true);
+  return base;
+}
+
+DataReaderQos RobotStateReaderQos(DataReaderQos base) {
+  Common(&base, 1, true);
+  return base;
+}
+
+const char* StatusName(StatusCode code) {
+  switch (code) {
+    case STATUS_SUCCESS:
+      return "success";
+    case STATUS_TIMEOUT:
+      return "timeout";
+    case STATUS_NOT_CONVERGED:
+      return "not_converged";
+    case STATUS_TARGET_NOT_REACHED:
+      return "target_not_reached";
+    case STATUS_IN_COLLISION:
+      return "in_collision";
+    case STATUS_START_IN_COLLISION:
+      return "start_in_collision";
+    case STATUS_TARGET_OUT_OF_REACH:
+      return "target_out_of_reach";
+    case STATUS_INVALID_OPTIONS:
+      return "invalid_options";
+    case STATUS_INVALID_INPUT:
+      return "invalid_input";
+    case STATUS_CANCELLED:
+      return "cancelled";
+    case STATUS_MALFORMED_REQUEST:
+      return "malformed_request";
+    case STATUS_INVALID_REQUEST:
+      return "invalid_request";
+    case STATUS_BUSY:
+      return "busy";
+    case STATUS_INTERNAL_ERROR:
+      return "internal_error";
+    case STATUS_SHUTTING_DOWN:
+      return "shutting_down";
+  }
+  return "unknown";
+}
+
+}  // namespace fg::idl

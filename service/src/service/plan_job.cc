@@ -1,0 +1,261 @@
+#include "plan_job.h"
+
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <exception>
+#include <map>
+#include <set>
+
+#include "fg/models/error.h"
+#include "fg/models/kinematics.h"
+#include "scene_cache.h"
+
+namespace fg::service {
+namespace {
+
+double Ms(Clock::duration d) { return std::chrono::duration<double, std::milli>(d).count(); }
+double Seconds(Clock::duration d) { return std::chrono::duration<double>(d).count(); }
+
+std::string Fmt(double v) {
+  char buffer[32];
+  std::snprintf(buffer, sizeof(buffer), "%.3g", v);
+  return buffer;
+}
+
+// "a, b, c" of the first `limit` names, then ", ... (N in all)".
+std::string List(const std::vector<std::string>& names, size_t limit = 12) {
+  std::string out;
+  for (size_t i = 0; i < names.size() && i < limit; ++i) out += (i ? ", " : "") + names[i];
+  if (names.size() > limit) out += ", ... (" + std::to_string(names.size()) + " in all)";
+  return out;
+}
+
+// A hint point further than this from every body of the object names no object.
+constexpr double kHintRadius_m = 0.5;
+
+Eigen::VectorXd StartConfiguration(const PlanJob& job, const models::Scenario& s) {
+  const models::KinematicModel& m = s.model;
+  Eigen::VectorXd q = s.q_start;
+  if (!job.start_dof_names.empty()) {
+    FG_DEMAND(job.start_q.size() == static_cast<Eigen::Index>(job.start_dof_names.size()));
+    std::set<std::string> seen;
+    for (size_t i = 0; i < job.start_dof_names.size(); ++i) {
+      const std::string& name = job.start_dof_names[i];
+      const int dof = m.FindDof(name);
+      if (dof < 0) {
+        std::vector<std::string> names;
+        for (const models::Dof& d : m.dofs()) names.push_back(d.name);
+        FG_THROW_UNLESS(false, "start state: unknown DoF \"", name, "\" (the robot has ",
+                        m.num_dofs(), ": ", List(names), ")");
+      }
+      FG_THROW_UNLESS(seen.insert(name).second, "start state: DoF \"", name, "\" given twice");
+      q[dof] = job.start_q[static_cast<Eigen::Index>(i)];
+    }
+  } else if (job.start_q.size() > 0) {
+    FG_THROW_UNLESS(job.start_q.size() == m.num_dofs(), "start state has ", job.start_q.size(),
+                    " values without DoF names; the robot of ", s.name, " has ", m.num_dofs(),
+                    " DoF");
+    q = job.start_q;
+  }
+  return q;
+}
+
+planning::PlanningProblem MakeProblem(const PlanJob& job,
+                                      const std::shared_ptr<const models::Scenario>& scenario,
+                                      std::vector<std::string>* target_components) {
+  const models::Scenario& s = *scenario;
+  const Eigen::VectorXd q_start = StartConfiguration(job, s);
+  if (!job.target_components.empty()) {
+    const std::vector<std::string> layout = s.task.ComponentNames();
+    std::map<std::string, int> row_of;
+    for (size_t i = 0; i < layout.size(); ++i) row_of[layout[i]] = static_cast<int>(i);
+    planning::PlanningProblem p;
+    p.scenario = scenario;
+    p.q_start = q_start;
+    std::set<std::string> seen;
+    for (const std::string& name : job.target_components) {
+      const auto it = row_of.find(name);
+      FG_THROW_UNLESS(it != row_of.end(), "target: unknown task component \"", name,
+                      "\" (the task of ", s.name, " has ", layout.size(), ": ", List(layout, 30),
+                      ")");
+      FG_THROW_UNLESS(seen.insert(name).second, "target: component \"", name, "\" given twice");
+      p.target_rows.push_back(it->second);
+    }
+    p.target = job.target_values;
+    p.target_row_weights = job.target_weights;
+    *target_components = job.target_components;
+    return p;
+  }
+  if (job.target_hint_W) {
+    models::KinematicState state(s.model);
+    state.Update(q_start);
+    double nearest = std::numeric_limits<double>::infinity();
+    for (const int b : s.object_bodies) {
+      nearest = std::min(nearest, (state.X_WB(b).translation() - *job.target_hint_W).norm());
+    }
+    FG_THROW_UNLESS(nearest <= kHintRadius_m, "target hint (", Fmt(job.target_hint_W->x()), ", ",
+                    Fmt(job.target_hint_W->y()), ", ", Fmt(job.target_hint_W->z()), ") m is ",
+                    Fmt(nearest), " m from the nearest part of ", s.model.body(s.object).name,
+                    ", beyond the ", kHintRadius_m, " m that name an object");
+  }
+  // The scenario's reference grasp of its object (task maps choose among grasps later).
+  planning::PlanningProblem p = planning::MakeHandleTargetProblem(scenario);
+  p.q_start = q_start;
+  const std::vector<std::string> layout = s.task.ComponentNames();
+  for (const int row : p.target_rows) target_components->push_back(layout[row]);
+  return p;
+}
+
+}  // namespace
+
+Eigen::Matrix3Xf SceneCloud::FinitePoints() const {
+  Eigen::Matrix3Xf p_C(3, finite_points);
+  Eigen::Index n = 0;
+  for (int v = 0; v < height; ++v) {
+    for (int u = 0; u < width; ++u) {
+      const std::uint8_t* point =
+          data.data() + std::size_t(v) * row_step + std::size_t(u) * point_step;
+      float p[3];
+      for (int a = 0; a < 3; ++a) std::memcpy(&p[a], point + offset[a], sizeof(float));
+      if (std::isfinite(p[0]) && std::isfinite(p[1]) && std::isfinite(p[2]) && n < finite_points) {
+        p_C.col(n++) << p[0], p[1], p[2];
+      }
+    }
+  }
+  return p_C;
+}
+
+const char* ToString(JobStatus status) {
+  switch (status) {
+    case JobStatus::kSuccess:
+      return "success";
+    case JobStatus::kTimeout:
+      return "timeout";
+    case JobStatus::kNotConverged:
+      return "not_converged";
+    case JobStatus::kTargetNotReached:
+      return "target_not_reached";
+    case JobStatus::kInCollision:
+      return "in_collision";
+    case JobStatus::kStartInCollision:
+      return "start_in_collision";
+    case JobStatus::kTargetOutOfReach:
+      return "target_out_of_reach";
+    case JobStatus::kInvalidOptions:
+      return "invalid_options";
+    case JobStatus::kInvalidInput:
+      return "invalid_input";
+    case JobStatus::kCancelled:
+      return "cancelled";
+    case JobStatus::kMalformedRequest:
+      return "malformed_request";
+    case JobStatus::kInvalidRequest:
+      return "invalid_request";
+    case JobStatus::kBusy:
+      return "busy";
+    case JobStatus::kInternalError:
+      return "internal_error";
+    case JobStatus::kShuttingDown:
+      return "shutting_down";
+  }
+  return "unknown";
+}
+
+JobStatus FromPlanStatus(planning::PlanStatus status) {
+  switch (status) {
+    case planning::PlanStatus::kSuccess:
+      return JobStatus::kSuccess;
+    case planning::PlanStatus::kTimeout:
+      return JobStatus::kTimeout;
+    case planning::PlanStatus::kNotConverged:
+      return JobStatus::kNotConverged;
+    case planning::PlanStatus::kTargetNotReached:
+      return JobStatus::kTargetNotReached;
+    case planning::PlanStatus::kInCollision:
+      return JobStatus::kInCollision;
+    case planning::PlanStatus::kStartInCollision:
+      return JobStatus::kStartInCollision;
+    case planning::PlanStatus::kTargetOutOfReach:
+      return JobStatus::kTargetOutOfReach;
+    case planning::PlanStatus::kInvalidOptions:
+      return JobStatus::kInvalidOptions;
+    case planning::PlanStatus::kInvalidInput:
+      return JobStatus::kInvalidInput;
+    case planning::PlanStatus::kCancelled:
+      return JobStatus::kCancelled;
+  }
+  return JobStatus::kInternalError;
+}
+
+JobOutcome Rejection(JobStatus status, std::string message) {
+  JobOutcome out;
+  out.status = status;
+  out.message = std::move(message);
+  return out;
+}
+
+JobRunner::JobRunner(SceneCache* cache) : cache_(cache) { FG_DEMAND(cache != nullptr); }
+
+JobOutcome JobRunner::Run(const PlanJob& job, const planning::CancelCallback& cancel,
+                          const planning::ProgressCallback& progress) const {
+  const Clock::time_point start = Clock::now();
+  JobOutcome out;
+  out.scenario = job.scenario;
+  out.placement = job.placement;
+  out.robot = job.robot;
+  out.timings_ms.push_back({"accept", Ms(job.accepted - job.received)});
+  out.timings_ms.push_back({"queue", Ms(start - job.accepted)});
+  const double budget_s = job.options.time_budget_s;
+  try {
+    const double waited_s = Seconds(start - job.received);
+    if (waited_s >= budget_s) {
+      out.status = JobStatus::kTimeout;
+      out.message = "waited " + Fmt(waited_s) + " s in the queue, beyond its time budget of " +
+                    Fmt(budget_s) + " s; not planned";
+      return out;
+    }
+    const SceneCache::Entry scene = cache_->Get(job.scenario, job.placement, job.objects);
+    out.cache_hit = scene.hit;
+    const models::Scenario& s = *scene.scenario;
+    const std::string robot = RobotName(s);
+    FG_THROW_UNLESS(job.robot.empty() || job.robot == robot, "robot \"", job.robot,
+                    "\" is not the robot of scenario ", s.name, " (", robot, ")");
+    out.robot = robot;
+    for (const models::Dof& d : s.model.dofs()) out.dof_names.push_back(d.name);
+    const planning::PlanningProblem problem =
+        MakeProblem(job, scene.scenario, &out.target_components);
+
+    planning::PlannerOptions options = job.options;
+    const Clock::time_point setup_done = Clock::now();
+    out.timings_ms.push_back({"setup", Ms(setup_done - start)});
+    // The budget counts from the request's arrival: what the queue and the setup left.
+    options.time_budget_s = budget_s - Seconds(setup_done - job.received);
+    if (options.time_budget_s <= 0.0) {
+      out.status = JobStatus::kTimeout;
+      out.message = "the time budget of " + Fmt(budget_s) + " s ran out before planning began";
+      return out;
+    }
+    out.num_attractors = options.attractor.num_attractors;
+    out.duration_s = options.attractor.duration_s;
+    out.result = planning::Plan(problem, options, cancel, progress);
+    out.planned = true;
+    out.timings_ms.push_back({"optimize", Ms(Clock::now() - setup_done)});
+    out.timings_ms.push_back({"forward_pass", out.result.forward_ms});
+    out.timings_ms.push_back({"backward_pass", out.result.backward_ms});
+    out.status = FromPlanStatus(out.result.status);
+    out.message = out.result.message;
+  } catch (const InputError& e) {
+    out.status = JobStatus::kInvalidRequest;
+    out.message = e.what();
+  } catch (const std::exception& e) {
+    out.status = JobStatus::kInternalError;
+    out.message = std::string("internal error while planning: ") + e.what();
+  } catch (...) {
+    out.status = JobStatus::kInternalError;
+    out.message = "internal error while planning: an unknown exception";
+  }
+  return out;
+}
+
+}  // namespace fg::service

@@ -1,0 +1,124 @@
+#pragma once
+// One planning job of the service, in the planner's terms: what a PlanRequest asks for after
+// the DDS adapter has checked its structure (sizes, finite values, strings), and what comes
+// back. No wire type appears here; request_translation.h and reply_translation.h convert.
+
+#include <Eigen/Geometry>
+#include <chrono>
+#include <cstdint>
+#include <memory>
+#include <optional>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "fg/planning/planner.h"
+
+namespace fg::service {
+
+/// The outcome of a job: the planner's statuses, then the service's own.
+enum class JobStatus {
+  kSuccess,
+  kTimeout,
+  kNotConverged,
+  kTargetNotReached,
+  kInCollision,
+  kStartInCollision,
+  kTargetOutOfReach,
+  kInvalidOptions,
+  kInvalidInput,
+  kCancelled,
+  kMalformedRequest,  ///< the request's structure is broken (sizes, NaN, empty id, cloud)
+  kInvalidRequest,    ///< well-formed, but names something the service does not know
+  kBusy,              ///< the queue is full
+  kInternalError,     ///< a bug: an exception escaped the planner or the adapter
+  kShuttingDown,      ///< the service stopped before the job ran
+};
+const char* ToString(JobStatus status);
+JobStatus FromPlanStatus(planning::PlanStatus status);
+
+using Clock = std::chrono::steady_clock;
+
+/// An object of the scenario moved to a pose in the world frame.
+struct ObjectPlacement {
+  std::string name;
+  Eigen::Isometry3d X_WO = Eigen::Isometry3d::Identity();
+};
+
+/// A request's point cloud as it came (little-endian bytes, FLOAT32 x, y, z at the given
+/// offsets), checked: every size consistent, at least one finite point.
+struct SceneCloud {
+  std::string frame_id;
+  int width = 0, height = 0;
+  int point_step = 0, row_step = 0;  ///< [bytes]
+  int offset[3] = {0, 0, 0};         ///< of x, y, z in a point [bytes]
+  std::vector<std::uint8_t> data;    ///< row_step × height bytes
+  int finite_points = 0;
+  /// The finite points, 3 × finite_points [m], in the cloud's frame C.
+  Eigen::Matrix3Xf FinitePoints() const;
+};
+
+struct PlanJob {
+  std::string request_id;
+  std::string client_id;
+  std::string robot;      ///< "" = the scenario's
+  std::string scenario;   ///< non-empty
+  std::string placement;  ///< non-empty
+  std::vector<ObjectPlacement> objects;
+  std::optional<SceneCloud> cloud;
+  /// Explicit target: task component names, goal values and weights (same sizes; weights
+  /// may be empty).
+  std::vector<std::string> target_components;
+  Eigen::VectorXd target_values, target_weights;
+  std::optional<Eigen::Vector3d> target_hint_W;  ///< [m] world frame
+  /// Start: named coordinates (then start_q has one value per name), or all of them in
+  /// model order (names empty), or the scenario's (both empty).
+  std::vector<std::string> start_dof_names;
+  Eigen::VectorXd start_q;
+  planning::PlannerOptions options;  ///< time_budget_s counts from `received`
+  bool progress = false;
+  Clock::time_point received = Clock::now();  ///< the request taken from the reader
+  Clock::time_point accepted = received;      ///< checked and converted, queued
+};
+
+struct StageTime {
+  std::string stage;
+  double ms = 0.0;
+};
+
+struct JobOutcome {
+  JobStatus status = JobStatus::kInternalError;
+  std::string message;
+  std::string scenario, placement, robot;
+  planning::PlanResult result;         ///< meaningful when the planner ran
+  bool planned = false;                ///< the planner ran
+  std::vector<std::string> dof_names;  ///< rows of result.q_trajectory
+  std::vector<std::string> target_components;
+  int num_attractors = 0;
+  double duration_s = 0.0;
+  bool cache_hit = false;
+  std::vector<StageTime> timings_ms;
+};
+
+/// An outcome without a plan (rejections, errors).
+JobOutcome Rejection(JobStatus status, std::string message);
+
+class SceneCache;
+
+/// Runs jobs: builds (or fetches) the scene, turns the job into a planning problem, plans.
+/// Thread-safe; one per service, shared by the workers.
+class JobRunner {
+ public:
+  /// `cache` must outlive the runner.
+  explicit JobRunner(SceneCache* cache);
+
+  /// Never throws: every problem becomes a status and message. `cancel` is polled once per
+  /// iteration; `progress` is called per iteration.
+  JobOutcome Run(const PlanJob& job, const planning::CancelCallback& cancel,
+                 const planning::ProgressCallback& progress) const;
+
+ private:
+  SceneCache* cache_;
+};
+
+}  // namespace fg::service

@@ -1,0 +1,491 @@
+// The DDS side of fluentgrasp-service: the participant, the four topics, the request listener,
+// the reply/progress/status writers, and the worker pool that plans.
+
+#include "fg/service/planning_service.h"
+
+#include <fastdds/rtps/common/WriteParams.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <condition_variable>
+#include <cstdio>
+#include <fastdds/dds/domain/DomainParticipant.hpp>
+#include <fastdds/dds/domain/DomainParticipantFactory.hpp>
+#include <fastdds/dds/publisher/DataWriter.hpp>
+#include <fastdds/dds/publisher/DataWriterListener.hpp>
+#include <fastdds/dds/publisher/Publisher.hpp>
+#include <fastdds/dds/subscriber/DataReader.hpp>
+#include <fastdds/dds/subscriber/DataReaderListener.hpp>
+#include <fastdds/dds/subscriber/SampleInfo.hpp>
+#include <fastdds/dds/subscriber/Subscriber.hpp>
+#include <fastdds/dds/topic/Topic.hpp>
+#include <fastdds/dds/topic/TypeSupport.hpp>
+#include <mutex>
+#include <random>
+#include <set>
+#include <stdexcept>
+#include <thread>
+
+#include "fg/idl/fluentgraspPubSubTypes.h"
+#include "fg/idl/wire.h"
+#include "fg/models/error.h"
+#include "fg/models/scenario.h"
+#include "plan_job.h"
+#include "scene_cache.h"
+#include "translation.h"
+#include "worker_pool.h"
+
+namespace fg::service {
+
+namespace dds = eprosima::fastdds::dds;
+namespace rtps = eprosima::fastrtps::rtps;
+using ReturnCode_t = eprosima::fastrtps::types::ReturnCode_t;
+
+namespace {
+
+constexpr char kVersion[] = "0.1.0";
+
+double Ms(Clock::duration d) { return std::chrono::duration<double, std::milli>(d).count(); }
+
+std::string MakeInstanceId() {
+  char host[256] = "host";
+  gethostname(host, sizeof(host) - 1);
+  std::random_device random;
+  char buffer[320];
+  std::snprintf(buffer, sizeof(buffer), "%s-%d-%06x", host, static_cast<int>(getpid()),
+                random() & 0xffffffu);
+  return buffer;
+}
+
+std::string Hostname() {
+  char host[256] = "";
+  gethostname(host, sizeof(host) - 1);
+  return host;
+}
+
+}  // namespace
+
+bool ServiceOptions::IsValid(std::string* why) const {
+  auto fail = [&](const std::string& m) {
+    if (why) *why = m;
+    return false;
+  };
+  if (domain_id < 0 || domain_id > 232) {
+    return fail("domain id " + std::to_string(domain_id) + " is outside [0, 232]");
+  }
+  if (workers < 0 || workers > 256) {
+    return fail("workers is " + std::to_string(workers) + "; it must be in [0, 256] (0 = cores)");
+  }
+  if (queue_capacity < 1 || queue_capacity > 100000) {
+    return fail("queue capacity is " + std::to_string(queue_capacity) +
+                "; it must be in [1, 100000]");
+  }
+  if (!(liveliness_lease_s > 0.0 && liveliness_lease_s <= 60.0)) {
+    return fail("liveliness lease is " + std::to_string(liveliness_lease_s) +
+                " s; it must be in (0, 60]");
+  }
+  if (!(heartbeat_period_s > 0.0 && heartbeat_period_s <= liveliness_lease_s / 2.0)) {
+    return fail("heartbeat period is " + std::to_string(heartbeat_period_s) +
+                " s; it must be in (0, lease / 2 = " + std::to_string(liveliness_lease_s / 2.0) +
+                "] s");
+  }
+  if (!(max_time_budget_s > 0.0) || !std::isfinite(max_time_budget_s)) {
+    return fail("max time budget must be > 0 s");
+  }
+  return true;
+}
+
+class PlanningService::Impl {
+ public:
+  explicit Impl(ServiceOptions options);
+  ~Impl();
+
+  void Run(const std::atomic<bool>& stop);
+  void Shutdown();
+
+  const std::string& instance_id() const { return instance_id_; }
+  int workers() const { return pool_ ? pool_->workers() : 0; }
+
+ private:
+  // Takes requests as they arrive (on a Fast DDS thread).
+  class RequestListener : public dds::DataReaderListener {
+   public:
+    explicit RequestListener(Impl* impl) : impl_(impl) {}
+    void on_data_available(dds::DataReader* reader) override { impl_->TakeRequests(reader); }
+
+   private:
+    Impl* impl_;
+  };
+  // Records which participants' readers the reply writer has matched.
+  class ReplyWriterListener : public dds::DataWriterListener {
+   public:
+    explicit ReplyWriterListener(Impl* impl) : impl_(impl) {}
+    void on_publication_matched(dds::DataWriter*, const dds::PublicationMatchedStatus& s) override {
+      if (s.current_count_change > 0) impl_->ReplyReaderMatched(s.last_subscription_handle);
+    }
+
+   private:
+    Impl* impl_;
+  };
+
+  void CreateEntities();
+  void TakeRequests(dds::DataReader* reader);
+  void Accept(idl::PlanRequest* request, const dds::SampleInfo& info);
+  void RunJob(const PlanJob& job, const rtps::SampleIdentity& identity);
+  void Answer(JobOutcome outcome, const std::string& request_id,
+              const rtps::SampleIdentity& identity, Clock::time_point received);
+  void PublishProgress(const PlanJob& job, const planning::IterationRecord& record);
+  void PublishStatus();
+  void ReplyReaderMatched(const rtps::InstanceHandle_t& handle);
+  bool WaitForReplyReader(const rtps::GuidPrefix_t& prefix, std::chrono::milliseconds timeout);
+
+  ServiceOptions options_;
+  std::string instance_id_;
+  RequestLimits limits_;
+  RequestDefaults defaults_;
+  Clock::time_point started_ = Clock::now();
+
+  SceneCache cache_;
+  JobRunner runner_{&cache_};
+  std::unique_ptr<WorkerPool> pool_;
+
+  dds::DomainParticipant* participant_ = nullptr;
+  dds::Publisher* publisher_ = nullptr;
+  dds::Subscriber* subscriber_ = nullptr;
+  dds::DataReader* request_reader_ = nullptr;
+  dds::DataWriter* reply_writer_ = nullptr;
+  dds::DataWriter* progress_writer_ = nullptr;
+  dds::DataWriter* status_writer_ = nullptr;
+  RequestListener request_listener_{this};
+  ReplyWriterListener reply_listener_{this};
+
+  std::mutex match_mutex_;
+  std::condition_variable matched_;
+  std::set<rtps::GuidPrefix_t> reply_readers_;  // participants whose reply reader matched
+
+  std::atomic<std::uint64_t> received_{0}, answered_{0}, rejected_{0};
+  std::atomic<bool> stopping_{false};
+  std::once_flag shutdown_once_;
+};
+
+PlanningService::Impl::Impl(ServiceOptions options) : options_(std::move(options)) {
+  std::string why;
+  FG_THROW_UNLESS(options_.IsValid(&why), "service options: ", why);
+  instance_id_ = options_.instance_id.empty() ? MakeInstanceId() : options_.instance_id;
+  limits_.max_time_budget_s = options_.max_time_budget_s;
+  const int workers = options_.workers > 0
+                          ? options_.workers
+                          : std::max(1, static_cast<int>(std::thread::hardware_concurrency()));
+  pool_ = std::make_unique<WorkerPool>(workers, options_.queue_capacity);
+  try {
+    CreateEntities();
+  } catch (...) {
+    Shutdown();
+    throw;
+  }
+}
+
+PlanningService::Impl::~Impl() { Shutdown(); }
+
+void PlanningService::Impl::CreateEntities() {
+  dds::DomainParticipantFactory* factory = dds::DomainParticipantFactory::get_instance();
+  factory->load_profiles();  // FASTRTPS_DEFAULT_PROFILES_FILE, before any default QoS is read
+  dds::DomainParticipantQos participant_qos = factory->get_default_participant_qos();
+  if (!options_.profile_file.empty()) {
+    FG_THROW_UNLESS(
+        factory->load_XML_profiles_file(options_.profile_file) == ReturnCode_t::RETCODE_OK,
+        "could not load Fast DDS profiles from \"", options_.profile_file, "\"");
+  }
+  const std::string profile = !options_.participant_profile.empty() ? options_.participant_profile
+                              : !options_.profile_file.empty()      ? "fluentgrasp"
+                                                                    : "";
+  if (!profile.empty()) {
+    FG_THROW_UNLESS(factory->get_participant_qos_from_profile(profile, participant_qos) ==
+                        ReturnCode_t::RETCODE_OK,
+                    "no participant profile \"", profile, "\" in the loaded Fast DDS profiles");
+  }
+  participant_qos.name("fluentgrasp-service " + instance_id_);
+  participant_ = factory->create_participant(options_.domain_id, participant_qos);
+  if (participant_ == nullptr) {
+    throw std::runtime_error("could not create a DDS participant on domain " +
+                             std::to_string(options_.domain_id));
+  }
+  auto must = [](auto* entity, const char* what) {
+    if (entity == nullptr) throw std::runtime_error(std::string("could not create the ") + what);
+    return entity;
+  };
+  dds::TypeSupport request_type(new idl::PlanRequestPubSubType());
+  dds::TypeSupport reply_type(new idl::PlanReplyPubSubType());
+  dds::TypeSupport progress_type(new idl::PlanProgressPubSubType());
+  dds::TypeSupport status_type(new idl::ServiceStatusPubSubType());
+  for (dds::TypeSupport* type : {&request_type, &reply_type, &progress_type, &status_type}) {
+    if (type->register_type(participant_) != ReturnCode_t::RETCODE_OK) {
+      throw std::runtime_error("could not register type " + type->get_type_name());
+    }
+  }
+  dds::Topic* request_topic =
+      must(participant_->create_topic(idl::kPlanRequestTopic, request_type.get_type_name(),
+                                      dds::TOPIC_QOS_DEFAULT),
+           "request topic");
+  dds::Topic* reply_topic =
+      must(participant_->create_topic(idl::kPlanReplyTopic, reply_type.get_type_name(),
+                                      dds::TOPIC_QOS_DEFAULT),
+           "reply topic");
+  dds::Topic* progress_topic =
+      must(participant_->create_topic(idl::kPlanProgressTopic, progress_type.get_type_name(),
+                                      dds::TOPIC_QOS_DEFAULT),
+           "progress topic");
+  dds::Topic* status_topic =
+      must(participant_->create_topic(idl::kServiceStatusTopic, status_type.get_type_name(),
+                                      dds::TOPIC_QOS_DEFAULT),
+           "status topic");
+  publisher_ = must(participant_->create_publisher(dds::PUBLISHER_QOS_DEFAULT), "publisher");
+  subscriber_ = must(participant_->create_subscriber(dds::SUBSCRIBER_QOS_DEFAULT), "subscriber");
+
+  const idl::Liveliness liveliness{options_.liveliness_lease_s, options_.heartbeat_period_s};
+  reply_writer_ = must(
+      publisher_->create_datawriter(
+          reply_topic, idl::ReplyWriterQos(publisher_->get_default_datawriter_qos(), liveliness),
+          &reply_listener_, dds::StatusMask::publication_matched()),
+      "reply writer");
+  progress_writer_ =
+      must(publisher_->create_datawriter(
+               progress_topic,
+               idl::ProgressWriterQos(publisher_->get_default_datawriter_qos(), liveliness)),
+           "progress writer");
+  status_writer_ = must(
+      publisher_->create_datawriter(
+          status_topic, idl::StatusWriterQos(publisher_->get_default_datawriter_qos(), liveliness)),
+      "status writer");
+  PublishStatus();
+  // Last: from here on requests arrive.
+  request_reader_ =
+      must(subscriber_->create_datareader(
+               request_topic, idl::RequestReaderQos(subscriber_->get_default_datareader_qos()),
+               &request_listener_, dds::StatusMask::data_available()),
+           "request reader");
+}
+
+void PlanningService::Impl::Shutdown() {
+  std::call_once(shutdown_once_, [this] {
+    // New requests are answered "shutting_down" (the reader stays matched, so clients keep
+    // seeing the service until their replies are out); the queued ones likewise, and the
+    // running ones see the stop through their cancel check and answer "cancelled".
+    stopping_.store(true);
+    if (pool_) pool_->Stop();
+    if (participant_ != nullptr) {
+      // Let the last replies reach their readers before the writers go.
+      if (reply_writer_ != nullptr)
+        reply_writer_->wait_for_acknowledgments(eprosima::fastrtps::Duration_t(1.0));
+      if (request_reader_ != nullptr) request_reader_->set_listener(nullptr);
+      participant_->delete_contained_entities();
+      dds::DomainParticipantFactory::get_instance()->delete_participant(participant_);
+      participant_ = nullptr;
+    }
+  });
+}
+
+void PlanningService::Impl::Run(const std::atomic<bool>& stop) {
+  const auto period = std::chrono::duration_cast<Clock::duration>(
+      std::chrono::duration<double>(options_.heartbeat_period_s));
+  auto next = Clock::now() + period;
+  while (!stop.load()) {
+    const auto now = Clock::now();
+    if (now >= next) {
+      PublishStatus();
+      next += period;
+      if (next < now) next = now + period;  // fell behind: do not burst
+    }
+    std::this_thread::sleep_for(
+        std::min<Clock::duration>(next - Clock::now(), std::chrono::milliseconds(50)));
+  }
+  Shutdown();
+}
+
+void PlanningService::Impl::TakeRequests(dds::DataReader* reader) {
+  for (;;) {
+    idl::PlanRequest request;
+    dds::SampleInfo info;
+    if (reader->take_next_sample(&request, &info) != ReturnCode_t::RETCODE_OK) return;
+    if (!info.valid_data) continue;
+    try {
+      Accept(&request, info);
+    } catch (const std::exception& e) {
+      Answer(Rejection(JobStatus::kInternalError,
+                       std::string("internal error while accepting the request: ") + e.what()),
+             request.request_id(), info.sample_identity, Clock::now());
+    } catch (...) {
+      Answer(Rejection(JobStatus::kInternalError, "internal error while accepting the request"),
+             request.request_id(), info.sample_identity, Clock::now());
+    }
+  }
+}
+
+void PlanningService::Impl::Accept(idl::PlanRequest* request_in, const dds::SampleInfo& info) {
+  const Clock::time_point received = Clock::now();
+  const idl::PlanRequest& request = *request_in;
+  if (!request.service_id().empty() && request.service_id() != instance_id_) return;  // not ours
+  ++received_;
+  const rtps::SampleIdentity identity = info.sample_identity;
+  if (stopping_.load()) {
+    Answer(Rejection(JobStatus::kShuttingDown, "the service is stopping"), request.request_id(),
+           identity, received);
+    return;
+  }
+  Translation translation = TranslateRequest(request_in, limits_, defaults_, received);
+  if (translation.status != JobStatus::kSuccess) {
+    Answer(Rejection(translation.status, translation.message), request.request_id(), identity,
+           received);
+    return;
+  }
+  translation.job.accepted = Clock::now();
+  auto job = std::make_shared<const PlanJob>(std::move(translation.job));
+  WorkerPool::Task task;
+  task.run = [this, job, identity] { RunJob(*job, identity); };
+  task.abandon = [this, job, identity] {
+    Answer(Rejection(JobStatus::kShuttingDown, "the service stopped before planning this request"),
+           job->request_id, identity, job->received);
+  };
+  if (!pool_->TrySubmit(std::move(task))) {
+    if (pool_->stopping()) {
+      Answer(Rejection(JobStatus::kShuttingDown, "the service is stopping"), job->request_id,
+             identity, received);
+      return;
+    }
+    ++rejected_;
+    Answer(Rejection(JobStatus::kBusy, "all " + std::to_string(pool_->workers()) +
+                                           " workers are busy and the queue is full (" +
+                                           std::to_string(pool_->capacity()) + " requests)"),
+           job->request_id, identity, received);
+  }
+}
+
+void PlanningService::Impl::RunJob(const PlanJob& job, const rtps::SampleIdentity& identity) {
+  JobOutcome outcome;
+  try {
+    const planning::CancelCallback cancel = [this] { return pool_->stopping(); };
+    planning::ProgressCallback progress;
+    if (job.progress) {
+      progress = [this, &job](const planning::IterationRecord& r) { PublishProgress(job, r); };
+    }
+    outcome = runner_.Run(job, cancel, progress);
+  } catch (const std::exception& e) {
+    outcome = Rejection(JobStatus::kInternalError, std::string("internal error: ") + e.what());
+  } catch (...) {
+    outcome = Rejection(JobStatus::kInternalError, "internal error: an unknown exception");
+  }
+  Answer(std::move(outcome), job.request_id, identity, job.received);
+}
+
+void PlanningService::Impl::Answer(JobOutcome outcome, const std::string& request_id,
+                                   const rtps::SampleIdentity& identity,
+                                   Clock::time_point received) {
+  try {
+    idl::PlanReply reply;
+    const Clock::time_point translate_start = Clock::now();
+    TranslateReply(outcome, request_id, instance_id_, &reply);
+    reply.timings_ms().push_back([&] {
+      idl::NamedValue v;
+      v.name("reply");
+      v.value(Ms(Clock::now() - translate_start));
+      return v;
+    }());
+    reply.timings_ms().push_back([&] {
+      idl::NamedValue v;
+      v.name("total");
+      v.value(Ms(Clock::now() - received));
+      return v;
+    }());
+    // The requester's reply reader may be discovered a moment after its request writer.
+    if (!WaitForReplyReader(identity.writer_guid().guidPrefix, std::chrono::milliseconds(1000))) {
+      std::fprintf(stderr,
+                   "fluentgrasp-service: no reply reader of the requester of \"%s\" "
+                   "matched; replying anyway\n",
+                   request_id.c_str());
+    }
+    rtps::WriteParams params;
+    params.related_sample_identity(identity);
+    if (!reply_writer_->write(&reply, params)) {
+      std::fprintf(stderr, "fluentgrasp-service: could not write the reply to \"%s\"\n",
+                   request_id.c_str());
+    }
+    ++answered_;
+    if (options_.verbose) {
+      std::fprintf(stderr, "fluentgrasp-service: %s -> %s (%.1f ms) %s\n", request_id.c_str(),
+                   ToString(outcome.status), Ms(Clock::now() - received), outcome.message.c_str());
+    }
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "fluentgrasp-service: could not answer \"%s\": %s\n", request_id.c_str(),
+                 e.what());
+  } catch (...) {
+    std::fprintf(stderr, "fluentgrasp-service: could not answer \"%s\"\n", request_id.c_str());
+  }
+}
+
+void PlanningService::Impl::PublishProgress(const PlanJob& job,
+                                            const planning::IterationRecord& record) {
+  idl::PlanProgress p;
+  p.request_id(job.request_id);
+  p.service_id(instance_id_);
+  p.iteration(record.iteration);
+  p.max_iterations(job.options.max_iterations);
+  p.total(record.total);
+  p.terms(record.terms);
+  p.time_ms(record.time_ms);
+  progress_writer_->write(&p);
+}
+
+void PlanningService::Impl::PublishStatus() {
+  if (status_writer_ == nullptr) return;
+  idl::ServiceStatus s;
+  s.instance_id(instance_id_);
+  s.hostname(Hostname());
+  s.pid(static_cast<int32_t>(getpid()));
+  s.version(kVersion);
+  const auto since_epoch = std::chrono::system_clock::now().time_since_epoch();
+  const auto ns = std::chrono::duration_cast<std::chrono::nanoseconds>(since_epoch).count();
+  s.stamp().sec(static_cast<int32_t>(ns / 1000000000));
+  s.stamp().nanosec(static_cast<uint32_t>(ns % 1000000000));
+  s.uptime_s(std::chrono::duration<double>(Clock::now() - started_).count());
+  s.workers(pool_->workers());
+  s.busy_workers(pool_->busy());
+  s.load(static_cast<double>(pool_->busy()) / pool_->workers());
+  s.queue_length(pool_->queue_length());
+  s.queue_capacity(pool_->capacity());
+  s.requests_received(received_.load());
+  s.requests_answered(answered_.load());
+  s.requests_rejected(rejected_.load());
+  s.scenarios(models::ScenarioNames());
+  s.cached_maps(cache_.Keys());
+  status_writer_->write(&s);
+}
+
+void PlanningService::Impl::ReplyReaderMatched(const rtps::InstanceHandle_t& handle) {
+  {
+    std::lock_guard<std::mutex> lock(match_mutex_);
+    reply_readers_.insert(rtps::iHandle2GUID(handle).guidPrefix);
+  }
+  matched_.notify_all();
+}
+
+bool PlanningService::Impl::WaitForReplyReader(const rtps::GuidPrefix_t& prefix,
+                                               std::chrono::milliseconds timeout) {
+  if (prefix == rtps::GuidPrefix_t::unknown()) return true;  // nothing to wait for
+  std::unique_lock<std::mutex> lock(match_mutex_);
+  return matched_.wait_for(lock, timeout, [&] { return reply_readers_.count(prefix) > 0; });
+}
+
+PlanningService::PlanningService(ServiceOptions options)
+    : impl_(std::make_unique<Impl>(std::move(options))) {}
+
+PlanningService::~PlanningService() = default;
+
+void PlanningService::Run(const std::atomic<bool>& stop) { impl_->Run(stop); }
+
+const std::string& PlanningService::instance_id() const { return impl_->instance_id(); }
+
+int PlanningService::workers() const { return impl_->workers(); }
+
+}  // namespace fg::service

@@ -1,0 +1,54 @@
+#pragma once
+// A fixed pool of worker threads fed by a bounded queue. Submitting to a full queue fails at
+// once (the service answers "busy"); stopping abandons what is still queued (the service
+// answers "shutting_down") and lets running tasks see the stop through their cancel check.
+
+#include <atomic>
+#include <condition_variable>
+#include <deque>
+#include <functional>
+#include <mutex>
+#include <thread>
+#include <vector>
+
+namespace fg::service {
+
+class WorkerPool {
+ public:
+  struct Task {
+    std::function<void()> run;      ///< on a worker thread
+    std::function<void()> abandon;  ///< instead of run, if the pool stops first
+  };
+
+  /// `workers` ≥ 1 threads, at most `capacity` ≥ 1 tasks waiting.
+  WorkerPool(int workers, int capacity);
+  /// Stop().
+  ~WorkerPool();
+  WorkerPool(const WorkerPool&) = delete;
+  WorkerPool& operator=(const WorkerPool&) = delete;
+
+  /// Queues the task; false (and the task untouched) if the queue is full or the pool stopped.
+  bool TrySubmit(Task&& task);
+  /// Abandons the queued tasks, waits for the running ones, joins the threads. Idempotent.
+  void Stop();
+
+  /// True once Stop() began: running tasks should end early.
+  bool stopping() const { return stopping_.load(); }
+  int workers() const { return static_cast<int>(threads_.size()); }
+  int capacity() const { return capacity_; }
+  int queue_length() const;
+  int busy() const { return busy_.load(); }
+
+ private:
+  void Work();
+
+  const int capacity_;
+  mutable std::mutex mutex_;
+  std::condition_variable wake_;
+  std::deque<Task> queue_;
+  std::atomic<bool> stopping_{false};
+  std::atomic<int> busy_{0};
+  std::vector<std::thread> threads_;
+};
+
+}  // namespace fg::service

@@ -1,0 +1,511 @@
+// Multi-process integration tests of fluentgrasp-service and fg::client: each test forks and
+// execs the built service on its own DDS domain with the localhost-only profile
+// (deploy/profiles/localhost.xml through FASTRTPS_DEFAULT_PROFILES_FILE), plans through
+// fg::client, counts what was sent and received, and kills the child at the end.
+//
+// Environment: FG_TEST_DOMAIN_ID (first domain id; each test adds its index; default from
+// the PID), FG_SERVICE_BINARY and FG_LOCALHOST_PROFILE override the compiled-in paths.
+
+#include <fcntl.h>
+#include <gtest/gtest.h>
+#include <signal.h>
+#include <sys/types.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <atomic>
+#include <chrono>
+#include <cmath>
+#include <cstdlib>
+#include <limits>
+#include <map>
+#include <mutex>
+#include <set>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "fg/client/planning_client.h"
+
+namespace fg::client {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+using std::chrono::milliseconds;
+using std::chrono::seconds;
+
+double Ms(Clock::duration d) { return std::chrono::duration<double, std::milli>(d).count(); }
+
+std::string Env(const char* name, const char* fallback) {
+  const char* v = std::getenv(name);
+  return v != nullptr && *v != '\0' ? v : fallback;
+}
+
+std::string ServiceBinary() { return Env("FG_SERVICE_BINARY", FG_SERVICE_BINARY); }
+std::string LocalhostProfile() { return Env("FG_LOCALHOST_PROFILE", FG_LOCALHOST_PROFILE); }
+
+// Domain ids: [base, base + 8) for this process, one per test, so that a service killed by one
+// test (whose participant lingers in the others' discovery for its lease) never meets the next.
+int DomainFor(int test_index) {
+  static const int base = [] {
+    const char* v = std::getenv("FG_TEST_DOMAIN_ID");
+    if (v != nullptr && *v != '\0') return std::atoi(v);
+    return 10 + static_cast<int>(getpid() % 25) * 8;  // [10, 210)
+  }();
+  return base + test_index;
+}
+
+// One fluentgrasp-service child process.
+class ServiceProcess {
+ public:
+  ServiceProcess(int domain, int workers, int queue) {
+    const std::vector<std::string> args = {
+        ServiceBinary(),         "--domain", std::to_string(domain), "--workers",
+        std::to_string(workers), "--queue",  std::to_string(queue)};
+    pid_ = fork();
+    if (pid_ == 0) {
+      std::vector<char*> argv;
+      for (const std::string& a : args) argv.push_back(const_cast<char*>(a.c_str()));
+      argv.push_back(nullptr);
+      execv(argv[0], argv.data());
+      _exit(127);
+    }
+  }
+  ~ServiceProcess() {
+    if (running()) Kill(SIGKILL);
+  }
+  ServiceProcess(const ServiceProcess&) = delete;
+  ServiceProcess& operator=(const ServiceProcess&) = delete;
+
+  bool started() const { return pid_ > 0; }
+  bool running() const { return pid_ > 0 && !reaped_; }
+  pid_t pid() const { return pid_; }
+
+  void Signal(int signal) { ::kill(pid_, signal); }
+  // Sends `signal`, waits up to `timeout` for the exit; SIGKILL if it did not go. Returns the
+  // wait status.
+  int Kill(int signal, milliseconds timeout = milliseconds(10000)) {
+    Signal(signal);
+    return Wait(timeout);
+  }
+  int Wait(milliseconds timeout) {
+    const Clock::time_point deadline = Clock::now() + timeout;
+    while (!reaped_) {
+      const pid_t r = waitpid(pid_, &status_, WNOHANG);
+      if (r == pid_) {
+        reaped_ = true;
+        break;
+      }
+      if (Clock::now() > deadline) {
+        ::kill(pid_, SIGKILL);
+        waitpid(pid_, &status_, 0);
+        reaped_ = true;
+        status_ = -1;
+        break;
+      }
+      std::this_thread::sleep_for(milliseconds(10));
+    }
+    return status_;
+  }
+
+ private:
+  pid_t pid_ = -1;
+  bool reaped_ = false;
+  int status_ = 0;
+};
+
+// Cleans the SHM segments left by killed processes once all tests ran.
+class ShmCleanup : public ::testing::Environment {
+ public:
+  void TearDown() override {
+    // fastdds-tools may be absent; the test does not depend on it.
+    const int rc = std::system("fastdds shm clean >/dev/null 2>&1");
+    (void)rc;
+  }
+};
+
+ClientOptions OptionsFor(int domain, const std::string& name) {
+  ClientOptions o;
+  o.domain_id = domain;
+  o.name = name;
+  return o;
+}
+
+// A request that plans quickly: three iterations of the reference problem.
+ClientPlanRequest QuickRequest(const std::string& id) {
+  ClientPlanRequest r;
+  r.request_id = id;
+  r.options.max_iterations = 3;
+  r.options.time_budget_s = 60.0;
+  return r;
+}
+
+// Statuses that mean "the planner ran and returned a plan".
+bool Planned(ReplyStatus s) {
+  return s == ReplyStatus::kSuccess || s == ReplyStatus::kNotConverged ||
+         s == ReplyStatus::kTargetNotReached || s == ReplyStatus::kInCollision ||
+         s == ReplyStatus::kTimeout;
+}
+
+class ServiceTest : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    // Inherited by the service children: localhost only, SHM segments large enough for clouds.
+    setenv("FASTRTPS_DEFAULT_PROFILES_FILE", LocalhostProfile().c_str(), 1);
+  }
+};
+
+// (a) The paper's problem, basket near the robot: a successful plan whose reply matches the
+// request, with the attractors, the trajectory and the progress of every iteration.
+TEST_F(ServiceTest, PaperBasketNearSucceeds) {
+  const int domain = DomainFor(0);
+  ServiceProcess service(domain, 2, 16);
+  ASSERT_TRUE(service.started());
+  PlanningClient client(OptionsFor(domain, "near-client"));
+  const Clock::time_point t0 = Clock::now();
+  ASSERT_TRUE(client.WaitForService(seconds(30))) << "no service on domain " << domain;
+  std::printf("[ timing ] discovery %.0f ms\n", Ms(Clock::now() - t0));
+  const std::vector<ServiceInfo> services = client.Services();
+  ASSERT_EQ(services.size(), 1u);
+  EXPECT_EQ(services[0].pid, service.pid());
+
+  ClientPlanRequest request;
+  request.request_id = "near-1";
+  request.scenario = "paper-basket";
+  request.placement = "near";
+  request.options.time_budget_s = 60.0;
+  std::mutex mutex;
+  std::vector<int> iterations;
+  std::set<std::string> progress_ids;
+  auto future = client.Plan(request, seconds(120), [&](const PlanProgress& p) {
+    std::lock_guard<std::mutex> lock(mutex);
+    iterations.push_back(p.iteration);
+    progress_ids.insert(p.request_id);
+  });
+  const ClientPlanReply reply = future.get();
+  std::printf("[ timing ] plan round trip %.0f ms, %d iterations, cost %.4g: %s %s\n",
+              reply.round_trip_ms, reply.iterations, reply.cost, reply.status_name.c_str(),
+              reply.message.c_str());
+  for (const StageTime& t : reply.timings_ms)
+    std::printf("[ timing ]   %s %.2f ms\n", t.stage.c_str(), t.ms);
+
+  ASSERT_EQ(reply.status, ReplyStatus::kSuccess) << reply.status_name << ": " << reply.message;
+  EXPECT_EQ(reply.request_id, "near-1");
+  EXPECT_EQ(reply.service_id, services[0].instance_id);
+  EXPECT_EQ(reply.scenario, "paper-basket");
+  EXPECT_EQ(reply.placement, "near");
+  EXPECT_EQ(reply.robot, "humanoid");
+  EXPECT_EQ(reply.task_layout.size(), 21u);
+  EXPECT_EQ(reply.attractors.rows(), 21);
+  EXPECT_EQ(reply.attractors.cols(), 12);
+  EXPECT_EQ(reply.q_trajectory.rows(), static_cast<Eigen::Index>(reply.dof_names.size()));
+  EXPECT_EQ(reply.q_trajectory.cols(), 301);  // 3 s at 10 ms, q_0 .. q_T
+  EXPECT_TRUE(reply.q_trajectory.allFinite());
+  EXPECT_NEAR(reply.dt_s, 0.01, 1e-12);
+  EXPECT_EQ(reply.term_names.size(), reply.term_values.size());
+  EXPECT_FALSE(reply.term_names.empty());
+  EXPECT_EQ(static_cast<int>(reply.history.size()), reply.iterations + 1);
+  EXPECT_EQ(reply.target_components.size(), static_cast<size_t>(reply.target_residual.size()));
+  EXPECT_FALSE(reply.cache_hit);
+
+  std::lock_guard<std::mutex> lock(mutex);
+  EXPECT_EQ(progress_ids, std::set<std::string>{"near-1"});
+  // Progress is RELIABLE: every iteration 0..N arrives, in order.
+  ASSERT_EQ(static_cast<int>(iterations.size()), reply.iterations + 1);
+  for (size_t i = 0; i < iterations.size(); ++i) EXPECT_EQ(iterations[i], static_cast<int>(i));
+
+  // The same scene again comes from the cache.
+  const ClientPlanReply again = client.Plan(QuickRequest("near-2"), seconds(60)).get();
+  EXPECT_TRUE(Planned(again.status)) << again.status_name << ": " << again.message;
+  EXPECT_TRUE(again.cache_hit);
+  EXPECT_EQ(client.stats().unmatched_replies, 0u);
+}
+
+// (b) Four clients (threads, each its own participant) × 25 requests in flight at once: every
+// reply is matched to its request exactly once.
+TEST_F(ServiceTest, FourClientsTwentyFiveRequestsEachAllMatchedOnce) {
+  const int domain = DomainFor(1);
+  ServiceProcess service(domain, 2, 128);
+  ASSERT_TRUE(service.started());
+  constexpr int kClients = 4, kRequests = 25;
+  std::mutex mutex;
+  std::map<std::string, int> replies_per_id;
+  std::vector<std::string> failures;
+  std::atomic<int> ready{0};
+  const Clock::time_point t0 = Clock::now();
+  std::vector<std::thread> threads;
+  for (int c = 0; c < kClients; ++c) {
+    threads.emplace_back([&, c] {
+      PlanningClient client(OptionsFor(domain, "load-" + std::to_string(c)));
+      if (!client.WaitForService(seconds(30))) {
+        std::lock_guard<std::mutex> lock(mutex);
+        failures.push_back("client " + std::to_string(c) + ": no service");
+        return;
+      }
+      ++ready;
+      std::vector<std::pair<std::string, std::future<ClientPlanReply>>> futures;
+      for (int i = 0; i < kRequests; ++i) {
+        const std::string id = "c" + std::to_string(c) + "-r" + std::to_string(i);
+        futures.emplace_back(id, client.Plan(QuickRequest(id), seconds(240)));
+      }
+      for (auto& [id, future] : futures) {
+        const ClientPlanReply reply = future.get();
+        std::lock_guard<std::mutex> lock(mutex);
+        ++replies_per_id[reply.request_id];
+        if (reply.request_id != id || !Planned(reply.status) || reply.iterations != 3) {
+          failures.push_back(id + " got " + reply.request_id + " " + reply.status_name + " (" +
+                             std::to_string(reply.iterations) + " iterations): " + reply.message);
+        }
+      }
+      const ClientStats stats = client.stats();
+      std::lock_guard<std::mutex> lock(mutex);
+      if (stats.requests_sent != kRequests || stats.replies != kRequests ||
+          stats.unmatched_replies != 0) {
+        failures.push_back("client " + std::to_string(c) + ": sent " +
+                           std::to_string(stats.requests_sent) + ", replies " +
+                           std::to_string(stats.replies) + ", unmatched " +
+                           std::to_string(stats.unmatched_replies));
+      }
+    });
+  }
+  for (std::thread& t : threads) t.join();
+  std::printf("[ timing ] %d × %d requests (3 iterations each): %.0f ms\n", kClients, kRequests,
+              Ms(Clock::now() - t0));
+  EXPECT_EQ(ready.load(), kClients);
+  for (const std::string& f : failures) ADD_FAILURE() << f;
+  EXPECT_EQ(static_cast<int>(replies_per_id.size()), kClients * kRequests);
+  for (const auto& [id, count] : replies_per_id) EXPECT_EQ(count, 1) << id;
+}
+
+// (c) Malformed and invalid requests are answered with errors naming the problem, while the
+// requests around them succeed and the service keeps serving.
+TEST_F(ServiceTest, MalformedAndInvalidRequestsAnsweredWhileOthersSucceed) {
+  const int domain = DomainFor(2);
+  ServiceProcess service(domain, 2, 32);
+  ASSERT_TRUE(service.started());
+  PlanningClient client(OptionsFor(domain, "bad-client"));
+  ASSERT_TRUE(client.WaitForService(seconds(30)));
+
+  struct Case {
+    std::string id;
+    ClientPlanRequest request;
+    ReplyStatus expected;
+    std::string mentions;  // the message names this
+  };
+  std::vector<Case> cases;
+  auto add = [&](const std::string& id, ReplyStatus expected, const std::string& mentions,
+                 auto&& edit) {
+    ClientPlanRequest r = QuickRequest(id);
+    edit(r);
+    cases.push_back({id, r, expected, mentions});
+  };
+  const float nan = std::numeric_limits<float>::quiet_NaN();
+  add("good-1", ReplyStatus::kSuccess, "", [](ClientPlanRequest&) {});
+  add("malformed-sizes", ReplyStatus::kMalformedRequest, "values for 2 components",
+      [](ClientPlanRequest& r) {
+        r.target_components = {"hand_position.x", "hand_position.y"};
+        r.target_values = Eigen::VectorXd::Constant(1, 0.3);
+      });
+  add("malformed-nan-start", ReplyStatus::kMalformedRequest, "start.q[", [](ClientPlanRequest& r) {
+    r.start_dof_names = {"r_shoulder_pitch"};
+    r.q_start = Eigen::VectorXd::Constant(1, std::numeric_limits<double>::quiet_NaN());
+  });
+  add("malformed-nan-cloud", ReplyStatus::kMalformedRequest, "no finite point",
+      [&](ClientPlanRequest& r) {
+        r.cloud = MakeXyzCloud(Eigen::Matrix3Xf::Constant(3, 640 * 48, nan), "camera");
+      });
+  add("malformed-cloud-size", ReplyStatus::kMalformedRequest, "row_step", [](ClientPlanRequest& r) {
+    r.cloud = MakeXyzCloud(Eigen::Matrix3Xf::Ones(3, 100), "camera");
+    r.cloud->row_step = 100;  // less than width × point_step
+  });
+  add("invalid-placement", ReplyStatus::kInvalidRequest, "on_the_moon",
+      [](ClientPlanRequest& r) { r.placement = "on_the_moon"; });
+  add("invalid-scenario", ReplyStatus::kInvalidRequest, "kitchen",
+      [](ClientPlanRequest& r) { r.scenario = "kitchen"; });
+  add("invalid-object", ReplyStatus::kInvalidRequest, "teapot", [](ClientPlanRequest& r) {
+    r.objects.push_back({"teapot", Eigen::Isometry3d::Identity()});
+  });
+  add("invalid-component", ReplyStatus::kInvalidRequest, "nose.x", [](ClientPlanRequest& r) {
+    r.target_components = {"nose.x"};
+    r.target_values = Eigen::VectorXd::Zero(1);
+  });
+  add("invalid-optimizer", ReplyStatus::kInvalidOptions, "adam",
+      [](ClientPlanRequest& r) { r.options.optimizer = "adam"; });
+  add("invalid-budget", ReplyStatus::kInvalidOptions, "time_budget_s",
+      [](ClientPlanRequest& r) { r.options.time_budget_s = -1.0; });
+  add("malformed-nan-budget", ReplyStatus::kMalformedRequest, "time_budget_s",
+      [](ClientPlanRequest& r) { r.options.time_budget_s = std::nan(""); });
+  add("good-cloud", ReplyStatus::kSuccess, "", [](ClientPlanRequest& r) {
+    // A full 640 × 480 camera cloud (4.9 MB): fragmented, over SHM.
+    Eigen::Matrix3Xf p_C(3, 640 * 480);
+    for (int i = 0; i < p_C.cols(); ++i) p_C.col(i) << (i % 640) * 1e-3f, (i / 640) * 1e-3f, 1.0f;
+    r.cloud = MakeXyzCloud(p_C, "camera");
+  });
+  add("good-moved-basket", ReplyStatus::kSuccess, "", [](ClientPlanRequest& r) {
+    Eigen::Isometry3d X_WO = Eigen::Isometry3d::Identity();
+    X_WO.translation() << 0.42, -0.08, 0.60;  // 2 cm left of "near"
+    r.objects.push_back({"basket", X_WO});
+  });
+  add("good-hint", ReplyStatus::kSuccess, "", [](ClientPlanRequest& r) {
+    r.target_hint_W = Eigen::Vector3d(0.42, -0.10, 0.85);  // above the basket
+  });
+  add("invalid-hint", ReplyStatus::kInvalidRequest, "target hint",
+      [](ClientPlanRequest& r) { r.target_hint_W = Eigen::Vector3d(3.0, 3.0, 0.0); });
+  add("malformed-quaternion", ReplyStatus::kMalformedRequest, "norm", [](ClientPlanRequest& r) {
+    Eigen::Isometry3d X_WO = Eigen::Isometry3d::Identity();
+    X_WO.linear() *= 2.0;  // not a rotation
+    r.objects.push_back({"basket", X_WO});
+  });
+  add("good-2", ReplyStatus::kSuccess, "", [](ClientPlanRequest&) {});
+
+  std::vector<std::future<ClientPlanReply>> futures;
+  for (const Case& c : cases) futures.push_back(client.Plan(c.request, seconds(120)));
+  for (size_t i = 0; i < cases.size(); ++i) {
+    const ClientPlanReply reply = futures[i].get();
+    const Case& c = cases[i];
+    EXPECT_EQ(reply.request_id, c.id);
+    if (c.expected == ReplyStatus::kSuccess) {
+      EXPECT_TRUE(Planned(reply.status))
+          << c.id << ": " << reply.status_name << " " << reply.message;
+      EXPECT_EQ(reply.iterations, 3) << c.id;
+    } else {
+      EXPECT_EQ(reply.status, c.expected)
+          << c.id << ": " << reply.status_name << " " << reply.message;
+      EXPECT_NE(reply.message.find(c.mentions), std::string::npos)
+          << c.id << ": \"" << reply.message << "\" does not mention \"" << c.mentions << "\"";
+      std::printf("[ errors ] %-20s %-18s %s\n", c.id.c_str(), reply.status_name.c_str(),
+                  reply.message.c_str());
+    }
+  }
+  // Still serving.
+  const ClientPlanReply after = client.Plan(QuickRequest("after"), seconds(60)).get();
+  EXPECT_TRUE(Planned(after.status)) << after.status_name << ": " << after.message;
+  EXPECT_TRUE(service.running());
+  EXPECT_EQ(waitpid(service.pid(), nullptr, WNOHANG), 0) << "the service exited";
+}
+
+// (d) The service is killed (SIGKILL) in the middle of a plan: the client reports the lost
+// service within 2 s.
+TEST_F(ServiceTest, ServiceKilledMidRequestReportedLostWithinTwoSeconds) {
+  const int domain = DomainFor(3);
+  ServiceProcess service(domain, 1, 4);
+  ASSERT_TRUE(service.started());
+  PlanningClient client(OptionsFor(domain, "victim-client"));
+  ASSERT_TRUE(client.WaitForService(seconds(30)));
+  ClientPlanRequest request;
+  request.request_id = "long";
+  request.options.max_iterations = 100000;
+  request.options.time_budget_s = 300.0;
+  std::atomic<int> iterations{0};
+  auto future = client.Plan(request, seconds(300), [&](const PlanProgress&) { ++iterations; });
+  const Clock::time_point wait_start = Clock::now();
+  while (iterations.load() < 2 && Clock::now() - wait_start < seconds(60)) {
+    std::this_thread::sleep_for(milliseconds(5));
+  }
+  ASSERT_GE(iterations.load(), 2) << "the plan never got going";
+  const Clock::time_point killed = Clock::now();
+  service.Kill(SIGKILL);
+  ASSERT_EQ(future.wait_for(seconds(5)), std::future_status::ready) << "no word of the loss";
+  const double detected_ms = Ms(Clock::now() - killed);
+  const ClientPlanReply reply = future.get();
+  std::printf("[ timing ] service lost detected %.0f ms after SIGKILL: %s\n", detected_ms,
+              reply.message.c_str());
+  EXPECT_EQ(reply.status, ReplyStatus::kServiceLost) << reply.status_name << ": " << reply.message;
+  EXPECT_EQ(reply.request_id, "long");
+  EXPECT_LT(detected_ms, 2000.0);
+  // And no live service is left to ask.
+  EXPECT_EQ(client.Plan(QuickRequest("after"), seconds(5)).get().status, ReplyStatus::kNoService);
+}
+
+// The time budget is honoured: the best so far comes back when it runs out.
+TEST_F(ServiceTest, TimeBudgetHonoured) {
+  const int domain = DomainFor(6);
+  ServiceProcess service(domain, 1, 4);
+  ASSERT_TRUE(service.started());
+  PlanningClient client(OptionsFor(domain, "budget-client"));
+  ASSERT_TRUE(client.WaitForService(seconds(30)));
+  ClientPlanRequest r = QuickRequest("budget");
+  r.options.max_iterations = 100000;
+  r.options.time_budget_s = 0.8;
+  const ClientPlanReply reply = client.Plan(r, seconds(30)).get();
+  double total_ms = -1.0;
+  for (const StageTime& t : reply.timings_ms) {
+    if (t.stage == "total") total_ms = t.ms;
+  }
+  std::printf(
+      "[ timing ] budget 800 ms: %d iterations, service total %.0f ms, round trip %.0f ms\n",
+      reply.iterations, total_ms, reply.round_trip_ms);
+  EXPECT_EQ(reply.status, ReplyStatus::kTimeout) << reply.status_name << ": " << reply.message;
+  EXPECT_GT(reply.iterations, 0);
+  EXPECT_GT(reply.q_trajectory.cols(), 0) << "the best so far";
+  // The deadline is checked once per iteration (one rollout and gradient, tens of ms here).
+  EXPECT_GT(total_ms, 700.0);
+  EXPECT_LT(total_ms, 800.0 + 400.0);
+}
+
+// A full queue answers "busy" at once, the rest are planned.
+TEST_F(ServiceTest, FullQueueAnswersBusy) {
+  const int domain = DomainFor(4);
+  ServiceProcess service(domain, 1, 1);
+  ASSERT_TRUE(service.started());
+  PlanningClient client(OptionsFor(domain, "busy-client"));
+  ASSERT_TRUE(client.WaitForService(seconds(30)));
+  std::vector<std::future<ClientPlanReply>> futures;
+  for (int i = 0; i < 6; ++i) {
+    ClientPlanRequest r = QuickRequest("q" + std::to_string(i));
+    r.options.max_iterations = 20;
+    futures.push_back(client.Plan(r, seconds(120)));
+  }
+  int busy = 0, planned = 0;
+  for (auto& f : futures) {
+    const ClientPlanReply reply = f.get();
+    if (reply.status == ReplyStatus::kBusy) {
+      ++busy;
+      EXPECT_NE(reply.message.find("queue is full"), std::string::npos) << reply.message;
+      EXPECT_LT(reply.round_trip_ms, 5000.0);
+    } else {
+      EXPECT_TRUE(Planned(reply.status)) << reply.status_name << ": " << reply.message;
+      ++planned;
+    }
+  }
+  std::printf("[ result ] 6 requests, 1 worker, queue 1: %d planned, %d busy\n", planned, busy);
+  EXPECT_GE(busy, 1);
+  EXPECT_GE(planned, 2);  // the one running and the one queued
+}
+
+// SIGTERM mid-plan: the running request is answered (cancelled, best so far) and the service
+// exits with 0.
+TEST_F(ServiceTest, SigtermCancelsAndExitsCleanly) {
+  const int domain = DomainFor(5);
+  ServiceProcess service(domain, 1, 4);
+  ASSERT_TRUE(service.started());
+  PlanningClient client(OptionsFor(domain, "term-client"));
+  ASSERT_TRUE(client.WaitForService(seconds(30)));
+  ClientPlanRequest running = QuickRequest("running");
+  running.options.max_iterations = 100000;
+  running.options.time_budget_s = 300.0;
+  std::atomic<int> iterations{0};
+  auto first = client.Plan(running, seconds(60), [&](const PlanProgress&) { ++iterations; });
+  auto queued = client.Plan(QuickRequest("queued"), seconds(60));
+  const Clock::time_point wait_start = Clock::now();
+  while (iterations.load() < 2 && Clock::now() - wait_start < seconds(60)) {
+    std::this_thread::sleep_for(milliseconds(5));
+  }
+  ASSERT_GE(iterations.load(), 2);
+  const int status = service.Kill(SIGTERM, milliseconds(20000));
+  ASSERT_TRUE(WIFEXITED(status)) << "wait status " << status;
+  EXPECT_EQ(WEXITSTATUS(status), 0);
+  const ClientPlanReply a = first.get(), b = queued.get();
+  EXPECT_EQ(a.status, ReplyStatus::kCancelled) << a.status_name << ": " << a.message;
+  EXPECT_GT(a.q_trajectory.cols(), 0) << "the best so far comes with the cancellation";
+  EXPECT_EQ(b.status, ReplyStatus::kShuttingDown) << b.status_name << ": " << b.message;
+}
+
+}  // namespace
+}  // namespace fg::client
+
+int main(int argc, char** argv) {
+  ::testing::InitGoogleTest(&argc, argv);
+  ::testing::AddGlobalTestEnvironment(new fg::client::ShmCleanup);
+  return RUN_ALL_TESTS();
+}

@@ -1,0 +1,18 @@
+# Multi-process integration tests of fluentgrasp-service and fg::client. Included from
+# tests/CMakeLists.txt (after find_package(GTest)); paths are relative to this file.
+find_package(Threads REQUIRED)
+
+add_executable(service_integration_test ${CMAKE_CURRENT_LIST_DIR}/service_integration_test.cc)
+# Its own main(): registers the SHM clean-up environment, so no gtest_main.
+target_link_libraries(service_integration_test PRIVATE fg::client GTest::gtest Threads::Threads)
+target_compile_features(service_integration_test PRIVATE cxx_std_17)
+target_compile_definitions(service_integration_test PRIVATE
+  FG_SERVICE_BINARY="$<TARGET_FILE:fluentgrasp-service>"
+  FG_LOCALHOST_PROFILE="${CMAKE_CURRENT_LIST_DIR}/../../deploy/profiles/localhost.xml")
+add_dependencies(service_integration_test fluentgrasp-service)
+set_target_properties(service_integration_test PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/tests)
+add_test(NAME service_integration_test COMMAND service_integration_test)
+# Each run takes its DDS domain ids from its PID (FG_TEST_DOMAIN_ID overrides); RUN_SERIAL
+# keeps the timing checks (the lost service within 2 s) away from a loaded parallel ctest.
+set_tests_properties(service_integration_test PROPERTIES TIMEOUT 900 RUN_SERIAL TRUE
+  LABELS "integration;dds")
