@@ -4,6 +4,6 @@ find_package(CLI11 REQUIRED)
 include(${CMAKE_CURRENT_LIST_DIR}/client_lib.cmake)
 
 add_executable(fluentgrasp src/cli_main.cc src/cli_models.cc src/cli_plan.cc)
-target_link_libraries(fluentgrasp PRIVATE fg::planning fg::models nlohmann_json::nlohmann_json CLI11::CLI11)
+target_link_libraries(fluentgrasp PRIVATE fg::client fg::planning fg::models nlohmann_json::nlohmann_json CLI11::CLI11)
 target_compile_features(fluentgrasp PRIVATE cxx_std_17)
 install(TARGETS fluentgrasp RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

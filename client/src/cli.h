@@ -3,6 +3,7 @@
 
 #include <CLI/CLI.hpp>
 #include <string>
+#include <vector>
 
 namespace fg::cli {
 
@@ -21,7 +22,8 @@ int RunModels(const ModelsCommand& options);
 
 namespace fg::cli {
 
-/// Options of `fluentgrasp plan` (in-process planner until the service exists).
+/// Options of `fluentgrasp plan`: asks a running fluentgrasp-service, or with --local runs
+/// the planner in this process; both print the same JSON.
 struct PlanCommand {
   std::string scenario = "paper-basket";
   std::string placement = "near";
@@ -29,11 +31,31 @@ struct PlanCommand {
   std::string gradient = "exact";
   int max_iterations = 150;
   double time_budget_s = 10.0;
+  bool local = false;
+  int domain = 0;              // DDS domain id
+  std::string profile;         // Fast DDS XML profile file
+  double wait_s = 5.0;         // for the service to be matched
   bool json = false;
   bool history = false;
+  bool progress = true;        // a progress bar on stderr (not with --json)
   std::string trajectory_csv;  // write q_t per step
 };
 void AddPlanCommand(CLI::App* app, PlanCommand* options);
 int RunPlan(const PlanCommand& options);
+
+}  // namespace fg::cli
+
+namespace fg::cli {
+
+/// Options of `fluentgrasp perceive`: a point cloud file to the support plane and the
+/// objects on it (fg::perception).
+struct PerceiveCommand {
+  std::string cloud;                // a PCD or PLY file, points in the sensor frame
+  std::vector<double> hint;         // X,Y,Z [m], world: the target is the object nearest it
+  std::vector<double> sensor_pose;  // x,y,z [m], roll,pitch,yaw [rad]: the sensor in the world
+  bool json = false;
+};
+void AddPerceiveCommand(CLI::App* app, PerceiveCommand* options);
+int RunPerceive(const PerceiveCommand& options);
 
 }  // namespace fg::cli
