@@ -7,6 +7,8 @@
 #include <benchmark/benchmark.h>
 
 #include "fg/models/scenario.h"
+#include "fg/models/urdf_loader.h"
+#include "fg/planning/grasp_sampler.h"
 #include "fg/planning/planner.h"
 #include "fg/planning/rollout.h"
 
@@ -109,6 +111,27 @@ void BM_CollisionDistancesOneStep(benchmark::State& bench) {
   bench.counters["pairs"] = collision.num_pairs();
 }
 BENCHMARK(BM_CollisionDistancesOneStep)->Unit(benchmark::kMicrosecond);
+
+// Task-map acquisition (II-A): 1000 valid grasps of the humanoid's hand on the basket's
+// handle bars, on every core.
+void BM_SampleGraspsBasket1000(benchmark::State& bench) {
+  planning::GraspSamplerOptions o;
+  o.num_samples = 1000;
+  o.sample_bodies = {"handle_top", "handle_left", "handle_right"};
+  o.threads = static_cast<int>(bench.range(0));
+  planning::GraspSamplingResult r;
+  for (auto _ : bench) {
+    r = planning::SampleGrasps(planning::HumanoidRightHand(), models::ModelPath("basket"), o);
+    benchmark::DoNotOptimize(r.samples.data());
+  }
+  int closure = 0;
+  for (const auto& s : r.samples) closure += s.quality.force_closure();
+  bench.counters["valid"] = static_cast<double>(r.samples.size());
+  bench.counters["attempts"] = r.attempts;
+  bench.counters["valid_ratio"] = static_cast<double>(r.samples.size()) / std::max(1, r.attempts);
+  bench.counters["force_closure"] = closure;
+}
+BENCHMARK(BM_SampleGraspsBasket1000)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
 
 }  // namespace
 
