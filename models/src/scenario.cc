@@ -165,6 +165,7 @@ Scenario MakePaperBasketScenario(const std::string& placement) {
   AddPair(m, "r_hand", "r_thigh", kSelf, &s.pairs);
   AddPair(m, "r_forearm", "r_thigh", kSelf, &s.pairs);
   AddPair(m, "r_hand", "l_thigh", kSelf, &s.pairs);
+  s.collision = std::make_shared<const CollisionModel>(m, s.pairs);
   return s;
 }
 

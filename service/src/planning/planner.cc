@@ -201,7 +201,12 @@ PlanResult Plan(const PlanningProblem& problem, const PlannerOptions& options_in
   if (!problem.target.allFinite()) return Fail(PlanStatus::kInvalidInput, "the target has a non-finite value");
 
   try {
-    auto collision = std::make_shared<const models::CollisionModel>(model, scenario.pairs);
+    // The scenario's shared collision model if it has one (built once per scene).
+    const bool shared = scenario.collision != nullptr &&
+                        scenario.collision->num_pairs() == static_cast<int>(scenario.pairs.size()) &&
+                        scenario.collision->num_bodies() == model.num_bodies();
+    auto collision = shared ? scenario.collision
+                            : std::make_shared<const models::CollisionModel>(model, scenario.pairs);
     models::KinematicState state(model);
     state.Update(problem.q_start);
     // Start in collision: a penetrating pair at q_start cannot be planned out of reliably.

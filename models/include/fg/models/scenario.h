@@ -5,6 +5,7 @@
 /// a table and a basket with a U-shaped handle at one of three placements.
 
 #include <Eigen/Geometry>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -20,6 +21,9 @@ struct Scenario {
   KinematicModel model;       ///< robot (floating base for the humanoid) + objects
   TaskVector task;            ///< the controlled task vector (21-D for paper-basket)
   std::vector<CollisionPair> pairs;
+  /// The collision model of `model` and `pairs`, built once and shared (immutable); planners
+  /// use it instead of building their own for every request.
+  std::shared_ptr<const CollisionModel> collision;
   Eigen::VectorXd q_start;    ///< the robot's initial posture
   int hand = -1;              ///< the grasping hand's palm frame (approach axis +z)
   int object = -1;            ///< root body of the object to grasp
