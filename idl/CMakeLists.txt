@@ -48,7 +48,7 @@ target_compile_features(fg_idl PUBLIC cxx_std_17)
 target_include_directories(fg_idl PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_BINARY_DIR}/generated>
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)
-target_link_libraries(fg_idl PUBLIC fastrtps fastcdr)
+target_link_libraries(fg_idl PUBLIC fastrtps fastcdr PRIVATE fg::models)
 
 install(TARGETS fg_idl EXPORT fluentgraspTargets
   LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR} ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR})

@@ -1,6 +1,9 @@
 #include "fg/idl/wire.h"
 
 #include <algorithm>
+#include <fastdds/dds/domain/DomainParticipantFactory.hpp>
+
+#include "fg/models/error.h"
 
 namespace fg::idl {
 namespace {
@@ -131,6 +134,28 @@ const char* StatusName(StatusCode code) {
       return "shutting_down";
   }
   return "unknown";
+}
+
+eprosima::fastdds::dds::DomainParticipantQos ParticipantQos(const std::string& profile_file,
+                                                             const std::string& participant_profile,
+                                                             const std::string& name) {
+  using eprosima::fastrtps::types::ReturnCode_t;
+  auto* factory = eprosima::fastdds::dds::DomainParticipantFactory::get_instance();
+  factory->load_profiles();  // FASTRTPS_DEFAULT_PROFILES_FILE, before any default QoS is read
+  eprosima::fastdds::dds::DomainParticipantQos qos = factory->get_default_participant_qos();
+  if (!profile_file.empty()) {
+    FG_THROW_UNLESS(factory->load_XML_profiles_file(profile_file) == ReturnCode_t::RETCODE_OK,
+                    "could not load Fast DDS profiles from \"", profile_file, "\"");
+  }
+  const std::string profile = !participant_profile.empty() ? participant_profile
+                              : !profile_file.empty()      ? "fluentgrasp"
+                                                           : "";
+  if (!profile.empty()) {
+    FG_THROW_UNLESS(factory->get_participant_qos_from_profile(profile, qos) == ReturnCode_t::RETCODE_OK,
+                    "no participant profile \"", profile, "\" in the loaded Fast DDS profiles");
+  }
+  qos.name(name);
+  return qos;
 }
 
 }  // namespace fg::idl

@@ -191,22 +191,8 @@ PlanningService::Impl::~Impl() { Shutdown(); }
 
 void PlanningService::Impl::CreateEntities() {
   dds::DomainParticipantFactory* factory = dds::DomainParticipantFactory::get_instance();
-  factory->load_profiles();  // FASTRTPS_DEFAULT_PROFILES_FILE, before any default QoS is read
-  dds::DomainParticipantQos participant_qos = factory->get_default_participant_qos();
-  if (!options_.profile_file.empty()) {
-    FG_THROW_UNLESS(
-        factory->load_XML_profiles_file(options_.profile_file) == ReturnCode_t::RETCODE_OK,
-        "could not load Fast DDS profiles from \"", options_.profile_file, "\"");
-  }
-  const std::string profile = !options_.participant_profile.empty() ? options_.participant_profile
-                              : !options_.profile_file.empty()      ? "fluentgrasp"
-                                                                    : "";
-  if (!profile.empty()) {
-    FG_THROW_UNLESS(factory->get_participant_qos_from_profile(profile, participant_qos) ==
-                        ReturnCode_t::RETCODE_OK,
-                    "no participant profile \"", profile, "\" in the loaded Fast DDS profiles");
-  }
-  participant_qos.name("fluentgrasp-service " + instance_id_);
+  const dds::DomainParticipantQos participant_qos = idl::ParticipantQos(
+      options_.profile_file, options_.participant_profile, "fluentgrasp-service " + instance_id_);
   participant_ = factory->create_participant(options_.domain_id, participant_qos);
   if (participant_ == nullptr) {
     throw std::runtime_error("could not create a DDS participant on domain " +

@@ -4,6 +4,7 @@
 /// each endpoint needs for request/reply and for noticing a dead service (DESIGN.md §6), and
 /// the names of the status codes. Internal to those adapters (fg::idl is linked PRIVATE).
 
+#include <fastdds/dds/domain/qos/DomainParticipantQos.hpp>
 #include <fastdds/dds/publisher/qos/DataWriterQos.hpp>
 #include <fastdds/dds/subscriber/qos/DataReaderQos.hpp>
 #include <string>
@@ -57,5 +58,13 @@ DataReaderQos RobotStateReaderQos(DataReaderQos base);
 
 /// "success", "timeout", ..., as listed in fluentgrasp.idl; "unknown" for a value outside.
 const char* StatusName(StatusCode code);
+
+/// The participant QoS both sides start from: the default profiles (FASTRTPS_DEFAULT_PROFILES_FILE)
+/// loaded first, then `profile_file` if given, then the participant profile named
+/// `participant_profile` (or "fluentgrasp" when a file is given), named `name`.
+/// @throws InputError if the file cannot be loaded or has no such profile.
+eprosima::fastdds::dds::DomainParticipantQos ParticipantQos(const std::string& profile_file,
+                                                             const std::string& participant_profile,
+                                                             const std::string& name);
 
 }  // namespace fg::idl
