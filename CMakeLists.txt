@@ -26,6 +26,7 @@ set(FG_SHARED_DATA_DIR ${CMAKE_CURRENT_SOURCE_DIR}/../shared/data)
 add_compile_options(-Wall -Wextra -Wno-deprecated-declarations)
 
 add_subdirectory(models)
+add_subdirectory(perception)
 add_subdirectory(idl)
 add_subdirectory(service)
 add_subdirectory(client)

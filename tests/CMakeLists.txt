@@ -33,4 +33,11 @@ fg_add_test(clustering_test planning/clustering_test.cc fg::planning)
 fg_add_test(task_map_store_test planning/task_map_store_test.cc fg::planning)
 fg_add_test(grasp_sampler_test planning/grasp_sampler_test.cc fg::planning)
 
+fg_add_test(point_cloud_test perception/point_cloud_test.cc fg::perception)
+fg_add_test(object_estimate_test perception/object_estimate_test.cc fg::perception)
+fg_add_test(signature_test perception/signature_test.cc fg::perception)
+fg_add_test(depth_camera_test perception/depth_camera_test.cc fg::perception)
+fg_add_test(perceive_test perception/perceive_test.cc fg::perception)
+fg_add_test(kinect_scene_test perception/kinect_scene_test.cc fg::perception)
+
 include(${CMAKE_CURRENT_LIST_DIR}/service/tests.cmake)

@@ -13,6 +13,8 @@ int main(int argc, char** argv) {
   fg::cli::AddModelsCommand(&app, &models);
   fg::cli::PlanCommand plan;
   fg::cli::AddPlanCommand(&app, &plan);
+  fg::cli::PerceiveCommand perceive;
+  fg::cli::AddPerceiveCommand(&app, &perceive);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -21,6 +23,7 @@ int main(int argc, char** argv) {
   try {
     if (app.got_subcommand("models")) return fg::cli::RunModels(models);
     if (app.got_subcommand("plan")) return fg::cli::RunPlan(plan);
+    if (app.got_subcommand("perceive")) return fg::cli::RunPerceive(perceive);
   } catch (const std::exception& e) {
     std::cerr << "fluentgrasp: " << e.what() << "\n";
     return 1;

@@ -1,0 +1,290 @@
+// The point cloud value type, its PCD / PLY loaders and writers, the sensor transform.
+
+#include "fg/perception/point_cloud.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <random>
+#include <string>
+
+#include "fg/models/error.h"
+
+namespace fg::perception {
+namespace {
+
+std::string TempPath(const std::string& name) { return ::testing::TempDir() + "fg_pc_" + name; }
+
+void WriteFile(const std::string& path, const std::string& text) {
+  std::ofstream out(path, std::ios::binary);
+  out << text;
+}
+
+PointCloud RandomOrganized(int width, int height, bool colors, std::uint32_t seed) {
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<float> u(-2.0f, 2.0f);
+  std::uniform_int_distribution<int> c(0, 255);
+  PointCloud cloud;
+  cloud.width = width;
+  cloud.height = height;
+  for (int i = 0; i < width * height; ++i) {
+    if (i % 7 == 3) {
+      cloud.points.push_back(Eigen::Vector3f::Constant(std::nanf("")));  // no return
+    } else {
+      cloud.points.emplace_back(u(rng), u(rng), u(rng));
+    }
+    if (colors) {
+      cloud.colors.push_back({static_cast<std::uint8_t>(c(rng)), static_cast<std::uint8_t>(c(rng)),
+                              static_cast<std::uint8_t>(c(rng))});
+    }
+  }
+  return cloud;
+}
+
+void ExpectSameCloud(const PointCloud& a, const PointCloud& b, float tol = 0.0f) {
+  ASSERT_EQ(a.width, b.width);
+  ASSERT_EQ(a.height, b.height);
+  ASSERT_EQ(a.points.size(), b.points.size());
+  for (size_t i = 0; i < a.points.size(); ++i) {
+    if (!a.points[i].allFinite()) {
+      EXPECT_FALSE(b.points[i].allFinite()) << i;
+      continue;
+    }
+    EXPECT_LE((a.points[i] - b.points[i]).cwiseAbs().maxCoeff(), tol) << i;
+  }
+  ASSERT_EQ(a.colors.size(), b.colors.size());
+  for (size_t i = 0; i < a.colors.size(); ++i) EXPECT_EQ(a.colors[i], b.colors[i]) << i;
+}
+
+TEST(PointCloudTest, LayoutValidity) {
+  std::string why;
+  EXPECT_TRUE(PointCloud{}.IsValid(&why)) << why;
+  PointCloud c = PointCloud::Unorganized({Eigen::Vector3f::Zero(), Eigen::Vector3f::Ones()});
+  EXPECT_TRUE(c.IsValid(&why)) << why;
+  EXPECT_EQ(c.width, 2);
+  EXPECT_EQ(c.height, 1);
+  EXPECT_FALSE(c.organized());
+  c.height = 2;
+  EXPECT_FALSE(c.IsValid(&why));
+  EXPECT_NE(why.find("2 × 2"), std::string::npos) << why;
+  c.height = 1;
+  c.colors.resize(1);
+  EXPECT_FALSE(c.IsValid(&why));
+  EXPECT_NE(why.find("colours"), std::string::npos) << why;
+}
+
+TEST(PointCloudTest, TransformKeepsInvalidPointsAndLayout) {
+  PointCloud c = RandomOrganized(4, 3, true, 1);
+  const Eigen::Isometry3d X_WS =
+      PoseFromXyzRpy(Eigen::Vector3d(0.1, -0.2, 1.3), Eigen::Vector3d(0.3, -0.5, 1.1));
+  const PointCloud w = TransformCloud(c, X_WS);
+  ASSERT_EQ(w.width, 4);
+  ASSERT_EQ(w.height, 3);
+  EXPECT_EQ(w.colors, c.colors);
+  for (int i = 0; i < c.size(); ++i) {
+    if (!c.points[i].allFinite()) {
+      EXPECT_FALSE(w.points[i].allFinite());
+      continue;
+    }
+    const Eigen::Vector3d expected = X_WS * c.points[i].cast<double>();
+    EXPECT_LT((w.points[i].cast<double>() - expected).norm(), 1e-5);
+  }
+  Eigen::Isometry3d bad = X_WS;
+  bad(1, 1) = std::nan("");
+  EXPECT_THROW(TransformCloud(c, bad), InputError);
+}
+
+TEST(PointCloudTest, RollPitchYawIsUrdfConvention) {
+  const Eigen::Isometry3d X =
+      PoseFromXyzRpy(Eigen::Vector3d(1, 2, 3), Eigen::Vector3d(0, 0, M_PI / 2));
+  EXPECT_LT((X * Eigen::Vector3d::UnitX() - Eigen::Vector3d(1, 3, 3)).norm(), 1e-12);
+  // Fixed axes: roll about x first, then pitch about y, then yaw about z.
+  const Eigen::Vector3d rpy(0.2, -0.4, 0.9);
+  const Eigen::Matrix3d R = (Eigen::AngleAxisd(rpy.z(), Eigen::Vector3d::UnitZ()) *
+                             Eigen::AngleAxisd(rpy.y(), Eigen::Vector3d::UnitY()) *
+                             Eigen::AngleAxisd(rpy.x(), Eigen::Vector3d::UnitX()))
+                                .toRotationMatrix();
+  EXPECT_LT((PoseFromXyzRpy(Eigen::Vector3d::Zero(), rpy).linear() - R).norm(), 1e-12);
+}
+
+TEST(PointCloudTest, PcdRoundTripInEveryEncoding) {
+  const PointCloud cloud = RandomOrganized(16, 9, true, 2);
+  for (PcdEncoding e :
+       {PcdEncoding::kAscii, PcdEncoding::kBinary, PcdEncoding::kBinaryCompressed}) {
+    SCOPED_TRACE(static_cast<int>(e));
+    const std::string path = TempPath("roundtrip.pcd");
+    SavePcd(path, cloud, e);
+    // ASCII keeps 8 significant digits.
+    ExpectSameCloud(cloud, LoadPcd(path), e == PcdEncoding::kAscii ? 1e-6f : 0.0f);
+    ExpectSameCloud(cloud, LoadPointCloud(path), e == PcdEncoding::kAscii ? 1e-6f : 0.0f);
+  }
+  // Without colours, unorganized.
+  PointCloud plain = RandomOrganized(20, 1, false, 3);
+  const std::string path = TempPath("plain.pcd");
+  SavePcd(path, plain);
+  const PointCloud back = LoadPcd(path);
+  EXPECT_FALSE(back.has_colors());
+  ExpectSameCloud(plain, back);
+}
+
+TEST(PointCloudTest, PlyRoundTripAsciiAndBinary) {
+  // Unorganized with colours, and organized (PCL keeps the layout in the camera element).
+  for (const PointCloud& cloud :
+       {RandomOrganized(50, 1, true, 4), RandomOrganized(8, 6, false, 7)}) {
+    for (bool ascii : {true, false}) {
+      SCOPED_TRACE(ascii ? "ascii" : "binary");
+      const std::string path = TempPath(ascii ? "a.ply" : "b.ply");
+      SavePly(path, cloud, ascii);
+      const PointCloud back = LoadPly(path);
+      EXPECT_EQ(back.organized(), cloud.organized());
+      ExpectSameCloud(cloud, back, ascii ? 1e-6f : 0.0f);
+    }
+  }
+}
+
+TEST(PointCloudTest, HandWrittenAsciiPcdXyz) {
+  const std::string path = TempPath("hand.pcd");
+  WriteFile(path,
+            "# .PCD v0.7 - Point Cloud Data file format\n"
+            "VERSION 0.7\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nCOUNT 1 1 1\n"
+            "WIDTH 2\nHEIGHT 2\nVIEWPOINT 0 0 0 1 0 0 0\nPOINTS 4\nDATA ascii\n"
+            "0.1 0.2 1.5\nnan nan nan\n-0.3 0.25 2\n1 2 3\n");
+  const PointCloud c = LoadPcd(path);
+  EXPECT_EQ(c.width, 2);
+  EXPECT_EQ(c.height, 2);
+  EXPECT_TRUE(c.organized());
+  EXPECT_FALSE(c.has_colors());
+  EXPECT_EQ(CountFinite(c), 3);
+  EXPECT_FLOAT_EQ(c.points[2].y(), 0.25f);
+  EXPECT_FALSE(c.points[1].allFinite());
+}
+
+TEST(PointCloudTest, HandWrittenPcdWithDoublesAndPackedRgb) {
+  // rgb as the usual packed float: 0x00ff8040 → r 255, g 128, b 64.
+  const std::uint32_t packed = 0x00ff8040u;
+  float as_float;
+  std::memcpy(&as_float, &packed, 4);
+  char rgb[64];
+  std::snprintf(rgb, sizeof rgb, "%.9g", static_cast<double>(as_float));
+  const std::string path = TempPath("double.pcd");
+  WriteFile(path, std::string("VERSION 0.7\nFIELDS x y z rgb\nSIZE 8 8 8 4\nTYPE F F F F\n"
+                              "COUNT 1 1 1 1\nWIDTH 1\nHEIGHT 1\nPOINTS 1\nDATA ascii\n"
+                              "0.5 -0.25 1.75 ") +
+                      rgb + "\n");
+  const PointCloud c = LoadPcd(path);
+  ASSERT_EQ(c.size(), 1);
+  EXPECT_FLOAT_EQ(c.points[0].x(), 0.5f);
+  EXPECT_FLOAT_EQ(c.points[0].z(), 1.75f);
+  ASSERT_TRUE(c.has_colors());
+  EXPECT_EQ(c.colors[0], (std::array<std::uint8_t, 3>{255, 128, 64}));
+}
+
+TEST(PointCloudTest, HandWrittenPlyWithColours) {
+  const std::string path = TempPath("hand.ply");
+  WriteFile(path,
+            "ply\nformat ascii 1.0\nelement vertex 3\n"
+            "property float x\nproperty float y\nproperty float z\n"
+            "property uchar red\nproperty uchar green\nproperty uchar blue\nend_header\n"
+            "0 0 1 255 0 0\n0.5 0 1 0 255 0\n0 0.5 1.25 10 20 30\n");
+  const PointCloud c = LoadPly(path);
+  ASSERT_EQ(c.size(), 3);
+  EXPECT_FALSE(c.organized());
+  EXPECT_FLOAT_EQ(c.points[2].z(), 1.25f);
+  ASSERT_TRUE(c.has_colors());
+  EXPECT_EQ(c.colors[0], (std::array<std::uint8_t, 3>{255, 0, 0}));
+  EXPECT_EQ(c.colors[2], (std::array<std::uint8_t, 3>{10, 20, 30}));
+}
+
+// Each bad file is an InputError that names the file.
+void ExpectInputErrorNaming(const std::string& path) {
+  try {
+    LoadPointCloud(path);
+    ADD_FAILURE() << "no error for " << path;
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find(path), std::string::npos) << e.what();
+  }
+}
+
+TEST(PointCloudTest, MissingFileIsAnInputErrorNamingIt) {
+  ExpectInputErrorNaming(TempPath("does_not_exist.pcd"));
+  ExpectInputErrorNaming(TempPath("does_not_exist.ply"));
+}
+
+TEST(PointCloudTest, CorruptFilesAreInputErrorsNamingThem) {
+  const std::string garbage = TempPath("garbage.pcd");
+  WriteFile(garbage, "this is not a point cloud\n\x01\x02\x03");
+  ExpectInputErrorNaming(garbage);
+
+  const std::string garbage_ply = TempPath("garbage.ply");
+  WriteFile(garbage_ply,
+            "ply\nformat ascii 1.0\nelement vertex 2\nproperty float x\nend_header\n1\n");
+  ExpectInputErrorNaming(garbage_ply);
+
+  // A binary PCD cut short.
+  const std::string cut = TempPath("truncated.pcd");
+  SavePcd(cut, RandomOrganized(64, 48, false, 5), PcdEncoding::kBinary);
+  std::string bytes;
+  {
+    std::ifstream in(cut, std::ios::binary);
+    bytes.assign(std::istreambuf_iterator<char>(in), {});
+  }
+  WriteFile(cut, bytes.substr(0, bytes.size() / 2));
+  ExpectInputErrorNaming(cut);
+
+  // A compressed PCD with its payload damaged.
+  const std::string damaged = TempPath("damaged.pcd");
+  SavePcd(damaged, RandomOrganized(64, 48, true, 6), PcdEncoding::kBinaryCompressed);
+  {
+    std::ifstream in(damaged, std::ios::binary);
+    bytes.assign(std::istreambuf_iterator<char>(in), {});
+  }
+  const size_t body = bytes.find("DATA binary_compressed\n") + 23;
+  for (size_t i = body; i < body + 8 && i < bytes.size(); ++i) bytes[i] = static_cast<char>(0xff);
+  WriteFile(damaged, bytes);
+  ExpectInputErrorNaming(damaged);
+
+  // A binary PLY cut short, and one whose header lies about its vertex count.
+  const std::string cut_ply = TempPath("truncated.ply");
+  SavePly(cut_ply, RandomOrganized(64, 48, true, 8), /*ascii=*/false);
+  {
+    std::ifstream in(cut_ply, std::ios::binary);
+    bytes.assign(std::istreambuf_iterator<char>(in), {});
+  }
+  WriteFile(cut_ply, bytes.substr(0, bytes.size() / 2));
+  ExpectInputErrorNaming(cut_ply);
+  const std::string lying_ply = TempPath("lying.ply");
+  WriteFile(lying_ply,
+            "ply\nformat binary_little_endian 1.0\nelement vertex 1000000\n"
+            "property float x\nproperty float y\nproperty float z\nend_header\n"
+            "\x01\x02\x03\x04");
+  ExpectInputErrorNaming(lying_ply);
+
+  // No x, y, z fields.
+  const std::string no_xyz = TempPath("no_xyz.pcd");
+  WriteFile(no_xyz,
+            "VERSION 0.7\nFIELDS intensity\nSIZE 4\nTYPE F\nCOUNT 1\nWIDTH 1\nHEIGHT 1\n"
+            "POINTS 1\nDATA ascii\n0.5\n");
+  ExpectInputErrorNaming(no_xyz);
+
+  // Unknown extension.
+  const std::string txt = TempPath("cloud.xyz");
+  WriteFile(txt, "0 0 0\n");
+  ExpectInputErrorNaming(txt);
+}
+
+TEST(PointCloudTest, KinectSceneLoads) {
+  const std::string path = std::string(FG_SHARED_DATA_DIR) + "/milk_cartoon_all_small_clorox.pcd";
+  const PointCloud c = LoadPcd(path);
+  EXPECT_EQ(c.width, 640);
+  EXPECT_EQ(c.height, 480);
+  EXPECT_TRUE(c.organized());
+  EXPECT_TRUE(c.has_colors());
+  const int finite = CountFinite(c);
+  EXPECT_GT(finite, 200000);  // the Kinect misses some pixels (shadows, far range)
+  EXPECT_LT(finite, 640 * 480);
+}
+
+}  // namespace
+}  // namespace fg::perception
