@@ -71,6 +71,27 @@ TEST(GraspSamplerTest, ReproducibleForASeedWhateverTheThreads) {
   EXPECT_FALSE(c.samples.front().X_OP.isApprox(a.samples.front().X_OP, 1e-9));
 }
 
+TEST(GraspSamplerTest, SamplesAVolumeEstimate) {
+  // A cylinder as perception estimates a bottle: radius 3.5 cm, 20 cm tall, standing on z = 0.
+  Eigen::Isometry3d X = Eigen::Isometry3d::Identity();
+  X.translation().z() = 0.10;
+  GraspSamplerOptions o;
+  o.num_samples = 50;
+  const GraspSamplingResult r =
+      SampleGrasps(HumanoidRightHand(), {models::Shape::Cylinder(0.035, 0.20, X)}, "bottle", o);
+  ASSERT_EQ(r.samples.size(), 50u);
+  for (const GraspSample& s : r.samples) {
+    // Every contact lies on the cylinder's surface.
+    for (const GraspContact& c : s.contacts) {
+      const double radial = c.p_OC.head<2>().norm();
+      const bool side = std::abs(radial - 0.035) < 3e-3 && c.p_OC.z() > -1e-3 && c.p_OC.z() < 0.201;
+      const bool cap = radial <= 0.0351 && (std::abs(c.p_OC.z()) < 3e-3 || std::abs(c.p_OC.z() - 0.2) < 3e-3);
+      EXPECT_TRUE(side || cap) << c.p_OC.transpose();
+    }
+  }
+  EXPECT_THROW(SampleGrasps(HumanoidRightHand(), {}, "nothing", o), InputError);
+}
+
 TEST(GraspSamplerTest, BadInputIsNamed) {
   GraspSamplerOptions o = HandleOptions(10);
   o.sample_bodies = {"no_such_bar"};

@@ -88,10 +88,12 @@ struct Scene {
   double total_volume = 0.0;
 };
 
-Scene MakeScene(const HandSpec& hand, const std::string& object_urdf, const GraspSamplerOptions& o) {
+// `add_object` puts the object's bodies into the builder, its root at the origin.
+Scene MakeScene(const HandSpec& hand, const std::string& object_urdf, const GraspSamplerOptions& o,
+                const std::function<void(models::ModelBuilder*)>& add_object) {
   Scene scene;
   models::ModelBuilder builder;
-  models::AddUrdf(object_urdf, models::UrdfOptions{}, &builder);
+  add_object(&builder);
   const int num_object_bodies = builder.num_bodies();
   models::UrdfOptions hand_options;
   hand_options.floating_base = true;
@@ -231,6 +233,11 @@ std::string Attempt(const Scene& scene, const GraspSamplerOptions& o, int attemp
   return "";
 }
 
+GraspSamplingResult Sample(const Scene& scene, const GraspSamplerOptions& o,
+                           const std::function<void(int, int)>& progress,
+                           const std::function<bool()>& cancel,
+                           std::chrono::steady_clock::time_point start);
+
 }  // namespace
 
 HandSpec HumanoidRightHand() {
@@ -264,7 +271,37 @@ GraspSamplingResult SampleGrasps(const HandSpec& hand, const std::string& object
   const auto start = std::chrono::steady_clock::now();
   std::string why;
   FG_THROW_UNLESS(o.IsValid(&why), "invalid grasp sampler options: ", why);
-  const Scene scene = MakeScene(hand, object_urdf, o);
+  const Scene scene = MakeScene(hand, object_urdf, o, [&](models::ModelBuilder* builder) {
+    models::AddUrdf(object_urdf, models::UrdfOptions{}, builder);
+  });
+  return Sample(scene, o, progress, cancel, start);
+}
+
+GraspSamplingResult SampleGrasps(const HandSpec& hand, const std::vector<models::Shape>& object_shapes,
+                                 const std::string& name, const GraspSamplerOptions& o,
+                                 const std::function<void(int, int)>& progress,
+                                 const std::function<bool()>& cancel) {
+  const auto start = std::chrono::steady_clock::now();
+  std::string why;
+  FG_THROW_UNLESS(o.IsValid(&why), "invalid grasp sampler options: ", why);
+  FG_THROW_UNLESS(!object_shapes.empty(), name, ": no shapes to sample grasps of");
+  const Scene scene = MakeScene(hand, name, o, [&](models::ModelBuilder* builder) {
+    models::Body body;
+    body.name = name;
+    body.parent = 0;
+    body.mass = 1.0;
+    body.collision = object_shapes;
+    builder->AddBody(body);
+  });
+  return Sample(scene, o, progress, cancel, start);
+}
+
+namespace {
+
+GraspSamplingResult Sample(const Scene& scene, const GraspSamplerOptions& o,
+                           const std::function<void(int, int)>& progress,
+                           const std::function<bool()>& cancel,
+                           std::chrono::steady_clock::time_point start) {
   const int threads = o.threads > 0 ? o.threads : std::max(1u, std::thread::hardware_concurrency());
   std::atomic<int> next{0}, valid{0};
   std::atomic<bool> stop{false};
@@ -319,5 +356,7 @@ GraspSamplingResult SampleGrasps(const HandSpec& hand, const std::string& object
   result.time_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
   return result;
 }
+
+}  // namespace
 
 }  // namespace fg::planning

@@ -14,6 +14,7 @@
 #include <string>
 #include <vector>
 
+#include "fg/models/kinematic_model.h"
 #include "fg/planning/grasp_quality.h"
 
 namespace fg::planning {
@@ -64,6 +65,15 @@ struct GraspSamplingResult {
   double time_ms = 0.0;
   bool cancelled = false;
 };
+
+/// Samples grasps of an object given by its collision shapes in its own frame — e.g. the volume
+/// estimate of a perceived object (perception's ToShape(primitive), or its hull mesh) — with
+/// the hand starting inside them. `name` names the object body in messages.
+/// @throws InputError for invalid options or no shape with a volume.
+GraspSamplingResult SampleGrasps(const HandSpec& hand, const std::vector<models::Shape>& object_shapes,
+                                 const std::string& name, const GraspSamplerOptions& options,
+                                 const std::function<void(int, int)>& progress = nullptr,
+                                 const std::function<bool()>& cancel = nullptr);
 
 /// Samples grasps of the object described by `object_urdf` (its root at the origin).
 /// `progress(valid, wanted)` is called now and then; `cancel()` stops early (best so far).
