@@ -1,6 +1,9 @@
 #include "fg/idl/wire.h"
 
 #include <algorithm>
+#include <stdexcept>
+
+#include "fg/idl/fluentgraspPubSubTypes.h"
 #include <fastdds/dds/domain/DomainParticipantFactory.hpp>
 
 #include "fg/models/error.h"
@@ -156,6 +159,25 @@ eprosima::fastdds::dds::DomainParticipantQos ParticipantQos(const std::string& p
   }
   qos.name(name);
   return qos;
+}
+
+PlanTopics CreatePlanTopics(eprosima::fastdds::dds::DomainParticipant* participant) {
+  namespace dds = eprosima::fastdds::dds;
+  using eprosima::fastrtps::types::ReturnCode_t;
+  dds::TypeSupport types[4] = {dds::TypeSupport(new PlanRequestPubSubType()),
+                               dds::TypeSupport(new PlanReplyPubSubType()),
+                               dds::TypeSupport(new PlanProgressPubSubType()),
+                               dds::TypeSupport(new ServiceStatusPubSubType())};
+  const char* names[4] = {kPlanRequestTopic, kPlanReplyTopic, kPlanProgressTopic, kServiceStatusTopic};
+  dds::Topic* topics[4] = {};
+  for (int i = 0; i < 4; ++i) {
+    if (types[i].register_type(participant) != ReturnCode_t::RETCODE_OK) {
+      throw std::runtime_error("could not register type " + types[i].get_type_name());
+    }
+    topics[i] = participant->create_topic(names[i], types[i].get_type_name(), dds::TOPIC_QOS_DEFAULT);
+    if (topics[i] == nullptr) throw std::runtime_error(std::string("could not create topic ") + names[i]);
+  }
+  return {topics[0], topics[1], topics[2], topics[3]};
 }
 
 }  // namespace fg::idl

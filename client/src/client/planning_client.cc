@@ -294,31 +294,11 @@ void PlanningClient::Impl::CreateEntities() {
     if (entity == nullptr) throw std::runtime_error(std::string("could not create the ") + what);
     return entity;
   };
-  dds::TypeSupport request_type(new idl::PlanRequestPubSubType());
-  dds::TypeSupport reply_type(new idl::PlanReplyPubSubType());
-  dds::TypeSupport progress_type(new idl::PlanProgressPubSubType());
-  dds::TypeSupport status_type(new idl::ServiceStatusPubSubType());
-  for (dds::TypeSupport* type : {&request_type, &reply_type, &progress_type, &status_type}) {
-    if (type->register_type(participant_) != ReturnCode_t::RETCODE_OK) {
-      throw std::runtime_error("could not register type " + type->get_type_name());
-    }
-  }
-  dds::Topic* request_topic =
-      must(participant_->create_topic(idl::kPlanRequestTopic, request_type.get_type_name(),
-                                      dds::TOPIC_QOS_DEFAULT),
-           "request topic");
-  dds::Topic* reply_topic =
-      must(participant_->create_topic(idl::kPlanReplyTopic, reply_type.get_type_name(),
-                                      dds::TOPIC_QOS_DEFAULT),
-           "reply topic");
-  dds::Topic* progress_topic =
-      must(participant_->create_topic(idl::kPlanProgressTopic, progress_type.get_type_name(),
-                                      dds::TOPIC_QOS_DEFAULT),
-           "progress topic");
-  dds::Topic* status_topic =
-      must(participant_->create_topic(idl::kServiceStatusTopic, status_type.get_type_name(),
-                                      dds::TOPIC_QOS_DEFAULT),
-           "status topic");
+  const idl::PlanTopics topics = idl::CreatePlanTopics(participant_);
+  dds::Topic* request_topic = topics.request;
+  dds::Topic* reply_topic = topics.reply;
+  dds::Topic* progress_topic = topics.progress;
+  dds::Topic* status_topic = topics.status;
   publisher_ = must(participant_->create_publisher(dds::PUBLISHER_QOS_DEFAULT), "publisher");
   subscriber_ = must(participant_->create_subscriber(dds::SUBSCRIBER_QOS_DEFAULT), "subscriber");
 

@@ -4,7 +4,9 @@
 /// each endpoint needs for request/reply and for noticing a dead service (DESIGN.md §6), and
 /// the names of the status codes. Internal to those adapters (fg::idl is linked PRIVATE).
 
+#include <fastdds/dds/domain/DomainParticipant.hpp>
 #include <fastdds/dds/domain/qos/DomainParticipantQos.hpp>
+#include <fastdds/dds/topic/Topic.hpp>
 #include <fastdds/dds/publisher/qos/DataWriterQos.hpp>
 #include <fastdds/dds/subscriber/qos/DataReaderQos.hpp>
 #include <string>
@@ -58,6 +60,17 @@ DataReaderQos RobotStateReaderQos(DataReaderQos base);
 
 /// "success", "timeout", ..., as listed in fluentgrasp.idl; "unknown" for a value outside.
 const char* StatusName(StatusCode code);
+
+/// The four request/reply topics, with their types registered on the participant.
+struct PlanTopics {
+  eprosima::fastdds::dds::Topic* request = nullptr;
+  eprosima::fastdds::dds::Topic* reply = nullptr;
+  eprosima::fastdds::dds::Topic* progress = nullptr;
+  eprosima::fastdds::dds::Topic* status = nullptr;
+};
+/// Registers PlanRequest, PlanReply, PlanProgress and ServiceStatus and creates their topics.
+/// @throws std::runtime_error naming the type or topic that could not be created.
+PlanTopics CreatePlanTopics(eprosima::fastdds::dds::DomainParticipant* participant);
 
 /// The participant QoS both sides start from: the default profiles (FASTRTPS_DEFAULT_PROFILES_FILE)
 /// loaded first, then `profile_file` if given, then the participant profile named
