@@ -14,6 +14,8 @@ add_library(fg_planning
   src/planning/clustering.cc
   src/planning/task_map.cc
   src/planning/grasp_sampler.cc
+  src/planning/task_map_builder.cc
+  src/planning/grasp_planner.cc
 )
 add_library(fg::planning ALIAS fg_planning)
 set_target_properties(fg_planning PROPERTIES EXPORT_NAME planning OUTPUT_NAME fluentgrasp_planning)

@@ -39,6 +39,9 @@ struct PlanCommand {
   bool history = false;
   bool progress = true;        // a progress bar on stderr (not with --json)
   std::string trajectory_csv;  // write q_t per step
+  std::string goal = "taskmap";  // "taskmap" or "fixed"
+  bool all_clusters = false;
+  std::string taskmap_dir;     // --local: the task-map store; empty = the default
 };
 void AddPlanCommand(CLI::App* app, PlanCommand* options);
 int RunPlan(const PlanCommand& options);
@@ -57,5 +60,31 @@ struct PerceiveCommand {
 };
 void AddPerceiveCommand(CLI::App* app, PerceiveCommand* options);
 int RunPerceive(const PerceiveCommand& options);
+
+}  // namespace fg::cli
+
+namespace fg::cli {
+
+/// Options of `fluentgrasp taskmap build|list|show`: the task-map store (fg::planning).
+struct TaskMapCommand {
+  std::string action;        // "build", "list" or "show"
+  std::string object = "basket";
+  std::string signature;     // show: instead of --object
+  std::string directory;     // the store; empty = the default (DefaultTaskMapDirectory)
+  int samples = 1000;
+  unsigned seed = 1;
+  int threads = 0;
+  bool force = false;        // build even if the store has a map
+  bool json = false;
+  bool progress = true;
+  bool list_samples = false;  // show: every sample too
+  std::string linkage = "complete";  // build: clustering
+  double cut_m = 0.21;
+  double axis_weight = 0.0;
+  int min_cluster_size = 10;
+  double soft_finger_m = 0.0;  // build: torsional friction γ of the contacts
+};
+void AddTaskMapCommand(CLI::App* app, TaskMapCommand* options);
+int RunTaskMap(const TaskMapCommand& options);
 
 }  // namespace fg::cli

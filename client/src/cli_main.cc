@@ -15,6 +15,8 @@ int main(int argc, char** argv) {
   fg::cli::AddPlanCommand(&app, &plan);
   fg::cli::PerceiveCommand perceive;
   fg::cli::AddPerceiveCommand(&app, &perceive);
+  fg::cli::TaskMapCommand taskmap;
+  fg::cli::AddTaskMapCommand(&app, &taskmap);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -24,6 +26,7 @@ int main(int argc, char** argv) {
     if (app.got_subcommand("models")) return fg::cli::RunModels(models);
     if (app.got_subcommand("plan")) return fg::cli::RunPlan(plan);
     if (app.got_subcommand("perceive")) return fg::cli::RunPerceive(perceive);
+    if (app.got_subcommand("taskmap")) return fg::cli::RunTaskMap(taskmap);
   } catch (const std::exception& e) {
     std::cerr << "fluentgrasp: " << e.what() << "\n";
     return 1;

@@ -12,7 +12,9 @@
 #include "fg/client/planning_client.h"
 #include "fg/models/error.h"
 #include "fg/models/scenario.h"
+#include "fg/planning/grasp_planner.h"
 #include "fg/planning/planner.h"
+#include "fg/planning/task_map_builder.h"
 
 namespace fg::cli {
 namespace {
@@ -102,6 +104,39 @@ nlohmann::json ToJson(const client::ClientPlanReply& r, const PlanCommand& o) {
     }
     out["final_configuration"] = final_q;
   }
+  if (r.grasp.used_task_map) {
+    const client::GraspReport& g = r.grasp;
+    out["cluster"] = g.cluster;
+    out["grasp_quality"] = g.grasp_quality;
+    out["force_closure"] = g.force_closure;
+    nlohmann::json clusters = nlohmann::json::array();
+    for (const auto& c : g.clusters) {
+      nlohmann::json j = {{"index", c.index}, {"reachable", c.reachable}, {"comfort", c.comfort}, {"planned", c.planned},
+                         {"representative", c.representative}, {"goal_clearance_m", c.goal_clearance_m}};
+      if (!c.why.empty()) j["why"] = c.why;
+      if (c.planned) {
+        j["status"] = c.status;
+        j["cost"] = c.cost;
+        j["iterations"] = c.iterations;
+        j["map_distance_m"] = c.map_distance_m;
+      }
+      clusters.push_back(j);
+    }
+    out["grasp"] = {{"cluster", g.cluster},
+                    {"comfort_cluster", g.comfort_cluster},
+                    {"sample", g.grasp_sample},
+                    {"quality", g.grasp_quality},
+                    {"force_closure", g.force_closure},
+                    {"smoothed_quality", g.smoothed_quality},
+                    {"map_distance_m", g.map_distance_m},
+                    {"all_clusters", g.all_clusters},
+                    {"beat_comfort_choice", g.beat_comfort_choice},
+                    {"clusters", clusters}};
+    out["taskmap"] = {{"signature", g.taskmap_signature},
+                      {"cache_hit", g.taskmap_cache_hit},
+                      {"build_time_ms", g.taskmap_build_ms}};
+  }
+  out["goal"] = o.goal;
   if (o.history) {
     nlohmann::json history = nlohmann::json::array();
     for (const auto& rec : r.history) {
@@ -114,10 +149,43 @@ nlohmann::json ToJson(const client::ClientPlanReply& r, const PlanCommand& o) {
   return out;
 }
 
+client::GraspReport ToReport(const planning::GraspPlanResult& g, const std::shared_ptr<const planning::TaskMap>& map,
+                             const planning::TaskMapLookup& lookup) {
+  client::GraspReport r;
+  r.used_task_map = true;
+  r.taskmap_signature = map->object_signature();
+  r.taskmap_cache_hit = lookup.cache_hit;
+  r.taskmap_build_ms = lookup.build_time_ms;
+  r.cluster = g.cluster;
+  r.comfort_cluster = g.comfort_cluster;
+  r.grasp_sample = g.grasp_sample;
+  r.grasp_quality = g.grasp_quality;
+  r.force_closure = g.force_closure;
+  r.smoothed_quality = g.smoothed_quality;
+  r.map_distance_m = g.map_distance;
+  r.all_clusters = g.all_clusters_planned;
+  r.beat_comfort_choice = g.beat_comfort_choice;
+  for (const planning::ClusterOutcome& c : g.clusters) {
+    client::ClusterReport cr;
+    cr.index = c.cluster;
+    cr.reachable = c.comfort.reachable;
+    cr.why = c.comfort.why;
+    cr.comfort = c.comfort.comfort;
+    cr.representative = c.representative;
+    cr.goal_clearance_m = c.comfort.min_clearance_m;
+    cr.planned = c.planned;
+    cr.status = c.planned ? planning::ToString(c.status) : "";
+    cr.cost = c.cost;
+    cr.iterations = c.iterations;
+    cr.map_distance_m = c.map_distance;
+    r.clusters.push_back(cr);
+  }
+  return r;
+}
+
 client::ClientPlanReply PlanLocal(const PlanCommand& o) {
   try {
     auto scenario = std::make_shared<const models::Scenario>(models::MakeScenario(o.scenario, o.placement));
-    const planning::PlanningProblem problem = planning::MakeHandleTargetProblem(scenario);
     planning::PlannerOptions options;
     options.optimizer = o.optimizer == "lbfgs" ? planning::OptimizerType::kLbfgs : planning::OptimizerType::kRprop;
     options.gradient = o.gradient == "first_order" ? planning::GradientMode::kFirstOrder
@@ -125,12 +193,38 @@ client::ClientPlanReply PlanLocal(const PlanCommand& o) {
     options.max_iterations = o.max_iterations;
     options.time_budget_s = o.time_budget_s;
     const bool bar = o.progress && !o.json;
-    const planning::PlanResult result = planning::Plan(
-        problem, options, nullptr, [&](const planning::IterationRecord& rec) {
-          if (bar) DrawProgress(rec.iteration, o.max_iterations, rec.total);
-        });
+    auto draw = [&](const planning::IterationRecord& rec) {
+      if (bar) DrawProgress(rec.iteration, o.max_iterations, rec.total);
+    };
+    if (o.goal == "fixed") {
+      const planning::PlanResult result =
+          planning::Plan(planning::MakeHandleTargetProblem(scenario), options, nullptr, draw);
+      if (bar) std::cerr << "\n";
+      return FromLocal(result, scenario.get());
+    }
+    // The object's task map from the store, built and saved on a miss.
+    const planning::TaskMapStore store(o.taskmap_dir.empty() ? planning::DefaultTaskMapDirectory()
+                                                             : std::filesystem::path(o.taskmap_dir));
+    const planning::ObjectTaskMapSpec spec =
+        planning::ModelObjectTaskMapSpec(scenario->model.body(scenario->object).name);
+    const planning::HandSpec hand = planning::HumanoidRightHand();
+    planning::TaskMapLookup lookup;
+    auto map = std::make_shared<const planning::TaskMap>(planning::FindOrBuildTaskMap(
+        store, spec.signature, hand.name,
+        [&] {
+          if (bar) std::cerr << "  building the task map of " << spec.signature << " (not in " << store.directory().string() << ")\n";
+          return planning::BuildTaskMap(hand, spec, planning::TaskMapBuildOptions{});
+        },
+        &lookup));
+    if (!lookup.save.ok() && bar) std::cerr << "  warning: " << lookup.save.message << "\n";
+    planning::TaskMapPlanOptions map_options;
+    map_options.plan_all_clusters = o.all_clusters;
+    const planning::GraspPlanResult result =
+        planning::PlanGrasp(planning::MakeTaskMapProblem(scenario), map, map_options, options, nullptr, draw);
     if (bar) std::cerr << "\n";
-    return FromLocal(result, scenario.get());
+    client::ClientPlanReply reply = FromLocal(result.plan, scenario.get());
+    reply.grasp = ToReport(result, map, lookup);
+    return reply;
   } catch (const InputError& e) {
     planning::PlanResult failed;
     failed.status = planning::PlanStatus::kInvalidInput;
@@ -195,6 +289,12 @@ void AddPlanCommand(CLI::App* app, PlanCommand* o) {
   cmd->add_flag("--history", o->history, "Include the per-iteration cost history");
   cmd->add_flag("!--no-progress", o->progress, "No progress bar");
   cmd->add_option("--trajectory-csv", o->trajectory_csv, "Write the joint trajectory (one row per step)");
+  cmd->add_option("--goal", o->goal,
+                  "taskmap: choose the grasp from the object's task map with the motion; fixed: the reference grasp")
+      ->check(CLI::IsMember({"taskmap", "fixed"}))
+      ->capture_default_str();
+  cmd->add_flag("--all-clusters", o->all_clusters, "Optimize from every reachable cluster and keep the best");
+  cmd->add_option("--taskmap-dir", o->taskmap_dir, "--local: task-map store (default $FLUENTGRASP_TASKMAP_DIR or ~/.cache/fluentgrasp/taskmaps)");
   cmd->add_flag("--json", o->json, "Print one JSON object instead of a summary");
 }
 
@@ -221,6 +321,20 @@ int RunPlan(const PlanCommand& o) {
       }
       std::cout << "\n  " << reply.iterations << " iterations, plan time " << reply.plan_time_ms
                 << " ms, minimum clearance " << reply.min_clearance_m * 1000.0 << " mm\n";
+    }
+    if (reply.grasp.used_task_map) {
+      const client::GraspReport& g = reply.grasp;
+      std::cout << "  task map " << g.taskmap_signature << (g.taskmap_cache_hit ? " (from the store)" : " (built)")
+                << ": grasp " << g.grasp_sample << " of cluster " << g.cluster << ", quality " << g.grasp_quality
+                << (g.force_closure ? " (force closure)" : " (no force closure)") << ", "
+                << g.map_distance_m * 1000.0 << " mm from the map\n";
+      for (const auto& c : g.clusters) {
+        std::cout << "    cluster " << c.index << ": " << (c.reachable ? "reachable" : "unreachable") << ", comfort "
+                  << c.comfort << (c.index == g.comfort_cluster ? " (comfort choice)" : "");
+        if (c.planned) std::cout << ", planned: " << c.status << ", cost " << c.cost;
+        if (!c.why.empty()) std::cout << " — " << c.why;
+        std::cout << "\n";
+      }
     }
   }
   return reply.ok() ? 0 : 1;

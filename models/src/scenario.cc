@@ -18,6 +18,9 @@ Eigen::Isometry3d Pose(double x, double y, double z, double yaw = 0.0) {
 constexpr double kTableNearEdge_m = 0.25;
 constexpr double kTableDepth_m = 0.8;   // table.urdf: 1.2 m × 0.8 m, top at 0.60 m
 constexpr double kTableTop_m = 0.60;
+// The grasp centre in the palm frame r_palm: 3.5 cm ahead of the palm along its approach axis,
+// the axis of a bar the hand closes around (about the hand's finger length).
+const Eigen::Vector3d kGraspCentre_P(0.0, 0.0, 0.035);
 
 struct PlacementSpec {
   const char* name;
@@ -83,6 +86,25 @@ Scenario MakePaperBasketScenario(const std::string& placement) {
   UrdfOptions basket;
   basket.X_PR = Pose(spec->x_m, spec->y_m, kTableTop_m, spec->yaw_rad);
   AddUrdf(ModelPath("basket"), basket, &builder);
+  // The frame the grasp axis is measured in (polar angles, see the task below). Its pole (z) is
+  // the diagonal (1, 1, 1) of the basket frame, 55° or more from every direction the axis takes:
+  // along the handle's bars (±y, ±z) and at the start (the hanging hand's grasp axis is −x). With
+  // the basket's z as the pole a side-bar grasp would sit on the singular pole, with its x the
+  // start posture would. The azimuth's cut (−x of this frame) lies between the basket's +x and
+  // −y, away from them too.
+  {
+    Body frame;
+    frame.name = "basket_axis_frame";
+    frame.parent = builder.FindBody("basket");
+    frame.joint_name = "basket_axis_frame_joint";
+    frame.joint_type = JointType::kFixed;
+    Eigen::Matrix3d R_OF;
+    R_OF.col(0) = Eigen::Vector3d(-1.0, 1.0, 0.0).normalized();
+    R_OF.col(1) = Eigen::Vector3d(-1.0, -1.0, 2.0).normalized();
+    R_OF.col(2) = Eigen::Vector3d(1.0, 1.0, 1.0).normalized();
+    frame.X_PJ.linear() = R_OF;
+    builder.AddBody(std::move(frame));
+  }
   s.robot_urdfs = {ModelPath("humanoid"), ModelPath("table"), ModelPath("basket")};
   s.model = std::move(builder).Build();
   const KinematicModel& m = s.model;
@@ -126,14 +148,16 @@ Scenario MakePaperBasketScenario(const std::string& placement) {
   }
   for (const int f : s.finger_dofs) s.inverse_weights[f] = 0.0;
 
-  // The paper's 21-D task: hand position (3) and the palm's grasp axis (+y, the axis the
+  // The paper's 21-D task: hand position (3, of the grasp centre: where the closed hand holds a
+  // bar, so turning the hand about the bar keeps the bar in it) and the palm's grasp axis (+y, the axis the
   // fingers curl around, so a bar held in the hand lies along it) as polar angles (2) relative to
-  // the basket; centre of gravity, horizontal (2); both feet, full transforms (12); gaze
+  // the basket (the axis in basket_axis_frame); centre of gravity, horizontal (2); both feet, full transforms (12); gaze
   // toward the top bar's centre (2).
   const int handle_top = m.BodyIndex("handle_top");
   s.task = TaskVector(
-      m, {TaskElement::Position("hand_position", s.hand, s.object),
-          TaskElement::AxisPolar("hand_axis", s.hand, Eigen::Vector3d::UnitY(), s.object),
+      m, {TaskElement::Position("hand_position", s.hand, s.object, kGraspCentre_P),
+          TaskElement::AxisPolar("hand_axis", s.hand, Eigen::Vector3d::UnitY(),
+                                 m.BodyIndex("basket_axis_frame")),
           TaskElement::CenterOfMass("com", {true, true, false}),
           TaskElement::Position("l_foot_position", m.BodyIndex("l_sole")),
           TaskElement::Orientation("l_foot_orientation", m.BodyIndex("l_sole")),

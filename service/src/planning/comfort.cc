@@ -40,9 +40,11 @@ std::vector<ComfortResult> EvaluateEndStateComfort(const PlanningProblem& proble
   ControllerWorkspace ws;
   std::vector<models::PairDistance> distances;
   const Eigen::VectorXd& P = controller_options.inverse_weights;
-  Eigen::VectorXd row_weights = problem.target_row_weights.size() == problem.target.size()
+  // The candidates give the target values; the problem's own target is not used.
+  const auto num_rows = static_cast<Eigen::Index>(problem.target_rows.size());
+  Eigen::VectorXd row_weights = problem.target_row_weights.size() == num_rows
                                     ? problem.target_row_weights
-                                    : Eigen::VectorXd::Ones(problem.target.size());
+                                    : Eigen::VectorXd::Ones(num_rows);
   std::vector<ComfortResult> results;
   for (const GoalCandidate& candidate : candidates) {
     FG_THROW_UNLESS(candidate.target.size() == static_cast<int>(problem.target_rows.size()),

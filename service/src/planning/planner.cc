@@ -136,24 +136,25 @@ PlanningProblem MakeHandleTargetProblem(std::shared_ptr<const models::Scenario> 
   state.Update(scenario->q_start);
   const Eigen::Isometry3d& X_WO = state.X_WB(scenario->object);
   const Eigen::Isometry3d X_OH = X_WO.inverse() * state.X_WB(m.BodyIndex("handle_top"));
-  // Grasp from the robot's side: the palm 3.5 cm in front of the bar's axis (2.3 cm clear of it, a
-  // pregrasp the hand closes from), facing it (world
-  // +x), fingers up, so its grasp axis y = z × x lies along the bar.
+  // The hand task's point, the grasp centre 3.5 cm ahead of the palm, on the bar's centre; the
+  // grasp axis along the bar (y = z × x for a palm facing world +x). The hand's roll about the
+  // bar is left to the optimizer.
   const Eigen::Vector3d approach_W = Eigen::Vector3d::UnitX();
-  const Eigen::Vector3d p_O =
-      X_OH.translation() - 0.035 * (X_WO.linear().transpose() * approach_W);
+  const Eigen::Vector3d p_O = X_OH.translation();
   const Eigen::Vector3d palm_y_W = approach_W.cross(Eigen::Vector3d::UnitZ());
-  const Eigen::Vector3d bar_O = X_WO.linear().transpose() * palm_y_W;
   PlanningProblem p;
   p.scenario = scenario;
   p.q_start = scenario->q_start;
   const int position = scenario->task.FindElement("hand_position");
   const int axis = scenario->task.FindElement("hand_axis");
   FG_DEMAND(position >= 0 && axis >= 0);
+  // The axis's polar angles are measured in the axis element's reference frame.
+  const Eigen::Matrix3d R_WF = state.X_WB(scenario->task.elements()[axis].reference).linear();
+  const Eigen::Vector3d bar_F = R_WF.transpose() * palm_y_W;
   for (int i = 0; i < 3; ++i) p.target_rows.push_back(scenario->task.offset(position) + i);
   for (int i = 0; i < 2; ++i) p.target_rows.push_back(scenario->task.offset(axis) + i);
   p.target.resize(5);
-  p.target << p_O, std::atan2(bar_O.y(), bar_O.x()), std::atan2(bar_O.head<2>().norm(), bar_O.z());
+  p.target << p_O, std::atan2(bar_F.y(), bar_F.x()), std::atan2(bar_F.head<2>().norm(), bar_F.z());
   p.target_row_weights.resize(5);
   p.target_row_weights << 1.0, 1.0, 1.0, 0.01, 0.01;  // 0.1 rad weighs as 1 cm
   // The gaze travels toward the top bar's centre (its zero), as in the paper (§IV). All rows
@@ -165,6 +166,9 @@ PlanningProblem MakeHandleTargetProblem(std::shared_ptr<const models::Scenario> 
   const int gaze = scenario->task.FindElement("gaze");
   if (gaze >= 0) x.segment(scenario->task.offset(gaze), 2).setZero();
   p.x_goal = x;
+  // The pregrasp: 6 cm back along the approach.
+  p.x_pregrasp = x;
+  p.x_pregrasp.segment(scenario->task.offset(position), 3) -= kPregraspDistance_m * (X_WO.linear().transpose() * approach_W);
   return p;
 }
 
@@ -270,6 +274,10 @@ PlanResult Plan(const PlanningProblem& problem, const PlannerOptions& options_in
                                                      options.controller.inverse_weights));
     terms.push_back(std::make_unique<TrajectoryLengthCost>(options.weights.length));
     terms.push_back(std::make_unique<FinalVelocityCost>(options.weights.final_velocity));
+    for (const auto& extra : problem.extra_terms) {
+      if (extra == nullptr) return Fail(PlanStatus::kInvalidInput, "an extra cost term is null");
+      terms.push_back(extra->Clone());
+    }
     WholeBodyController controller(model, scenario.task, options.controller);
     Rollout rollout(model, controller, options.attractor, std::move(terms));
 
@@ -300,8 +308,22 @@ PlanResult Plan(const PlanningProblem& problem, const PlannerOptions& options_in
                                                    " is outside the " + std::to_string(d) + "-D task");
       }
     }
-    Objective objective{&rollout, &problem.q_start, LinearAttractors(x_start, x_goal, K),
-                        options.gradient, rows};
+    Eigen::MatrixXd initial = LinearAttractors(x_start, x_goal, K);
+    if (problem.x_pregrasp.size() > 0) {
+      if (problem.x_pregrasp.size() != x_start.size() || !problem.x_pregrasp.allFinite()) {
+        return Fail(PlanStatus::kInvalidInput, "pregrasp task state has " + std::to_string(problem.x_pregrasp.size()) +
+                                                   " entries (or a non-finite one) for a " +
+                                                   std::to_string(x_start.size()) + "-D task");
+      }
+      if (!(problem.pregrasp_fraction > 0.0 && problem.pregrasp_fraction < 1.0)) {
+        return Fail(PlanStatus::kInvalidInput, "pregrasp_fraction must be in (0, 1)");
+      }
+      const Eigen::VectorXd x_pre = x_start + scenario.task.Difference(problem.x_pregrasp, x_start);
+      const int k_pre = std::clamp(static_cast<int>(std::lround(problem.pregrasp_fraction * K)), 1, K - 1);
+      initial.leftCols(k_pre + 1) = LinearAttractors(x_start, x_pre, k_pre);
+      initial.rightCols(K - k_pre + 1) = LinearAttractors(x_pre, x_pre + scenario.task.Difference(x_goal, x_pre), K - k_pre);
+    }
+    Objective objective{&rollout, &problem.q_start, initial, options.gradient, rows};
     Eigen::VectorXd v = objective.Variables();
 
     PlanResult result;

@@ -529,8 +529,23 @@ bool TaskMap::operator==(const TaskMap& other) const {
 }
 
 TaskMap ClusterTaskMap(const TaskMap& map, const ClusteringOptions& options,
-                       ClusteringResult* result) {
-  const Eigen::MatrixXd features = map.PoseFeatures();
+                       ClusteringResult* result, const Eigen::Vector3d& point_H,
+                       const Eigen::Vector3d& axis_H) {
+  FG_THROW_UNLESS(point_H.allFinite(), "the clustering's hand point is not finite");
+  FG_THROW_UNLESS(axis_H.allFinite(), "the clustering's hand axis is not finite");
+  Eigen::MatrixXd features = map.PoseFeatures();
+  for (int i = 0; i < map.num_samples(); ++i) {
+    const Eigen::Isometry3d X_OH = map.samples()[static_cast<size_t>(i)].X_OH();
+    features.col(i).head<3>() = X_OH * point_H;
+    if (axis_H.norm() > 0.0) {
+      // The axis as a line: its sign fixed so that its largest component is positive.
+      Eigen::Vector3d a = X_OH.linear() * axis_H.normalized();
+      Eigen::Index k = 0;
+      a.cwiseAbs().maxCoeff(&k);
+      if (a[k] < 0.0) a = -a;
+      features.col(i).tail<3>() = a;
+    }
+  }
   ClusteringResult clustering = ClusterPoints(features, options);
 
   std::vector<TaskMapSample> samples = map.samples();

@@ -93,6 +93,10 @@ struct PlanRequestOptions {
   std::string gradient = "exact";   ///< "exact" or "first_order"
   int num_attractors = 12;          ///< K, [1, 100]
   double duration_s = 3.0;          ///< movement time [s], (0, 60]
+  /// "taskmap": the grasp is chosen from the object's task map with the motion (paper §III-C);
+  /// "fixed": the scenario's reference grasp (or the request's explicit target) as the target.
+  std::string goal = "taskmap";
+  bool all_clusters = false;        ///< optimize from every reachable cluster, keep the best
 };
 
 /// What to plan. The defaults ask for the paper's scenario, basket near the robot, the
@@ -132,6 +136,39 @@ struct StageTime {
   double ms = 0.0;
 };
 
+/// One cluster of the task map as the planner saw it (grasp_planner.h ClusterOutcome).
+struct ClusterReport {
+  int index = -1;
+  bool reachable = false;   ///< the IK to its representative grasp converged within limits
+  std::string why;          ///< why not, empty otherwise
+  double comfort = 0.0;     ///< Σ q² of the goal posture [rad²]
+  int representative = -1;  ///< the map sample whose goal posture stands for the cluster
+  double goal_clearance_m = 0.0;  ///< of that goal posture
+  bool planned = false;
+  std::string status;       ///< the optimization's status if planned
+  double cost = 0.0;
+  int iterations = 0;
+  double map_distance_m = 0.0;
+};
+
+/// The grasp a plan chose from the object's task map.
+struct GraspReport {
+  bool used_task_map = false;     ///< false: a fixed target (PlanOptions goal "fixed")
+  std::string taskmap_signature;
+  bool taskmap_cache_hit = false;  ///< the map came from the store (not built for this request)
+  double taskmap_build_ms = 0.0;
+  int cluster = -1;               ///< the cluster of the grasp reached
+  int comfort_cluster = -1;       ///< the end-state comfort choice
+  int grasp_sample = -1;          ///< the map sample nearest to the final hand pose
+  double grasp_quality = 0.0;     ///< its quality: −ε < 0 for force closure
+  bool force_closure = false;
+  double smoothed_quality = 0.0;  ///< the quality cost's mixture at the final pose
+  double map_distance_m = 0.0;    ///< final hand pose to the map (W_map distance)
+  bool all_clusters = false;      ///< every reachable cluster was optimized
+  bool beat_comfort_choice = false;
+  std::vector<ClusterReport> clusters;
+};
+
 struct ClientPlanReply {
   ReplyStatus status = ReplyStatus::kInternalError;
   std::string status_name;  ///< ToString(status), or the service's name for a code this client does
@@ -164,6 +201,7 @@ struct ClientPlanReply {
   int forward_passes = 0;
   int backward_passes = 0;
   bool cache_hit = false;
+  GraspReport grasp;
   double round_trip_ms = 0.0;  ///< Plan() call to resolution, measured by the client
 
   bool ok() const { return status == ReplyStatus::kSuccess; }

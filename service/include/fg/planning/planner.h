@@ -21,7 +21,7 @@ const char* ToString(OptimizerType type);
 struct CostWeights {
   double target = 1e4;          ///< final task-state distance [1/m²], ≥ 0
   double collision = 1e3;       ///< collision / proximity penalty [1/m²], ≥ 0
-  double joint_limits = 1.0;    ///< joint-limit proximity, ≥ 0
+  double joint_limits = 100.0;  ///< joint-limit proximity, ≥ 0
   double length = 0.1;          ///< joint-space trajectory length, ≥ 0
   double final_velocity = 1.0;  ///< velocity at the end [s²], ≥ 0
 };
@@ -52,9 +52,19 @@ struct PlanningProblem {
   /// Goal of the whole task vector for the linear initialization; empty: the start task
   /// state with the target rows replaced by the target.
   Eigen::VectorXd x_goal;
+  /// Optional task state the initialization passes through on its way to x_goal, e.g. a
+  /// pregrasp with the hand a few centimetres back from the grasp along its approach, so that
+  /// the open hand comes onto the object from the front rather than sideways through it. The
+  /// attractors run linearly from the start to it over the first `pregrasp_fraction` of them,
+  /// then on to x_goal. Empty: straight to x_goal.
+  Eigen::VectorXd x_pregrasp;
+  double pregrasp_fraction = 0.75;  ///< (0, 1)
   /// Task rows whose attractors the optimizer moves; the others keep their initialization
   /// (held rows such as the feet). Empty: every row.
   std::vector<int> optimized_rows;
+  /// Further cost terms (e.g. the task map's proximity and quality, task_map_cost.h), cloned
+  /// into each rollout after the built-in ones and reported with them.
+  std::vector<std::shared_ptr<const CostTerm>> extra_terms;
 };
 
 enum class PlanStatus {
@@ -111,9 +121,12 @@ using ProgressCallback = std::function<void(const IterationRecord&)>;
 PlanResult Plan(const PlanningProblem& problem, const PlannerOptions& options,
                 const CancelCallback& cancel = nullptr, const ProgressCallback& progress = nullptr);
 
-/// The paper scenario's reference problem: grasp the basket's top bar at its centre from the
-/// robot's side (palm 3.5 cm in front of the bar's axis, facing it, the palm's grasp axis along
-/// the bar), as an explicit target.
+/// The paper scenario's reference problem: grasp the basket's top bar at its centre (the hand's
+/// grasp centre on the bar's axis, the palm's grasp axis along the bar, the roll about the bar
+/// free), as an explicit target.
+/// How far back from a grasp along its approach the initialization's pregrasp lies [m].
+inline constexpr double kPregraspDistance_m = 0.06;
+
 PlanningProblem MakeHandleTargetProblem(std::shared_ptr<const models::Scenario> scenario);
 
 }  // namespace fg::planning

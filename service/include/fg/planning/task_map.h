@@ -127,13 +127,20 @@ class TaskMap {
   std::vector<TaskMapCluster> clusters_;
 };
 
-/// Clusters the map's samples on their PoseFeature (options.weights: 6 entries or empty) and
+/// Clusters the map's samples on their PoseFeature (options.weights: 6 entries or empty), the
+/// position taken at the hand point `point_H` (e.g. the grasp centre ahead of the palm, so
+/// grasps around one part of the object lie close whatever side the hand comes from) and, if
+/// `axis_H` is non-zero, the rotation vector replaced by that hand axis in O as a line (its
+/// sign fixed so that its largest component is positive: a bar grasp's axis is the bar's
+/// direction either way round), and
 /// returns the map with every sample's label, the clusters (sizes, mean poses — the quaternion
 /// mean is the principal eigenvector of Σ q qᵀ — best and medoid members) and
 /// parameters().clustering = options. `result`, if non-null, receives the raw clustering.
 /// @throws InputError as ClusterPoints.
 TaskMap ClusterTaskMap(const TaskMap& map, const ClusteringOptions& options,
-                       ClusteringResult* result = nullptr);
+                       ClusteringResult* result = nullptr,
+                       const Eigen::Vector3d& point_H = Eigen::Vector3d::Zero(),
+                       const Eigen::Vector3d& axis_H = Eigen::Vector3d::Zero());
 
 /// CRC-32 (IEEE 802.3, reflected, polynomial 0xEDB88320; "123456789" → 0xCBF43926).
 std::uint32_t Crc32(std::string_view bytes);

@@ -1,0 +1,241 @@
+// `fluentgrasp taskmap build|list|show`: builds an object's task map (sampled grasps scored by
+// force closure, clustered) into the store, lists the store, shows one map.
+
+#include <chrono>
+#include <iostream>
+#include <nlohmann/json.hpp>
+
+#include "cli.h"
+#include "fg/models/error.h"
+#include "fg/planning/task_map_builder.h"
+
+namespace fg::cli {
+namespace {
+
+std::filesystem::path StoreDirectory(const TaskMapCommand& o) {
+  return o.directory.empty() ? planning::DefaultTaskMapDirectory() : std::filesystem::path(o.directory);
+}
+
+int ClosureCount(const planning::TaskMap& map, int cluster) {
+  int n = 0;
+  for (const auto& s : map.samples()) n += (s.quality < 0.0 && (cluster < 0 || s.cluster == cluster)) ? 1 : 0;
+  return n;
+}
+
+nlohmann::json Describe(const planning::TaskMap& map, bool samples) {
+  nlohmann::json out;
+  out["signature"] = map.object_signature();
+  out["hand"] = map.hand_name();
+  out["format_version"] = map.format_version();
+  out["num_samples"] = map.num_samples();
+  out["num_force_closure"] = ClosureCount(map, -1);
+  out["seed"] = map.parameters().seed;
+  out["num_attempts"] = map.parameters().num_attempts;
+  nlohmann::json counters = nlohmann::json::object();
+  for (const auto& [name, value] : map.parameters().counters) counters[name] = value;
+  out["counters"] = counters;
+  out["clustering"] = {{"linkage", planning::ToString(map.parameters().clustering.linkage)},
+                       {"cut_distance", map.parameters().clustering.cut_distance},
+                       {"min_cluster_size", map.parameters().clustering.min_cluster_size}};
+  nlohmann::json clusters = nlohmann::json::array();
+  for (int c = 0; c < map.num_clusters(); ++c) {
+    const planning::TaskMapCluster& k = map.clusters()[static_cast<size_t>(c)];
+    const auto& best = map.samples()[static_cast<size_t>(k.best_sample)];
+    clusters.push_back({{"index", c},
+                        {"size", k.size},
+                        {"mean_position_m", {k.p_mean_OH.x(), k.p_mean_OH.y(), k.p_mean_OH.z()}},
+                        {"best_sample", k.best_sample},
+                        {"best_quality", best.quality},
+                        {"num_force_closure", ClosureCount(map, c)},
+                        {"medoid_sample", k.medoid_sample}});
+  }
+  out["clusters"] = clusters;
+  int outliers = 0;
+  for (const auto& s : map.samples()) outliers += s.cluster < 0 ? 1 : 0;
+  out["num_outliers"] = outliers;
+  if (samples) {
+    nlohmann::json list = nlohmann::json::array();
+    for (const auto& s : map.samples()) {
+      list.push_back({{"p_OH_m", {s.p_OH.x(), s.p_OH.y(), s.p_OH.z()}},
+                      {"q_OH_xyzw", {s.q_OH.x(), s.q_OH.y(), s.q_OH.z(), s.q_OH.w()}},
+                      {"quality", s.quality},
+                      {"cluster", s.cluster},
+                      {"contacts", s.contacts.size()}});
+    }
+    out["samples"] = list;
+  }
+  return out;
+}
+
+void PrintSummary(const nlohmann::json& d) {
+  std::cout << "task map " << d["signature"].get<std::string>() << " (hand " << d["hand"].get<std::string>()
+            << "): " << d["num_samples"] << " grasps from " << d["num_attempts"] << " attempts, "
+            << d["num_force_closure"] << " force closure, " << d["clusters"].size() << " clusters, "
+            << d["num_outliers"] << " outliers\n";
+  for (const auto& c : d["clusters"]) {
+    const auto& p = c["mean_position_m"];
+    std::printf("  cluster %d: %4d grasps, mean (%.3f, %.3f, %.3f) m, %d force closure, best quality %.4g\n",
+                c["index"].get<int>(), c["size"].get<int>(), p[0].get<double>(), p[1].get<double>(),
+                p[2].get<double>(), c["num_force_closure"].get<int>(), c["best_quality"].get<double>());
+  }
+}
+
+int Build(const TaskMapCommand& o) {
+  const planning::TaskMapStore store(StoreDirectory(o));
+  const planning::ObjectTaskMapSpec spec = planning::ModelObjectTaskMapSpec(o.object);
+  if (!o.force) {
+    if (auto found = store.Find(spec.signature)) {
+      const nlohmann::json d = Describe(*found, false);
+      if (o.json) {
+        nlohmann::json out = {{"status", "success"}, {"cache_hit", true}, {"path", store.PathFor(spec.signature).string()},
+                              {"build_time_ms", 0.0}, {"map", d}};
+        std::cout << out.dump() << "\n";
+      } else {
+        std::cout << "in the store already (use --force to rebuild): " << store.PathFor(spec.signature).string() << "\n";
+        PrintSummary(d);
+      }
+      return 0;
+    }
+  }
+  planning::TaskMapBuildOptions options;
+  options.sampler.num_samples = o.samples;
+  options.sampler.max_attempts = std::max(100000, 100 * o.samples);
+  options.sampler.seed = o.seed;
+  options.sampler.threads = o.threads;
+  options.sampler.quality.torsional_friction_m = o.soft_finger_m;
+  options.clustering.linkage = o.linkage == "single" ? planning::Linkage::kSingle
+                               : o.linkage == "complete" ? planning::Linkage::kComplete
+                                                         : planning::Linkage::kAverage;
+  options.clustering.cut_distance = o.cut_m;
+  options.clustering.min_cluster_size = o.min_cluster_size;
+  options.clustering.weights.resize(6);
+  options.clustering.weights << 1.0, 1.0, 1.0, o.axis_weight, o.axis_weight, o.axis_weight;
+  const bool bar = o.progress && !o.json;
+  const auto start = std::chrono::steady_clock::now();
+  const planning::TaskMap map = planning::BuildTaskMap(
+      planning::HumanoidRightHand(), spec, options, [&](int valid, int wanted) {
+        if (!bar) return;
+        const int width = 30, filled = wanted > 0 ? std::min(width, width * valid / wanted) : 0;
+        std::cerr << "\r  sampling [" << std::string(filled, '#') << std::string(width - filled, ' ') << "] " << valid
+                  << "/" << wanted << " grasps" << std::flush;
+      });
+  if (bar) std::cerr << "\n";
+  const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
+  const planning::TaskMapStoreStatus saved = store.Save(map);
+  const nlohmann::json d = Describe(map, false);
+  if (o.json) {
+    nlohmann::json out = {{"status", saved.ok() ? "success" : planning::ToString(saved.code)},
+                          {"message", saved.message},
+                          {"cache_hit", false},
+                          {"path", saved.path.string()},
+                          {"build_time_ms", ms},
+                          {"map", d}};
+    std::cout << out.dump() << "\n";
+  } else {
+    PrintSummary(d);
+    std::printf("built in %.0f ms; %s\n", ms,
+                saved.ok() ? ("saved to " + saved.path.string()).c_str() : saved.message.c_str());
+  }
+  return saved.ok() ? 0 : 1;
+}
+
+int List(const TaskMapCommand& o) {
+  const planning::TaskMapStore store(StoreDirectory(o));
+  const auto entries = store.List();
+  nlohmann::json list = nlohmann::json::array();
+  for (const auto& e : entries) {
+    list.push_back({{"path", e.status.path.string()},
+                    {"status", planning::ToString(e.status.code)},
+                    {"message", e.status.message},
+                    {"signature", e.object_signature},
+                    {"hand", e.hand_name},
+                    {"num_samples", e.num_samples},
+                    {"num_clusters", e.num_clusters}});
+  }
+  if (o.json) {
+    std::cout << nlohmann::json{{"status", "success"}, {"directory", store.directory().string()}, {"maps", list}}.dump()
+              << "\n";
+    return 0;
+  }
+  std::cout << store.directory().string() << ": " << entries.size() << " task map file(s)\n";
+  for (const auto& e : entries) {
+    if (e.status.ok()) {
+      std::cout << "  " << e.object_signature << "  hand " << e.hand_name << ", " << e.num_samples << " grasps, "
+                << e.num_clusters << " clusters  (" << e.status.path.filename().string() << ")\n";
+    } else {
+      std::cout << "  " << e.status.path.filename().string() << ": " << planning::ToString(e.status.code) << " — "
+                << e.status.message << "\n";
+    }
+  }
+  return 0;
+}
+
+int Show(const TaskMapCommand& o) {
+  const planning::TaskMapStore store(StoreDirectory(o));
+  const std::string signature =
+      o.signature.empty() ? planning::ModelObjectTaskMapSpec(o.object).signature : o.signature;
+  const planning::TaskMapLoadResult loaded = store.Load(signature);
+  if (!loaded.status.ok()) {
+    if (o.json) {
+      std::cout << nlohmann::json{{"status", planning::ToString(loaded.status.code)},
+                                  {"message", loaded.status.message}}.dump()
+                << "\n";
+    } else {
+      std::cerr << "fluentgrasp taskmap show: " << loaded.status.message << "\n";
+    }
+    return 1;
+  }
+  const nlohmann::json d = Describe(*loaded.map, o.list_samples);
+  if (o.json) {
+    nlohmann::json out = d;
+    out["status"] = "success";
+    out["path"] = loaded.status.path.string();
+    std::cout << out.dump() << "\n";
+  } else {
+    PrintSummary(d);
+  }
+  return 0;
+}
+
+}  // namespace
+
+void AddTaskMapCommand(CLI::App* app, TaskMapCommand* o) {
+  CLI::App* cmd = app->add_subcommand("taskmap", "Build, list or show task maps (sampled, clustered grasps)");
+  cmd->add_option("action", o->action, "build | list | show")->required()->check(CLI::IsMember({"build", "list", "show"}));
+  cmd->add_option("--object", o->object, "model object: basket, mug, box, cylinder")->capture_default_str();
+  cmd->add_option("--signature", o->signature, "show: the map of this object signature");
+  cmd->add_option("--dir", o->directory, "task-map store directory (default: $FLUENTGRASP_TASKMAP_DIR or ~/.cache/fluentgrasp/taskmaps)");
+  cmd->add_option("--samples", o->samples, "build: valid grasps to sample")->capture_default_str()->check(CLI::Range(1, 100000));
+  cmd->add_option("--seed", o->seed, "build: sampler seed")->capture_default_str();
+  cmd->add_option("--threads", o->threads, "build: threads (0 = every core)")->capture_default_str()->check(CLI::Range(0, 256));
+  cmd->add_option("--linkage", o->linkage, "build: single, average or complete")
+      ->capture_default_str()->check(CLI::IsMember({"single", "average", "complete"}));
+  cmd->add_option("--cut", o->cut_m, "build: clustering cut distance [m]")->capture_default_str()->check(CLI::PositiveNumber);
+  cmd->add_option("--axis-weight", o->axis_weight, "build: clustering weight of the grasp axis [m²]")
+      ->capture_default_str()->check(CLI::NonNegativeNumber);
+  cmd->add_option("--min-cluster-size", o->min_cluster_size, "build: smaller clusters are outliers")
+      ->capture_default_str()->check(CLI::Range(1, 100000));
+  cmd->add_option("--soft-finger", o->soft_finger_m, "build: torsional friction of each contact [m] (0 = hard finger)")
+      ->capture_default_str()->check(CLI::NonNegativeNumber);
+  cmd->add_flag("--force", o->force, "build: rebuild even if the store has the map");
+  cmd->add_flag("--json", o->json, "one JSON object on stdout");
+  cmd->add_flag("!--no-progress", o->progress, "no progress bar");
+  cmd->add_flag("--list-samples", o->list_samples, "show: every sample too");
+}
+
+int RunTaskMap(const TaskMapCommand& o) {
+  try {
+    if (o.action == "build") return Build(o);
+    if (o.action == "list") return List(o);
+    return Show(o);
+  } catch (const InputError& e) {
+    if (o.json) {
+      std::cout << nlohmann::json{{"status", "invalid_input"}, {"message", e.what()}}.dump() << "\n";
+    } else {
+      std::cerr << "fluentgrasp taskmap: " << e.what() << "\n";
+    }
+    return 1;
+  }
+}
+
+}  // namespace fg::cli

@@ -1,0 +1,112 @@
+#pragma once
+/// @file
+/// Planning the reach to a grasp chosen from the object's task map (paper §III-B, §III-C):
+/// the end-state comfort of every cluster (the inverse kinematics to a representative grasp of
+/// it) picks the cluster whose goal seeds the attractors; the optimization then pulls the
+/// final hand pose onto the map (proximity cost 18) toward good grasps (quality cost 20)
+/// instead of to one fixed target, so the grasp is chosen together with the motion.
+/// Optionally every reachable cluster is optimized (in parallel) and the best final cost wins.
+
+#include <Eigen/Core>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "fg/models/scenario.h"
+#include "fg/planning/comfort.h"
+#include "fg/planning/planner.h"
+#include "fg/planning/task_map.h"
+#include "fg/planning/task_map_cost.h"
+
+namespace fg::planning {
+
+struct TaskMapPlanOptions {
+  double proximity_weight = 1e4;  ///< weight of (18) [per W_map unit, i.e. 1/m²], ≥ 0
+  double quality_weight = 1e2;    ///< weight of (20), ≥ 0
+  double kernel_width = 0.01;     ///< σ of (20) in W_map units (0.01 ≙ 1 cm), > 0
+  /// W_map diagonal over [position (3, per m²); polar angles (2, per rad²)]; empty: 1, 1, 1,
+  /// 0.01, 0.01 (0.1 rad weighs as 1 cm).
+  Eigen::VectorXd metric;
+  /// The motion ends "on the map" if its final hand pose is within this W_map distance of a
+  /// sample of the proximity map, > 0.
+  double manifold_tolerance = 0.01;
+  /// The proximity cost pulls toward the force-closure grasps only (the map's stable part),
+  /// when the map has at least `min_closure_samples` of them; else toward every grasp.
+  bool proximity_to_closure_only = true;
+  int min_closure_samples = 5;
+  /// Optimize from every reachable cluster (in parallel) and keep the lowest final cost,
+  /// instead of only from the most comfortable one.
+  bool plan_all_clusters = false;
+  int threads = 0;  ///< for plan_all_clusters; 0: every core
+  /// Without plan_all_clusters: if the comfort choice's motion fails (or ends off the map), the
+  /// next most comfortable reachable clusters are tried, at most this many, ≥ 0.
+  int max_fallbacks = 2;
+  /// Grasps per cluster whose end-state comfort is evaluated: the medoid and the best-quality
+  /// ones; the most comfortable reachable one represents the cluster, ≥ 1.
+  int comfort_candidates = 12;
+  /// A goal posture penetrating deeper than this is not reachable [m], ≥ 0.
+  double max_goal_penetration_m = 0.003;
+  IkOptions ik;
+  bool IsValid(std::string* why) const;
+};
+
+/// The task map in the scenario's hand task: for each sample the values the hand's position
+/// rows (relative to the object) and grasp-axis rows (polar angles in the axis element's
+/// frame) take at that grasp. Samples whose azimuth lies within π/2 of the ±π cut are repeated
+/// shifted by ∓2π, so the Euclidean k-d tree measures the azimuth the short way round;
+/// `source` maps each column to its map sample.
+struct ScenarioTaskMap {
+  TaskMapFeatures features;
+  std::vector<int> source;  ///< column → TaskMap sample index
+};
+
+/// @param closure_only keep only force-closure samples (quality < 0).
+/// @throws InputError if the scenario has no hand position task relative to its object and
+/// grasp-axis task, or no sample is left.
+ScenarioTaskMap MakeScenarioTaskMap(const models::Scenario& scenario, const TaskMap& map,
+                                    const Eigen::VectorXd& metric, bool closure_only);
+
+/// The paper scenario's problem with the task map as the goal: no fixed target rows; the gaze
+/// travels toward the top bar's centre; the attractors' goal comes from the comfort choice.
+PlanningProblem MakeTaskMapProblem(std::shared_ptr<const models::Scenario> scenario);
+
+/// One cluster as PlanGrasp saw it.
+struct ClusterOutcome {
+  int cluster = -1;
+  ComfortResult comfort;       ///< IK to the cluster's representative grasp
+  int representative = -1;     ///< the map sample that represents it (see comfort_candidates)
+  bool planned = false;        ///< optimized (the chosen one, or all with plan_all_clusters)
+  PlanStatus status = PlanStatus::kInvalidInput;
+  double cost = 0.0;
+  int iterations = 0;
+  double plan_time_ms = 0.0;
+  double map_distance = 0.0;   ///< W_map distance of the final hand pose to the map
+  int grasp_sample = -1;
+};
+
+struct GraspPlanResult {
+  /// The chosen motion. Its term list ends with "proximity" and "quality"; status
+  /// kTargetNotReached if it ends off the map.
+  PlanResult plan;
+  int cluster = -1;          ///< the cluster of the grasp reached (−1: none)
+  int comfort_cluster = -1;  ///< the comfort choice (−1: no cluster reachable)
+  std::vector<ClusterOutcome> clusters;  ///< every cluster of the map, in the map's order
+  int grasp_sample = -1;     ///< the map sample nearest to the final hand pose
+  double map_distance = 0.0; ///< its W_map distance
+  double grasp_quality = 0.0;   ///< that sample's quality: −ε < 0 for force closure
+  bool force_closure = false;
+  double smoothed_quality = 0.0;  ///< (20) at the final pose, unweighted
+  bool all_clusters_planned = false;
+  /// Whether another cluster's optimization beat the comfort choice (with plan_all_clusters,
+  /// or a fallback after the comfort choice failed).
+  bool beat_comfort_choice = false;
+};
+
+/// Plans the reach to a grasp of `map` (the map of the problem's object). Never throws for bad
+/// input: every problem becomes plan.status and plan.message.
+GraspPlanResult PlanGrasp(const PlanningProblem& problem, std::shared_ptr<const TaskMap> map,
+                          const TaskMapPlanOptions& map_options, const PlannerOptions& options,
+                          const CancelCallback& cancel = nullptr,
+                          const ProgressCallback& progress = nullptr);
+
+}  // namespace fg::planning

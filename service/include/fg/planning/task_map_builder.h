@@ -1,0 +1,93 @@
+#pragma once
+/// @file
+/// Building a task map (paper §II): grasps sampled on the object (grasp_sampler.h), scored by
+/// force closure, turned into a TaskMap value and clustered into distinct regions; and finding
+/// a map in a store by object signature or building and saving it on a miss.
+
+#include <filesystem>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "fg/models/kinematic_model.h"
+#include "fg/planning/clustering.h"
+#include "fg/planning/grasp_sampler.h"
+#include "fg/planning/task_map.h"
+
+namespace fg::planning {
+
+/// Clustering of grasps by where they hold the object: complete linkage on the grasp centre
+/// (TaskMapBuildOptions::grasp_point_H), the hand's orientation left out (weight 0: sampled
+/// orientations are random, so they would split every part into many), cut at 21 cm — no
+/// cluster wider than about one bar of the basket's handle; clusters below 10 grasps are
+/// outliers. (ClusterTaskMap can also weigh the grasp axis as a line, grasp_axis_H.)
+ClusteringOptions DefaultTaskMapClustering();
+
+struct TaskMapBuildOptions {
+  GraspSamplerOptions sampler;
+  ClusteringOptions clustering = DefaultTaskMapClustering();
+  /// The grasp centre in the palm frame, where a closed hand holds a bar: 3.5 cm ahead of the
+  /// palm along its approach axis (+z) for the humanoid hand.
+  Eigen::Vector3d grasp_point_H = Eigen::Vector3d(0.0, 0.0, 0.035);
+  /// The grasp axis in the palm frame: the line a held bar lies along (+y, the axis the
+  /// fingers curl around).
+  Eigen::Vector3d grasp_axis_H = Eigen::Vector3d::UnitY();
+};
+
+/// A known object's map recipe: its URDF, the bodies the hand starts in, and its signature
+/// ("model:<name>"; perceived objects use perception's signatures instead).
+struct ObjectTaskMapSpec {
+  std::string name;
+  std::string urdf;
+  std::string signature;
+  std::vector<std::string> sample_bodies;  ///< empty: every body
+};
+
+/// The recipe of a model object: "basket" (its handle bars), "mug", "box", "cylinder".
+/// @throws InputError naming the known objects for another name.
+ObjectTaskMapSpec ModelObjectTaskMapSpec(const std::string& name);
+std::vector<std::string> ModelObjectNames();
+
+/// The sampled grasps as a clustered map: every valid sample with its palm pose, quality and
+/// contacts; the attempts and rejections by reason as counters.
+/// @throws InputError as TaskMap::Create / ClusterTaskMap (e.g. no valid grasp).
+TaskMap MakeTaskMap(const HandSpec& hand, const std::string& signature,
+                    const GraspSamplingResult& sampling, const TaskMapBuildOptions& options);
+
+/// Samples and clusters the map of a model object. `progress(valid, wanted)` as SampleGrasps.
+/// @throws InputError for invalid options, a bad object, or no valid grasp at all.
+TaskMap BuildTaskMap(const HandSpec& hand, const ObjectTaskMapSpec& object,
+                     const TaskMapBuildOptions& options,
+                     const std::function<void(int, int)>& progress = nullptr,
+                     const std::function<bool()>& cancel = nullptr);
+
+/// The same for an object given by its collision shapes in its own frame (a perceived volume).
+TaskMap BuildTaskMap(const HandSpec& hand, const std::vector<models::Shape>& object_shapes,
+                     const std::string& signature, const TaskMapBuildOptions& options,
+                     const std::function<void(int, int)>& progress = nullptr,
+                     const std::function<bool()>& cancel = nullptr);
+
+/// Where task maps are kept by default: $FLUENTGRASP_TASKMAP_DIR, else
+/// $XDG_CACHE_HOME/fluentgrasp/taskmaps, else $HOME/.cache/fluentgrasp/taskmaps, else
+/// ./fluentgrasp-taskmaps.
+std::filesystem::path DefaultTaskMapDirectory();
+
+/// How a lookup ended.
+struct TaskMapLookup {
+  bool cache_hit = false;      ///< the store had a trustworthy map
+  bool rebuilt = false;        ///< a map was built (miss, or a file that could not be trusted)
+  TaskMapStoreStatus load;     ///< the store's answer to the load
+  TaskMapStoreStatus save;     ///< the save of a rebuilt map (kOk if none was needed)
+  double build_time_ms = 0.0;
+};
+
+/// The store's map of `signature` if it has a trustworthy one of `hand`; otherwise `build()`,
+/// saved to the store (a save failure is reported in lookup->save, the map still returned).
+/// @throws what `build` throws.
+TaskMap FindOrBuildTaskMap(const TaskMapStore& store, const std::string& signature,
+                           const std::string& hand_name, const std::function<TaskMap()>& build,
+                           TaskMapLookup* lookup);
+
+}  // namespace fg::planning

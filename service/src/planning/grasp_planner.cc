@@ -1,0 +1,381 @@
+#include "fg/planning/grasp_planner.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <atomic>
+#include <limits>
+#include <thread>
+
+#include "fg/models/error.h"
+#include "fg/models/kinematics.h"
+
+namespace fg::planning {
+namespace {
+
+std::string Fmt(double v, int digits = 3) {
+  char buffer[32];
+  std::snprintf(buffer, sizeof(buffer), "%.*g", digits, v);
+  return buffer;
+}
+
+Eigen::VectorXd DefaultMetric() { return (Eigen::VectorXd(5) << 1.0, 1.0, 1.0, 0.01, 0.01).finished(); }
+
+// The scenario's hand task: the position of the hand relative to the object (3 rows) and its
+// grasp axis as polar angles (2 rows), with what is needed to map a grasp into them.
+struct HandTask {
+  std::vector<int> rows;  // 5
+  Eigen::Vector3d point_H = Eigen::Vector3d::Zero();
+  Eigen::Vector3d axis_H = Eigen::Vector3d::UnitY();
+  Eigen::Matrix3d R_FO = Eigen::Matrix3d::Identity();  // object → axis frame
+};
+
+HandTask FindHandTask(const models::Scenario& s) {
+  HandTask h;
+  int position = -1, axis = -1;
+  for (size_t i = 0; i < s.task.elements().size(); ++i) {
+    const models::TaskElement& e = s.task.elements()[i];
+    if (e.effector != s.hand) continue;
+    if (e.type == models::TaskType::kPosition && e.reference == s.object && e.dim() == 3 && position < 0) {
+      position = static_cast<int>(i);
+    }
+    if (e.type == models::TaskType::kAxisPolar && axis < 0) axis = static_cast<int>(i);
+  }
+  FG_THROW_UNLESS(position >= 0, "scenario ", s.name, " has no task element for the position of its hand (",
+                  s.model.body(s.hand).name, ") relative to its object (", s.model.body(s.object).name, ")");
+  FG_THROW_UNLESS(axis >= 0, "scenario ", s.name, " has no grasp-axis (polar) task element for its hand");
+  for (int i = 0; i < 3; ++i) h.rows.push_back(s.task.offset(position) + i);
+  for (int i = 0; i < 2; ++i) h.rows.push_back(s.task.offset(axis) + i);
+  const models::TaskElement& pe = s.task.elements()[position];
+  const models::TaskElement& ae = s.task.elements()[axis];
+  h.point_H = pe.point_E;
+  h.axis_H = ae.axis_E.normalized();
+  models::KinematicState state(s.model);
+  state.Update(s.q_start);
+  h.R_FO = state.X_WB(ae.reference).linear().transpose() * state.X_WB(s.object).linear();
+  return h;
+}
+
+// The hand task's value at a grasp of the map.
+Eigen::Matrix<double, 5, 1> GraspFeature(const HandTask& h, const TaskMapSample& sample) {
+  const Eigen::Isometry3d X_OH = sample.X_OH();
+  const Eigen::Vector3d a_F = h.R_FO * (X_OH.linear() * h.axis_H);
+  Eigen::Matrix<double, 5, 1> f;
+  f.head<3>() = X_OH * h.point_H;
+  f[3] = std::atan2(a_F.y(), a_F.x());
+  f[4] = std::atan2(a_F.head<2>().norm(), a_F.z());
+  return f;
+}
+
+Eigen::VectorXd FinalTaskState(const models::Scenario& s, const Eigen::VectorXd& q) {
+  models::KinematicState state(s.model);
+  state.Update(q);
+  Eigen::VectorXd x(s.task.dim());
+  s.task.Evaluate(state, x, nullptr);
+  return x;
+}
+
+PlanResult Failed(PlanStatus status, std::string message) {
+  PlanResult r;
+  r.status = status;
+  r.message = std::move(message);
+  return r;
+}
+
+}  // namespace
+
+bool TaskMapPlanOptions::IsValid(std::string* why) const {
+  auto fail = [&](const std::string& m) {
+    if (why) *why = m;
+    return false;
+  };
+  if (!(proximity_weight >= 0.0) || !std::isfinite(proximity_weight)) return fail("proximity_weight must be ≥ 0");
+  if (!(quality_weight >= 0.0) || !std::isfinite(quality_weight)) return fail("quality_weight must be ≥ 0");
+  if (!(kernel_width > 0.0) || !std::isfinite(kernel_width)) return fail("kernel_width must be > 0");
+  if (metric.size() != 0 && metric.size() != 5) return fail("metric must have 5 entries (or none)");
+  if (metric.size() == 5 && !(metric.array() > 0.0).all()) return fail("metric entries must be > 0");
+  if (!(manifold_tolerance > 0.0)) return fail("manifold_tolerance must be > 0");
+  if (min_closure_samples < 1) return fail("min_closure_samples must be ≥ 1");
+  if (comfort_candidates < 1) return fail("comfort_candidates must be ≥ 1");
+  if (!(max_goal_penetration_m >= 0.0)) return fail("max_goal_penetration_m must be ≥ 0");
+  if (threads < 0) return fail("threads must be ≥ 0");
+  if (max_fallbacks < 0) return fail("max_fallbacks must be ≥ 0");
+  return ik.IsValid(why);
+}
+
+ScenarioTaskMap MakeScenarioTaskMap(const models::Scenario& scenario, const TaskMap& map,
+                                    const Eigen::VectorXd& metric, bool closure_only) {
+  const HandTask h = FindHandTask(scenario);
+  ScenarioTaskMap out;
+  out.features.rows = h.rows;
+  out.features.metric = metric.size() == 5 ? metric : DefaultMetric();
+  std::vector<Eigen::Matrix<double, 5, 1>> columns;
+  std::vector<double> quality;
+  auto add = [&](const Eigen::Matrix<double, 5, 1>& f, int i) {
+    columns.push_back(f);
+    quality.push_back(map.samples()[i].quality);
+    out.source.push_back(i);
+  };
+  for (int i = 0; i < map.num_samples(); ++i) {
+    if (closure_only && !(map.samples()[i].quality < 0.0)) continue;
+    add(GraspFeature(h, map.samples()[i]), i);
+  }
+  // Azimuths near the ±π cut, repeated on the other side.
+  const size_t original = columns.size();
+  for (size_t c = 0; c < original; ++c) {
+    Eigen::Matrix<double, 5, 1> f = columns[c];
+    if (std::abs(f[3]) <= M_PI / 2) continue;
+    f[3] -= std::copysign(2.0 * M_PI, f[3]);
+    add(f, out.source[c]);
+  }
+  FG_THROW_UNLESS(!columns.empty(), "the task map of \"", map.object_signature(), "\" has no ",
+                  closure_only ? "force-closure " : "", "sample");
+  out.features.samples.resize(5, static_cast<Eigen::Index>(columns.size()));
+  out.features.quality.resize(static_cast<Eigen::Index>(columns.size()));
+  for (size_t c = 0; c < columns.size(); ++c) {
+    out.features.samples.col(static_cast<Eigen::Index>(c)) = columns[c];
+    out.features.quality[static_cast<Eigen::Index>(c)] = quality[c];
+  }
+  return out;
+}
+
+PlanningProblem MakeTaskMapProblem(std::shared_ptr<const models::Scenario> scenario) {
+  PlanningProblem p = MakeHandleTargetProblem(std::move(scenario));
+  p.target_rows.clear();
+  p.target.resize(0);
+  p.target_row_weights.resize(0);
+  return p;
+}
+
+GraspPlanResult PlanGrasp(const PlanningProblem& problem, std::shared_ptr<const TaskMap> map,
+                          const TaskMapPlanOptions& map_options, const PlannerOptions& options,
+                          const CancelCallback& cancel, const ProgressCallback& progress) {
+  GraspPlanResult out;
+  std::string why;
+  if (problem.scenario == nullptr) {
+    out.plan = Failed(PlanStatus::kInvalidInput, "the problem has no scenario");
+    return out;
+  }
+  if (map == nullptr) {
+    out.plan = Failed(PlanStatus::kInvalidInput, "no task map given");
+    return out;
+  }
+  if (!map_options.IsValid(&why)) {
+    out.plan = Failed(PlanStatus::kInvalidOptions, "task-map options: " + why);
+    return out;
+  }
+  const models::Scenario& scenario = *problem.scenario;
+  try {
+    const Eigen::VectorXd metric = map_options.metric.size() == 5 ? map_options.metric : DefaultMetric();
+    int closures = 0;
+    for (const TaskMapSample& s : map->samples()) closures += s.quality < 0.0 ? 1 : 0;
+    const bool closure_only = map_options.proximity_to_closure_only && closures >= map_options.min_closure_samples;
+    const HandTask hand = FindHandTask(scenario);
+    const ScenarioTaskMap proximity_map = MakeScenarioTaskMap(scenario, *map, metric, closure_only);
+    const ScenarioTaskMap quality_map = MakeScenarioTaskMap(scenario, *map, metric, false);
+    auto proximity_index = std::make_shared<const TaskMapIndex>(proximity_map.features);
+    auto quality_index = std::make_shared<const TaskMapIndex>(quality_map.features);
+
+    // (III-B) end-state comfort of every cluster: the IK to a few of its grasps — the medoid and
+    // the best-quality ones (those that are force closure first) — the most comfortable
+    // reachable one stands for the cluster.
+    PlanningProblem ik_problem = problem;
+    ik_problem.target_rows = hand.rows;
+    ik_problem.target = Eigen::VectorXd::Zero(5);
+    ik_problem.target_row_weights = metric;
+    std::vector<GoalCandidate> candidates;
+    std::vector<int> candidate_cluster, candidate_sample;
+    out.clusters.resize(static_cast<size_t>(map->num_clusters()));
+    for (int c = 0; c < map->num_clusters(); ++c) {
+      out.clusters[static_cast<size_t>(c)].cluster = c;
+      std::vector<int> members;
+      for (int i = 0; i < map->num_samples(); ++i) {
+        if (map->samples()[static_cast<size_t>(i)].cluster == c) members.push_back(i);
+      }
+      std::stable_sort(members.begin(), members.end(), [&](int a, int b) {
+        return map->samples()[static_cast<size_t>(a)].quality < map->samples()[static_cast<size_t>(b)].quality;
+      });
+      std::vector<int> picks = {map->clusters()[static_cast<size_t>(c)].medoid_sample};
+      for (const int i : members) {
+        if (static_cast<int>(picks.size()) >= map_options.comfort_candidates) break;
+        if (i != picks.front()) picks.push_back(i);
+      }
+      for (const int i : picks) {
+        if (i < 0) continue;
+        GoalCandidate candidate;
+        candidate.name = "cluster " + std::to_string(c) + " grasp " + std::to_string(i);
+        candidate.target = GraspFeature(hand, map->samples()[static_cast<size_t>(i)]);
+        candidates.push_back(candidate);
+        candidate_cluster.push_back(c);
+        candidate_sample.push_back(i);
+      }
+    }
+    std::vector<ComfortResult> comfort = EvaluateEndStateComfort(ik_problem, candidates, options, map_options.ik);
+    // A goal posture that penetrates beyond the grasp's own contact (e.g. the forearm through
+    // the object) is not a reachable grasp.
+    for (ComfortResult& r : comfort) {
+      if (r.reachable && r.min_clearance_m < -map_options.max_goal_penetration_m) {
+        r.reachable = false;
+        r.why = "the goal posture penetrates " + r.min_clearance_pair + " by " +
+                Fmt(-r.min_clearance_m * 1000.0) + " mm";
+      }
+    }
+    for (size_t i = 0; i < comfort.size(); ++i) {
+      ClusterOutcome& co = out.clusters[static_cast<size_t>(candidate_cluster[i])];
+      const bool better = co.representative < 0 ||
+                          (comfort[i].reachable && (!co.comfort.reachable || comfort[i].comfort < co.comfort.comfort)) ||
+                          (!comfort[i].reachable && !co.comfort.reachable && comfort[i].residual < co.comfort.residual);
+      if (better) {
+        co.comfort = comfort[i];
+        co.representative = candidate_sample[i];
+      }
+    }
+    int best = -1;
+    for (const ClusterOutcome& co : out.clusters) {
+      if (co.comfort.reachable && (best < 0 || co.comfort.comfort < out.clusters[static_cast<size_t>(best)].comfort.comfort)) {
+        best = co.cluster;
+      }
+    }
+    if (best < 0) {
+      std::string list;
+      for (const ClusterOutcome& co : out.clusters) {
+        list += (list.empty() ? "" : "; ") + std::string("cluster ") + std::to_string(co.cluster) + ": " + co.comfort.why;
+      }
+      out.plan = Failed(PlanStatus::kTargetOutOfReach,
+                        map->num_clusters() == 0 ? "the task map has no cluster"
+                                                 : "no cluster of the task map is reachable (" + list + ")");
+      return out;
+    }
+    out.comfort_cluster = best;
+
+    // The optimization from one cluster's goal, the map as the target.
+    const Eigen::VectorXd x_base =
+        problem.x_goal.size() == scenario.task.dim() ? problem.x_goal : FinalTaskState(scenario, problem.q_start);
+    auto plan_from = [&](int c, const ProgressCallback& cb) {
+      PlanningProblem p = problem;
+      p.target_rows.clear();
+      p.target.resize(0);
+      p.target_row_weights.resize(0);
+      p.x_goal = x_base;
+      const Eigen::Matrix<double, 5, 1> goal =
+          GraspFeature(hand, map->samples()[static_cast<size_t>(out.clusters[static_cast<size_t>(c)].representative)]);
+      for (int r = 0; r < 5; ++r) p.x_goal[hand.rows[static_cast<size_t>(r)]] = goal[r];
+      // The pregrasp: the grasp backed off along its approach axis (the palm's +z).
+      const TaskMapSample& grasp = map->samples()[static_cast<size_t>(out.clusters[static_cast<size_t>(c)].representative)];
+      const Eigen::Vector3d approach_O = grasp.X_OH().linear().col(2);
+      p.x_pregrasp = p.x_goal;
+      for (int r = 0; r < 3; ++r) p.x_pregrasp[hand.rows[static_cast<size_t>(r)]] -= kPregraspDistance_m * approach_O[r];
+      p.extra_terms.push_back(std::make_shared<const TaskMapProximityCost>(proximity_index, map_options.proximity_weight));
+      p.extra_terms.push_back(
+          std::make_shared<const TaskMapQualityCost>(quality_index, map_options.kernel_width, map_options.quality_weight));
+      return Plan(p, options, cancel, cb);
+    };
+    // Where a motion ends on the map.
+    auto judge = [&](const PlanResult& r, ClusterOutcome* co) {
+      co->planned = true;
+      co->status = r.status;
+      co->cost = r.cost;
+      co->iterations = r.iterations;
+      co->plan_time_ms = r.plan_time_ms;
+      if (r.q_trajectory.cols() == 0) return;
+      const Eigen::VectorXd x = FinalTaskState(scenario, r.q_trajectory.col(r.q_trajectory.cols() - 1));
+      Eigen::VectorXd f(5);
+      for (int i = 0; i < 5; ++i) f[i] = x[hand.rows[static_cast<size_t>(i)]];
+      double d2 = 0.0;
+      const int column = proximity_index->Nearest(f, &d2);
+      co->map_distance = std::sqrt(d2);
+      co->grasp_sample = proximity_map.source[static_cast<size_t>(column)];
+    };
+
+    std::vector<PlanResult> plans(out.clusters.size());
+    if (map_options.plan_all_clusters) {
+      std::vector<int> todo;
+      for (const ClusterOutcome& co : out.clusters) {
+        if (co.comfort.reachable) todo.push_back(co.cluster);
+      }
+      const int threads = std::max(1, std::min<int>(static_cast<int>(todo.size()),
+                                                    map_options.threads > 0 ? map_options.threads
+                                                                            : static_cast<int>(std::thread::hardware_concurrency())));
+      std::atomic<size_t> next{0};
+      std::vector<std::thread> pool;
+      for (int t = 0; t < threads; ++t) {
+        pool.emplace_back([&] {
+          for (size_t i = next++; i < todo.size(); i = next++) {
+            const int c = todo[i];
+            plans[static_cast<size_t>(c)] = plan_from(c, c == out.comfort_cluster ? progress : nullptr);
+          }
+        });
+      }
+      for (auto& th : pool) th.join();
+      for (const int c : todo) judge(plans[static_cast<size_t>(c)], &out.clusters[static_cast<size_t>(c)]);
+      out.all_clusters_planned = true;
+    } else {
+      // The comfort choice first; if its motion fails, the next most comfortable clusters.
+      std::vector<int> order;
+      for (const ClusterOutcome& co : out.clusters) {
+        if (co.comfort.reachable) order.push_back(co.cluster);
+      }
+      std::stable_sort(order.begin(), order.end(), [&](int a, int b) {
+        return out.clusters[static_cast<size_t>(a)].comfort.comfort < out.clusters[static_cast<size_t>(b)].comfort.comfort;
+      });
+      for (size_t i = 0; i < order.size() && static_cast<int>(i) <= map_options.max_fallbacks; ++i) {
+        const int c = order[i];
+        plans[static_cast<size_t>(c)] = plan_from(c, progress);
+        ClusterOutcome& co = out.clusters[static_cast<size_t>(c)];
+        judge(plans[static_cast<size_t>(c)], &co);
+        if (co.status == PlanStatus::kSuccess && co.map_distance <= map_options.manifold_tolerance) break;
+        if (co.status == PlanStatus::kCancelled || co.status == PlanStatus::kTimeout) break;
+      }
+    }
+    // The best: a success over anything else, then the lowest cost.
+    int chosen = out.comfort_cluster;
+    for (const ClusterOutcome& co : out.clusters) {
+      if (!co.planned) continue;
+      const ClusterOutcome& cur = out.clusters[static_cast<size_t>(chosen)];
+      const bool co_ok = co.status == PlanStatus::kSuccess && co.map_distance <= map_options.manifold_tolerance;
+      const bool cur_ok = cur.status == PlanStatus::kSuccess && cur.map_distance <= map_options.manifold_tolerance;
+      if ((co_ok && !cur_ok) || (co_ok == cur_ok && co.cost < cur.cost)) chosen = co.cluster;
+    }
+    out.beat_comfort_choice = chosen != out.comfort_cluster;
+    const ClusterOutcome& result = out.clusters[static_cast<size_t>(chosen)];
+    out.plan = std::move(plans[static_cast<size_t>(chosen)]);
+    out.grasp_sample = result.grasp_sample;
+    out.map_distance = result.map_distance;
+    if (out.grasp_sample >= 0) {
+      const TaskMapSample& s = map->samples()[static_cast<size_t>(out.grasp_sample)];
+      out.grasp_quality = s.quality;
+      out.force_closure = s.quality < 0.0;
+      out.cluster = s.cluster;
+      // (20) at the final pose.
+      const Eigen::VectorXd x = FinalTaskState(scenario, out.plan.q_trajectory.col(out.plan.q_trajectory.cols() - 1));
+      TaskMapQualityCost quality(quality_index, map_options.kernel_width, 1.0);
+      StepContext ctx;
+      ctx.t = ctx.num_steps = 1;
+      ctx.x = &x;
+      ctx.need_gradient = false;
+      Eigen::VectorXd unused = Eigen::VectorXd::Zero(scenario.model.num_dofs());
+      out.smoothed_quality = quality.StepCost(ctx, unused);
+      // The map is the target: report the distance to it as the target error.
+      Eigen::VectorXd f(5);
+      for (int i = 0; i < 5; ++i) f[i] = x[hand.rows[static_cast<size_t>(i)]] - GraspFeature(hand, s)[i];
+      out.plan.target_residual = f;
+      out.plan.target_error = out.map_distance;
+    }
+    const std::string where = "cluster " + std::to_string(out.cluster) + " (comfort chose " +
+                              std::to_string(out.comfort_cluster) + "), grasp " + std::to_string(out.grasp_sample) +
+                              " at " + Fmt(out.map_distance * 1000.0) + " mm from the map, quality " +
+                              Fmt(out.grasp_quality) + (out.force_closure ? " (force closure)" : " (no force closure)");
+    if (out.plan.status == PlanStatus::kSuccess && out.map_distance > map_options.manifold_tolerance) {
+      out.plan.status = PlanStatus::kTargetNotReached;
+      out.plan.message = "the motion ends off the task map: " + where + "; " + out.plan.message;
+    } else {
+      out.plan.message += "; " + where;
+    }
+    return out;
+  } catch (const InputError& e) {
+    out.plan = Failed(PlanStatus::kInvalidInput, e.what());
+    return out;
+  }
+}
+
+}  // namespace fg::planning

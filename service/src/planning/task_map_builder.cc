@@ -1,0 +1,141 @@
+#include "fg/planning/task_map_builder.h"
+
+#include <chrono>
+#include <cstdlib>
+
+#include "fg/models/error.h"
+#include "fg/models/urdf_loader.h"
+
+namespace fg::planning {
+namespace {
+
+TaskMapHeader MakeHeader(const HandSpec& hand, const std::string& signature,
+                         const GraspSamplingResult& sampling, const TaskMapBuildOptions& options) {
+  TaskMapHeader header;
+  header.object_signature = signature;
+  header.hand_name = hand.name;
+  header.parameters.seed = options.sampler.seed;
+  header.parameters.num_requested = options.sampler.num_samples;
+  header.parameters.num_attempts = sampling.attempts;
+  header.parameters.quality = options.sampler.quality;
+  header.parameters.clustering = options.clustering;
+  for (const auto& [reason, count] : sampling.rejected) {
+    header.parameters.counters.emplace_back("rejected_" + reason, count);
+  }
+  int closures = 0;
+  for (const GraspSample& s : sampling.samples) closures += s.quality.force_closure() ? 1 : 0;
+  header.parameters.counters.emplace_back("force_closure", closures);
+  return header;
+}
+
+}  // namespace
+
+ClusteringOptions DefaultTaskMapClustering() {
+  ClusteringOptions o;
+  o.linkage = Linkage::kComplete;
+  o.cut_distance = 0.21;
+  o.min_cluster_size = 10;
+  o.weights.resize(6);
+  o.weights << 1.0, 1.0, 1.0, 0.0, 0.0, 0.0;
+  return o;
+}
+
+std::vector<std::string> ModelObjectNames() { return {"basket", "mug", "box", "cylinder"}; }
+
+ObjectTaskMapSpec ModelObjectTaskMapSpec(const std::string& name) {
+  ObjectTaskMapSpec spec;
+  spec.name = name;
+  spec.signature = "model:" + name;
+  if (name == "basket") {
+    spec.sample_bodies = {"handle_top", "handle_left", "handle_right"};
+  } else {
+    bool known = false;
+    std::string list;
+    for (const std::string& n : ModelObjectNames()) {
+      known = known || n == name;
+      list += (list.empty() ? "" : ", ") + n;
+    }
+    FG_THROW_UNLESS(known, "no task-map recipe for object \"", name, "\" (known: ", list, ")");
+  }
+  spec.urdf = models::ModelPath(name);
+  return spec;
+}
+
+TaskMap MakeTaskMap(const HandSpec& hand, const std::string& signature,
+                    const GraspSamplingResult& sampling, const TaskMapBuildOptions& options) {
+  FG_THROW_UNLESS(!sampling.samples.empty(), "no valid grasp among ", sampling.attempts,
+                  " attempts on object \"", signature, "\"");
+  std::vector<TaskMapSample> samples;
+  samples.reserve(sampling.samples.size());
+  for (const GraspSample& g : sampling.samples) {
+    TaskMapSample s;
+    s.p_OH = g.X_OP.translation();
+    s.q_OH = Eigen::Quaterniond(g.X_OP.linear()).normalized();
+    s.quality = g.quality.quality;
+    s.contacts = g.contacts;
+    samples.push_back(std::move(s));
+  }
+  const TaskMap raw =
+      TaskMap::Create(MakeHeader(hand, signature, sampling, options), std::move(samples), {});
+  return ClusterTaskMap(raw, options.clustering, nullptr, options.grasp_point_H, options.grasp_axis_H);
+}
+
+TaskMap BuildTaskMap(const HandSpec& hand, const ObjectTaskMapSpec& object,
+                     const TaskMapBuildOptions& options, const std::function<void(int, int)>& progress,
+                     const std::function<bool()>& cancel) {
+  TaskMapBuildOptions o = options;
+  if (o.sampler.sample_bodies.empty()) o.sampler.sample_bodies = object.sample_bodies;
+  const GraspSamplingResult sampling = SampleGrasps(hand, object.urdf, o.sampler, progress, cancel);
+  FG_THROW_UNLESS(!sampling.cancelled, "building the task map of \"", object.signature,
+                  "\" was cancelled");
+  return MakeTaskMap(hand, object.signature, sampling, o);
+}
+
+TaskMap BuildTaskMap(const HandSpec& hand, const std::vector<models::Shape>& object_shapes,
+                     const std::string& signature, const TaskMapBuildOptions& options,
+                     const std::function<void(int, int)>& progress,
+                     const std::function<bool()>& cancel) {
+  const GraspSamplingResult sampling =
+      SampleGrasps(hand, object_shapes, signature, options.sampler, progress, cancel);
+  FG_THROW_UNLESS(!sampling.cancelled, "building the task map of \"", signature, "\" was cancelled");
+  return MakeTaskMap(hand, signature, sampling, options);
+}
+
+std::filesystem::path DefaultTaskMapDirectory() {
+  auto env = [](const char* name) -> std::string {
+    const char* v = std::getenv(name);
+    return v != nullptr ? std::string(v) : std::string();
+  };
+  if (!env("FLUENTGRASP_TASKMAP_DIR").empty()) return env("FLUENTGRASP_TASKMAP_DIR");
+  if (!env("XDG_CACHE_HOME").empty()) return std::filesystem::path(env("XDG_CACHE_HOME")) / "fluentgrasp" / "taskmaps";
+  if (!env("HOME").empty()) return std::filesystem::path(env("HOME")) / ".cache" / "fluentgrasp" / "taskmaps";
+  return "fluentgrasp-taskmaps";
+}
+
+TaskMap FindOrBuildTaskMap(const TaskMapStore& store, const std::string& signature,
+                           const std::string& hand_name, const std::function<TaskMap()>& build,
+                           TaskMapLookup* lookup) {
+  FG_DEMAND(build != nullptr);
+  TaskMapLookup local;
+  TaskMapLookup& out = lookup != nullptr ? *lookup : local;
+  out = TaskMapLookup{};
+  TaskMapLoadResult loaded = store.Load(signature);
+  out.load = loaded.status;
+  if (loaded.status.ok() && loaded.map->hand_name() == hand_name) {
+    out.cache_hit = true;
+    return std::move(*loaded.map);
+  }
+  if (loaded.status.ok()) {
+    out.load.message = "the stored map of \"" + signature + "\" is for hand \"" +
+                       loaded.map->hand_name() + "\", not \"" + hand_name + "\"";
+  }
+  const auto start = std::chrono::steady_clock::now();
+  TaskMap map = build();
+  out.build_time_ms =
+      std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
+  out.rebuilt = true;
+  out.save = store.Save(map);
+  return map;
+}
+
+}  // namespace fg::planning

@@ -1,0 +1,238 @@
+// Task maps in use (paper §II, §III-B, §III-C): a map built from sampled grasps clusters into
+// the basket's parts and is cached by signature; its samples map into the scenario's hand task
+// exactly; the planner picks a cluster by end-state comfort, ends on the map, and the pick
+// changes with the basket's placement.
+
+#include "fg/planning/grasp_planner.h"
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <map>
+#include <random>
+
+#include "fg/models/error.h"
+#include "fg/models/kinematics.h"
+#include "fg/planning/task_map_builder.h"
+
+namespace fg::planning {
+namespace {
+
+// One basket map for the whole file (sampling takes a second or two).
+const TaskMap& BasketMap() {
+  static const TaskMap map = [] {
+    TaskMapBuildOptions options;
+    options.sampler.num_samples = 1000;
+    return BuildTaskMap(HumanoidRightHand(), ModelObjectTaskMapSpec("basket"), options);
+  }();
+  return map;
+}
+
+std::shared_ptr<const models::Scenario> Basket(const std::string& placement) {
+  return std::make_shared<const models::Scenario>(models::MakePaperBasketScenario(placement));
+}
+
+TEST(TaskMapBuilderTest, BasketMapClustersIntoTheHandlesParts) {
+  const TaskMap& map = BasketMap();
+  EXPECT_EQ(map.num_samples(), 1000);
+  EXPECT_EQ(map.object_signature(), "model:basket");
+  EXPECT_EQ(map.hand_name(), HumanoidRightHand().name);
+  std::int64_t rejected = 0, closures = -1;
+  for (const auto& [name, value] : map.parameters().counters) {
+    if (name.rfind("rejected_", 0) == 0) rejected += value;
+    if (name == "force_closure") closures = value;
+  }
+  EXPECT_EQ(rejected + map.num_samples(), map.parameters().num_attempts);
+  int counted = 0;
+  for (const auto& s : map.samples()) counted += s.quality < 0.0 ? 1 : 0;
+  EXPECT_EQ(closures, counted);
+  // The clusters are regions of the handle: one on the top bar's middle, and the two sides
+  // (y = ±0.10 m) each with clusters of their own; none spans more than one side.
+  ASSERT_GE(map.num_clusters(), 3);
+  bool top = false, left = false, right = false;
+  for (const TaskMapCluster& c : map.clusters()) {
+    EXPECT_GE(c.size, map.parameters().clustering.min_cluster_size);
+    top |= std::abs(c.p_mean_OH.y()) < 0.05 && c.p_mean_OH.z() > 0.27;
+    left |= c.p_mean_OH.y() > 0.05;
+    right |= c.p_mean_OH.y() < -0.05;
+  }
+  EXPECT_TRUE(top && left && right);
+  for (const auto& s : map.samples()) {
+    if (s.cluster < 0) continue;
+    const double y = map.clusters()[static_cast<size_t>(s.cluster)].p_mean_OH.y();
+    // A member's grasp centre is on its cluster's side of the handle (or the top's middle).
+    const double centre_y = (s.X_OH() * Eigen::Vector3d(0, 0, 0.035)).y();
+    if (std::abs(y) > 0.05) EXPECT_GT(centre_y * y, -0.05 * 0.05) << "cluster " << s.cluster;
+  }
+}
+
+TEST(TaskMapBuilderTest, FindOrBuildCachesBySignatureAndRebuildsCorruptFiles) {
+  const std::filesystem::path dir = std::filesystem::temp_directory_path() / "fg_grasp_planner_test_store";
+  std::filesystem::remove_all(dir);
+  const TaskMapStore store(dir);
+  int builds = 0;
+  auto build = [&] {
+    ++builds;
+    TaskMapBuildOptions options;
+    options.sampler.num_samples = 60;
+    options.clustering.min_cluster_size = 2;
+    return BuildTaskMap(HumanoidRightHand(), ModelObjectTaskMapSpec("basket"), options);
+  };
+  TaskMapLookup lookup;
+  const TaskMap first = FindOrBuildTaskMap(store, "model:basket", HumanoidRightHand().name, build, &lookup);
+  EXPECT_FALSE(lookup.cache_hit);
+  EXPECT_TRUE(lookup.rebuilt);
+  EXPECT_EQ(lookup.load.code, TaskMapStoreCode::kNotFound);
+  EXPECT_TRUE(lookup.save.ok()) << lookup.save.message;
+  const TaskMap second = FindOrBuildTaskMap(store, "model:basket", HumanoidRightHand().name, build, &lookup);
+  EXPECT_TRUE(lookup.cache_hit);
+  EXPECT_EQ(builds, 1);
+  EXPECT_EQ(first, second);
+  // Another hand's name: not trusted for this hand, rebuilt.
+  FindOrBuildTaskMap(store, "model:basket", "another_hand", build, &lookup);
+  EXPECT_FALSE(lookup.cache_hit);
+  EXPECT_NE(lookup.load.message.find("another_hand"), std::string::npos) << lookup.load.message;
+  EXPECT_EQ(builds, 2);
+  // A flipped byte in the payload: reported, rebuilt, replaced.
+  const std::filesystem::path path = store.PathFor("model:basket");
+  {
+    std::fstream f(path, std::ios::in | std::ios::out | std::ios::binary);
+    f.seekp(100);
+    f.put('\x5a');
+  }
+  FindOrBuildTaskMap(store, "model:basket", HumanoidRightHand().name, build, &lookup);
+  EXPECT_FALSE(lookup.cache_hit);
+  EXPECT_EQ(lookup.load.code, TaskMapStoreCode::kChecksumMismatch) << lookup.load.message;
+  EXPECT_EQ(builds, 3);
+  EXPECT_TRUE(store.Load("model:basket").status.ok());
+  std::filesystem::remove_all(dir);
+}
+
+TEST(TaskMapBuilderTest, ModelObjectsHaveRecipesAndOthersAreNamed) {
+  for (const std::string& name : ModelObjectNames()) {
+    EXPECT_EQ(ModelObjectTaskMapSpec(name).signature, "model:" + name);
+  }
+  try {
+    ModelObjectTaskMapSpec("teapot");
+    FAIL() << "no error for an unknown object";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("teapot"), std::string::npos);
+    EXPECT_NE(std::string(e.what()).find("basket"), std::string::npos);
+  }
+}
+
+// A grasp placed where the scenario's hand is has the hand task's own values as its feature:
+// the map and the task agree on frames, the grasp centre and the polar angles.
+TEST(ScenarioTaskMapTest, SampleFeaturesAreTheHandTasksValues) {
+  for (const char* placement : {"near", "left"}) {
+    const auto scenario = Basket(placement);
+    const models::KinematicModel& m = scenario->model;
+    models::KinematicState state(m);
+    std::mt19937 rng(3);
+    std::normal_distribution<double> noise(0.0, 0.3);
+    std::vector<TaskMapSample> samples;
+    std::vector<Eigen::VectorXd> expected;
+    for (int trial = 0; trial < 20; ++trial) {
+      Eigen::VectorXd q = scenario->q_start;
+      for (int i = 0; i < q.size(); ++i) q[i] += noise(rng);
+      state.Update(q);
+      Eigen::VectorXd x(scenario->task.dim());
+      scenario->task.Evaluate(state, x, nullptr);
+      const Eigen::Isometry3d X_OH = state.X_WB(scenario->object).inverse() * state.X_WB(scenario->hand);
+      TaskMapSample s;
+      s.p_OH = X_OH.translation();
+      s.q_OH = Eigen::Quaterniond(X_OH.linear()).normalized();
+      s.quality = -0.01 * trial;
+      samples.push_back(s);
+      expected.push_back(x);
+    }
+    TaskMapHeader header;
+    header.object_signature = "test";
+    header.hand_name = "test_hand";
+    const TaskMap map = TaskMap::Create(header, samples, {});
+    const ScenarioTaskMap features = MakeScenarioTaskMap(*scenario, map, Eigen::VectorXd(), false);
+    ASSERT_GE(features.features.samples.cols(), 20);
+    for (int c = 0; c < features.features.samples.cols(); ++c) {
+      const int i = features.source[static_cast<size_t>(c)];
+      for (int r = 0; r < 5; ++r) {
+        double want = expected[static_cast<size_t>(i)][features.features.rows[static_cast<size_t>(r)]];
+        const double got = features.features.samples(r, c);
+        if (r == 3 && c >= 20) {
+          // A repeated column: the azimuth shifted by 2π across the cut.
+          EXPECT_GT(std::abs(want), M_PI / 2);
+          want -= std::copysign(2.0 * M_PI, want);
+        }
+        EXPECT_NEAR(got, want, 1e-9) << placement << " sample " << i << " row " << r;
+      }
+      EXPECT_EQ(features.features.quality[c], map.samples()[static_cast<size_t>(i)].quality);
+    }
+    // The closure-only map keeps the stable samples (quality < 0: all but the first).
+    const ScenarioTaskMap stable = MakeScenarioTaskMap(*scenario, map, Eigen::VectorXd(), true);
+    for (const int i : stable.source) EXPECT_GT(i, 0);
+  }
+}
+
+TEST(GraspPlannerTest, NearPlacementEndsOnTheMapAtAReachableCluster) {
+  auto map = std::make_shared<const TaskMap>(BasketMap());
+  PlannerOptions options;
+  const GraspPlanResult r = PlanGrasp(MakeTaskMapProblem(Basket("near")), map, TaskMapPlanOptions{}, options);
+  std::cout << "near: " << ToString(r.plan.status) << " — " << r.plan.message << "\n";
+  EXPECT_EQ(r.plan.status, PlanStatus::kSuccess) << r.plan.message;
+  EXPECT_LE(r.map_distance, TaskMapPlanOptions{}.manifold_tolerance);
+  EXPECT_GE(r.plan.min_clearance_m, 0.0);
+  ASSERT_GE(r.comfort_cluster, 0);
+  EXPECT_TRUE(r.clusters[static_cast<size_t>(r.comfort_cluster)].comfort.reachable);
+  ASSERT_EQ(static_cast<int>(r.clusters.size()), map->num_clusters());
+  for (const ClusterOutcome& c : r.clusters) {
+    EXPECT_FALSE(c.comfort.name.empty());
+    EXPECT_TRUE(c.comfort.reachable || !c.comfort.why.empty());
+  }
+  ASSERT_GE(r.grasp_sample, 0);
+  EXPECT_EQ(r.cluster, map->samples()[static_cast<size_t>(r.grasp_sample)].cluster);
+  EXPECT_EQ(r.grasp_quality, map->samples()[static_cast<size_t>(r.grasp_sample)].quality);
+  const auto& names = r.plan.term_names;
+  EXPECT_NE(std::find(names.begin(), names.end(), "proximity"), names.end());
+  EXPECT_NE(std::find(names.begin(), names.end(), "quality"), names.end());
+  // On the manifold: the proximity cost is (nearly) zero at the end.
+  const size_t p = static_cast<size_t>(std::find(names.begin(), names.end(), "proximity") - names.begin());
+  EXPECT_LT(r.plan.term_values[p], TaskMapPlanOptions{}.proximity_weight * 1e-4);
+}
+
+TEST(GraspPlannerTest, ComfortChoiceChangesWithThePlacement) {
+  auto map = std::make_shared<const TaskMap>(BasketMap());
+  PlannerOptions options;
+  options.max_iterations = 1;  // the comfort choice is made before the optimization
+  std::map<std::string, int> choice;
+  for (const char* placement : {"near", "left"}) {
+    const GraspPlanResult r = PlanGrasp(MakeTaskMapProblem(Basket(placement)), map, TaskMapPlanOptions{}, options);
+    ASSERT_GE(r.comfort_cluster, 0) << placement << ": " << r.plan.message;
+    choice[placement] = r.comfort_cluster;
+    std::cout << placement << ": comfort chooses cluster " << r.comfort_cluster << "\n";
+  }
+  EXPECT_NE(choice["near"], choice["left"]);
+}
+
+TEST(GraspPlannerTest, BadInputIsAStatusNotACrash) {
+  PlannerOptions options;
+  const PlanningProblem problem = MakeTaskMapProblem(Basket("near"));
+  GraspPlanResult r = PlanGrasp(problem, nullptr, TaskMapPlanOptions{}, options);
+  EXPECT_EQ(r.plan.status, PlanStatus::kInvalidInput);
+  EXPECT_NE(r.plan.message.find("task map"), std::string::npos);
+  TaskMapPlanOptions bad;
+  bad.kernel_width = -1.0;
+  r = PlanGrasp(problem, std::make_shared<const TaskMap>(BasketMap()), bad, options);
+  EXPECT_EQ(r.plan.status, PlanStatus::kInvalidOptions);
+  EXPECT_NE(r.plan.message.find("kernel_width"), std::string::npos);
+  // A map whose every grasp is an outlier has no cluster to reach.
+  ClusteringOptions huge = BasketMap().parameters().clustering;
+  huge.min_cluster_size = 100000;
+  r = PlanGrasp(problem, std::make_shared<const TaskMap>(ClusterTaskMap(BasketMap(), huge)), TaskMapPlanOptions{}, options);
+  EXPECT_EQ(r.plan.status, PlanStatus::kTargetOutOfReach);
+  EXPECT_NE(r.plan.message.find("no cluster"), std::string::npos) << r.plan.message;
+}
+
+}  // namespace
+}  // namespace fg::planning
