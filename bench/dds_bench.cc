@@ -50,6 +50,7 @@
 #include "fg/idl/wire.h"
 #include "service/plan_job.h"  // the service's runner and adapter: the reply sample
 #include "service/scene_cache.h"
+#include "service/task_map_cache.h"
 #include "service/translation.h"
 
 namespace {
@@ -83,6 +84,7 @@ fg::client::ClientPlanRequest TrivialRequest() {
   r.options.num_attractors = 1;
   r.options.duration_s = 0.02;
   r.options.time_budget_s = 30.0;
+  r.options.goal = "fixed";  // no task map: the transport's overhead, not the grasp choice
   return r;
 }
 
@@ -95,7 +97,8 @@ fg::client::PointCloud CameraCloud() {
 // The service's reply to `request`, built by the service's own runner and adapter.
 fg::idl::PlanReply ServiceReplyTo(fg::idl::PlanRequest request) {
   fg::service::SceneCache cache;
-  const fg::service::JobRunner runner(&cache);
+  fg::service::TaskMapCache task_maps;
+  const fg::service::JobRunner runner(&cache, &task_maps);
   const fg::service::Translation t =
       fg::service::TranslateRequest(&request, fg::service::RequestLimits{},
                                     fg::service::RequestDefaults{}, fg::service::Clock::now());

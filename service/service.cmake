@@ -10,6 +10,7 @@ add_library(fg_service
   ${FG_SERVICE_DIR}/src/service/plan_job.cc
   ${FG_SERVICE_DIR}/src/service/planning_service.cc
   ${FG_SERVICE_DIR}/src/service/scene_cache.cc
+  ${FG_SERVICE_DIR}/src/service/task_map_cache.cc
   ${FG_SERVICE_DIR}/src/service/translation.cc
   ${FG_SERVICE_DIR}/src/service/worker_pool.cc
 )

@@ -3,6 +3,7 @@
 // terms, iterations, clearance and timing: a readable summary or one JSON object, the same
 // JSON either way.
 
+#include <cmath>
 #include <cstdlib>
 #include <fstream>
 #include <iostream>
@@ -172,7 +173,7 @@ client::GraspReport ToReport(const planning::GraspPlanResult& g, const std::shar
     cr.why = c.comfort.why;
     cr.comfort = c.comfort.comfort;
     cr.representative = c.representative;
-    cr.goal_clearance_m = c.comfort.min_clearance_m;
+    cr.goal_clearance_m = std::isfinite(c.comfort.min_clearance_m) ? c.comfort.min_clearance_m : 0.0;
     cr.planned = c.planned;
     cr.status = c.planned ? planning::ToString(c.status) : "";
     cr.cost = c.cost;
@@ -255,6 +256,8 @@ client::ClientPlanReply PlanRemote(const PlanCommand& o) {
   request.options.gradient = o.gradient;
   request.options.max_iterations = o.max_iterations;
   request.options.time_budget_s = o.time_budget_s;
+  request.options.goal = o.goal;
+  request.options.all_clusters = o.all_clusters;
   const bool bar = o.progress && !o.json;
   const auto timeout = std::chrono::milliseconds(static_cast<int>((o.time_budget_s + 30.0) * 1000));
   reply = planning_client

@@ -17,6 +17,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdlib>
+#include <filesystem>
 #include <limits>
 #include <map>
 #include <mutex>
@@ -131,10 +132,12 @@ ClientOptions OptionsFor(int domain, const std::string& name) {
   return o;
 }
 
-// A request that plans quickly: three iterations of the reference problem.
+// A request that plans quickly: three iterations of the reference problem (a fixed target:
+// no task map, so the transport and the service's bookkeeping are what these tests exercise).
 ClientPlanRequest QuickRequest(const std::string& id) {
   ClientPlanRequest r;
   r.request_id = id;
+  r.options.goal = "fixed";
   r.options.max_iterations = 3;
   r.options.time_budget_s = 60.0;
   return r;
@@ -152,6 +155,16 @@ class ServiceTest : public ::testing::Test {
   static void SetUpTestSuite() {
     // Inherited by the service children: localhost only, SHM segments large enough for clouds.
     setenv("FASTRTPS_DEFAULT_PROFILES_FILE", LocalhostProfile().c_str(), 1);
+    // A task-map store of this run's own, inherited by the service children, removed after.
+    TaskMapDirectory() = std::filesystem::temp_directory_path() /
+                         ("fg_service_test_maps_" + std::to_string(getpid()));
+    std::filesystem::remove_all(TaskMapDirectory());
+    setenv("FLUENTGRASP_TASKMAP_DIR", TaskMapDirectory().c_str(), 1);
+  }
+  static void TearDownTestSuite() { std::filesystem::remove_all(TaskMapDirectory()); }
+  static std::filesystem::path& TaskMapDirectory() {
+    static std::filesystem::path directory;
+    return directory;
   }
 };
 
@@ -207,6 +220,16 @@ TEST_F(ServiceTest, PaperBasketNearSucceeds) {
   EXPECT_EQ(static_cast<int>(reply.history.size()), reply.iterations + 1);
   EXPECT_EQ(reply.target_components.size(), static_cast<size_t>(reply.target_residual.size()));
   EXPECT_FALSE(reply.cache_hit);
+  // The grasp came from the basket's task map, built for this request (the store was empty).
+  EXPECT_TRUE(reply.grasp.used_task_map);
+  EXPECT_EQ(reply.grasp.taskmap_signature, "model:basket");
+  EXPECT_FALSE(reply.grasp.taskmap_cache_hit);
+  EXPECT_GT(reply.grasp.taskmap_build_ms, 0.0);
+  EXPECT_GE(reply.grasp.cluster, 0);
+  EXPECT_GE(reply.grasp.comfort_cluster, 0);
+  EXPECT_LE(reply.grasp.map_distance_m, 0.01);
+  EXPECT_FALSE(reply.grasp.clusters.empty());
+  EXPECT_TRUE(std::filesystem::exists(TaskMapDirectory())) << "the map was not saved";
 
   std::lock_guard<std::mutex> lock(mutex);
   EXPECT_EQ(progress_ids, std::set<std::string>{"near-1"});
@@ -218,6 +241,13 @@ TEST_F(ServiceTest, PaperBasketNearSucceeds) {
   const ClientPlanReply again = client.Plan(QuickRequest("near-2"), seconds(60)).get();
   EXPECT_TRUE(Planned(again.status)) << again.status_name << ": " << again.message;
   EXPECT_TRUE(again.cache_hit);
+  EXPECT_FALSE(again.grasp.used_task_map);  // a fixed target
+  // With the task map again: the map is the one in memory now.
+  ClientPlanRequest with_map = QuickRequest("near-3");
+  with_map.options.goal = "taskmap";
+  const ClientPlanReply third = client.Plan(with_map, seconds(60)).get();
+  EXPECT_TRUE(third.grasp.used_task_map) << third.status_name << ": " << third.message;
+  EXPECT_TRUE(third.grasp.taskmap_cache_hit);
   EXPECT_EQ(client.stats().unmatched_replies, 0u);
 }
 
@@ -331,6 +361,8 @@ TEST_F(ServiceTest, MalformedAndInvalidRequestsAnsweredWhileOthersSucceed) {
   });
   add("invalid-optimizer", ReplyStatus::kInvalidOptions, "adam",
       [](ClientPlanRequest& r) { r.options.optimizer = "adam"; });
+  add("invalid-goal", ReplyStatus::kInvalidOptions, "teleport",
+      [](ClientPlanRequest& r) { r.options.goal = "teleport"; });
   add("invalid-budget", ReplyStatus::kInvalidOptions, "time_budget_s",
       [](ClientPlanRequest& r) { r.options.time_budget_s = -1.0; });
   add("malformed-nan-budget", ReplyStatus::kMalformedRequest, "time_budget_s",

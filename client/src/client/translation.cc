@@ -117,6 +117,8 @@ void TranslateRequest(const ClientPlanRequest& r, const std::string& request_id,
   o.max_iterations(r.options.max_iterations);
   o.optimizer(r.options.optimizer);
   o.gradient(r.options.gradient);
+  o.goal(r.options.goal);
+  o.all_clusters(r.options.all_clusters);
   o.num_attractors(r.options.num_attractors);
   o.duration_s(r.options.duration_s);
   o.progress(progress);
@@ -157,6 +159,35 @@ ClientPlanReply TranslateReply(const idl::PlanReply& w) {
   r.forward_passes = w.forward_passes();
   r.backward_passes = w.backward_passes();
   r.cache_hit = w.cache_hit();
+  const idl::GraspReport& g = w.grasp();
+  r.grasp.used_task_map = g.used_task_map();
+  r.grasp.taskmap_signature = g.taskmap_signature();
+  r.grasp.taskmap_cache_hit = g.taskmap_cache_hit();
+  r.grasp.taskmap_build_ms = g.taskmap_build_ms();
+  r.grasp.cluster = g.cluster();
+  r.grasp.comfort_cluster = g.comfort_cluster();
+  r.grasp.grasp_sample = g.grasp_sample();
+  r.grasp.grasp_quality = g.grasp_quality();
+  r.grasp.force_closure = g.force_closure();
+  r.grasp.smoothed_quality = g.smoothed_quality();
+  r.grasp.map_distance_m = g.map_distance_m();
+  r.grasp.all_clusters = g.all_clusters();
+  r.grasp.beat_comfort_choice = g.beat_comfort_choice();
+  for (const idl::ClusterReport& c : g.clusters()) {
+    client::ClusterReport cr;
+    cr.index = c.index();
+    cr.reachable = c.reachable();
+    cr.why = c.why();
+    cr.comfort = c.comfort();
+    cr.representative = c.representative();
+    cr.goal_clearance_m = c.goal_clearance_m();
+    cr.planned = c.planned();
+    cr.status = c.status();
+    cr.cost = c.cost();
+    cr.iterations = c.iterations();
+    cr.map_distance_m = c.map_distance_m();
+    r.grasp.clusters.push_back(cr);
+  }
   const long d = static_cast<long>(w.task_layout().size());
   const long n = static_cast<long>(w.dof_names().size());
   if (!ToMatrix(w.attractors(), w.attractors().empty() ? 0 : d,

@@ -10,6 +10,7 @@
 #include "fg/models/error.h"
 #include "fg/models/kinematics.h"
 #include "scene_cache.h"
+#include "task_map_cache.h"
 
 namespace fg::service {
 namespace {
@@ -63,7 +64,7 @@ Eigen::VectorXd StartConfiguration(const PlanJob& job, const models::Scenario& s
 
 planning::PlanningProblem MakeProblem(const PlanJob& job,
                                       const std::shared_ptr<const models::Scenario>& scenario,
-                                      std::vector<std::string>* target_components) {
+                                      bool map_goal, std::vector<std::string>* target_components) {
   const models::Scenario& s = *scenario;
   const Eigen::VectorXd q_start = StartConfiguration(job, s);
   if (!job.target_components.empty()) {
@@ -99,8 +100,9 @@ planning::PlanningProblem MakeProblem(const PlanJob& job,
                     Fmt(nearest), " m from the nearest part of ", s.model.body(s.object).name,
                     ", beyond the ", kHintRadius_m, " m that name an object");
   }
-  // The scenario's reference grasp of its object (task maps choose among grasps later).
-  planning::PlanningProblem p = planning::MakeHandleTargetProblem(scenario);
+  // A grasp of the scenario's object from its task map, or its reference grasp.
+  planning::PlanningProblem p =
+      map_goal ? planning::MakeTaskMapProblem(scenario) : planning::MakeHandleTargetProblem(scenario);
   p.q_start = q_start;
   const std::vector<std::string> layout = s.task.ComponentNames();
   for (const int row : p.target_rows) target_components->push_back(layout[row]);
@@ -195,7 +197,9 @@ JobOutcome Rejection(JobStatus status, std::string message) {
   return out;
 }
 
-JobRunner::JobRunner(SceneCache* cache) : cache_(cache) { FG_DEMAND(cache != nullptr); }
+JobRunner::JobRunner(SceneCache* cache, TaskMapCache* task_maps) : cache_(cache), task_maps_(task_maps) {
+  FG_DEMAND(cache != nullptr && task_maps != nullptr);
+}
 
 JobOutcome JobRunner::Run(const PlanJob& job, const planning::CancelCallback& cancel,
                           const planning::ProgressCallback& progress) const {
@@ -223,8 +227,21 @@ JobOutcome JobRunner::Run(const PlanJob& job, const planning::CancelCallback& ca
                     "\" is not the robot of scenario ", s.name, " (", robot, ")");
     out.robot = robot;
     for (const models::Dof& d : s.model.dofs()) out.dof_names.push_back(d.name);
+    const bool map_goal = job.use_task_map && job.target_components.empty();
     const planning::PlanningProblem problem =
-        MakeProblem(job, scene.scenario, &out.target_components);
+        MakeProblem(job, scene.scenario, map_goal, &out.target_components);
+    // The object's task map: in memory, from the store, or built now (and saved).
+    std::shared_ptr<const planning::TaskMap> map;
+    if (map_goal) {
+      const planning::ObjectTaskMapSpec spec = planning::ModelObjectTaskMapSpec(s.model.body(s.object).name);
+      const Clock::time_point map_start = Clock::now();
+      const TaskMapCache::Entry entry = task_maps_->Get(spec, planning::HumanoidRightHand());
+      map = entry.map;
+      out.taskmap_signature = spec.signature;
+      out.taskmap_hit = entry.hit;
+      out.taskmap_build_ms = entry.build_ms;
+      out.timings_ms.push_back({"taskmap", Ms(Clock::now() - map_start)});
+    }
 
     planning::PlannerOptions options = job.options;
     const Clock::time_point setup_done = Clock::now();
@@ -238,7 +255,27 @@ JobOutcome JobRunner::Run(const PlanJob& job, const planning::CancelCallback& ca
     }
     out.num_attractors = options.attractor.num_attractors;
     out.duration_s = options.attractor.duration_s;
-    out.result = planning::Plan(problem, options, cancel, progress);
+    if (map_goal) {
+      planning::TaskMapPlanOptions map_options;
+      map_options.plan_all_clusters = job.all_clusters;
+      out.grasp = planning::PlanGrasp(problem, map, map_options, options, cancel, progress);
+      out.result = out.grasp->plan;
+      // The residual is the final hand task's distance to the grasp reached, per component.
+      if (out.result.target_residual.size() > 0) {
+        const std::vector<std::string> layout = s.task.ComponentNames();
+        for (const char* element : {"hand_position", "hand_axis"}) {
+          const int e = s.task.FindElement(element);
+          if (e < 0) continue;
+          for (int i = 0; i < s.task.elements()[e].dim(); ++i) out.target_components.push_back(layout[s.task.offset(e) + i]);
+        }
+        if (static_cast<Eigen::Index>(out.target_components.size()) != out.result.target_residual.size()) {
+          out.target_components.clear();
+          out.result.target_residual.resize(0);
+        }
+      }
+    } else {
+      out.result = planning::Plan(problem, options, cancel, progress);
+    }
     out.planned = true;
     out.timings_ms.push_back({"optimize", Ms(Clock::now() - setup_done)});
     out.timings_ms.push_back({"forward_pass", out.result.forward_ms});

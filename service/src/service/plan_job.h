@@ -12,6 +12,7 @@
 #include <utility>
 #include <vector>
 
+#include "fg/planning/grasp_planner.h"
 #include "fg/planning/planner.h"
 
 namespace fg::service {
@@ -76,6 +77,10 @@ struct PlanJob {
   std::vector<std::string> start_dof_names;
   Eigen::VectorXd start_q;
   planning::PlannerOptions options;  ///< time_budget_s counts from `received`
+  /// The grasp from the object's task map (default) or the scenario's reference grasp;
+  /// explicit target components are always a fixed target.
+  bool use_task_map = true;
+  bool all_clusters = false;
   bool progress = false;
   Clock::time_point received = Clock::now();  ///< the request taken from the reader
   Clock::time_point accepted = received;      ///< checked and converted, queued
@@ -98,19 +103,25 @@ struct JobOutcome {
   double duration_s = 0.0;
   bool cache_hit = false;
   std::vector<StageTime> timings_ms;
+  /// With a task map: the grasp chosen and every cluster's outcome.
+  std::optional<planning::GraspPlanResult> grasp;
+  std::string taskmap_signature;
+  bool taskmap_hit = false;
+  double taskmap_build_ms = 0.0;
 };
 
 /// An outcome without a plan (rejections, errors).
 JobOutcome Rejection(JobStatus status, std::string message);
 
 class SceneCache;
+class TaskMapCache;
 
 /// Runs jobs: builds (or fetches) the scene, turns the job into a planning problem, plans.
 /// Thread-safe; one per service, shared by the workers.
 class JobRunner {
  public:
-  /// `cache` must outlive the runner.
-  explicit JobRunner(SceneCache* cache);
+  /// `cache` and `task_maps` must outlive the runner.
+  JobRunner(SceneCache* cache, TaskMapCache* task_maps);
 
   /// Never throws: every problem becomes a status and message. `cancel` is polled once per
   /// iteration; `progress` is called per iteration.
@@ -119,6 +130,7 @@ class JobRunner {
 
  private:
   SceneCache* cache_;
+  TaskMapCache* task_maps_;
 };
 
 }  // namespace fg::service

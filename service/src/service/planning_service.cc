@@ -34,6 +34,7 @@
 #include "fg/models/scenario.h"
 #include "plan_job.h"
 #include "scene_cache.h"
+#include "task_map_cache.h"
 #include "translation.h"
 #include "worker_pool.h"
 
@@ -148,7 +149,8 @@ class PlanningService::Impl {
   Clock::time_point started_ = Clock::now();
 
   SceneCache cache_;
-  JobRunner runner_{&cache_};
+  TaskMapCache task_maps_{options_.taskmap_directory};
+  JobRunner runner_{&cache_, &task_maps_};
   std::unique_ptr<WorkerPool> pool_;
 
   dds::DomainParticipant* participant_ = nullptr;
@@ -424,7 +426,9 @@ void PlanningService::Impl::PublishStatus() {
   s.requests_answered(answered_.load());
   s.requests_rejected(rejected_.load());
   s.scenarios(models::ScenarioNames());
-  s.cached_maps(cache_.Keys());
+  std::vector<std::string> cached = cache_.Keys();
+  for (const std::string& signature : task_maps_.Signatures()) cached.push_back("taskmap:" + signature);
+  s.cached_maps(cached);
   status_writer_->write(&s);
 }
 

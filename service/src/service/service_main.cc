@@ -38,6 +38,8 @@ int main(int argc, char** argv) {
                  "liveliness lease [s]: clients notice a dead service after about this long")
       ->capture_default_str();
   app.add_option("--instance-id", options.instance_id, "instance id (default: host-pid-random)");
+  app.add_option("--taskmap-dir", options.taskmap_directory,
+                 "task-map store (default: $FLUENTGRASP_TASKMAP_DIR or ~/.cache/fluentgrasp/taskmaps)");
   app.add_flag("--verbose", options.verbose, "one line per request on stderr");
   try {
     app.parse(argc, argv);

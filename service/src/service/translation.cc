@@ -176,6 +176,11 @@ void TranslateOptions(const idl::PlanOptions& o, const RequestLimits& limits,
   std::string why;
   BadOption(p.attractor.IsValid(&why), "options: ", why);
   job->progress = o.progress();
+  CheckString(o.goal(), "options.goal", limits);
+  BadOption(o.goal().empty() || o.goal() == "taskmap" || o.goal() == "fixed", "options.goal \"", o.goal(),
+            "\" is neither taskmap nor fixed");
+  job->use_task_map = o.goal() != "fixed";
+  job->all_clusters = o.all_clusters();
 }
 
 void Translate(idl::PlanRequest* request, const RequestLimits& limits,
@@ -327,6 +332,41 @@ void TranslateReply(const JobOutcome& o, const std::string& request_id,
     timings.push_back(std::move(v));
   }
   reply->timings_ms(std::move(timings));
+  if (o.grasp) {
+    const planning::GraspPlanResult& g = *o.grasp;
+    idl::GraspReport w;
+    w.used_task_map(true);
+    w.taskmap_signature(o.taskmap_signature);
+    w.taskmap_cache_hit(o.taskmap_hit);
+    w.taskmap_build_ms(o.taskmap_build_ms);
+    w.cluster(g.cluster);
+    w.comfort_cluster(g.comfort_cluster);
+    w.grasp_sample(g.grasp_sample);
+    w.grasp_quality(g.grasp_quality);
+    w.force_closure(g.force_closure);
+    w.smoothed_quality(g.smoothed_quality);
+    w.map_distance_m(g.map_distance);
+    w.all_clusters(g.all_clusters_planned);
+    w.beat_comfort_choice(g.beat_comfort_choice);
+    std::vector<idl::ClusterReport> clusters;
+    for (const planning::ClusterOutcome& c : g.clusters) {
+      idl::ClusterReport cr;
+      cr.index(c.cluster);
+      cr.reachable(c.comfort.reachable);
+      cr.why(c.comfort.why);
+      cr.comfort(c.comfort.comfort);
+      cr.representative(c.representative);
+      cr.goal_clearance_m(std::isfinite(c.comfort.min_clearance_m) ? c.comfort.min_clearance_m : 0.0);
+      cr.planned(c.planned);
+      cr.status(c.planned ? planning::ToString(c.status) : "");
+      cr.cost(c.cost);
+      cr.iterations(c.iterations);
+      cr.map_distance_m(c.map_distance);
+      clusters.push_back(std::move(cr));
+    }
+    w.clusters(std::move(clusters));
+    reply->grasp(std::move(w));
+  }
   if (!o.planned) return;
 
   const planning::PlanResult& r = o.result;

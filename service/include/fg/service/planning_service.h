@@ -27,6 +27,9 @@ struct ServiceOptions {
   double max_time_budget_s = 600.0;  ///< the largest time budget a request may ask for [s], > 0
   std::string instance_id;           ///< "" = "<host>-<pid>-<random hex>"
   bool verbose = false;              ///< one line per request on stderr
+  /// The task-map store (one file per object signature); "" = $FLUENTGRASP_TASKMAP_DIR or
+  /// ~/.cache/fluentgrasp/taskmaps. Maps missing from it are built on first use and saved.
+  std::string taskmap_directory;
 
   /// @returns false and says why if a field is out of range.
   bool IsValid(std::string* why) const;
