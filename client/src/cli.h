@@ -83,6 +83,7 @@ struct TaskMapCommand {
   double axis_weight = 0.0;
   int min_cluster_size = 10;
   double soft_finger_m = 0.0;  // build: torsional friction γ of the contacts
+  double contact_tolerance_m = 0.002;  // build: a finger segment this close touches
 };
 void AddTaskMapCommand(CLI::App* app, TaskMapCommand* options);
 int RunTaskMap(const TaskMapCommand& options);

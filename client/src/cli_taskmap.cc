@@ -103,6 +103,7 @@ int Build(const TaskMapCommand& o) {
   options.sampler.seed = o.seed;
   options.sampler.threads = o.threads;
   options.sampler.quality.torsional_friction_m = o.soft_finger_m;
+  options.sampler.contact_tolerance_m = o.contact_tolerance_m;
   options.clustering.linkage = o.linkage == "single" ? planning::Linkage::kSingle
                                : o.linkage == "complete" ? planning::Linkage::kComplete
                                                          : planning::Linkage::kAverage;
@@ -217,6 +218,8 @@ void AddTaskMapCommand(CLI::App* app, TaskMapCommand* o) {
       ->capture_default_str()->check(CLI::Range(1, 100000));
   cmd->add_option("--soft-finger", o->soft_finger_m, "build: torsional friction of each contact [m] (0 = hard finger)")
       ->capture_default_str()->check(CLI::NonNegativeNumber);
+  cmd->add_option("--contact-tolerance", o->contact_tolerance_m, "build: a finger segment this close touches [m]")
+      ->capture_default_str()->check(CLI::PositiveNumber);
   cmd->add_flag("--force", o->force, "build: rebuild even if the store has the map");
   cmd->add_flag("--json", o->json, "one JSON object on stdout");
   cmd->add_flag("!--no-progress", o->progress, "no progress bar");

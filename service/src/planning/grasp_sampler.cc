@@ -4,6 +4,8 @@
 #include <atomic>
 #include <chrono>
 #include <cmath>
+#include <limits>
+#include <map>
 #include <mutex>
 #include <random>
 #include <thread>
@@ -83,6 +85,10 @@ struct Scene {
   std::unique_ptr<models::CollisionModel> collision;
   int base_dof = 0, finger_dof = -1, palm = -1, palm_body = -1, object = -1;
   double finger_upper = 0.0;
+  /// Per collision pair: the finger its hand body belongs to (the topmost body the coupled
+  /// finger DoF moves on its path), −1 for the palm and other bodies the fingers do not move.
+  std::vector<int> pair_finger;
+  int num_fingers = 0;
   Eigen::Isometry3d X_PR = Eigen::Isometry3d::Identity();  // hand root in palm frame
   std::vector<Volume> volumes;
   double total_volume = 0.0;
@@ -119,6 +125,17 @@ Scene MakeScene(const HandSpec& hand, const std::string& object_urdf, const Gras
   }
   FG_THROW_UNLESS(!pairs.empty(), object_urdf, ": the object or the hand has no collision geometry");
   scene.collision = std::make_unique<models::CollisionModel>(m, pairs);
+  std::map<int, int> finger_of_root;
+  for (const models::CollisionPair& pair : pairs) {
+    int root = -1;
+    for (int b = pair.body_a; b > 0 && m.body(b).dof == scene.finger_dof; b = m.body(b).parent) root = b;
+    if (root >= 0 && !finger_of_root.count(root)) {
+      const int next = static_cast<int>(finger_of_root.size());
+      finger_of_root[root] = next;
+    }
+    scene.pair_finger.push_back(root >= 0 ? finger_of_root[root] : -1);
+  }
+  scene.num_fingers = static_cast<int>(finger_of_root.size());
   models::KinematicState state(m);
   state.Update(Eigen::VectorXd::Zero(m.num_dofs()));
   scene.X_PR = state.X_WB(scene.palm).inverse() * state.X_WB(m.BodyIndex(kHandPrefix + hand.root_link));
@@ -196,39 +213,72 @@ std::string Attempt(const Scene& scene, const GraspSamplerOptions& o, int attemp
     }
   }
   if (palm_distance > o.retract_step_m + o.contact_tolerance_m) return "no palm contact";
-  // Close the coupled fingers until a segment would penetrate or all touch.
-  double finger = 0.0;
-  for (;;) {
-    const double next = finger + o.finger_step_rad;
-    if (next > scene.finger_upper) break;
-    place(retract, next);
-    if (deepest(true) < -o.max_penetration_m) break;
-    finger = next;
-  }
-  place(retract, finger);
-  if (deepest(false) < -o.max_penetration_m) return "penetration beyond tolerance";
-  // Contacts: every hand body within the tolerance, at its witness on the object.
+  // Close the fingers. Rigidly coupled: all stop when a segment would penetrate. Adaptive
+  // (an underactuated, compliant coupling): each finger closes on until it touches, so every
+  // finger's contacts are those at its own closing angle (the fingers are separate chains
+  // from the palm: one finger's geometry does not depend on another's angle).
   const Eigen::Isometry3d X_OW = state->X_WB(scene.object).inverse();
   out->contacts.clear();
   out->contact_bodies.clear();
   bool finger_contact = false;
-  for (const auto& pd : *distances) {
+  auto add_contact = [&](const models::PairDistance& pd, double tolerance) {
+    if (pd.distance_m > tolerance) return false;
     const int a = scene.collision->pair(pd.pair).body_a;
-    // The palm was brought into contact to within one retraction step.
-    const double tolerance = o.contact_tolerance_m + (a == scene.palm_body ? o.retract_step_m : 0.0);
-    if (pd.distance_m > tolerance) continue;
     GraspContact c;
     c.p_OC = X_OW * pd.p_B_W;
     c.n_O = -(X_OW.linear() * pd.n_W).normalized();  // n points from the object to the hand
     c.penetration_m = std::max(0.0, -pd.distance_m);
     out->contacts.push_back(c);
     out->contact_bodies.push_back(m.body(a).name.substr(std::string(kHandPrefix).size()));
-    finger_contact |= a != scene.palm_body;
+    return true;
+  };
+  // The palm (and whatever the fingers do not move): brought into contact to within one
+  // retraction step.
+  for (const auto& pd : *distances) {
+    if (scene.pair_finger[static_cast<size_t>(pd.pair)] < 0) add_contact(pd, o.contact_tolerance_m + o.retract_step_m);
+  }
+  const int groups = o.adaptive_fingers ? scene.num_fingers : std::min(1, scene.num_fingers);
+  auto group_of = [&](int pair) {
+    const int f = scene.pair_finger[static_cast<size_t>(pair)];
+    return f < 0 ? -1 : (o.adaptive_fingers ? f : 0);
+  };
+  std::vector<bool> closing(static_cast<size_t>(groups), true);
+  std::vector<models::PairDistance> previous = *distances;
+  double finger = 0.0, first_stop = -1.0;
+  auto stop = [&](int g, const std::vector<models::PairDistance>& at, double angle) {
+    closing[static_cast<size_t>(g)] = false;
+    if (first_stop < 0.0) first_stop = angle;
+    for (const auto& pd : at) {
+      if (group_of(pd.pair) == g) finger_contact |= add_contact(pd, o.contact_tolerance_m);
+    }
+  };
+  while (std::find(closing.begin(), closing.end(), true) != closing.end()) {
+    const double next = finger + o.finger_step_rad;
+    if (next > scene.finger_upper) {
+      for (int g = 0; g < groups; ++g) {
+        if (closing[static_cast<size_t>(g)]) stop(g, previous, finger);
+      }
+      break;
+    }
+    place(retract, next);
+    std::vector<double> deepest_of(static_cast<size_t>(groups), std::numeric_limits<double>::infinity());
+    for (const auto& pd : *distances) {
+      const int g = group_of(pd.pair);
+      if (g >= 0) deepest_of[static_cast<size_t>(g)] = std::min(deepest_of[static_cast<size_t>(g)], pd.distance_m);
+    }
+    for (int g = 0; g < groups; ++g) {
+      if (closing[static_cast<size_t>(g)] && deepest_of[static_cast<size_t>(g)] < -o.max_penetration_m) {
+        stop(g, previous, finger);
+      }
+    }
+    previous = *distances;
+    finger = next;
   }
   if (!finger_contact) return "no finger contact";
+  place(retract, 0.0);
   out->attempt = attempt;
   out->X_OP = X_OW * state->X_WB(scene.palm);
-  out->finger = finger;
+  out->finger = first_stop >= 0.0 ? first_stop : finger;
   out->quality = EvaluateGraspQuality(out->contacts, o.quality);
   return "";
 }

@@ -44,6 +44,9 @@ struct GraspSamplerOptions {
   double retract_step_m = 0.002;       ///< > 0
   double max_retract_m = 0.15;         ///< > 0
   double finger_step_rad = 0.02;       ///< > 0
+  /// Each finger closes until it touches (an underactuated, compliant coupling, as real
+  /// coupled hands have); false: the rigid coupling stops every finger at the first contact.
+  bool adaptive_fingers = true;
   GraspQualityOptions quality;
   bool IsValid(std::string* why) const;
 };
