@@ -132,6 +132,8 @@ nlohmann::json ToJson(const client::ClientPlanReply& r, const PlanCommand& o) {
                     {"map_distance_m", g.map_distance_m},
                     {"all_clusters", g.all_clusters},
                     {"beat_comfort_choice", g.beat_comfort_choice},
+                    {"comfort_ms", g.comfort_ms},
+                    {"total_ms", g.total_ms},
                     {"clusters", clusters}};
     out["taskmap"] = {{"signature", g.taskmap_signature},
                       {"cache_hit", g.taskmap_cache_hit},
@@ -166,6 +168,8 @@ client::GraspReport ToReport(const planning::GraspPlanResult& g, const std::shar
   r.map_distance_m = g.map_distance;
   r.all_clusters = g.all_clusters_planned;
   r.beat_comfort_choice = g.beat_comfort_choice;
+  r.comfort_ms = g.comfort_ms;
+  r.total_ms = g.total_ms;
   for (const planning::ClusterOutcome& c : g.clusters) {
     client::ClusterReport cr;
     cr.index = c.cluster;

@@ -173,6 +173,8 @@ ClientPlanReply TranslateReply(const idl::PlanReply& w) {
   r.grasp.map_distance_m = g.map_distance_m();
   r.grasp.all_clusters = g.all_clusters();
   r.grasp.beat_comfort_choice = g.beat_comfort_choice();
+  r.grasp.comfort_ms = g.comfort_ms();
+  r.grasp.total_ms = g.total_ms();
   for (const idl::ClusterReport& c : g.clusters()) {
     client::ClusterReport cr;
     cr.index = c.index();

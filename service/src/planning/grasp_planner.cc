@@ -4,6 +4,7 @@
 #include <cmath>
 #include <cstdio>
 #include <atomic>
+#include <chrono>
 #include <limits>
 #include <thread>
 
@@ -150,6 +151,10 @@ PlanningProblem MakeTaskMapProblem(std::shared_ptr<const models::Scenario> scena
 GraspPlanResult PlanGrasp(const PlanningProblem& problem, std::shared_ptr<const TaskMap> map,
                           const TaskMapPlanOptions& map_options, const PlannerOptions& options,
                           const CancelCallback& cancel, const ProgressCallback& progress) {
+  const auto start = std::chrono::steady_clock::now();
+  auto ms_since = [](std::chrono::steady_clock::time_point t) {
+    return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t).count();
+  };
   GraspPlanResult out;
   std::string why;
   if (problem.scenario == nullptr) {
@@ -210,7 +215,9 @@ GraspPlanResult PlanGrasp(const PlanningProblem& problem, std::shared_ptr<const 
         candidate_sample.push_back(i);
       }
     }
+    const auto comfort_start = std::chrono::steady_clock::now();
     std::vector<ComfortResult> comfort = EvaluateEndStateComfort(ik_problem, candidates, options, map_options.ik);
+    out.comfort_ms = ms_since(comfort_start);
     // A goal posture that penetrates beyond the grasp's own contact (e.g. the forearm through
     // the object) is not a reachable grasp.
     for (ComfortResult& r : comfort) {
@@ -371,6 +378,7 @@ GraspPlanResult PlanGrasp(const PlanningProblem& problem, std::shared_ptr<const 
     } else {
       out.plan.message += "; " + where;
     }
+    out.total_ms = ms_since(start);
     return out;
   } catch (const InputError& e) {
     out.plan = Failed(PlanStatus::kInvalidInput, e.what());

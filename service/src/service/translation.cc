@@ -348,6 +348,8 @@ void TranslateReply(const JobOutcome& o, const std::string& request_id,
     w.map_distance_m(g.map_distance);
     w.all_clusters(g.all_clusters_planned);
     w.beat_comfort_choice(g.beat_comfort_choice);
+    w.comfort_ms(g.comfort_ms);
+    w.total_ms(g.total_ms);
     std::vector<idl::ClusterReport> clusters;
     for (const planning::ClusterOutcome& c : g.clusters) {
       idl::ClusterReport cr;

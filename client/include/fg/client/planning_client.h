@@ -166,6 +166,8 @@ struct GraspReport {
   double map_distance_m = 0.0;    ///< final hand pose to the map (W_map distance)
   bool all_clusters = false;      ///< every reachable cluster was optimized
   bool beat_comfort_choice = false;
+  double comfort_ms = 0.0;  ///< end-state comfort (the IK to every cluster's candidates)
+  double total_ms = 0.0;    ///< comfort + every optimization run
   std::vector<ClusterReport> clusters;
 };
 

@@ -97,6 +97,8 @@ struct GraspPlanResult {
   bool force_closure = false;
   double smoothed_quality = 0.0;  ///< (20) at the final pose, unweighted
   bool all_clusters_planned = false;
+  double comfort_ms = 0.0;  ///< the end-state comfort evaluation (all IK solutions)
+  double total_ms = 0.0;    ///< PlanGrasp from call to return
   /// Whether another cluster's optimization beat the comfort choice (with plan_all_clusters,
   /// or a fallback after the comfort choice failed).
   bool beat_comfort_choice = false;
