@@ -2,8 +2,10 @@
 
 #include <algorithm>
 #include <stdexcept>
+#include <utility>
 
 #include "fg/idl/fluentgraspPubSubTypes.h"
+#include "fg/idl/sensor_msgsPubSubTypes.h"
 #include <fastdds/dds/domain/DomainParticipantFactory.hpp>
 
 #include "fg/models/error.h"
@@ -178,6 +180,55 @@ PlanTopics CreatePlanTopics(eprosima::fastdds::dds::DomainParticipant* participa
     if (topics[i] == nullptr) throw std::runtime_error(std::string("could not create topic ") + names[i]);
   }
   return {topics[0], topics[1], topics[2], topics[3]};
+}
+
+DataWriterQos ExecuteWriterQos(DataWriterQos base) { return RequestWriterQos(std::move(base)); }
+
+DataReaderQos ExecuteReaderQos(DataReaderQos base) { return RequestReaderQos(std::move(base)); }
+
+DataWriterQos ReportWriterQos(DataWriterQos base, const Liveliness& liveliness) {
+  return ReplyWriterQos(std::move(base), liveliness);
+}
+
+DataReaderQos ReportReaderQos(DataReaderQos base, double lease_s) {
+  return ReplyReaderQos(std::move(base), lease_s);
+}
+
+DataWriterQos CameraWriterQos(DataWriterQos base) {
+  Common(&base, 1, false);
+  return base;
+}
+
+DataReaderQos CameraReaderQos(DataReaderQos base) {
+  Common(&base, 1, false);
+  return base;
+}
+
+// One type registered (if it is not yet) and its topic created.
+static eprosima::fastdds::dds::Topic* CreateTopic(eprosima::fastdds::dds::DomainParticipant* participant,
+                                           eprosima::fastdds::dds::TypeSupport type,
+                                           const char* name) {
+  using eprosima::fastrtps::types::ReturnCode_t;
+  if (type.register_type(participant) != ReturnCode_t::RETCODE_OK) {
+    throw std::runtime_error("could not register type " + type.get_type_name());
+  }
+  eprosima::fastdds::dds::Topic* topic = participant->create_topic(
+      name, type.get_type_name(), eprosima::fastdds::dds::TOPIC_QOS_DEFAULT);
+  if (topic == nullptr) throw std::runtime_error(std::string("could not create topic ") + name);
+  return topic;
+}
+
+RobotTopics CreateRobotTopics(eprosima::fastdds::dds::DomainParticipant* participant) {
+  using eprosima::fastdds::dds::TypeSupport;
+  RobotTopics topics;
+  topics.state = CreateTopic(participant, TypeSupport(new RobotStatePubSubType()), kRobotStateTopic);
+  topics.execute =
+      CreateTopic(participant, TypeSupport(new ExecuteRequestPubSubType()), kExecuteRequestTopic);
+  topics.report =
+      CreateTopic(participant, TypeSupport(new ExecutionReportPubSubType()), kExecutionReportTopic);
+  topics.camera = CreateTopic(
+      participant, TypeSupport(new sensor_msgs::msg::PointCloud2PubSubType()), kCameraTopic);
+  return topics;
 }
 
 }  // namespace fg::idl

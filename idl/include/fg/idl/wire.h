@@ -80,4 +80,34 @@ eprosima::fastdds::dds::DomainParticipantQos ParticipantQos(const std::string& p
                                                              const std::string& participant_profile,
                                                              const std::string& name);
 
+// ---- The simulated robot's side (fluentgrasp-robot-sim and fg::client::RobotClient) ----
+
+inline constexpr char kExecuteRequestTopic[] = "fg/robot/execute";
+/// The robot's depth camera as a ROS 2 topic (sensor_msgs/PointCloud2, x y z FLOAT32, organized,
+/// header.frame_id the camera's optical frame): a ROS 2 node sees it as /fluentgrasp/camera/points.
+inline constexpr char kCameraTopic[] = "rt/fluentgrasp/camera/points";
+
+/// Execute requests, client → robot: as RequestWriterQos / RequestReaderQos.
+DataWriterQos ExecuteWriterQos(DataWriterQos base);
+DataReaderQos ExecuteReaderQos(DataReaderQos base);
+/// Execution reports, robot → client, with the robot's liveliness (a dead robot is noticed by
+/// the client's report reader, as a dead service by its reply reader).
+DataWriterQos ReportWriterQos(DataWriterQos base, const Liveliness& liveliness);
+DataReaderQos ReportReaderQos(DataReaderQos base, double lease_s);
+/// Camera clouds: RELIABLE (a cloud is fragmented; a lost fragment would lose the whole cloud),
+/// KEEP_LAST 1, VOLATILE, payload reallocated to the cloud's size. A reader that is slower
+/// than the camera gets the latest cloud, not a queue of old ones.
+DataWriterQos CameraWriterQos(DataWriterQos base);
+DataReaderQos CameraReaderQos(DataReaderQos base);
+
+/// The robot's four topics, with their types registered on the participant.
+struct RobotTopics {
+  eprosima::fastdds::dds::Topic* state = nullptr;    ///< RobotState
+  eprosima::fastdds::dds::Topic* execute = nullptr;  ///< ExecuteRequest
+  eprosima::fastdds::dds::Topic* report = nullptr;   ///< ExecutionReport
+  eprosima::fastdds::dds::Topic* camera = nullptr;   ///< sensor_msgs::msg::PointCloud2
+};
+/// @throws std::runtime_error naming the type or topic that could not be created.
+RobotTopics CreateRobotTopics(eprosima::fastdds::dds::DomainParticipant* participant);
+
 }  // namespace fg::idl
