@@ -7,3 +7,5 @@ add_executable(fluentgrasp src/cli_main.cc src/cli_models.cc src/cli_plan.cc src
 target_link_libraries(fluentgrasp PRIVATE fg::client fg::planning fg::perception fg::models nlohmann_json::nlohmann_json CLI11::CLI11)
 target_compile_features(fluentgrasp PRIVATE cxx_std_17)
 install(TARGETS fluentgrasp RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+
+include(${CMAKE_CURRENT_LIST_DIR}/robot_sim.cmake)

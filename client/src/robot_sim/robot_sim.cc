@@ -1,0 +1,460 @@
+// The DDS side of fluentgrasp-robot-sim: RobotState at the control rate (TRANSIENT_LOCAL,
+// KEEP_LAST 1), camera clouds from a thread of their own, ExecuteRequests queued by the reader's
+// listener and executed one by one on the control thread, an ExecutionReport for each (with
+// related_sample_identity set to the request's), and AUTOMATIC liveliness on the report writer
+// so that a client notices a dead robot.
+
+#include "robot_sim.h"
+
+#include <fastdds/rtps/common/WriteParams.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <condition_variable>
+#include <cstdio>
+#include <cstring>
+#include <deque>
+#include <fastdds/dds/domain/DomainParticipant.hpp>
+#include <fastdds/dds/domain/DomainParticipantFactory.hpp>
+#include <fastdds/dds/publisher/DataWriter.hpp>
+#include <fastdds/dds/publisher/Publisher.hpp>
+#include <fastdds/dds/subscriber/DataReader.hpp>
+#include <fastdds/dds/subscriber/DataReaderListener.hpp>
+#include <fastdds/dds/subscriber/SampleInfo.hpp>
+#include <fastdds/dds/subscriber/Subscriber.hpp>
+#include <iostream>
+#include <mutex>
+#include <optional>
+#include <nlohmann/json.hpp>
+#include <stdexcept>
+#include <thread>
+
+#include "fg/idl/fluentgraspPubSubTypes.h"
+#include "fg/idl/wire.h"
+#include "fg/models/error.h"
+#include "fg/perception/depth_camera.h"
+
+namespace fg::robot_sim {
+
+namespace dds = eprosima::fastdds::dds;
+namespace rtps = eprosima::fastrtps::rtps;
+using ReturnCode_t = eprosima::fastrtps::types::ReturnCode_t;
+using Clock = std::chrono::steady_clock;
+
+namespace {
+
+// Queued requests beyond this are answered at once with a failure ("busy").
+constexpr size_t kMaxQueued = 16;
+
+void Stamp(std_msgs::msg::Header* header, const std::string& frame_id) {
+  const auto ns = std::chrono::duration_cast<std::chrono::nanoseconds>(
+                      std::chrono::system_clock::now().time_since_epoch())
+                      .count();
+  header->stamp().sec(static_cast<int32_t>(ns / 1000000000));
+  header->stamp().nanosec(static_cast<uint32_t>(ns % 1000000000));
+  header->frame_id(frame_id);
+}
+
+ExecuteOrder FromWire(const idl::ExecuteRequest& w) {
+  ExecuteOrder o;
+  o.request_id = w.request_id();
+  o.robot = w.robot();
+  o.task_layout = w.task_layout();
+  o.num_attractors = w.num_attractors();
+  o.dt_s = w.dt_s();
+  o.duration_s = w.duration_s();
+  o.attractors = w.attractors();
+  o.dof_names = w.dof_names();
+  o.q_start = w.q_start();
+  o.target_object = w.target_object();
+  return o;
+}
+
+// An organized cloud in the layout of a ROS 2 depth camera driver: x, y, z FLOAT32, 12 bytes a
+// point, NaN where there is no return.
+void ToWire(const perception::PointCloud& cloud, const std::string& frame_id,
+            sensor_msgs::msg::PointCloud2* w) {
+  Stamp(&w->header(), frame_id);
+  w->height(static_cast<uint32_t>(cloud.height));
+  w->width(static_cast<uint32_t>(cloud.width));
+  std::vector<sensor_msgs::msg::PointField> fields(3);
+  const char* names[3] = {"x", "y", "z"};
+  for (int i = 0; i < 3; ++i) {
+    fields[i].name(names[i]);
+    fields[i].offset(static_cast<uint32_t>(4 * i));
+    fields[i].datatype(sensor_msgs::msg::PointField_Constants::FLOAT32);
+    fields[i].count(1);
+  }
+  w->fields(std::move(fields));
+  w->is_bigendian(false);
+  w->point_step(12);
+  w->row_step(12 * static_cast<uint32_t>(cloud.width));
+  std::vector<uint8_t>& data = w->data();
+  data.resize(static_cast<size_t>(12) * cloud.points.size());
+  bool dense = true;
+  for (size_t i = 0; i < cloud.points.size(); ++i) {
+    std::memcpy(data.data() + 12 * i, cloud.points[i].data(), 12);
+    dense = dense && cloud.points[i].allFinite();
+  }
+  w->is_dense(dense);
+}
+
+// The start posture with the head turned so that the camera's optical axis (+z of the camera
+// frame) points at p_W, within the neck's limits: a robot looks at the table before it asks for
+// a plan. Pan about world z, tilt about the head's y (positive looks down), a few fixed-point
+// steps on the two angle errors, which are nearly decoupled.
+Eigen::VectorXd LookingAt(const models::Scenario& s, int camera, const Eigen::Vector3d& p_W) {
+  const models::KinematicModel& m = s.model;
+  Eigen::VectorXd q = s.q_start;
+  const int pan = m.FindDof("head_pan"), tilt = m.FindDof("head_tilt");
+  if (camera < 0 || pan < 0 || tilt < 0) return q;
+  models::KinematicState state(m);
+  for (int i = 0; i < 20; ++i) {
+    state.Update(q);
+    const Eigen::Isometry3d& X_WC = state.X_WB(camera);
+    const Eigen::Vector3d view = X_WC.linear().col(2);
+    const Eigen::Vector3d want = (p_W - X_WC.translation()).normalized();
+    const double pan_error = std::atan2(want.y(), want.x()) - std::atan2(view.y(), view.x());
+    const double tilt_error = std::asin(std::clamp(view.z(), -1.0, 1.0)) -
+                              std::asin(std::clamp(want.z(), -1.0, 1.0));
+    q[pan] = std::clamp(q[pan] + pan_error, m.dof(pan).lower, m.dof(pan).upper);
+    q[tilt] = std::clamp(q[tilt] + tilt_error, m.dof(tilt).lower, m.dof(tilt).upper);
+  }
+  return q;
+}
+
+}  // namespace
+
+bool RobotSimOptions::IsValid(std::string* why) const {
+  auto fail = [&](const std::string& m) {
+    if (why) *why = m;
+    return false;
+  };
+  if (domain_id < 0 || domain_id > 232) return fail("domain id " + std::to_string(domain_id) + " is outside [0, 232]");
+  if (!(rate_hz > 0.0 && rate_hz <= 1000.0)) return fail("rate must be in (0, 1000] Hz, got " + std::to_string(rate_hz));
+  if (!(camera_hz >= 0.0 && camera_hz <= 30.0)) return fail("camera rate must be in [0, 30] Hz, got " + std::to_string(camera_hz));
+  if (!(speed >= 0.0 && std::isfinite(speed))) return fail("speed must be finite and ≥ 0, got " + std::to_string(speed));
+  if (exit_after < 0) return fail("exit-after must be ≥ 0, got " + std::to_string(exit_after));
+  if (!(liveliness_lease_s > 0.0 && liveliness_lease_s <= 60.0)) {
+    return fail("liveliness lease must be in (0, 60] s, got " + std::to_string(liveliness_lease_s));
+  }
+  return executor.IsValid(why);
+}
+
+class RobotSim::Impl {
+ public:
+  explicit Impl(RobotSimOptions options);
+  ~Impl();
+  int Run(const std::atomic<bool>& stop);
+  const std::string& robot() const { return executor_.robot(); }
+
+ private:
+  struct Queued {
+    ExecuteOrder order;
+    rtps::SampleIdentity identity;
+    std::string client_id;
+  };
+
+  class ExecuteListener : public dds::DataReaderListener {
+   public:
+    explicit ExecuteListener(Impl* impl) : impl_(impl) {}
+    void on_data_available(dds::DataReader* reader) override { impl_->TakeRequests(reader); }
+
+   private:
+    Impl* impl_;
+  };
+
+  void CreateEntities();
+  void DeleteEntities();
+  void TakeRequests(dds::DataReader* reader);
+  void PublishState(const Eigen::VectorXd& q, const Eigen::VectorXd& qd, const std::string& executing);
+  void Report(const Queued& job, const ExecutionOutcome& outcome, double wall_s);
+  void CameraLoop();
+
+  RobotSimOptions options_;
+  std::shared_ptr<const models::Scenario> scenario_;
+  Executor executor_;
+  std::vector<std::string> dof_names_;
+  int camera_body_ = -1;
+  Eigen::VectorXd home_;  // the start posture, looking at the object
+
+  dds::DomainParticipant* participant_ = nullptr;
+  dds::Publisher* publisher_ = nullptr;
+  dds::Subscriber* subscriber_ = nullptr;
+  dds::DataWriter* state_writer_ = nullptr;
+  dds::DataWriter* report_writer_ = nullptr;
+  dds::DataWriter* camera_writer_ = nullptr;
+  dds::DataReader* execute_reader_ = nullptr;
+  ExecuteListener execute_listener_{this};
+
+  std::mutex mutex_;
+  std::condition_variable changed_;
+  std::deque<Queued> queue_;
+  std::vector<Queued> rejected_;  // beyond kMaxQueued: answered by the control thread
+  Eigen::VectorXd q_;             // the robot's configuration (for the camera)
+  bool stop_camera_ = false;
+  std::thread camera_;
+  int reports_ = 0;
+};
+
+RobotSim::Impl::Impl(RobotSimOptions options)
+    : options_(std::move(options)),
+      scenario_(std::make_shared<const models::Scenario>(
+          models::MakeScenario(options_.scenario, options_.placement))),
+      executor_(scenario_, options_.executor) {
+  std::string why;
+  FG_THROW_UNLESS(options_.IsValid(&why), "robot-sim options: ", why);
+  dof_names_ = executor_.dof_names();
+  camera_body_ = scenario_->model.FindBody("camera");
+  {
+    models::KinematicState state(scenario_->model);
+    state.Update(scenario_->q_start);
+    Eigen::Vector3d p_W = Eigen::Vector3d::Zero();
+    for (const int b : scenario_->object_bodies) p_W += state.X_WB(b).translation();
+    home_ = LookingAt(*scenario_, camera_body_, p_W / scenario_->object_bodies.size());
+  }
+  q_ = home_;
+  FG_THROW_UNLESS(options_.camera_hz == 0.0 || camera_body_ >= 0, "the robot of ",
+                  scenario_->name, " has no body \"camera\"; run with --camera-hz 0");
+  try {
+    CreateEntities();
+  } catch (...) {
+    DeleteEntities();
+    throw;
+  }
+  if (options_.camera_hz > 0.0) camera_ = std::thread([this] { CameraLoop(); });
+}
+
+RobotSim::Impl::~Impl() {
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    stop_camera_ = true;
+  }
+  changed_.notify_all();
+  if (camera_.joinable()) camera_.join();
+  DeleteEntities();
+}
+
+void RobotSim::Impl::CreateEntities() {
+  auto* factory = dds::DomainParticipantFactory::get_instance();
+  const dds::DomainParticipantQos qos = idl::ParticipantQos(
+      options_.profile_file, options_.participant_profile, "fluentgrasp robot-sim " + robot());
+  participant_ = factory->create_participant(options_.domain_id, qos);
+  if (participant_ == nullptr) {
+    throw std::runtime_error("could not create a DDS participant on domain " +
+                             std::to_string(options_.domain_id));
+  }
+  auto must = [](auto* entity, const char* what) {
+    if (entity == nullptr) throw std::runtime_error(std::string("could not create the ") + what);
+    return entity;
+  };
+  const idl::RobotTopics topics = idl::CreateRobotTopics(participant_);
+  publisher_ = must(participant_->create_publisher(dds::PUBLISHER_QOS_DEFAULT), "publisher");
+  subscriber_ = must(participant_->create_subscriber(dds::SUBSCRIBER_QOS_DEFAULT), "subscriber");
+  idl::Liveliness liveliness;
+  liveliness.lease_s = options_.liveliness_lease_s;
+  liveliness.announcement_s = 0.25 * options_.liveliness_lease_s;
+  const dds::DataWriterQos base = publisher_->get_default_datawriter_qos();
+  state_writer_ = must(publisher_->create_datawriter(topics.state, idl::RobotStateWriterQos(base)),
+                       "state writer");
+  report_writer_ = must(
+      publisher_->create_datawriter(topics.report, idl::ReportWriterQos(base, liveliness)),
+      "report writer");
+  if (options_.camera_hz > 0.0) {
+    camera_writer_ = must(publisher_->create_datawriter(topics.camera, idl::CameraWriterQos(base)),
+                          "camera writer");
+  }
+  execute_reader_ = must(
+      subscriber_->create_datareader(
+          topics.execute, idl::ExecuteReaderQos(subscriber_->get_default_datareader_qos()),
+          &execute_listener_, dds::StatusMask::data_available()),
+      "execute reader");
+}
+
+void RobotSim::Impl::DeleteEntities() {
+  if (participant_ == nullptr) return;
+  if (execute_reader_ != nullptr) execute_reader_->set_listener(nullptr);
+  participant_->delete_contained_entities();
+  dds::DomainParticipantFactory::get_instance()->delete_participant(participant_);
+  participant_ = nullptr;
+}
+
+void RobotSim::Impl::TakeRequests(dds::DataReader* reader) {
+  for (;;) {
+    idl::ExecuteRequest wire;
+    dds::SampleInfo info;
+    if (reader->take_next_sample(&wire, &info) != ReturnCode_t::RETCODE_OK) return;
+    if (!info.valid_data) continue;
+    Queued job{FromWire(wire), info.sample_identity, wire.client_id()};
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      if (queue_.size() < kMaxQueued) {
+        queue_.push_back(std::move(job));
+      } else {
+        rejected_.push_back(std::move(job));
+      }
+    }
+    changed_.notify_all();
+  }
+}
+
+void RobotSim::Impl::PublishState(const Eigen::VectorXd& q, const Eigen::VectorXd& qd,
+                                  const std::string& executing) {
+  idl::RobotState s;
+  Stamp(&s.header(), "world");
+  s.robot(robot());
+  s.dof_names(dof_names_);
+  s.q(std::vector<double>(q.data(), q.data() + q.size()));
+  s.qd(std::vector<double>(qd.data(), qd.data() + qd.size()));
+  s.executing(!executing.empty());
+  s.request_id(executing);
+  state_writer_->write(&s);
+  std::lock_guard<std::mutex> lock(mutex_);
+  q_ = q;
+}
+
+void RobotSim::Impl::Report(const Queued& job, const ExecutionOutcome& o, double wall_s) {
+  idl::ExecutionReport r;
+  Stamp(&r.header(), "world");
+  r.request_id(job.order.request_id);
+  r.robot(robot());
+  r.success(o.success);
+  r.message(o.message);
+  r.collisions(o.collisions);
+  r.min_clearance_m(std::isfinite(o.min_clearance_m) ? o.min_clearance_m : -1.0);
+  r.min_clearance_pair(o.min_clearance_pair);
+  r.grasped(o.grasped);
+  r.force_closure(std::min(1.0, std::max(0.0, o.epsilon)));
+  r.execution_time_s(o.execution_time_s);
+  r.final_q(std::vector<double>(o.final_q.data(), o.final_q.data() + o.final_q.size()));
+  rtps::WriteParams params;
+  params.related_sample_identity(job.identity);
+  report_writer_->write(&r, params);
+  ++reports_;
+  if (options_.json) {
+    nlohmann::json j = {{"request_id", job.order.request_id},
+                        {"client_id", job.client_id},
+                        {"robot", robot()},
+                        {"success", o.success},
+                        {"message", o.message},
+                        {"collisions", o.collisions},
+                        {"max_penetration_m", o.max_penetration_m},
+                        {"min_clearance_m", r.min_clearance_m()},
+                        {"min_clearance_pair", o.min_clearance_pair},
+                        {"proximity_fired", o.proximity_fired},
+                        {"approach_m", o.approach_m},
+                        {"palm_distance_m", std::isfinite(o.palm_distance_m) ? o.palm_distance_m : -1.0},
+                        {"finger_rad", o.finger_rad},
+                        {"contacts", o.contacts},
+                        {"force_closure", o.force_closure},
+                        {"epsilon", o.epsilon},
+                        {"grasped", o.grasped},
+                        {"lifted_m", o.lifted_m},
+                        {"steps", o.steps},
+                        {"execution_time_s", o.execution_time_s},
+                        {"wall_time_s", wall_s}};
+    std::cout << j.dump() << std::endl;
+  } else {
+    std::cout << "robot-sim " << robot() << ": " << job.order.request_id << " "
+              << (o.success ? "success" : "failure") << " — " << o.message << "; " << o.collisions
+              << " collisions, min clearance " << r.min_clearance_m() * 1000.0 << " mm ("
+              << o.min_clearance_pair << "), " << o.steps << " steps, " << o.execution_time_s
+              << " s simulated, " << wall_s << " s wall" << std::endl;
+  }
+}
+
+void RobotSim::Impl::CameraLoop() {
+  perception::DepthCamera camera(scenario_->model);
+  models::KinematicState state(scenario_->model);
+  std::mt19937 rng(camera.options().seed);
+  const auto period = std::chrono::duration_cast<Clock::duration>(
+      std::chrono::duration<double>(1.0 / options_.camera_hz));
+  Clock::time_point next = Clock::now();
+  for (;;) {
+    Eigen::VectorXd q;
+    {
+      std::unique_lock<std::mutex> lock(mutex_);
+      if (changed_.wait_until(lock, next, [this] { return stop_camera_; })) return;
+      q = q_;
+    }
+    next += period;
+    try {
+      state.Update(q);
+      const perception::PointCloud cloud = camera.Render(state, state.X_WB(camera_body_), &rng);
+      sensor_msgs::msg::PointCloud2 wire;
+      ToWire(cloud, "camera", &wire);
+      camera_writer_->write(&wire);
+    } catch (const std::exception& e) {
+      std::fprintf(stderr, "fluentgrasp-robot-sim: camera: %s\n", e.what());
+    }
+    if (next < Clock::now()) next = Clock::now();  // rendering is slower than the rate: skip
+  }
+}
+
+int RobotSim::Impl::Run(const std::atomic<bool>& stop) {
+  const auto period = std::chrono::duration_cast<Clock::duration>(
+      std::chrono::duration<double>(1.0 / options_.rate_hz));
+  Eigen::VectorXd q = home_;
+  const Eigen::VectorXd zero = Eigen::VectorXd::Zero(q.size());
+  int code = 0;
+  Clock::time_point next = Clock::now();
+  while (!stop.load() && (options_.exit_after == 0 || reports_ < options_.exit_after)) {
+    std::vector<Queued> rejected;
+    std::optional<Queued> job;
+    {
+      std::unique_lock<std::mutex> lock(mutex_);
+      rejected.swap(rejected_);
+      if (!queue_.empty()) {
+        job = std::move(queue_.front());
+        queue_.pop_front();
+      }
+    }
+    for (const Queued& r : rejected) {
+      ExecutionOutcome busy;
+      busy.final_q = q;
+      busy.message = "the robot is busy: " + std::to_string(kMaxQueued) + " executions are queued";
+      Report(r, busy, 0.0);
+    }
+    if (!job) {
+      PublishState(q, zero, "");
+      next += period;
+      std::this_thread::sleep_until(next);
+      if (next < Clock::now()) next = Clock::now();
+      continue;
+    }
+    const Clock::time_point start = Clock::now();
+    // Real time (or `speed` times it): step t is published no earlier than t · dt / speed.
+    const double step_s = options_.speed > 0.0 ? job->order.dt_s / options_.speed : 0.0;
+    const std::string& id = job->order.request_id;
+    int steps = 0;
+    ExecutionOutcome outcome;
+    try {
+      outcome = executor_.Execute(job->order, q, [&](const Eigen::VectorXd& qt, const Eigen::VectorXd& qd) {
+        if (step_s > 0.0) {
+          std::this_thread::sleep_until(
+              start + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(++steps * step_s)));
+        }
+        PublishState(qt, qd, id);
+        return !stop.load();
+      });
+    } catch (const std::exception& e) {
+      outcome = ExecutionOutcome();
+      outcome.final_q = q;
+      outcome.message = std::string("internal error while executing: ") + e.what();
+      code = 1;
+    }
+    Report(*job, outcome, std::chrono::duration<double>(Clock::now() - start).count());
+    q = options_.reset ? home_ : outcome.final_q;
+    PublishState(q, zero, "");
+    next = Clock::now();
+  }
+  return code;
+}
+
+RobotSim::RobotSim(RobotSimOptions options) : impl_(std::make_unique<Impl>(std::move(options))) {}
+RobotSim::~RobotSim() = default;
+int RobotSim::Run(const std::atomic<bool>& stop) { return impl_->Run(stop); }
+const std::string& RobotSim::robot() const { return impl_->robot(); }
+
+}  // namespace fg::robot_sim

@@ -1,0 +1,79 @@
+// fluentgrasp-robot-sim — a simulated robot in a scene over DDS. Thin main: parse the options,
+// build the robot, stop on SIGINT or SIGTERM, return an exit code.
+
+#include <CLI/CLI.hpp>
+#include <atomic>
+#include <csignal>
+#include <cstdio>
+#include <exception>
+
+#include "robot_sim.h"
+
+namespace {
+
+std::atomic<bool> g_stop{false};
+static_assert(std::atomic<bool>::is_always_lock_free, "set from a signal handler");
+
+extern "C" void OnSignal(int) { g_stop.store(true); }
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{
+      "fluentgrasp-robot-sim — a simulated robot: publishes its state and camera clouds, executes "
+      "plans (attractor sequences) with the planner's controller, grasps, lifts and reports"};
+  fg::robot_sim::RobotSimOptions o;
+  app.add_option("--scenario", o.scenario, "Scenario (paper-basket)")->capture_default_str();
+  app.add_option("--placement", o.placement, "Object placement: near, far or left")->capture_default_str();
+  const char* domain = std::getenv("FG_DOMAIN_ID");
+  if (domain != nullptr) o.domain_id = std::atoi(domain);
+  app.add_option("--domain", o.domain_id, "DDS domain id [0, 232] (default $FG_DOMAIN_ID or 0)")
+      ->check(CLI::Range(0, 232));
+  app.add_option("--profile", o.profile_file, "Fast DDS XML profiles file (e.g. deploy/profiles/localhost.xml)")
+      ->check(CLI::ExistingFile);
+  app.add_option("--participant-profile", o.participant_profile,
+                 "Participant profile in the XML (default with --profile: fluentgrasp)");
+  app.add_option("--rate-hz", o.rate_hz, "Control rate: RobotState per second while idle")
+      ->capture_default_str()->check(CLI::Range(0.001, 1000.0));
+  app.add_option("--camera-hz", o.camera_hz, "Camera clouds per second (0 = no camera)")
+      ->capture_default_str()->check(CLI::Range(0.0, 30.0));
+  app.add_option("--speed", o.speed, "Execution speed: 1 = real time, k = k× faster, 0 = as fast as it computes")
+      ->capture_default_str()->check(CLI::NonNegativeNumber);
+  app.add_option("--exit-after", o.exit_after, "Exit after this many executions (0 = never)")
+      ->capture_default_str()->check(CLI::NonNegativeNumber);
+  app.add_flag("!--no-reset", o.reset, "Stay where an execution ended (default: back to the start posture)");
+  app.add_option("--proximity", o.executor.proximity_m, "Palm proximity sensor range [m]")
+      ->capture_default_str();
+  app.add_option("--max-approach", o.executor.max_approach_m,
+                 "Final approach along the palm axis after the plan, at most [m]")
+      ->capture_default_str();
+  app.add_option("--lift", o.executor.lift_m, "Lift after grasping [m]")->capture_default_str();
+  app.add_option("--lease", o.liveliness_lease_s,
+                 "Liveliness lease [s]: clients notice a dead robot after about this long")
+      ->capture_default_str();
+  app.add_flag("--json", o.json, "One JSON object per execution report on stdout");
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e);
+  }
+
+  struct sigaction action = {};
+  action.sa_handler = OnSignal;
+  sigemptyset(&action.sa_mask);
+  sigaction(SIGINT, &action, nullptr);
+  sigaction(SIGTERM, &action, nullptr);
+
+  try {
+    fg::robot_sim::RobotSim robot(o);
+    std::fprintf(stderr, "fluentgrasp-robot-sim %s: %s (%s), domain %d, %g Hz, camera %g Hz, speed %g\n",
+                 robot.robot().c_str(), o.scenario.c_str(), o.placement.c_str(), o.domain_id,
+                 o.rate_hz, o.camera_hz, o.speed);
+    const int code = robot.Run(g_stop);
+    std::fprintf(stderr, "fluentgrasp-robot-sim: stopped\n");
+    return code;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "fluentgrasp-robot-sim: %s\n", e.what());
+    return 1;
+  }
+}
