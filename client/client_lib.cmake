@@ -6,6 +6,7 @@ set(FG_CLIENT_DIR ${CMAKE_CURRENT_LIST_DIR})
 
 add_library(fg_client
   ${FG_CLIENT_DIR}/src/client/planning_client.cc
+  ${FG_CLIENT_DIR}/src/client/robot_client.cc
   ${FG_CLIENT_DIR}/src/client/translation.cc
 )
 add_library(fg::client ALIAS fg_client)

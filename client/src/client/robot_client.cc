@@ -1,0 +1,514 @@
+// The DDS side of fg::client::RobotClient: an execute writer, report, state and camera
+// readers; pending executions keyed by request id; a watchdog that times them out and declares
+// a silent robot lost.
+
+#include "fg/client/robot_client.h"
+
+#include <fastdds/rtps/common/WriteParams.h>
+#include <unistd.h>
+
+#include <atomic>
+#include <condition_variable>
+#include <cstdio>
+#include <fastdds/dds/domain/DomainParticipant.hpp>
+#include <fastdds/dds/domain/DomainParticipantFactory.hpp>
+#include <fastdds/dds/publisher/DataWriter.hpp>
+#include <fastdds/dds/publisher/DataWriterListener.hpp>
+#include <fastdds/dds/publisher/Publisher.hpp>
+#include <fastdds/dds/subscriber/DataReader.hpp>
+#include <fastdds/dds/subscriber/DataReaderListener.hpp>
+#include <fastdds/dds/subscriber/SampleInfo.hpp>
+#include <fastdds/dds/subscriber/Subscriber.hpp>
+#include <map>
+#include <mutex>
+#include <stdexcept>
+#include <thread>
+
+#include "fg/idl/fluentgraspPubSubTypes.h"
+#include "fg/idl/wire.h"
+#include "fg/models/error.h"
+
+namespace fg::client {
+
+namespace dds = eprosima::fastdds::dds;
+namespace rtps = eprosima::fastrtps::rtps;
+using ReturnCode_t = eprosima::fastrtps::types::ReturnCode_t;
+using Clock = std::chrono::steady_clock;
+
+namespace {
+
+double Ms(Clock::duration d) { return std::chrono::duration<double, std::milli>(d).count(); }
+
+std::atomic<int> g_robot_client_count{0};
+
+PointCloud FromWire(sensor_msgs::msg::PointCloud2* w) {
+  PointCloud c;
+  c.frame_id = w->header().frame_id();
+  c.stamp_sec = w->header().stamp().sec();
+  c.stamp_nanosec = w->header().stamp().nanosec();
+  c.height = w->height();
+  c.width = w->width();
+  for (const auto& f : w->fields()) c.fields.push_back({f.name(), f.offset(), f.datatype(), f.count()});
+  c.is_bigendian = w->is_bigendian();
+  c.point_step = w->point_step();
+  c.row_step = w->row_step();
+  c.data = std::move(w->data());
+  c.is_dense = w->is_dense();
+  return c;
+}
+
+}  // namespace
+
+const char* ToString(ExecutionStatus status) {
+  switch (status) {
+    case ExecutionStatus::kSuccess:
+      return "success";
+    case ExecutionStatus::kFailed:
+      return "failed";
+    case ExecutionStatus::kRobotLost:
+      return "robot_lost";
+    case ExecutionStatus::kNoRobot:
+      return "no_robot";
+    case ExecutionStatus::kReportTimeout:
+      return "report_timeout";
+    case ExecutionStatus::kClientClosed:
+      return "client_closed";
+    case ExecutionStatus::kSendFailed:
+      return "send_failed";
+  }
+  return "unknown";
+}
+
+ExecuteOrder OrderFromPlan(const ClientPlanReply& plan) {
+  ExecuteOrder o;
+  o.robot = plan.robot;
+  o.task_layout = plan.task_layout;
+  o.attractors = plan.attractors;
+  o.dt_s = plan.dt_s;
+  o.duration_s = plan.duration_s;
+  if (plan.q_trajectory.cols() > 0 &&
+      static_cast<Eigen::Index>(plan.dof_names.size()) == plan.q_trajectory.rows()) {
+    o.dof_names = plan.dof_names;
+    o.q_start = plan.q_trajectory.col(0);
+  }
+  return o;
+}
+
+bool RobotClientOptions::IsValid(std::string* why) const {
+  auto fail = [&](const std::string& m) {
+    if (why) *why = m;
+    return false;
+  };
+  if (domain_id < 0 || domain_id > 232) {
+    return fail("domain id " + std::to_string(domain_id) + " is outside [0, 232]");
+  }
+  if (!(liveliness_lease_s > 0.0 && liveliness_lease_s <= 60.0)) {
+    return fail("liveliness lease must be in (0, 60] s, got " + std::to_string(liveliness_lease_s));
+  }
+  if (!(robot_silence_s > 0.0 && robot_silence_s <= 600.0)) {
+    return fail("robot silence must be in (0, 600] s, got " + std::to_string(robot_silence_s));
+  }
+  return true;
+}
+
+class RobotClient::Impl {
+ public:
+  explicit Impl(RobotClientOptions options);
+  ~Impl();
+  bool WaitForRobot(std::chrono::milliseconds timeout);
+  bool WaitForCloud(std::chrono::milliseconds timeout);
+  std::optional<RobotStateInfo> LatestState() const;
+  std::optional<PointCloud> LatestCloud() const {
+    std::lock_guard<std::mutex> lock(mutex_);
+    return cloud_;
+  }
+  std::future<ExecutionResult> Execute(const ExecuteOrder& order, std::chrono::milliseconds timeout);
+  int pending() const {
+    std::lock_guard<std::mutex> lock(mutex_);
+    return static_cast<int>(pending_.size());
+  }
+  const std::string& name() const { return name_; }
+
+ private:
+  enum Endpoint { kExecute, kReport, kState, kCamera, kEndpoints };
+
+  class WriterListener : public dds::DataWriterListener {
+   public:
+    explicit WriterListener(Impl* impl) : impl_(impl) {}
+    void on_publication_matched(dds::DataWriter*, const dds::PublicationMatchedStatus& s) override {
+      impl_->Matched(kExecute, s.current_count);
+    }
+
+   private:
+    Impl* impl_;
+  };
+
+  class ReaderListener : public dds::DataReaderListener {
+   public:
+    ReaderListener(Impl* impl, Endpoint endpoint) : impl_(impl), endpoint_(endpoint) {}
+    void on_data_available(dds::DataReader* reader) override { impl_->Take(endpoint_, reader); }
+    void on_subscription_matched(dds::DataReader*, const dds::SubscriptionMatchedStatus& s) override {
+      impl_->Matched(endpoint_, s.current_count);
+    }
+    void on_liveliness_changed(dds::DataReader*, const dds::LivelinessChangedStatus& s) override {
+      if (endpoint_ == kReport && (s.not_alive_count_change > 0 || s.alive_count_change < 0)) {
+        impl_->Lost("its liveliness was lost");
+      }
+    }
+
+   private:
+    Impl* impl_;
+    Endpoint endpoint_;
+  };
+
+  struct Pending {
+    std::promise<ExecutionResult> promise;
+    Clock::time_point sent;
+    Clock::time_point deadline;
+  };
+
+  void CreateEntities();
+  void DeleteEntities();
+  void Take(Endpoint endpoint, dds::DataReader* reader);
+  void Matched(Endpoint endpoint, int count);
+  void Lost(const std::string& why);
+  void LostLocked(const std::string& why);
+  void ResolveLocked(std::map<std::string, Pending>::iterator it, ExecutionResult result);
+  ExecutionResult Local(ExecutionStatus status, const std::string& id, std::string message) const;
+  bool ReadyLocked() const;
+  void Watch();
+
+  RobotClientOptions options_;
+  std::string name_;
+  std::atomic<std::uint64_t> next_id_{0};
+
+  dds::DomainParticipant* participant_ = nullptr;
+  dds::Publisher* publisher_ = nullptr;
+  dds::Subscriber* subscriber_ = nullptr;
+  dds::DataWriter* execute_writer_ = nullptr;
+  dds::DataReader* readers_[kEndpoints] = {nullptr, nullptr, nullptr, nullptr};
+  rtps::GUID_t writer_guid_;
+  WriterListener writer_listener_{this};
+  ReaderListener report_listener_{this, kReport};
+  ReaderListener state_listener_{this, kState};
+  ReaderListener camera_listener_{this, kCamera};
+
+  mutable std::mutex mutex_;
+  std::condition_variable changed_;
+  int matched_[kEndpoints] = {0, 0, 0, 0};
+  std::optional<RobotStateInfo> state_;
+  Clock::time_point state_time_;
+  std::optional<PointCloud> cloud_;
+  Clock::time_point cloud_time_;
+  bool lost_ = false;  // since the last state
+  std::map<std::string, Pending> pending_;
+  bool stop_ = false;
+  std::thread watchdog_;
+};
+
+RobotClient::Impl::Impl(RobotClientOptions options) : options_(std::move(options)) {
+  std::string why;
+  FG_THROW_UNLESS(options_.IsValid(&why), "robot client options: ", why);
+  name_ = !options_.name.empty() ? options_.name
+                                 : "robot-client-" + std::to_string(getpid()) + "-" +
+                                       std::to_string(g_robot_client_count++);
+  try {
+    CreateEntities();
+  } catch (...) {
+    DeleteEntities();
+    throw;
+  }
+  watchdog_ = std::thread([this] { Watch(); });
+}
+
+RobotClient::Impl::~Impl() {
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    stop_ = true;
+  }
+  changed_.notify_all();
+  if (watchdog_.joinable()) watchdog_.join();
+  DeleteEntities();
+  std::lock_guard<std::mutex> lock(mutex_);
+  while (!pending_.empty()) {
+    const std::string id = pending_.begin()->first;
+    ResolveLocked(pending_.begin(), Local(ExecutionStatus::kClientClosed, id,
+                                          "the client was closed before the report came"));
+  }
+}
+
+void RobotClient::Impl::CreateEntities() {
+  auto* factory = dds::DomainParticipantFactory::get_instance();
+  const dds::DomainParticipantQos qos = idl::ParticipantQos(
+      options_.profile_file, options_.participant_profile, "fluentgrasp robot client " + name_);
+  participant_ = factory->create_participant(options_.domain_id, qos);
+  if (participant_ == nullptr) {
+    throw std::runtime_error("could not create a DDS participant on domain " +
+                             std::to_string(options_.domain_id));
+  }
+  auto must = [](auto* entity, const char* what) {
+    if (entity == nullptr) throw std::runtime_error(std::string("could not create the ") + what);
+    return entity;
+  };
+  const idl::RobotTopics topics = idl::CreateRobotTopics(participant_);
+  publisher_ = must(participant_->create_publisher(dds::PUBLISHER_QOS_DEFAULT), "publisher");
+  subscriber_ = must(participant_->create_subscriber(dds::SUBSCRIBER_QOS_DEFAULT), "subscriber");
+  dds::StatusMask mask = dds::StatusMask::data_available();
+  mask << dds::StatusMask::subscription_matched() << dds::StatusMask::liveliness_changed();
+  const dds::DataReaderQos base = subscriber_->get_default_datareader_qos();
+  readers_[kReport] = must(subscriber_->create_datareader(
+                               topics.report, idl::ReportReaderQos(base, options_.liveliness_lease_s),
+                               &report_listener_, mask),
+                           "report reader");
+  readers_[kState] = must(subscriber_->create_datareader(topics.state, idl::RobotStateReaderQos(base),
+                                                         &state_listener_, mask),
+                          "state reader");
+  if (options_.subscribe_camera) {
+    readers_[kCamera] = must(subscriber_->create_datareader(topics.camera, idl::CameraReaderQos(base),
+                                                            &camera_listener_, mask),
+                             "camera reader");
+  }
+  execute_writer_ = must(
+      publisher_->create_datawriter(topics.execute,
+                                    idl::ExecuteWriterQos(publisher_->get_default_datawriter_qos()),
+                                    &writer_listener_, dds::StatusMask::publication_matched()),
+      "execute writer");
+  writer_guid_ = execute_writer_->guid();
+}
+
+void RobotClient::Impl::DeleteEntities() {
+  if (participant_ == nullptr) return;
+  if (execute_writer_ != nullptr) execute_writer_->set_listener(nullptr);
+  for (dds::DataReader* reader : readers_) {
+    if (reader != nullptr) reader->set_listener(nullptr);
+  }
+  participant_->delete_contained_entities();
+  dds::DomainParticipantFactory::get_instance()->delete_participant(participant_);
+  participant_ = nullptr;
+}
+
+bool RobotClient::Impl::ReadyLocked() const {
+  return matched_[kExecute] > 0 && matched_[kReport] > 0 && state_.has_value() && !lost_;
+}
+
+bool RobotClient::Impl::WaitForRobot(std::chrono::milliseconds timeout) {
+  std::unique_lock<std::mutex> lock(mutex_);
+  return changed_.wait_for(lock, timeout, [this] { return ReadyLocked(); });
+}
+
+bool RobotClient::Impl::WaitForCloud(std::chrono::milliseconds timeout) {
+  std::unique_lock<std::mutex> lock(mutex_);
+  const Clock::time_point since = Clock::now();
+  return changed_.wait_for(lock, timeout, [&] { return cloud_.has_value() && cloud_time_ >= since; });
+}
+
+std::optional<RobotStateInfo> RobotClient::Impl::LatestState() const {
+  std::lock_guard<std::mutex> lock(mutex_);
+  std::optional<RobotStateInfo> s = state_;
+  if (s) s->age_s = std::chrono::duration<double>(Clock::now() - state_time_).count();
+  return s;
+}
+
+ExecutionResult RobotClient::Impl::Local(ExecutionStatus status, const std::string& id,
+                                         std::string message) const {
+  ExecutionResult r;
+  r.status = status;
+  r.request_id = id;
+  r.message = std::move(message);
+  return r;
+}
+
+std::future<ExecutionResult> RobotClient::Impl::Execute(const ExecuteOrder& order,
+                                                        std::chrono::milliseconds timeout) {
+  const Clock::time_point sent = Clock::now();
+  const std::string id =
+      !order.request_id.empty() ? order.request_id : name_ + "-exec-" + std::to_string(++next_id_);
+  std::future<ExecutionResult> future;
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    std::promise<ExecutionResult> immediate;
+    if (!ReadyLocked()) {
+      immediate.set_value(Local(ExecutionStatus::kNoRobot, id,
+                                "no live robot is matched on domain " +
+                                    std::to_string(options_.domain_id) +
+                                    " (start fluentgrasp-robot-sim, or WaitForRobot() first)"));
+      return immediate.get_future();
+    }
+    if (pending_.count(id) > 0) {
+      immediate.set_value(Local(ExecutionStatus::kSendFailed, id, "request id \"" + id + "\" is already pending"));
+      return immediate.get_future();
+    }
+    Pending& p = pending_[id];
+    p.sent = sent;
+    p.deadline = sent + timeout;
+    future = p.promise.get_future();
+  }
+  idl::ExecuteRequest wire;
+  wire.request_id(id);
+  wire.client_id(name_);
+  wire.robot(order.robot);
+  wire.task_layout(order.task_layout);
+  wire.num_attractors(static_cast<int32_t>(order.attractors.cols()));
+  wire.dt_s(order.dt_s);
+  wire.duration_s(order.duration_s);
+  wire.attractors(std::vector<double>(order.attractors.data(),
+                                      order.attractors.data() + order.attractors.size()));
+  wire.dof_names(order.dof_names);
+  wire.q_start(std::vector<double>(order.q_start.data(), order.q_start.data() + order.q_start.size()));
+  wire.target_object(order.target_object);
+  rtps::WriteParams params;
+  const bool written = execute_writer_->write(&wire, params);
+  if (!written) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    const auto it = pending_.find(id);
+    if (it != pending_.end()) {
+      ResolveLocked(it, Local(ExecutionStatus::kSendFailed, id, "the execute request could not be written"));
+    }
+  }
+  return future;
+}
+
+void RobotClient::Impl::ResolveLocked(std::map<std::string, Pending>::iterator it,
+                                      ExecutionResult result) {
+  result.round_trip_ms = Ms(Clock::now() - it->second.sent);
+  if (result.request_id.empty()) result.request_id = it->first;
+  it->second.promise.set_value(std::move(result));
+  pending_.erase(it);
+}
+
+void RobotClient::Impl::Take(Endpoint endpoint, dds::DataReader* reader) {
+  try {
+    for (;;) {
+      dds::SampleInfo info;
+      if (endpoint == kReport) {
+        idl::ExecutionReport w;
+        if (reader->take_next_sample(&w, &info) != ReturnCode_t::RETCODE_OK) return;
+        if (!info.valid_data) continue;
+        // Another client's execution: not ours to resolve.
+        if (info.related_sample_identity.writer_guid() != writer_guid_ &&
+            info.related_sample_identity != rtps::SampleIdentity::unknown()) {
+          continue;
+        }
+        ExecutionResult r;
+        r.status = w.success() ? ExecutionStatus::kSuccess : ExecutionStatus::kFailed;
+        r.message = w.message();
+        r.request_id = w.request_id();
+        r.robot = w.robot();
+        r.collisions = w.collisions();
+        r.min_clearance_m = w.min_clearance_m();
+        r.min_clearance_pair = w.min_clearance_pair();
+        r.grasped = w.grasped();
+        r.force_closure = w.force_closure();
+        r.execution_time_s = w.execution_time_s();
+        r.final_q = Eigen::Map<const Eigen::VectorXd>(w.final_q().data(),
+                                                      static_cast<Eigen::Index>(w.final_q().size()));
+        std::lock_guard<std::mutex> lock(mutex_);
+        const auto it = pending_.find(w.request_id());
+        if (it != pending_.end()) ResolveLocked(it, std::move(r));
+      } else if (endpoint == kState) {
+        idl::RobotState w;
+        if (reader->take_next_sample(&w, &info) != ReturnCode_t::RETCODE_OK) return;
+        if (!info.valid_data) continue;
+        RobotStateInfo s;
+        s.robot = w.robot();
+        s.dof_names = w.dof_names();
+        s.q = Eigen::Map<const Eigen::VectorXd>(w.q().data(), static_cast<Eigen::Index>(w.q().size()));
+        s.qd = Eigen::Map<const Eigen::VectorXd>(w.qd().data(), static_cast<Eigen::Index>(w.qd().size()));
+        s.executing = w.executing();
+        s.request_id = w.request_id();
+        {
+          std::lock_guard<std::mutex> lock(mutex_);
+          state_ = std::move(s);
+          state_time_ = Clock::now();
+          lost_ = false;
+        }
+        changed_.notify_all();
+      } else if (endpoint == kCamera) {
+        sensor_msgs::msg::PointCloud2 w;
+        if (reader->take_next_sample(&w, &info) != ReturnCode_t::RETCODE_OK) return;
+        if (!info.valid_data) continue;
+        PointCloud c = FromWire(&w);
+        {
+          std::lock_guard<std::mutex> lock(mutex_);
+          cloud_ = std::move(c);
+          cloud_time_ = Clock::now();
+        }
+        changed_.notify_all();
+      } else {
+        return;
+      }
+    }
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "fg::client %s: %s\n", name_.c_str(), e.what());
+  }
+}
+
+void RobotClient::Impl::Matched(Endpoint endpoint, int count) {
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    matched_[endpoint] = count;
+    if (endpoint == kReport && count == 0) LostLocked("it left (its report writer is gone)");
+  }
+  changed_.notify_all();
+}
+
+void RobotClient::Impl::Lost(const std::string& why) {
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    LostLocked(why);
+  }
+  changed_.notify_all();
+}
+
+void RobotClient::Impl::LostLocked(const std::string& why) {
+  lost_ = true;
+  while (!pending_.empty()) {
+    const auto it = pending_.begin();
+    const std::string id = it->first;
+    const int ms = static_cast<int>(Ms(Clock::now() - it->second.sent));
+    ResolveLocked(it, Local(ExecutionStatus::kRobotLost, id,
+                            "the robot was lost: " + why + " (" + std::to_string(ms) +
+                                " ms after the request)"));
+  }
+}
+
+void RobotClient::Impl::Watch() {
+  const auto silence = std::chrono::duration_cast<Clock::duration>(
+      std::chrono::duration<double>(options_.robot_silence_s));
+  std::unique_lock<std::mutex> lock(mutex_);
+  while (!stop_) {
+    changed_.wait_for(lock, std::chrono::milliseconds(20));
+    if (stop_) break;
+    const Clock::time_point now = Clock::now();
+    if (!pending_.empty() && state_ && !lost_ && now - state_time_ > silence) {
+      LostLocked("its state has been silent for " +
+                 std::to_string(static_cast<int>(Ms(now - state_time_))) + " ms");
+    }
+    for (auto it = pending_.begin(); it != pending_.end();) {
+      const auto next = std::next(it);
+      if (now >= it->second.deadline) {
+        ResolveLocked(it, Local(ExecutionStatus::kReportTimeout, it->first,
+                                "no execution report within " +
+                                    std::to_string(static_cast<int>(Ms(it->second.deadline - it->second.sent))) +
+                                    " ms"));
+      }
+      it = next;
+    }
+  }
+}
+
+RobotClient::RobotClient(RobotClientOptions options)
+    : impl_(std::make_unique<Impl>(std::move(options))) {}
+RobotClient::~RobotClient() = default;
+bool RobotClient::WaitForRobot(std::chrono::milliseconds timeout) { return impl_->WaitForRobot(timeout); }
+bool RobotClient::WaitForCloud(std::chrono::milliseconds timeout) { return impl_->WaitForCloud(timeout); }
+std::optional<RobotStateInfo> RobotClient::LatestState() const { return impl_->LatestState(); }
+std::optional<PointCloud> RobotClient::LatestCloud() const { return impl_->LatestCloud(); }
+std::future<ExecutionResult> RobotClient::Execute(const ExecuteOrder& order,
+                                                  std::chrono::milliseconds timeout) {
+  return impl_->Execute(order, timeout);
+}
+int RobotClient::pending() const { return impl_->pending(); }
+const std::string& RobotClient::name() const { return impl_->name(); }
+
+}  // namespace fg::client
