@@ -15,3 +15,6 @@ target_link_libraries(fluentgrasp-robot-sim PRIVATE fg::planning fg::perception 
   nlohmann_json::nlohmann_json CLI11::CLI11 Threads::Threads)
 target_compile_features(fluentgrasp-robot-sim PRIVATE cxx_std_17)
 install(TARGETS fluentgrasp-robot-sim RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+
+# `fluentgrasp execute`, the robot's side of the CLI (fg::client's RobotClient).
+target_sources(fluentgrasp PRIVATE ${CMAKE_CURRENT_LIST_DIR}/src/cli_execute.cc)
