@@ -16,3 +16,19 @@ add_test(NAME service_integration_test COMMAND service_integration_test)
 # keeps the timing checks (the lost service within 2 s) away from a loaded parallel ctest.
 set_tests_properties(service_integration_test PROPERTIES TIMEOUT 900 RUN_SERIAL TRUE
   LABELS "integration;dds")
+
+# fluentgrasp-robot-sim with the service, fg::client's RobotClient and `fluentgrasp execute`.
+find_package(nlohmann_json 3 REQUIRED)
+add_executable(robot_sim_test ${CMAKE_CURRENT_LIST_DIR}/robot_sim_test.cc)
+target_link_libraries(robot_sim_test PRIVATE fg::client GTest::gtest GTest::gtest_main
+  nlohmann_json::nlohmann_json Threads::Threads)
+target_compile_features(robot_sim_test PRIVATE cxx_std_17)
+target_compile_definitions(robot_sim_test PRIVATE
+  FG_SERVICE_BINARY="$<TARGET_FILE:fluentgrasp-service>"
+  FG_ROBOT_SIM_BINARY="$<TARGET_FILE:fluentgrasp-robot-sim>"
+  FG_CLI_BINARY="$<TARGET_FILE:fluentgrasp>"
+  FG_LOCALHOST_PROFILE="${CMAKE_CURRENT_LIST_DIR}/../../deploy/profiles/localhost.xml")
+add_dependencies(robot_sim_test fluentgrasp-service fluentgrasp-robot-sim fluentgrasp)
+set_target_properties(robot_sim_test PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/tests)
+add_test(NAME robot_sim_test COMMAND robot_sim_test)
+set_tests_properties(robot_sim_test PROPERTIES TIMEOUT 300 RUN_SERIAL TRUE LABELS "integration;dds")

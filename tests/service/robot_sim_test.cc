@@ -1,0 +1,256 @@
+// Multi-process tests of fluentgrasp-robot-sim with fluentgrasp-service, fg::client's
+// RobotClient and the `fluentgrasp execute` CLI: each test starts its processes on its own DDS
+// domain with the localhost-only profile (FASTRTPS_DEFAULT_PROFILES_FILE), and kills them at the
+// end; the robot executes faster than real time except where the test needs it to take time.
+//
+// Environment: FG_TEST_DOMAIN_ID (first domain id; each test adds its index; default from the
+// PID), FG_SERVICE_BINARY, FG_ROBOT_SIM_BINARY, FG_CLI_BINARY and FG_LOCALHOST_PROFILE
+// override the compiled-in paths.
+
+#include <gtest/gtest.h>
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <nlohmann/json.hpp>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "child_process.h"
+#include "fg/client/planning_client.h"
+#include "fg/client/robot_client.h"
+
+namespace fg::client {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+using std::chrono::milliseconds;
+using std::chrono::seconds;
+using fg::testing::ChildProcess;
+
+std::string Env(const char* name, const char* fallback) {
+  const char* v = std::getenv(name);
+  return v != nullptr && *v != '\0' ? v : fallback;
+}
+
+int DomainFor(int test_index) {
+  static const int base = [] {
+    const char* v = std::getenv("FG_TEST_DOMAIN_ID");
+    if (v != nullptr && *v != '\0') return std::atoi(v);
+    return 15 + static_cast<int>(getpid() % 40) * 5;  // [15, 215)
+  }();
+  return base + test_index;
+}
+
+std::vector<std::string> ServiceArgs(int domain) {
+  return {Env("FG_SERVICE_BINARY", FG_SERVICE_BINARY), "--domain", std::to_string(domain),
+          "--workers", "1"};
+}
+
+std::vector<std::string> RobotArgs(int domain, const std::string& speed) {
+  return {Env("FG_ROBOT_SIM_BINARY", FG_ROBOT_SIM_BINARY), "--domain", std::to_string(domain),
+          "--placement", "near", "--speed", speed, "--camera-hz", "2"};
+}
+
+RobotClientOptions RobotOptions(int domain) {
+  RobotClientOptions o;
+  o.domain_id = domain;
+  return o;
+}
+
+ClientOptions PlanOptions(int domain) {
+  ClientOptions o;
+  o.domain_id = domain;
+  return o;
+}
+
+// A quick plan from the robot's current state (a few iterations: a movement to execute, not
+// necessarily a good one).
+ClientPlanReply QuickPlanFrom(PlanningClient* planner, const RobotStateInfo& state) {
+  ClientPlanRequest r;
+  r.start_dof_names = state.dof_names;
+  r.q_start = state.q;
+  r.options.max_iterations = 3;
+  r.options.time_budget_s = 60.0;
+  return planner->Plan(r, seconds(90)).get();
+}
+
+// Runs a command, returns its stdout; *status gets its exit status.
+std::string RunCommand(const std::string& command, int* status) {
+  std::string out;
+  FILE* pipe = popen(command.c_str(), "r");
+  if (pipe == nullptr) {
+    *status = -1;
+    return out;
+  }
+  char buffer[4096];
+  while (std::fgets(buffer, sizeof(buffer), pipe) != nullptr) out += buffer;
+  *status = pclose(pipe);
+  return out;
+}
+
+class RobotSimTest : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    setenv("FASTRTPS_DEFAULT_PROFILES_FILE", Env("FG_LOCALHOST_PROFILE", FG_LOCALHOST_PROFILE).c_str(), 1);
+  }
+  static void TearDownTestSuite() {
+    const int rc = std::system("fastdds shm clean >/dev/null 2>&1");  // fastdds-tools may be absent
+    (void)rc;
+  }
+};
+
+// End to end: the robot's camera cloud → the service → a plan → executed → the report. The
+// basket near the robot is grasped, lifted, with no collision, by `fluentgrasp execute`.
+TEST_F(RobotSimTest, BasketGraspExecutedSuccessfully) {
+  const int domain = DomainFor(0);
+  ChildProcess service(ServiceArgs(domain));
+  ChildProcess robot(RobotArgs(domain, "0"), /*quiet_stdout=*/true);
+  ASSERT_TRUE(service.started() && robot.started());
+
+  // The robot as a client sees it: its state and a 640 × 480 organized camera cloud.
+  {
+    RobotClient client(RobotOptions(domain));
+    ASSERT_TRUE(client.WaitForRobot(seconds(30))) << "no robot on domain " << domain;
+    ASSERT_TRUE(client.WaitForCloud(seconds(10))) << "no camera cloud";
+    const std::optional<RobotStateInfo> state = client.LatestState();
+    ASSERT_TRUE(state.has_value());
+    EXPECT_EQ(state->robot, "humanoid");
+    EXPECT_EQ(static_cast<size_t>(state->q.size()), state->dof_names.size());
+    EXPECT_FALSE(state->executing);
+    const std::optional<PointCloud> cloud = client.LatestCloud();
+    ASSERT_TRUE(cloud.has_value());
+    EXPECT_EQ(cloud->width, 640u);
+    EXPECT_EQ(cloud->height, 480u);
+    EXPECT_EQ(cloud->frame_id, "camera");
+    ASSERT_EQ(cloud->point_step, 12u);
+    ASSERT_EQ(cloud->data.size(), 640u * 480u * 12u);
+    int finite = 0;
+    for (size_t i = 0; i < cloud->data.size(); i += 12) {
+      float p[3];
+      std::memcpy(p, cloud->data.data() + i, sizeof(p));
+      finite += std::isfinite(p[0]) && std::isfinite(p[1]) && std::isfinite(p[2]);
+    }
+    EXPECT_GT(finite, 10000) << "the head camera does not see the table and the basket";
+  }
+
+  const std::string command = Env("FG_CLI_BINARY", FG_CLI_BINARY) +
+                              std::string(" execute --use-cloud --json --wait 30 --domain ") +
+                              std::to_string(domain);
+  int status = 0;
+  const std::string out = RunCommand(command, &status);
+  ASSERT_FALSE(out.empty()) << command;
+  const nlohmann::json j = nlohmann::json::parse(out, nullptr, false);
+  ASSERT_FALSE(j.is_discarded()) << out;
+  ASSERT_TRUE(j.contains("execution")) << out;
+  EXPECT_EQ(j["plan"]["status"], "success") << out;
+  EXPECT_GT(j["cloud"]["finite_points"].get<int>(), 10000) << out;
+  const nlohmann::json& e = j["execution"];
+  EXPECT_EQ(e["status"], "success") << e["message"];
+  EXPECT_TRUE(e["grasped"].get<bool>()) << e["message"];
+  EXPECT_EQ(e["collisions"].get<int>(), 0) << e["message"];
+  EXPECT_GT(e["force_closure"].get<double>(), 0.0) << e["message"];
+  EXPECT_GT(e["min_clearance_m"].get<double>(), 0.0) << e["message"];
+  EXPECT_GT(e["execution_time_s"].get<double>(), 3.0) << "the 3 s reach, the approach, the grasp and the lift";
+  EXPECT_EQ(WEXITSTATUS(status), 0) << out;
+  EXPECT_TRUE(robot.running()) << "the robot-sim died";
+}
+
+// Malformed and invalid execute requests are each answered with a failure that names the
+// problem; the robot keeps running and publishing.
+TEST_F(RobotSimTest, MalformedExecuteRequestsGetErrorReports) {
+  const int domain = DomainFor(1);
+  ChildProcess service(ServiceArgs(domain));
+  ChildProcess robot(RobotArgs(domain, "0"), /*quiet_stdout=*/true);
+  RobotClient client(RobotOptions(domain));
+  PlanningClient planner(PlanOptions(domain));
+  ASSERT_TRUE(client.WaitForRobot(seconds(30)));
+  ASSERT_TRUE(planner.WaitForService(seconds(30)));
+  const RobotStateInfo state = *client.LatestState();
+  const ClientPlanReply plan = QuickPlanFrom(&planner, state);
+  ASSERT_GT(plan.attractors.size(), 0) << plan.status_name << ": " << plan.message;
+  const ExecuteOrder good = OrderFromPlan(plan);
+
+  struct Case {
+    const char* what;
+    ExecuteOrder order;
+    const char* message;  // a part of the report's message
+  };
+  std::vector<Case> cases;
+  cases.push_back({"a NaN attractor", good, "is not finite"});
+  cases.back().order.attractors(2, 3) = std::nan("");
+  cases.push_back({"another robot", good, "is not this robot"});
+  cases.back().order.robot = "arm7";
+  cases.push_back({"a short task layout", good, "task layout has"});
+  cases.back().order.task_layout.pop_back();
+  cases.push_back({"attractors short of their layout", good, "attractors has"});
+  cases.back().order.attractors.conservativeResize(plan.attractors.rows() - 1, Eigen::NoChange);
+  cases.push_back({"a zero time step", good, "dt_s"});
+  cases.back().order.dt_s = 0.0;
+  cases.push_back({"an infinite duration", good, "duration_s"});
+  cases.back().order.duration_s = INFINITY;
+  cases.push_back({"a start far from the robot", good, "plan from the robot's state"});
+  cases.back().order.q_start[cases.back().order.q_start.size() - 1] += 1.0;
+  cases.push_back({"an unknown DoF", good, "unknown DoF"});
+  cases.back().order.dof_names[0] = "no_such_joint";
+  cases.push_back({"an unknown object", good, "target object"});
+  cases.back().order.target_object = "mug";
+
+  for (const Case& c : cases) {
+    const ExecutionResult r = client.Execute(c.order, seconds(30)).get();
+    EXPECT_EQ(r.status, ExecutionStatus::kFailed) << c.what << ": " << ToString(r.status) << " " << r.message;
+    EXPECT_NE(r.message.find(c.message), std::string::npos) << c.what << ": " << r.message;
+    EXPECT_FALSE(r.grasped) << c.what;
+    EXPECT_EQ(r.execution_time_s, 0.0) << c.what << ": the robot moved";
+  }
+  // Still alive, still publishing, still at rest.
+  std::this_thread::sleep_for(milliseconds(200));
+  const std::optional<RobotStateInfo> after = client.LatestState();
+  ASSERT_TRUE(after.has_value());
+  EXPECT_LT(after->age_s, 0.5);
+  EXPECT_FALSE(after->executing);
+  EXPECT_TRUE(robot.running());
+  EXPECT_EQ(client.pending(), 0);
+}
+
+// The robot killed while it executes (in real time) → the client reports it lost within 2 s.
+TEST_F(RobotSimTest, RobotKilledMidExecutionReportedLostWithinTwoSeconds) {
+  const int domain = DomainFor(2);
+  ChildProcess service(ServiceArgs(domain));
+  ChildProcess robot(RobotArgs(domain, "1"), /*quiet_stdout=*/true);
+  RobotClient client(RobotOptions(domain));
+  PlanningClient planner(PlanOptions(domain));
+  ASSERT_TRUE(client.WaitForRobot(seconds(30)));
+  ASSERT_TRUE(planner.WaitForService(seconds(30)));
+  const ClientPlanReply plan = QuickPlanFrom(&planner, *client.LatestState());
+  ASSERT_GT(plan.attractors.size(), 0) << plan.status_name << ": " << plan.message;
+
+  std::future<ExecutionResult> future = client.Execute(plan, seconds(60));
+  // Wait until the robot says it is executing this plan.
+  const Clock::time_point give_up = Clock::now() + seconds(5);
+  bool executing = false;
+  while (!executing && Clock::now() < give_up) {
+    const std::optional<RobotStateInfo> s = client.LatestState();
+    executing = s && s->executing;
+    std::this_thread::sleep_for(milliseconds(10));
+  }
+  ASSERT_TRUE(executing) << "the robot never reported executing";
+  ASSERT_EQ(future.wait_for(milliseconds(0)), std::future_status::timeout) << "done before the kill";
+
+  const Clock::time_point killed = Clock::now();
+  robot.Kill(SIGKILL);
+  ASSERT_EQ(future.wait_for(seconds(5)), std::future_status::ready) << "no resolution within 5 s";
+  const double lost_s = std::chrono::duration<double>(Clock::now() - killed).count();
+  const ExecutionResult r = future.get();
+  EXPECT_EQ(r.status, ExecutionStatus::kRobotLost) << ToString(r.status) << ": " << r.message;
+  EXPECT_LT(lost_s, 2.0) << r.message;
+  std::printf("robot lost reported %.0f ms after the kill: %s\n", lost_s * 1000.0, r.message.c_str());
+  // A new request finds no robot.
+  EXPECT_EQ(client.Execute(plan, seconds(5)).get().status, ExecutionStatus::kNoRobot);
+}
+
+}  // namespace
+}  // namespace fg::client
