@@ -7,6 +7,7 @@ find_package(Threads REQUIRED)
 
 set(FG_ROBOT_SIM_DIR ${CMAKE_CURRENT_LIST_DIR}/src/robot_sim)
 add_executable(fluentgrasp-robot-sim
+  ${FG_ROBOT_SIM_DIR}/camera_cloud.cc
   ${FG_ROBOT_SIM_DIR}/executor.cc
   ${FG_ROBOT_SIM_DIR}/robot_sim.cc
   ${FG_ROBOT_SIM_DIR}/robot_sim_main.cc

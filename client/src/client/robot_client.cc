@@ -4,6 +4,8 @@
 
 #include "fg/client/robot_client.h"
 
+#include "cloud_translation.h"
+
 #include <fastdds/rtps/common/WriteParams.h>
 #include <unistd.h>
 
@@ -41,7 +43,9 @@ double Ms(Clock::duration d) { return std::chrono::duration<double, std::milli>(
 
 std::atomic<int> g_robot_client_count{0};
 
-PointCloud FromWire(sensor_msgs::msg::PointCloud2* w) {
+}  // namespace
+
+PointCloud CloudFromWire(sensor_msgs::msg::PointCloud2* w) {
   PointCloud c;
   c.frame_id = w->header().frame_id();
   c.stamp_sec = w->header().stamp().sec();
@@ -56,8 +60,6 @@ PointCloud FromWire(sensor_msgs::msg::PointCloud2* w) {
   c.is_dense = w->is_dense();
   return c;
 }
-
-}  // namespace
 
 const char* ToString(ExecutionStatus status) {
   switch (status) {
@@ -427,7 +429,7 @@ void RobotClient::Impl::Take(Endpoint endpoint, dds::DataReader* reader) {
         sensor_msgs::msg::PointCloud2 w;
         if (reader->take_next_sample(&w, &info) != ReturnCode_t::RETCODE_OK) return;
         if (!info.valid_data) continue;
-        PointCloud c = FromWire(&w);
+        PointCloud c = CloudFromWire(&w);
         {
           std::lock_guard<std::mutex> lock(mutex_);
           cloud_ = std::move(c);

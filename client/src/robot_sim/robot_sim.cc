@@ -6,6 +6,8 @@
 
 #include "robot_sim.h"
 
+#include "camera_cloud.h"
+
 #include <fastdds/rtps/common/WriteParams.h>
 
 #include <algorithm>
@@ -47,15 +49,6 @@ namespace {
 // Queued requests beyond this are answered at once with a failure ("busy").
 constexpr size_t kMaxQueued = 16;
 
-void Stamp(std_msgs::msg::Header* header, const std::string& frame_id) {
-  const auto ns = std::chrono::duration_cast<std::chrono::nanoseconds>(
-                      std::chrono::system_clock::now().time_since_epoch())
-                      .count();
-  header->stamp().sec(static_cast<int32_t>(ns / 1000000000));
-  header->stamp().nanosec(static_cast<uint32_t>(ns % 1000000000));
-  header->frame_id(frame_id);
-}
-
 ExecuteOrder FromWire(const idl::ExecuteRequest& w) {
   ExecuteOrder o;
   o.request_id = w.request_id();
@@ -69,35 +62,6 @@ ExecuteOrder FromWire(const idl::ExecuteRequest& w) {
   o.q_start = w.q_start();
   o.target_object = w.target_object();
   return o;
-}
-
-// An organized cloud in the layout of a ROS 2 depth camera driver: x, y, z FLOAT32, 12 bytes a
-// point, NaN where there is no return.
-void ToWire(const perception::PointCloud& cloud, const std::string& frame_id,
-            sensor_msgs::msg::PointCloud2* w) {
-  Stamp(&w->header(), frame_id);
-  w->height(static_cast<uint32_t>(cloud.height));
-  w->width(static_cast<uint32_t>(cloud.width));
-  std::vector<sensor_msgs::msg::PointField> fields(3);
-  const char* names[3] = {"x", "y", "z"};
-  for (int i = 0; i < 3; ++i) {
-    fields[i].name(names[i]);
-    fields[i].offset(static_cast<uint32_t>(4 * i));
-    fields[i].datatype(sensor_msgs::msg::PointField_Constants::FLOAT32);
-    fields[i].count(1);
-  }
-  w->fields(std::move(fields));
-  w->is_bigendian(false);
-  w->point_step(12);
-  w->row_step(12 * static_cast<uint32_t>(cloud.width));
-  std::vector<uint8_t>& data = w->data();
-  data.resize(static_cast<size_t>(12) * cloud.points.size());
-  bool dense = true;
-  for (size_t i = 0; i < cloud.points.size(); ++i) {
-    std::memcpy(data.data() + 12 * i, cloud.points[i].data(), 12);
-    dense = dense && cloud.points[i].allFinite();
-  }
-  w->is_dense(dense);
 }
 
 // The start posture with the head turned so that the camera's optical axis (+z of the camera
@@ -383,7 +347,7 @@ void RobotSim::Impl::CameraLoop() {
       state.Update(q);
       const perception::PointCloud cloud = camera.Render(state, state.X_WB(camera_body_), &rng);
       sensor_msgs::msg::PointCloud2 wire;
-      ToWire(cloud, "camera", &wire);
+      CloudToWire(cloud, "camera", &wire);
       camera_writer_->write(&wire);
     } catch (const std::exception& e) {
       std::fprintf(stderr, "fluentgrasp-robot-sim: camera: %s\n", e.what());
