@@ -2,10 +2,12 @@
 # binary and one run. Included from bench/CMakeLists.txt; paths are relative to this file.
 # The raw baseline builds its samples with the service's and the client's own adapters, so it
 # reaches into their private headers (service/src, client/src).
-add_executable(dds_bench ${CMAKE_CURRENT_LIST_DIR}/dds_bench.cc)
+# The robot-sim's camera adapter is compiled in: the camera benchmark measures that very path.
+add_executable(dds_bench ${CMAKE_CURRENT_LIST_DIR}/dds_bench.cc
+  ${CMAKE_CURRENT_LIST_DIR}/../client/src/robot_sim/camera_cloud.cc)
 target_include_directories(dds_bench PRIVATE
   ${CMAKE_CURRENT_LIST_DIR}/../service/src ${CMAKE_CURRENT_LIST_DIR}/../client/src)
-target_link_libraries(dds_bench PRIVATE fg::service fg::client fg::planning fg::models fg::idl
+target_link_libraries(dds_bench PRIVATE fg::service fg::client fg::planning fg::perception fg::models fg::idl
   benchmark::benchmark)
 target_compile_features(dds_bench PRIVATE cxx_std_17)
 target_compile_definitions(dds_bench PRIVATE

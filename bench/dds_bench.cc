@@ -9,6 +9,12 @@
 //                      from an echo process that does nothing else.
 //   BM_FgCloudPlan     the trivial plan carrying a 640 × 480 (307,200-point) cloud, 4.9 MB.
 //   BM_RawCloud        raw Fast DDS: the same 4.9 MB cloud out, a small acknowledgement back.
+//   BM_FgCameraCloud   the robot-sim's camera path: a rendered 640 × 480 organized cloud
+//                      converted by its adapter (3.7 MB PointCloud2, 12 bytes a point) and
+//                      published on rt/fluentgrasp/camera/points with the camera QoS; the
+//                      subscriber converts it as RobotClient does and acknowledges.
+//   BM_RawCameraCloud  raw Fast DDS: the same 3.7 MB sample, prebuilt, out on a plain reliable
+//                      topic, taken as it comes, a small acknowledgement back.
 // The ratios fg / raw are the overheads the service issue bounds (≤ 1.5× round trip,
 // ≤ 2× cloud transfer).
 //
@@ -44,10 +50,14 @@
 #include <vector>
 
 #include "client/translation.h"  // the client's adapter: the request sample
+#include "client/cloud_translation.h"  // the client's camera adapter
 #include "fg/client/planning_client.h"
 #include "fg/idl/fluentgraspPubSubTypes.h"
 #include "fg/idl/sensor_msgsPubSubTypes.h"
 #include "fg/idl/wire.h"
+#include "fg/models/scenario.h"
+#include "fg/perception/depth_camera.h"
+#include "robot_sim/camera_cloud.h"  // the robot-sim's camera adapter
 #include "service/plan_job.h"  // the service's runner and adapter: the reply sample
 #include "service/scene_cache.h"
 #include "service/translation.h"
@@ -107,6 +117,17 @@ fg::idl::PlanReply ServiceReplyTo(fg::idl::PlanRequest request) {
   return reply;
 }
 
+// What the robot-sim's head camera sees of the paper's scene (basket near), rendered once.
+fg::perception::PointCloud RenderedCloud() {
+  const fg::models::Scenario s = fg::models::MakeScenario("paper-basket", "near");
+  fg::models::KinematicState state(s.model);
+  state.Update(s.q_start);
+  const fg::perception::DepthCamera camera(s.model);
+  const Eigen::Isometry3d X_WC = fg::perception::LookAt(
+      Eigen::Vector3d(0.05, 0.0, 1.35), state.X_WB(s.model.BodyIndex("handle_top")).translation());
+  return camera.Render(state, X_WC);
+}
+
 fg::idl::PlanRequest WireRequest(const fg::client::ClientPlanRequest& r, const std::string& id) {
   fg::idl::PlanRequest wire;
   fg::client::TranslateRequest(r, id, "bench", "", false, &wire);
@@ -122,6 +143,7 @@ struct RawParticipant {
   dds::Topic* pong = nullptr;
   dds::Topic* cloud = nullptr;
   dds::Topic* ack = nullptr;
+  dds::Topic* camera = nullptr;  // the robot-sim's camera topic
 
   RawParticipant() {
     auto* factory = dds::DomainParticipantFactory::get_instance();
@@ -138,6 +160,8 @@ struct RawParticipant {
     pong = participant->create_topic(kPongTopic, reply.get_type_name(), dds::TOPIC_QOS_DEFAULT);
     cloud = participant->create_topic(kCloudTopic, points.get_type_name(), dds::TOPIC_QOS_DEFAULT);
     ack = participant->create_topic(kAckTopic, progress.get_type_name(), dds::TOPIC_QOS_DEFAULT);
+    camera = participant->create_topic(fg::idl::kCameraTopic, points.get_type_name(),
+                                       dds::TOPIC_QOS_DEFAULT);
     publisher = participant->create_publisher(dds::PUBLISHER_QOS_DEFAULT);
     subscriber = participant->create_subscriber(dds::SUBSCRIBER_QOS_DEFAULT);
   }
@@ -178,6 +202,17 @@ int RunEcho() {
           params.related_sample_identity(info.sample_identity);
           pong->write(&reply, params);
         }
+      } else if (reader->get_topicdescription()->get_name() == fg::idl::kCameraTopic) {
+        // As RobotClient's camera reader: the sample into the client's cloud.
+        sensor_msgs::msg::PointCloud2 cloud;
+        while (reader->take_next_sample(&cloud, &info) == ReturnCode_t::RETCODE_OK) {
+          if (!info.valid_data) continue;
+          const fg::client::PointCloud c = fg::client::CloudFromWire(&cloud);
+          fg::idl::PlanProgress a;
+          a.request_id(c.frame_id);
+          a.iteration(static_cast<int32_t>(c.data.size()));
+          ack->write(&a);
+        }
       } else {
         sensor_msgs::msg::PointCloud2 cloud;
         while (reader->take_next_sample(&cloud, &info) == ReturnCode_t::RETCODE_OK) {
@@ -195,6 +230,9 @@ int RunEcho() {
   listener.reply = reply;
   p.Reader(p.ping, &listener);
   p.Reader(p.cloud, &listener);
+  p.subscriber->create_datareader(
+      p.camera, fg::idl::CameraReaderQos(p.subscriber->get_default_datareader_qos()), &listener,
+      dds::StatusMask::data_available());
   // Until the benchmark kills it.
   for (;;) std::this_thread::sleep_for(std::chrono::seconds(1));
 }
@@ -218,16 +256,19 @@ class RawPeer : public dds::DataReaderListener {
   RawPeer() {
     ping_ = p_.Writer(p_.ping);
     cloud_ = p_.Writer(p_.cloud);
+    camera_ = p_.publisher->create_datawriter(
+        p_.camera, fg::idl::CameraWriterQos(p_.publisher->get_default_datawriter_qos()));
     p_.Reader(p_.pong, this);
     p_.Reader(p_.ack, this);
   }
   bool WaitForEcho(std::chrono::seconds timeout) {
     const auto deadline = Clock::now() + timeout;
-    dds::PublicationMatchedStatus a, b;
+    dds::PublicationMatchedStatus a, b, c;
     while (Clock::now() < deadline) {
       ping_->get_publication_matched_status(a);
       cloud_->get_publication_matched_status(b);
-      if (a.current_count > 0 && b.current_count > 0) {
+      camera_->get_publication_matched_status(c);
+      if (a.current_count > 0 && b.current_count > 0 && c.current_count > 0) {
         std::this_thread::sleep_for(std::chrono::milliseconds(500));  // the echo's writers too
         return true;
       }
@@ -240,6 +281,13 @@ class RawPeer : public dds::DataReaderListener {
   }
   void Cloud(sensor_msgs::msg::PointCloud2* cloud) {
     Exchange([&] { cloud_->write(cloud); });
+  }
+  // The robot-sim's camera path: its adapter, then its writer.
+  void Camera(const fg::perception::PointCloud& cloud, sensor_msgs::msg::PointCloud2* wire) {
+    Exchange([&] {
+      fg::robot_sim::CloudToWire(cloud, "camera", wire);
+      camera_->write(wire);
+    });
   }
 
   void on_data_available(dds::DataReader* reader) override {
@@ -276,6 +324,7 @@ class RawPeer : public dds::DataReaderListener {
   RawParticipant p_;
   dds::DataWriter* ping_ = nullptr;
   dds::DataWriter* cloud_ = nullptr;
+  dds::DataWriter* camera_ = nullptr;
   std::mutex mutex_;
   std::condition_variable cv_;
   int arrived_ = 0;
@@ -352,6 +401,26 @@ void BM_RawCloud(benchmark::State& state) {
 }
 BENCHMARK(BM_RawCloud)->Unit(benchmark::kMillisecond)->UseRealTime();
 
+const fg::perception::PointCloud* g_rendered = nullptr;
+
+void BM_FgCameraCloud(benchmark::State& state) {
+  sensor_msgs::msg::PointCloud2 wire;
+  for (auto _ : state) g_raw->Camera(*g_rendered, &wire);
+  state.counters["finite_points"] = fg::perception::CountFinite(*g_rendered);
+  state.SetBytesProcessed(static_cast<int64_t>(state.iterations()) *
+                          static_cast<int64_t>(wire.data().size()));
+}
+BENCHMARK(BM_FgCameraCloud)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+void BM_RawCameraCloud(benchmark::State& state) {
+  sensor_msgs::msg::PointCloud2 wire;
+  fg::robot_sim::CloudToWire(*g_rendered, "camera", &wire);  // the same bytes, built once
+  for (auto _ : state) g_raw->Cloud(&wire);
+  state.SetBytesProcessed(static_cast<int64_t>(state.iterations()) *
+                          static_cast<int64_t>(wire.data().size()));
+}
+BENCHMARK(BM_RawCameraCloud)->Unit(benchmark::kMillisecond)->UseRealTime();
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -396,6 +465,8 @@ int main(int argc, char** argv) {
         std::printf("\n");
       }
       (void)warm;
+      const fg::perception::PointCloud rendered = RenderedCloud();
+      g_rendered = &rendered;
       g_client = &client;
       g_raw = &raw;
       benchmark::Initialize(&argc, argv);
