@@ -10,24 +10,24 @@
 int main(int argc, char** argv) {
   CLI::App app{"fluentgrasp — grasp-and-reach motion planning (Gienger et al., Humanoids 2008)"};
   app.require_subcommand(1);
+  fg::cli::ExecuteCommand execute;
+  fg::cli::AddExecuteCommand(&app, &execute);
   fg::cli::ModelsCommand models;
   fg::cli::AddModelsCommand(&app, &models);
   fg::cli::PlanCommand plan;
   fg::cli::AddPlanCommand(&app, &plan);
   fg::cli::PerceiveCommand perceive;
   fg::cli::AddPerceiveCommand(&app, &perceive);
-  fg::cli::ExecuteCommand execute;
-  fg::cli::AddExecuteCommand(&app, &execute);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
     return app.exit(e);
   }
   try {
+    if (app.got_subcommand("execute")) return fg::cli::RunExecute(execute);
     if (app.got_subcommand("models")) return fg::cli::RunModels(models);
     if (app.got_subcommand("plan")) return fg::cli::RunPlan(plan);
     if (app.got_subcommand("perceive")) return fg::cli::RunPerceive(perceive);
-    if (app.got_subcommand("execute")) return fg::cli::RunExecute(execute);
   } catch (const std::exception& e) {
     std::cerr << "fluentgrasp: " << e.what() << "\n";
     return 1;
