@@ -202,20 +202,42 @@ std::string Executor::Validate(const ExecuteOrder& o, const Eigen::VectorXd& q_n
   return "";
 }
 
-double Executor::PalmDistance(const Run& run, const models::KinematicState& state) const {
+models::PairDistance Executor::PalmNearest(const Run& run, const models::KinematicState& state,
+                                           bool sensor_cone) const {
   // The sensor looks out of the palm face: an object counts where the nearest point lies within
-  // kSensorHalfAngle of the palm normal (+z of the palm frame), not beside the hand's edge.
-  constexpr double kCosSensorHalfAngle = 0.5;  // 60°
+  // 60° of the palm normal (+z of the palm frame), not beside the hand's edge.
+  constexpr double kCosSensorHalfAngle = 0.5;
   const Eigen::Vector3d z_W = state.X_WB(scenario_->hand).linear().col(2);
-  double d = kInf;
+  models::PairDistance nearest;
   for (int i = 0; i < grasp_collision_->num_pairs(); ++i) {
     const models::CollisionPair& p = grasp_collision_->pair(i);
     if (p.body_a != palm_body_ || !run.target[p.body_b]) continue;
     const models::PairDistance pd = grasp_collision_->ComputeDistance(state, i);
     // n_W points from the object to the palm: an object in front of the face has n_W ≈ −z_W.
-    if (-pd.n_W.dot(z_W) >= kCosSensorHalfAngle) d = std::min(d, pd.distance_m);
+    if (sensor_cone && -pd.n_W.dot(z_W) < kCosSensorHalfAngle) continue;
+    if (pd.distance_m < nearest.distance_m) nearest = pd;
   }
-  return d;
+  return nearest;
+}
+
+double Executor::PalmDistance(const Run& run, const models::KinematicState& state) const {
+  return PalmNearest(run, state, true).distance_m;
+}
+
+bool Executor::MoveHand(Run* run, const Eigen::Vector3d& offset_W, int ramp, double finger,
+                        const std::function<bool()>& done) {
+  const Eigen::Matrix3d R_RW = run->state.X_WB(position_reference_).linear().transpose();
+  const Eigen::Vector3d offset_R = R_RW * offset_W;
+  Eigen::VectorXd r = run->x;
+  const Eigen::Vector3d start = r.segment<3>(position_row_);
+  ramp = std::max(1, ramp);
+  const int settle = static_cast<int>(std::lround(options_.settle_s / run->dt));
+  for (int i = 1; i <= ramp + settle; ++i) {
+    if (done && done()) return true;
+    r.segment<3>(position_row_) = start + (std::min(i, ramp) / static_cast<double>(ramp)) * offset_R;
+    if (!Advance(run, r, finger)) return false;
+  }
+  return true;
 }
 
 double Executor::DeepestFinger(const Run& run, const models::KinematicState& state) const {
@@ -271,6 +293,8 @@ bool Executor::Advance(Run* run, const Eigen::VectorXd& r, double finger) {
   return !run->aborted;
 }
 
+void Executor::Rest(Run* run) const { run->x = run->x_prev = run->ws.x; }
+
 ExecutionOutcome Executor::Execute(const ExecuteOrder& order, const Eigen::VectorXd& q_now,
                                    const StepCallback& on_step) {
   const models::Scenario& s = *scenario_;
@@ -325,28 +349,20 @@ ExecutionOutcome Executor::Execute(const ExecuteOrder& order, const Eigen::Vecto
   // 2. The final approach along the palm's approach axis (+z): until the sensor fires, then on
   // (a guarded move, the distance read from the sensor) until the palm touches the object.
   const Eigen::Vector3d p_palm_before = run.state.X_WB(s.hand).translation();
+  const double step_m = options_.approach_speed_m_s * run.dt;
   if (position_row_ >= 0 && options_.max_approach_m > 0.0) {
-    const Eigen::Matrix3d R_RW = run.state.X_WB(position_reference_).linear().transpose();
-    const Eigen::Vector3d axis_R = R_RW * run.state.X_WB(s.hand).linear().col(2);
-    r = run.x;
-    const Eigen::Vector3d start = r.segment<3>(position_row_);
-    const double step = options_.approach_speed_m_s * run.dt;
-    const int settle = static_cast<int>(std::lround(options_.settle_s / run.dt));
-    double commanded = 0.0;
-    for (int after = 0; after <= settle;) {
+    const Eigen::Vector3d axis_W = run.state.X_WB(s.hand).linear().col(2);
+    const auto palm_contact = [&] {
       const double palm = PalmDistance(run, run.state);
       if (palm <= options_.proximity_m && !run.out.proximity_fired) {
         run.out.proximity_fired = true;
         run.out.palm_distance_m = palm;  // when the sensor fired
       }
-      if (palm <= options_.contact_tolerance_m) break;  // palm contact
-      if (commanded < options_.max_approach_m) {
-        commanded = std::min(options_.max_approach_m, commanded + step);
-      } else {
-        ++after;  // the commanded end reached: let the dynamics settle
-      }
-      r.segment<3>(position_row_) = start + commanded * axis_R;
-      if (!Advance(&run, r)) return finish("stopped during the final approach");
+      return palm <= options_.contact_tolerance_m;
+    };
+    const int ramp = static_cast<int>(std::ceil(options_.max_approach_m / step_m));
+    if (!MoveHand(&run, options_.max_approach_m * axis_W, ramp, kNoFinger, palm_contact)) {
+      return finish("stopped during the final approach");
     }
   }
   run.out.approach_m = (run.state.X_WB(s.hand).translation() - p_palm_before).norm();
@@ -362,28 +378,11 @@ ExecutionOutcome Executor::Execute(const ExecuteOrder& order, const Eigen::Vecto
   // fingers and thumb, which close from opposite edges, meet around it.
   if (options_.centre_on_palm && position_row_ >= 0 && palm_contact <= options_.contact_tolerance_m) {
     const Eigen::Isometry3d& X_WP = run.state.X_WB(s.hand);
-    double offset_m = 0.0;
-    double nearest = kInf;
-    for (int i = 0; i < grasp_collision_->num_pairs(); ++i) {
-      const models::CollisionPair& p = grasp_collision_->pair(i);
-      if (p.body_a != palm_body_ || !run.target[p.body_b]) continue;
-      const models::PairDistance pd = grasp_collision_->ComputeDistance(run.state, i);
-      if (pd.distance_m < nearest) {
-        nearest = pd.distance_m;
-        offset_m = (X_WP.inverse() * pd.p_A_W).x();
-      }
-    }
-    const Eigen::Matrix3d R_RW = run.state.X_WB(position_reference_).linear().transpose();
-    const Eigen::Vector3d slide_R = R_RW * (offset_m * X_WP.linear().col(0));
-    run.x = run.x_prev = run.ws.x;  // from rest where the approach stopped
-    r = run.x;
-    const Eigen::Vector3d start = r.segment<3>(position_row_);
-    const int N = std::max(1, static_cast<int>(std::ceil(std::abs(offset_m) /
-                                                         (options_.approach_speed_m_s * run.dt))));
-    const int settle = static_cast<int>(std::lround(options_.settle_s / run.dt));
-    for (int i = 1; i <= N + settle; ++i) {
-      r.segment<3>(position_row_) = start + (std::min(i, N) / static_cast<double>(N)) * slide_R;
-      if (!Advance(&run, r)) return finish("stopped while centring the object on the palm");
+    const double offset_m = (X_WP.inverse() * PalmNearest(run, run.state, false).p_A_W).x();
+    Rest(&run);  // from where the approach stopped
+    const int ramp = static_cast<int>(std::ceil(std::abs(offset_m) / step_m));
+    if (!MoveHand(&run, offset_m * X_WP.linear().col(0), ramp, kNoFinger, nullptr)) {
+      return finish("stopped while centring the object on the palm");
     }
     run.out.centred_m = offset_m;
   }
@@ -391,8 +390,7 @@ ExecutionOutcome Executor::Execute(const ExecuteOrder& order, const Eigen::Vecto
   // 3. Close the coupled fingers until a segment touches: the next angle would make one
   // penetrate beyond the tolerance, or the limit (as the grasp sampler does). The arm holds.
   run.grasping = true;
-  // Stop: the commanded task state is where the robot is, at rest.
-  run.x = run.x_prev = run.ws.x;
+  Rest(&run);
   r = run.x;
   double finger = run.q[finger_dof_];
   const double upper = m.dof(finger_dof_).upper;
@@ -446,15 +444,9 @@ ExecutionOutcome Executor::Execute(const ExecuteOrder& order, const Eigen::Vecto
   run.attached = true;
   const Eigen::Vector3d p_palm_grasp = run.state.X_WB(s.hand).translation();
   if (position_row_ >= 0 && options_.lift_m > 0.0) {
-    const Eigen::Matrix3d R_RW = run.state.X_WB(position_reference_).linear().transpose();
-    const Eigen::Vector3d lift_R = R_RW * Eigen::Vector3d(0.0, 0.0, options_.lift_m);
-    r = run.x;
-    const Eigen::Vector3d start = r.segment<3>(position_row_);
-    const int N = std::max(1, static_cast<int>(std::lround(options_.lift_duration_s / run.dt)));
-    const int settle = static_cast<int>(std::lround(options_.settle_s / run.dt));
-    for (int i = 1; i <= N + settle; ++i) {
-      r.segment<3>(position_row_) = start + (std::min(i, N) / static_cast<double>(N)) * lift_R;
-      if (!Advance(&run, r, finger)) return finish("stopped during the lift");
+    const int ramp = static_cast<int>(std::lround(options_.lift_duration_s / run.dt));
+    if (!MoveHand(&run, Eigen::Vector3d(0.0, 0.0, options_.lift_m), ramp, finger, nullptr)) {
+      return finish("stopped during the lift");
     }
   }
   run.out.lifted_m = run.state.X_WB(s.hand).translation().z() - p_palm_grasp.z();

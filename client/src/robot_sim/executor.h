@@ -125,7 +125,18 @@ class Executor {
   bool Advance(Run* run, const Eigen::VectorXd& r, double finger = kNoFinger);
   // The watched pairs at the run's state: clearance and contact events.
   void Track(Run* run) const;
-  // Palm to the target bodies at `state` (the proximity sensor) [m].
+  // Moves the hand's position attractor by offset_W (world frame) in a straight line over `ramp`
+  // steps, then holds it for settle_s; `done`, checked before each step, ends it early. Returns
+  // false if the callback aborted.
+  bool MoveHand(Run* run, const Eigen::Vector3d& offset_W, int ramp, double finger,
+                const std::function<bool()>& done);
+  // Stops the attractor dynamics: the commanded task state is where the robot is, at rest.
+  void Rest(Run* run) const;
+  // The palm's nearest point to the target bodies at `state`; with `sensor_cone` only those in
+  // front of the palm face (what the proximity sensor sees).
+  models::PairDistance PalmNearest(const Run& run, const models::KinematicState& state,
+                                   bool sensor_cone) const;
+  // Palm to the target bodies at `state` as the proximity sensor reads it [m].
   double PalmDistance(const Run& run, const models::KinematicState& state) const;
   // The deepest finger segment (not the palm) against the target bodies at `state` [m].
   double DeepestFinger(const Run& run, const models::KinematicState& state) const;
