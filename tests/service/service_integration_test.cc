@@ -25,6 +25,7 @@
 #include <thread>
 #include <vector>
 
+#include "child_process.h"
 #include "fg/client/planning_client.h"
 
 namespace fg::client {
@@ -55,63 +56,12 @@ int DomainFor(int test_index) {
   return base + test_index;
 }
 
-// One fluentgrasp-service child process.
-class ServiceProcess {
+// One fluentgrasp-service child process (killed at the end of the test if it still runs).
+class ServiceProcess : public fg::testing::ChildProcess {
  public:
-  ServiceProcess(int domain, int workers, int queue) {
-    const std::vector<std::string> args = {
-        ServiceBinary(),         "--domain", std::to_string(domain), "--workers",
-        std::to_string(workers), "--queue",  std::to_string(queue)};
-    pid_ = fork();
-    if (pid_ == 0) {
-      std::vector<char*> argv;
-      for (const std::string& a : args) argv.push_back(const_cast<char*>(a.c_str()));
-      argv.push_back(nullptr);
-      execv(argv[0], argv.data());
-      _exit(127);
-    }
-  }
-  ~ServiceProcess() {
-    if (running()) Kill(SIGKILL);
-  }
-  ServiceProcess(const ServiceProcess&) = delete;
-  ServiceProcess& operator=(const ServiceProcess&) = delete;
-
-  bool started() const { return pid_ > 0; }
-  bool running() const { return pid_ > 0 && !reaped_; }
-  pid_t pid() const { return pid_; }
-
-  void Signal(int signal) { ::kill(pid_, signal); }
-  // Sends `signal`, waits up to `timeout` for the exit; SIGKILL if it did not go. Returns the
-  // wait status.
-  int Kill(int signal, milliseconds timeout = milliseconds(10000)) {
-    Signal(signal);
-    return Wait(timeout);
-  }
-  int Wait(milliseconds timeout) {
-    const Clock::time_point deadline = Clock::now() + timeout;
-    while (!reaped_) {
-      const pid_t r = waitpid(pid_, &status_, WNOHANG);
-      if (r == pid_) {
-        reaped_ = true;
-        break;
-      }
-      if (Clock::now() > deadline) {
-        ::kill(pid_, SIGKILL);
-        waitpid(pid_, &status_, 0);
-        reaped_ = true;
-        status_ = -1;
-        break;
-      }
-      std::this_thread::sleep_for(milliseconds(10));
-    }
-    return status_;
-  }
-
- private:
-  pid_t pid_ = -1;
-  bool reaped_ = false;
-  int status_ = 0;
+  ServiceProcess(int domain, int workers, int queue)
+      : ChildProcess({ServiceBinary(), "--domain", std::to_string(domain), "--workers",
+                      std::to_string(workers), "--queue", std::to_string(queue)}) {}
 };
 
 // Cleans the SHM segments left by killed processes once all tests ran.
