@@ -5,12 +5,15 @@
 
 #include "cli_execute.h"
 
+#include <unistd.h>
+
 #include <chrono>
 #include <cmath>
 #include <cstdlib>
 #include <cstring>
 #include <iostream>
 #include <nlohmann/json.hpp>
+#include <sstream>
 
 #include "fg/client/planning_client.h"
 #include "fg/client/robot_client.h"
@@ -23,6 +26,12 @@ namespace {
 using std::chrono::milliseconds;
 
 milliseconds Ms(double s) { return milliseconds(static_cast<long long>(s * 1000.0)); }
+
+std::string Seconds(double s) {
+  std::ostringstream out;
+  out << s << " s";
+  return out.str();
+}
 
 int CountFinite(const client::PointCloud& c) {
   int n = 0;
@@ -149,22 +158,24 @@ int RunExecute(const ExecuteCommand& o) {
   client::RobotClientOptions robot_options;
   robot_options.domain_id = o.domain;
   robot_options.profile_file = o.profile;
-  robot_options.name = "fluentgrasp-cli-robot";
+  // Names (and so request ids) unique per run: several CLIs may share a robot and a service.
+  const std::string name = "fluentgrasp-cli-" + std::to_string(getpid());
+  robot_options.name = name;
   robot_options.subscribe_camera = o.use_cloud;
   client::RobotClient robot(robot_options);
   client::ClientOptions plan_options;
   plan_options.domain_id = o.domain;
   plan_options.profile_file = o.profile;
-  plan_options.name = "fluentgrasp-cli";
+  plan_options.name = name;
   client::PlanningClient planner(plan_options);
 
   if (!robot.WaitForRobot(Ms(o.wait_s))) {
     return fail("robot", "no fluentgrasp-robot-sim answered on DDS domain " + std::to_string(o.domain) +
-                             " within " + std::to_string(o.wait_s) + " s");
+                             " within " + Seconds(o.wait_s));
   }
   if (!planner.WaitForService(Ms(o.wait_s))) {
     return fail("service", "no fluentgrasp-service answered on DDS domain " + std::to_string(o.domain) +
-                               " within " + std::to_string(o.wait_s) + " s");
+                               " within " + Seconds(o.wait_s));
   }
   const std::optional<client::RobotStateInfo> state = robot.LatestState();
   if (!state) return fail("robot", "the robot's state is gone");
@@ -179,8 +190,8 @@ int RunExecute(const ExecuteCommand& o) {
   if (o.approach != "service") ApproachTarget(o, &request);
   if (o.use_cloud) {
     if (!robot.LatestCloud() && !robot.WaitForCloud(Ms(o.wait_s))) {
-      return fail("camera", "no camera cloud from the robot within " + std::to_string(o.wait_s) +
-                                " s (is its --camera-hz 0?)");
+      return fail("camera", "no camera cloud from the robot within " + Seconds(o.wait_s) +
+                                " (is its --camera-hz 0?)");
     }
     request.cloud = robot.LatestCloud();
     out["cloud"] = {{"width", request.cloud->width},

@@ -369,8 +369,10 @@ ExecutionOutcome Executor::Execute(const ExecuteOrder& order, const Eigen::Vecto
   const double palm_contact = PalmDistance(run, run.state);
   if (!run.out.proximity_fired) {
     run.out.palm_distance_m = palm_contact;
-    return finish("the palm proximity sensor did not see the object: the palm stopped " +
-                  Mm(palm_contact) + " from it after a final approach of " + Mm(run.out.approach_m));
+    return finish("the palm proximity sensor did not see the object" +
+                  (std::isfinite(palm_contact) ? ": the palm stopped " + Mm(palm_contact) + " from it"
+                                               : std::string(": nothing in front of the palm")) +
+                  " after a final approach of " + Mm(run.out.approach_m));
   }
 
   // 2b. Centre the object on the palm: the palm feels where it touches (the nearest point on its
