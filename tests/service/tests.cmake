@@ -17,6 +17,12 @@ add_test(NAME service_integration_test COMMAND service_integration_test)
 set_tests_properties(service_integration_test PROPERTIES TIMEOUT 900 RUN_SERIAL TRUE
   LABELS "integration;dds")
 
+# The robot-sim's Executor alone (its source compiled in: it is part of the executable, not of
+# a library).
+fg_add_test(executor_test ${CMAKE_CURRENT_LIST_DIR}/../robot_sim/executor_test.cc fg::planning fg::models)
+target_sources(executor_test PRIVATE ${CMAKE_CURRENT_LIST_DIR}/../../client/src/robot_sim/executor.cc)
+target_include_directories(executor_test PRIVATE ${CMAKE_CURRENT_LIST_DIR}/../../client/src/robot_sim)
+
 # fluentgrasp-robot-sim with the service, fg::client's RobotClient and `fluentgrasp execute`.
 find_package(nlohmann_json 3 REQUIRED)
 add_executable(robot_sim_test ${CMAKE_CURRENT_LIST_DIR}/robot_sim_test.cc)

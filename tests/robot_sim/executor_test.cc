@@ -1,0 +1,124 @@
+// The robot-sim's Executor without DDS: it runs a plan through the very rollout the planner
+// optimized (the same joint trajectory, step for step), counts collisions, and rejects bad
+// orders without moving.
+
+#include "executor.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <limits>
+#include <memory>
+
+#include "fg/planning/planner.h"
+
+namespace fg::robot_sim {
+namespace {
+
+std::shared_ptr<const models::Scenario> Near() {
+  static const auto s = std::make_shared<const models::Scenario>(models::MakeScenario("paper-basket", "near"));
+  return s;
+}
+
+// The reference problem planned a few iterations, as an order.
+ExecuteOrder PlannedOrder(planning::PlanResult* plan) {
+  planning::PlannerOptions options;
+  options.max_iterations = 5;
+  *plan = planning::Plan(planning::MakeHandleTargetProblem(Near()), options);
+  ExecuteOrder o;
+  o.request_id = "test";
+  o.task_layout = plan->task_layout;
+  o.num_attractors = static_cast<int>(plan->attractors.cols());
+  o.dt_s = plan->dt_s;
+  o.duration_s = plan->dt_s * (plan->q_trajectory.cols() - 1);
+  o.attractors.assign(plan->attractors.data(), plan->attractors.data() + plan->attractors.size());
+  return o;
+}
+
+TEST(ExecutorTest, ReachFollowsThePlannersRolloutStepForStep) {
+  planning::PlanResult plan;
+  const ExecuteOrder order = PlannedOrder(&plan);
+  ASSERT_GT(plan.q_trajectory.cols(), 2) << plan.message;
+  ExecutorOptions options;
+  options.sensor_armed_from = 1.0;  // the reach runs to its end
+  Executor executor(Near(), options);
+  const int T = static_cast<int>(plan.q_trajectory.cols()) - 1;
+  int t = 0;
+  double worst = 0.0;
+  executor.Execute(order, Near()->q_start, [&](const Eigen::VectorXd& q, const Eigen::VectorXd&) {
+    ++t;
+    if (t <= T) worst = std::max(worst, (q - plan.q_trajectory.col(t)).cwiseAbs().maxCoeff());
+    return true;
+  });
+  ASSERT_GE(t, T) << "the execution stopped before the end of the reach";
+  EXPECT_LT(worst, 1e-9) << "the executed q_t differ from the planner's rollout by " << worst;
+}
+
+TEST(ExecutorTest, AReachIntoTheTableIsCountedAsCollisionsAndFails) {
+  planning::PlanResult plan;
+  ExecuteOrder order = PlannedOrder(&plan);
+  // Every attractor's hand position 40 cm lower, in the basket's frame (z up): into the table.
+  const int z = Near()->task.offset(Near()->task.FindElement("hand_position")) + 2;
+  const int d = static_cast<int>(order.task_layout.size());
+  for (int k = 0; k < order.num_attractors; ++k) order.attractors[k * d + z] -= 0.40;
+  Executor executor(Near());
+  const ExecutionOutcome out =
+      executor.Execute(order, Near()->q_start, [](const Eigen::VectorXd&, const Eigen::VectorXd&) { return true; });
+  EXPECT_FALSE(out.success) << out.message;
+  EXPECT_FALSE(out.grasped) << out.message;
+  EXPECT_GT(out.collisions, 0) << out.message;
+  EXPECT_LT(out.min_clearance_m, 0.0) << out.min_clearance_pair;
+  EXPECT_GT(out.max_penetration_m, 0.0);
+  EXPECT_GT(out.steps, 0);
+}
+
+TEST(ExecutorTest, InvalidOrdersAreRejectedWithoutMoving) {
+  planning::PlanResult plan;
+  const ExecuteOrder good = PlannedOrder(&plan);
+  Executor executor(Near());
+  EXPECT_EQ(executor.robot(), "humanoid");
+  EXPECT_EQ(executor.Validate(good, Near()->q_start), "");
+  ExecuteOrder bad = good;
+  bad.attractors[7] = std::numeric_limits<double>::quiet_NaN();
+  EXPECT_NE(executor.Validate(bad, Near()->q_start).find("attractor value 7"), std::string::npos);
+  bad = good;
+  bad.num_attractors = 0;
+  EXPECT_NE(executor.Validate(bad, Near()->q_start).find("num_attractors 0"), std::string::npos);
+  bad = good;
+  bad.request_id.clear();
+  EXPECT_EQ(executor.Validate(bad, Near()->q_start), "request_id is empty");
+  bad = good;
+  bad.task_layout[0] = "elbow.x";
+  EXPECT_NE(executor.Validate(bad, Near()->q_start).find("\"elbow.x\""), std::string::npos);
+  bad = good;
+  bad.target_object = "handle_top";  // known: accepted
+  EXPECT_EQ(executor.Validate(bad, Near()->q_start), "");
+
+  int steps = 0;
+  bad.dt_s = -0.01;
+  const ExecutionOutcome out = executor.Execute(bad, Near()->q_start, [&](const Eigen::VectorXd&, const Eigen::VectorXd&) {
+    ++steps;
+    return true;
+  });
+  EXPECT_FALSE(out.success);
+  EXPECT_NE(out.message.find("dt_s"), std::string::npos) << out.message;
+  EXPECT_EQ(steps, 0);
+  EXPECT_EQ(out.final_q, Near()->q_start);
+}
+
+TEST(ExecutorTest, AbortingStopsTheExecution) {
+  planning::PlanResult plan;
+  const ExecuteOrder order = PlannedOrder(&plan);
+  Executor executor(Near());
+  int steps = 0;
+  const ExecutionOutcome out = executor.Execute(order, Near()->q_start, [&](const Eigen::VectorXd&, const Eigen::VectorXd&) {
+    return ++steps < 10;
+  });
+  EXPECT_EQ(steps, 10);
+  EXPECT_EQ(out.steps, 10);
+  EXPECT_FALSE(out.success);
+  EXPECT_NE(out.message.find("stopped"), std::string::npos) << out.message;
+}
+
+}  // namespace
+}  // namespace fg::robot_sim
