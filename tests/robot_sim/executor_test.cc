@@ -91,6 +91,9 @@ TEST(ExecutorTest, InvalidOrdersAreRejectedWithoutMoving) {
   bad.task_layout[0] = "elbow.x";
   EXPECT_NE(executor.Validate(bad, Near()->q_start).find("\"elbow.x\""), std::string::npos);
   bad = good;
+  bad.dt_s = 1e-9;  // 3e9 steps: refused, not run
+  EXPECT_NE(executor.Validate(bad, Near()->q_start).find("steps, more than 60000"), std::string::npos);
+  bad = good;
   bad.target_object = "handle_top";  // known: accepted
   EXPECT_EQ(executor.Validate(bad, Near()->q_start), "");
 

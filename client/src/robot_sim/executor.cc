@@ -12,6 +12,8 @@ namespace fg::robot_sim {
 namespace {
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
+// A movement of more steps is refused (60 s at 1 kHz): it would hold the robot for too long.
+constexpr long kMaxSteps = 60000;
 
 std::string Mm(double m) {
   std::ostringstream s;
@@ -162,7 +164,11 @@ std::string Executor::Validate(const ExecuteOrder& o, const Eigen::VectorXd& q_n
   if (!(o.duration_s > 0.0 && o.duration_s <= 60.0)) {
     return "duration_s " + std::to_string(o.duration_s) + " is outside (0, 60]";
   }
-  if (std::lround(o.duration_s / o.dt_s) < 1) return "duration_s is less than one step of dt_s";
+  const long steps = std::lround(o.duration_s / o.dt_s);
+  if (steps < 1) return "duration_s is less than one step of dt_s";
+  if (steps > kMaxSteps) {
+    return "duration_s / dt_s = " + std::to_string(steps) + " steps, more than " + std::to_string(kMaxSteps);
+  }
   const size_t expected = layout.size() * static_cast<size_t>(o.num_attractors);
   if (o.attractors.size() != expected) {
     return "attractors has " + std::to_string(o.attractors.size()) + " values, expected d × K = " +
