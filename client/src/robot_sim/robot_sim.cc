@@ -381,10 +381,15 @@ int RobotSim::Impl::Run(const std::atomic<bool>& stop) {
       Report(r, busy, 0.0);
     }
     if (!job) {
-      PublishState(q, zero, "");
-      next += period;
-      std::this_thread::sleep_until(next);
-      if (next < Clock::now()) next = Clock::now();
+      // Idle: the state at the control rate; a request (or the stop flag, every 50 ms) wakes
+      // the loop at once, however slow the rate.
+      if (Clock::now() >= next) {
+        PublishState(q, zero, "");
+        next = std::max(next + period, Clock::now());
+      }
+      std::unique_lock<std::mutex> lock(mutex_);
+      changed_.wait_until(lock, std::min(next, Clock::now() + std::chrono::milliseconds(50)),
+                          [this] { return !queue_.empty() || !rejected_.empty(); });
       continue;
     }
     const Clock::time_point start = Clock::now();
