@@ -5,10 +5,13 @@
 #include <iostream>
 
 #include "cli.h"
+#include "cli_execute.h"
 
 int main(int argc, char** argv) {
   CLI::App app{"fluentgrasp — grasp-and-reach motion planning (Gienger et al., Humanoids 2008)"};
   app.require_subcommand(1);
+  fg::cli::ExecuteCommand execute;
+  fg::cli::AddExecuteCommand(&app, &execute);
   fg::cli::ModelsCommand models;
   fg::cli::AddModelsCommand(&app, &models);
   fg::cli::PlanCommand plan;
@@ -23,6 +26,7 @@ int main(int argc, char** argv) {
     return app.exit(e);
   }
   try {
+    if (app.got_subcommand("execute")) return fg::cli::RunExecute(execute);
     if (app.got_subcommand("models")) return fg::cli::RunModels(models);
     if (app.got_subcommand("plan")) return fg::cli::RunPlan(plan);
     if (app.got_subcommand("perceive")) return fg::cli::RunPerceive(perceive);
