@@ -44,7 +44,7 @@ int CountFinite(const client::PointCloud& c) {
 }
 
 nlohmann::json PlanJson(const client::ClientPlanReply& r) {
-  return {{"status", r.status_name.empty() ? client::ToString(r.status) : r.status_name},
+  nlohmann::json out = {{"status", r.status_name.empty() ? client::ToString(r.status) : r.status_name},
           {"message", r.message},
           {"service_id", r.service_id},
           {"iterations", r.iterations},
@@ -53,6 +53,13 @@ nlohmann::json PlanJson(const client::ClientPlanReply& r) {
           {"min_clearance_m", r.min_clearance_m},
           {"min_clearance_pair", r.min_clearance_pair},
           {"target_error", r.target_error}};
+  if (r.grasp.used_task_map) {
+    out["cluster"] = r.grasp.cluster;
+    out["grasp_quality"] = r.grasp.grasp_quality;
+    out["force_closure"] = r.grasp.force_closure;
+    out["taskmap_cache_hit"] = r.grasp.taskmap_cache_hit;
+  }
+  return out;
 }
 
 nlohmann::json ExecutionJson(const client::ExecutionResult& r) {
@@ -67,54 +74,6 @@ nlohmann::json ExecutionJson(const client::ExecutionResult& r) {
           {"force_closure", r.force_closure},
           {"execution_time_s", r.execution_time_s},
           {"round_trip_ms", r.round_trip_ms}};
-}
-
-// The scenario's reference grasp of the top bar's centre (planning::MakeHandleTargetProblem:
-// the palm 3.5 cm in front of the bar's axis, its grasp axis y along the bar) as an explicit
-// target, approached as `approach` says. The reference fixes the grasp axis and leaves the
-// palm's facing free: from the hanging start posture the planner reaches it with the palm
-// turned away from the bar (the back of the hand against it), where no grasp is possible. With
-// the grasp axis reversed the hanging hand arrives with its palm toward the bar:
-//  - "below": the palm 3.5 cm below the bar's axis, facing up (5° toward the robot's front),
-//    inside the handle's arch: the inner side of the handle, as the paper grasps it near the
-//    robot; the fingers close over the bar;
-//  - "front": the palm 3.5 cm in front of the bar's axis.
-void ApproachTarget(const ExecuteCommand& o, client::ClientPlanRequest* request) {
-  auto scenario = std::make_shared<const models::Scenario>(models::MakeScenario(o.scenario, o.placement));
-  const planning::PlanningProblem p = planning::MakeHandleTargetProblem(scenario);
-  models::KinematicState state(scenario->model);
-  state.Update(scenario->q_start);
-  const Eigen::Matrix3d R_OW = state.X_WB(scenario->object).linear().transpose();
-  const std::vector<std::string> layout = scenario->task.ComponentNames();
-  const int position = scenario->task.offset(scenario->task.FindElement("hand_position"));
-  const int axis = scenario->task.offset(scenario->task.FindElement("hand_axis"));
-  // The palm's approach direction (its +z, toward the bar) in the world.
-  const double elevation = o.approach == "below" ? 85.0 * M_PI / 180.0 : 0.0;
-  const Eigen::Vector3d approach_W(std::cos(elevation), 0.0, std::sin(elevation));
-  const Eigen::Vector3d shift_O = 0.035 * R_OW * (Eigen::Vector3d::UnitX() - approach_W);
-  request->target_values = p.target;
-  request->target_weights = p.target_row_weights;
-  for (size_t i = 0; i < p.target_rows.size(); ++i) {
-    const int row = p.target_rows[i];
-    request->target_components.push_back(layout[row]);
-    double& value = request->target_values[i];
-    if (row >= position && row < position + 3) value += shift_O[row - position];
-    // The reversed axis in polar angles: azimuth φ + π, polar angle π − θ.
-    if (row == axis) value = std::atan2(-std::sin(value), -std::cos(value));
-    if (row == axis + 1) value = M_PI - value;
-  }
-  // The gaze toward the top bar's centre (its zero), as the reference's goal has it.
-  const int gaze = scenario->task.FindElement("gaze");
-  if (gaze >= 0) {
-    const int n = static_cast<int>(request->target_components.size());
-    request->target_values.conservativeResize(n + 2);
-    request->target_weights.conservativeResize(n + 2);
-    for (int i = 0; i < 2; ++i) {
-      request->target_components.push_back(layout[scenario->task.offset(gaze) + i]);
-      request->target_values[n + i] = 0.0;
-      request->target_weights[n + i] = 0.01;  // as the hand's angles: 0.1 rad weighs as 1 cm
-    }
-  }
 }
 
 }  // namespace
@@ -134,12 +93,12 @@ void AddExecuteCommand(CLI::App* app, ExecuteCommand* o) {
   cmd->add_option("--max-iterations", o->max_iterations, "Planner iteration limit")->check(CLI::Range(1, 100000));
   cmd->add_option("--timeout", o->timeout_s, "Seconds to wait for the execution report")
       ->check(CLI::Range(0.001, 3600.0));
-  cmd->add_option("--approach", o->approach,
-                  "Grasp target at the top bar: below (inside the handle, palm up), front (palm "
-                  "facing it from the robot's side), service (the service's reference target, "
-                  "which leaves the palm's facing free)")
-      ->check(CLI::IsMember({"below", "front", "service"}))
+  cmd->add_option("--goal", o->goal,
+                  "taskmap: the grasp chosen from the object's task map with the motion; fixed: the "
+                  "scenario's reference grasp")
+      ->check(CLI::IsMember({"taskmap", "fixed"}))
       ->capture_default_str();
+  cmd->add_flag("--all-clusters", o->all_clusters, "Optimize from every reachable cluster and keep the best");
   cmd->add_flag("--use-cloud", o->use_cloud, "Send the robot's latest camera cloud with the plan request");
   cmd->add_flag("--json", o->json, "Print one JSON object instead of a summary");
 }
@@ -187,7 +146,8 @@ int RunExecute(const ExecuteCommand& o) {
   request.q_start = state->q;
   request.options.time_budget_s = o.time_budget_s;
   request.options.max_iterations = o.max_iterations;
-  if (o.approach != "service") ApproachTarget(o, &request);
+  request.options.goal = o.goal;
+  request.options.all_clusters = o.all_clusters;
   if (o.use_cloud) {
     if (!robot.LatestCloud() && !robot.WaitForCloud(Ms(o.wait_s))) {
       return fail("camera", "no camera cloud from the robot within " + Seconds(o.wait_s) +

@@ -16,7 +16,8 @@ struct ExecuteCommand {
   double time_budget_s = 10.0;   // of the plan
   int max_iterations = 150;
   double timeout_s = 120.0;      // for the execution report
-  std::string approach = "below";  // "below", "front" or "service": see ApproachTarget()
+  std::string goal = "taskmap";    // "taskmap" or "fixed" (PlanRequestOptions::goal)
+  bool all_clusters = false;
   bool use_cloud = false;        // put the robot's latest camera cloud into the request
   bool json = false;
 };

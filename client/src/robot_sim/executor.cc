@@ -4,6 +4,7 @@
 #include <cmath>
 #include <filesystem>
 #include <limits>
+#include <map>
 #include <sstream>
 
 #include "fg/models/error.h"
@@ -118,6 +119,19 @@ Executor::Executor(std::shared_ptr<const models::Scenario> scenario, ExecutorOpt
     }
   }
   grasp_collision_ = std::make_unique<models::CollisionModel>(m, pairs);
+  // Each grasp pair's finger: the topmost body on its hand body's path that the coupled finger
+  // DoF moves (−1: the palm, not moved by it).
+  std::map<int, int> finger_of_root;
+  for (const models::CollisionPair& pair : pairs) {
+    int root = -1;
+    for (int b = pair.body_a; b > 0 && m.body(b).dof == finger_dof_; b = m.body(b).parent) root = b;
+    if (root >= 0 && !finger_of_root.count(root)) {
+      const int next = static_cast<int>(finger_of_root.size());
+      finger_of_root[root] = next;
+    }
+    grasp_pair_finger_.push_back(root >= 0 ? finger_of_root[root] : -1);
+  }
+  num_fingers_ = static_cast<int>(finger_of_root.size());
   for (const auto& p : s.pairs) {
     const bool hand = std::count(hand_bodies_.begin(), hand_bodies_.end(), p.body_a) > 0;
     const bool object = std::count(s.object_bodies.begin(), s.object_bodies.end(), p.body_b) > 0;
@@ -424,19 +438,54 @@ ExecutionOutcome Executor::Execute(const ExecuteOrder& order, const Eigen::Vecto
   run.out.finger_rad = finger;
 
   // 4. The contacts (hand segments within the tolerance of the object) and their force closure,
-  // in the object's frame O.
+  // in the object's frame O. The hand's coupling is adaptive (as the grasp sampler models it):
+  // a finger the coupled closing left short of the object closes on by itself until it
+  // touches, so each finger's contacts are those at its own angle. (The model has one finger
+  // coordinate: the state keeps the coupled angle.)
   const Eigen::Isometry3d X_OW = run.state.X_WB(s.object).inverse();
   std::vector<planning::GraspContact> contacts;
-  for (int i = 0; i < grasp_collision_->num_pairs(); ++i) {
-    if (!run.target[grasp_collision_->pair(i).body_b]) continue;
-    const models::PairDistance pd = grasp_collision_->ComputeDistance(run.state, i);
-    if (pd.distance_m > options_.contact_tolerance_m) continue;
-    planning::GraspContact c;
-    c.p_OC = X_OW * pd.p_B_W;
-    c.n_O = -(X_OW.linear() * pd.n_W).normalized();  // n_W points from the object to the hand
-    c.penetration_m = std::max(0.0, -pd.distance_m);
-    contacts.push_back(c);
-    run.out.contact_pairs.push_back(grasp_collision_->pair(i).name);
+  auto collect = [&](const models::KinematicState& at, int finger_group) {
+    for (int i = 0; i < grasp_collision_->num_pairs(); ++i) {
+      if (!run.target[grasp_collision_->pair(i).body_b]) continue;
+      if (grasp_pair_finger_[static_cast<size_t>(i)] != finger_group) continue;
+      const models::PairDistance pd = grasp_collision_->ComputeDistance(at, i);
+      if (pd.distance_m > options_.contact_tolerance_m) continue;
+      planning::GraspContact c;
+      c.p_OC = X_OW * pd.p_B_W;
+      c.n_O = -(X_OW.linear() * pd.n_W).normalized();  // n_W points from the object to the hand
+      c.penetration_m = std::max(0.0, -pd.distance_m);
+      contacts.push_back(c);
+      run.out.contact_pairs.push_back(grasp_collision_->pair(i).name);
+    }
+  };
+  collect(run.state, -1);  // the palm
+  for (int g = 0; g < num_fingers_; ++g) {
+    auto finger_penetrates = [&](double angle) {
+      Eigen::VectorXd q_try = run.q;
+      q_try[finger_dof_] = angle;
+      run.probe.Update(q_try);
+      double d = kInf;
+      for (int i = 0; i < grasp_collision_->num_pairs(); ++i) {
+        if (grasp_pair_finger_[static_cast<size_t>(i)] != g || !run.target[grasp_collision_->pair(i).body_b]) continue;
+        d = std::min(d, grasp_collision_->ComputeDistance(run.probe, i).distance_m);
+      }
+      return d < -options_.max_penetration_m;
+    };
+    double angle = finger;
+    while (angle < upper) {
+      const double next = std::min(upper, angle + finger_step);
+      if (finger_penetrates(next)) {
+        double lo = angle, hi = next;
+        for (int i = 0; i < 12; ++i) (finger_penetrates(0.5 * (lo + hi)) ? hi : lo) = 0.5 * (lo + hi);
+        angle = lo;
+        break;
+      }
+      angle = next;
+    }
+    Eigen::VectorXd q_finger = run.q;
+    q_finger[finger_dof_] = angle;
+    run.probe.Update(q_finger);
+    collect(run.probe, g);
   }
   run.out.contacts = static_cast<int>(contacts.size());
   const planning::GraspQuality quality = planning::EvaluateGraspQuality(contacts, options_.quality);

@@ -154,6 +154,8 @@ class Executor {
   std::vector<int> hand_bodies_;      // palm and finger segments
   // Hand bodies against object bodies (threshold 0): proximity, finger contact, grasp contacts.
   std::unique_ptr<models::CollisionModel> grasp_collision_;
+  std::vector<int> grasp_pair_finger_;  // per grasp pair: its finger, −1 for the palm
+  int num_fingers_ = 0;
   std::vector<bool> pair_is_grasp_;   // scenario pair i is hand against object
 };
 
