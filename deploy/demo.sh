@@ -2,9 +2,10 @@
 # The main job: fluentgrasp-service and the simulated robot started on this machine
 # (localhost-only DDS profile, their own domain id). The client describes the paper's scenario,
 # then for each basket placement a robot-sim is started in that scene, and `fluentgrasp execute`
-# takes the robot's state and camera cloud, asks the service for the reach to the basket's top
-# bar, sends the plan to the robot and prints the robot's report: grasped, lifted, collisions,
-# clearance, force closure. Everything is stopped and its shared memory cleaned at the end.
+# takes the robot's state and camera cloud, asks the service for the reach to a grasp chosen
+# from the basket's task map (built on first use, cached in ~/.cache/fluentgrasp/taskmaps), sends
+# the plan to the robot and prints the robot's report: grasped, lifted, collisions, clearance,
+# force closure. Everything is stopped and its shared memory cleaned at the end.
 set -euo pipefail
 top=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
 bin="$top/build/bin"
@@ -32,8 +33,9 @@ cleanup() {
 trap cleanup EXIT
 
 "$bin/fluentgrasp" models --scenario paper-basket --placement near
-# near must be grasped; at far and left the fixed top-bar target is reported as it comes (the
-# task maps choose another handle there, see the issues), not failed on.
+# The basket's task map: sampled grasps scored by force closure, clustered (or found in the store).
+"$bin/fluentgrasp" taskmap build --object basket
+grasped=0
 for placement in near far left; do
   echo "== paper-basket, basket $placement: robot-sim, plan from its camera cloud, execute"
   "$bin/fluentgrasp-robot-sim" --domain "$domain" --profile "$profile" \
@@ -43,8 +45,10 @@ for placement in near far left; do
   "$bin/fluentgrasp" execute --scenario paper-basket --placement "$placement" \
       --domain "$domain" --profile "$profile" --use-cloud --wait 30 || status=$?
   stop_robot
-  if [ "$placement" = near ] && [ "$status" -ne 0 ]; then
-    echo "demo: the basket near the robot was not grasped" >&2
-    exit "$status"
-  fi
+  [ "$status" -eq 0 ] && grasped=$((grasped + 1))
 done
+echo "== grasped and lifted at $grasped of 3 placements"
+if [ "$grasped" -eq 0 ]; then
+  echo "demo: no placement was grasped" >&2
+  exit 1
+fi

@@ -214,13 +214,14 @@ client::ClientPlanReply PlanLocal(const PlanCommand& o) {
         planning::ModelObjectTaskMapSpec(scenario->model.body(scenario->object).name);
     const planning::HandSpec hand = planning::HumanoidRightHand();
     planning::TaskMapLookup lookup;
+    const planning::TaskMapBuildOptions build_options;
     auto map = std::make_shared<const planning::TaskMap>(planning::FindOrBuildTaskMap(
         store, spec.signature, hand.name,
         [&] {
-          if (bar) std::cerr << "  building the task map of " << spec.signature << " (not in " << store.directory().string() << ")\n";
-          return planning::BuildTaskMap(hand, spec, planning::TaskMapBuildOptions{});
+          if (bar) std::cerr << "  building the task map of " << spec.signature << " (none fits in " << store.directory().string() << ")\n";
+          return planning::BuildTaskMap(hand, spec, build_options);
         },
-        &lookup));
+        &lookup, &build_options));
     if (!lookup.save.ok() && bar) std::cerr << "  warning: " << lookup.save.message << "\n";
     planning::TaskMapPlanOptions map_options;
     map_options.plan_all_clusters = o.all_clusters;

@@ -83,20 +83,6 @@ void PrintSummary(const nlohmann::json& d) {
 int Build(const TaskMapCommand& o) {
   const planning::TaskMapStore store(StoreDirectory(o));
   const planning::ObjectTaskMapSpec spec = planning::ModelObjectTaskMapSpec(o.object);
-  if (!o.force) {
-    if (auto found = store.Find(spec.signature)) {
-      const nlohmann::json d = Describe(*found, false);
-      if (o.json) {
-        nlohmann::json out = {{"status", "success"}, {"cache_hit", true}, {"path", store.PathFor(spec.signature).string()},
-                              {"build_time_ms", 0.0}, {"map", d}};
-        std::cout << out.dump() << "\n";
-      } else {
-        std::cout << "in the store already (use --force to rebuild): " << store.PathFor(spec.signature).string() << "\n";
-        PrintSummary(d);
-      }
-      return 0;
-    }
-  }
   planning::TaskMapBuildOptions options;
   options.sampler.num_samples = o.samples;
   options.sampler.max_attempts = std::max(100000, 100 * o.samples);
@@ -111,6 +97,23 @@ int Build(const TaskMapCommand& o) {
   options.clustering.min_cluster_size = o.min_cluster_size;
   options.clustering.weights.resize(6);
   options.clustering.weights << 1.0, 1.0, 1.0, o.axis_weight, o.axis_weight, o.axis_weight;
+  if (!o.force) {
+    const auto found = store.Find(spec.signature);
+    std::string stale;
+    if (found && planning::TaskMapFits(*found, options, &stale)) {
+      const nlohmann::json d = Describe(*found, false);
+      if (o.json) {
+        nlohmann::json out = {{"status", "success"}, {"cache_hit", true}, {"path", store.PathFor(spec.signature).string()},
+                              {"build_time_ms", 0.0}, {"map", d}};
+        std::cout << out.dump() << "\n";
+      } else {
+        std::cout << "in the store already (use --force to rebuild): " << store.PathFor(spec.signature).string() << "\n";
+        PrintSummary(d);
+      }
+      return 0;
+    }
+    if (found && !o.json) std::cerr << "  " << stale << "\n";
+  }
   const bool bar = o.progress && !o.json;
   const auto start = std::chrono::steady_clock::now();
   const planning::TaskMap map = planning::BuildTaskMap(

@@ -96,6 +96,15 @@ TEST(TaskMapBuilderTest, FindOrBuildCachesBySignatureAndRebuildsCorruptFiles) {
   EXPECT_FALSE(lookup.cache_hit);
   EXPECT_NE(lookup.load.message.find("another_hand"), std::string::npos) << lookup.load.message;
   EXPECT_EQ(builds, 2);
+  // A map built otherwise than asked for (another seed, here) is stale: rebuilt.
+  TaskMapBuildOptions other;
+  other.sampler.num_samples = 60;
+  other.sampler.seed = 2;
+  other.clustering.min_cluster_size = 2;
+  FindOrBuildTaskMap(store, "model:basket", HumanoidRightHand().name, build, &lookup, &other);
+  EXPECT_FALSE(lookup.cache_hit);
+  EXPECT_NE(lookup.load.message.find("seed"), std::string::npos) << lookup.load.message;
+  EXPECT_EQ(builds, 3);
   // A flipped byte in the payload: reported, rebuilt, replaced.
   const std::filesystem::path path = store.PathFor("model:basket");
   {
@@ -106,7 +115,7 @@ TEST(TaskMapBuilderTest, FindOrBuildCachesBySignatureAndRebuildsCorruptFiles) {
   FindOrBuildTaskMap(store, "model:basket", HumanoidRightHand().name, build, &lookup);
   EXPECT_FALSE(lookup.cache_hit);
   EXPECT_EQ(lookup.load.code, TaskMapStoreCode::kChecksumMismatch) << lookup.load.message;
-  EXPECT_EQ(builds, 3);
+  EXPECT_EQ(builds, 4);
   EXPECT_TRUE(store.Load("model:basket").status.ok());
   std::filesystem::remove_all(dir);
 }

@@ -39,19 +39,6 @@ constexpr size_t kHeaderCrcOffset = 28;
 
 bool IsUnit(const Eigen::Quaterniond& q) { return std::abs(q.norm() - 1.0) <= kUnitTolerance; }
 
-bool SameOptions(const GraspQualityOptions& a, const GraspQualityOptions& b) {
-  return a.friction_coefficient == b.friction_coefficient && a.num_cone_edges == b.num_cone_edges &&
-         a.torsional_friction_m == b.torsional_friction_m &&
-         a.torque_length_m == b.torque_length_m && a.torque_reference_O == b.torque_reference_O &&
-         a.boundary_tolerance == b.boundary_tolerance && a.rank_tolerance == b.rank_tolerance;
-}
-
-bool SameOptions(const ClusteringOptions& a, const ClusteringOptions& b) {
-  return a.linkage == b.linkage && a.cut_distance == b.cut_distance &&
-         a.min_cluster_size == b.min_cluster_size && a.weights.size() == b.weights.size() &&
-         a.weights == b.weights;
-}
-
 // ---------------------------------------------------------------------------------------------
 // Checksums.
 
@@ -393,6 +380,20 @@ std::string Hex32(std::uint32_t v) {
 }
 
 }  // namespace
+
+bool SameOptions(const GraspQualityOptions& a, const GraspQualityOptions& b) {
+  return a.friction_coefficient == b.friction_coefficient && a.num_cone_edges == b.num_cone_edges &&
+         a.torsional_friction_m == b.torsional_friction_m &&
+         a.torque_length_m == b.torque_length_m && a.torque_reference_O == b.torque_reference_O &&
+         a.boundary_tolerance == b.boundary_tolerance && a.rank_tolerance == b.rank_tolerance;
+}
+
+bool SameOptions(const ClusteringOptions& a, const ClusteringOptions& b) {
+  return a.linkage == b.linkage && a.cut_distance == b.cut_distance &&
+         a.min_cluster_size == b.min_cluster_size && a.weights.size() == b.weights.size() &&
+         a.weights == b.weights;
+}
+
 
 // -------------------------------------------------------------------------------------------
 // Samples, clusters, parameters.

@@ -9,6 +9,9 @@
 namespace fg::planning {
 namespace {
 
+// The sampler's hand model, recorded in the map: 1 = rigidly coupled fingers, 2 = adaptive.
+std::int64_t SamplerModel(const TaskMapBuildOptions& options) { return options.sampler.adaptive_fingers ? 2 : 1; }
+
 TaskMapHeader MakeHeader(const HandSpec& hand, const std::string& signature,
                          const GraspSamplingResult& sampling, const TaskMapBuildOptions& options) {
   TaskMapHeader header;
@@ -25,10 +28,32 @@ TaskMapHeader MakeHeader(const HandSpec& hand, const std::string& signature,
   int closures = 0;
   for (const GraspSample& s : sampling.samples) closures += s.quality.force_closure() ? 1 : 0;
   header.parameters.counters.emplace_back("force_closure", closures);
+  header.parameters.counters.emplace_back("sampler_model", SamplerModel(options));
   return header;
 }
 
+std::int64_t Counter(const TaskMap& map, const std::string& name) {
+  for (const auto& [n, v] : map.parameters().counters) {
+    if (n == name) return v;
+  }
+  return -1;
+}
+
 }  // namespace
+
+bool TaskMapFits(const TaskMap& map, const TaskMapBuildOptions& options, std::string* why) {
+  auto fail = [&](const std::string& m) {
+    if (why) *why = "the stored map of \"" + map.object_signature() + "\" was built " + m + "; rebuilt";
+    return false;
+  };
+  const TaskMapParameters& p = map.parameters();
+  if (p.seed != options.sampler.seed) return fail("with seed " + std::to_string(p.seed));
+  if (p.num_requested != options.sampler.num_samples) return fail("with " + std::to_string(p.num_requested) + " samples");
+  if (!SameOptions(p.quality, options.sampler.quality)) return fail("with other force-closure options");
+  if (!SameOptions(p.clustering, options.clustering)) return fail("with other clustering options");
+  if (Counter(map, "sampler_model") != SamplerModel(options)) return fail("by another version of the grasp sampler");
+  return true;
+}
 
 ClusteringOptions DefaultTaskMapClustering() {
   ClusteringOptions o;
@@ -114,18 +139,22 @@ std::filesystem::path DefaultTaskMapDirectory() {
 
 TaskMap FindOrBuildTaskMap(const TaskMapStore& store, const std::string& signature,
                            const std::string& hand_name, const std::function<TaskMap()>& build,
-                           TaskMapLookup* lookup) {
+                           TaskMapLookup* lookup, const TaskMapBuildOptions* expected) {
   FG_DEMAND(build != nullptr);
   TaskMapLookup local;
   TaskMapLookup& out = lookup != nullptr ? *lookup : local;
   out = TaskMapLookup{};
   TaskMapLoadResult loaded = store.Load(signature);
   out.load = loaded.status;
-  if (loaded.status.ok() && loaded.map->hand_name() == hand_name) {
+  std::string stale;
+  const bool fits = !loaded.status.ok() || expected == nullptr || TaskMapFits(*loaded.map, *expected, &stale);
+  if (loaded.status.ok() && loaded.map->hand_name() == hand_name && fits) {
     out.cache_hit = true;
     return std::move(*loaded.map);
   }
-  if (loaded.status.ok()) {
+  if (loaded.status.ok() && !fits) {
+    out.load.message = stale;
+  } else if (loaded.status.ok()) {
     out.load.message = "the stored map of \"" + signature + "\" is for hand \"" +
                        loaded.map->hand_name() + "\", not \"" + hand_name + "\"";
   }

@@ -32,9 +32,10 @@ TaskMapCache::Entry TaskMapCache::Get(const planning::ObjectTaskMapSpec& object,
   }
   try {
     planning::TaskMapLookup lookup;
+    const planning::TaskMapBuildOptions options;
     auto map = std::make_shared<const planning::TaskMap>(planning::FindOrBuildTaskMap(
-        store_, object.signature, hand.name,
-        [&] { return planning::BuildTaskMap(hand, object, planning::TaskMapBuildOptions{}); }, &lookup));
+        store_, object.signature, hand.name, [&] { return planning::BuildTaskMap(hand, object, options); },
+        &lookup, &options));
     entry.map = map;
     entry.hit = lookup.cache_hit;
     entry.build_ms = lookup.build_time_ms;

@@ -86,6 +86,10 @@ struct TaskMapParameters {
   bool operator!=(const TaskMapParameters& other) const { return !(*this == other); }
 };
 
+/// Whether two option sets give the same qualities / the same clusters (field by field).
+bool SameOptions(const GraspQualityOptions& a, const GraspQualityOptions& b);
+bool SameOptions(const ClusteringOptions& a, const ClusteringOptions& b);
+
 /// What identifies a map: the object, the hand, and how it was built.
 struct TaskMapHeader {
   std::string object_signature;  ///< any bytes, 1–1024 of them; the store's lookup key

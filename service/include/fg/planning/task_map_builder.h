@@ -83,11 +83,16 @@ struct TaskMapLookup {
   double build_time_ms = 0.0;
 };
 
-/// The store's map of `signature` if it has a trustworthy one of `hand`; otherwise `build()`,
-/// saved to the store (a save failure is reported in lookup->save, the map still returned).
+/// Whether a stored map was built as `options` would build it (seed, sample count, quality and
+/// clustering options, the sampler's hand model); `why` says what differs.
+bool TaskMapFits(const TaskMap& map, const TaskMapBuildOptions& options, std::string* why = nullptr);
+
+/// The store's map of `signature` if it has a trustworthy one of `hand` (and, with `expected`,
+/// one built as those options would build it); otherwise `build()`, saved to the store (a save
+/// failure is reported in lookup->save, the map still returned).
 /// @throws what `build` throws.
 TaskMap FindOrBuildTaskMap(const TaskMapStore& store, const std::string& signature,
                            const std::string& hand_name, const std::function<TaskMap()>& build,
-                           TaskMapLookup* lookup);
+                           TaskMapLookup* lookup, const TaskMapBuildOptions* expected = nullptr);
 
 }  // namespace fg::planning
