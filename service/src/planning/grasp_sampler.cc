@@ -89,6 +89,10 @@ struct Scene {
   /// finger DoF moves on its path), −1 for the palm and other bodies the fingers do not move.
   std::vector<int> pair_finger;
   int num_fingers = 0;
+  /// Per finger: a bound on how fast any point of it moves per radian of the coupled DoF [m]
+  /// (2 R Σ|multiplier| over its joints, R the farthest point from its root joint), so a
+  /// signed distance changes by at most this much per radian.
+  std::vector<double> finger_speed_bound;
   Eigen::Isometry3d X_PR = Eigen::Isometry3d::Identity();  // hand root in palm frame
   std::vector<Volume> volumes;
   double total_volume = 0.0;
@@ -136,6 +140,41 @@ Scene MakeScene(const HandSpec& hand, const std::string& object_urdf, const Gras
     scene.pair_finger.push_back(root >= 0 ? finger_of_root[root] : -1);
   }
   scene.num_fingers = static_cast<int>(finger_of_root.size());
+  {
+    models::KinematicState at_zero(m);
+    at_zero.Update(Eigen::VectorXd::Zero(m.num_dofs()));
+    auto extent = [](const models::Shape& s) {
+      switch (s.type) {
+        case models::ShapeType::kSphere: return s.radius;
+        case models::ShapeType::kCapsule: return s.radius + 0.5 * s.length;
+        case models::ShapeType::kCylinder: return std::hypot(s.radius, 0.5 * s.length);
+        case models::ShapeType::kBox: return 0.5 * s.box_size.norm();
+        case models::ShapeType::kMesh: {
+          double r = 0.0;
+          if (s.mesh) {
+            for (const Eigen::Vector3d& v : s.mesh->vertices) r = std::max(r, v.norm());
+          }
+          return r;
+        }
+      }
+      return 0.0;
+    };
+    scene.finger_speed_bound.assign(static_cast<size_t>(scene.num_fingers), 0.0);
+    for (const auto& [root, f] : finger_of_root) {
+      const Eigen::Vector3d o = at_zero.X_WB(root).translation();
+      double reach = 0.0, multipliers = 0.0;
+      for (int b = 1; b < m.num_bodies(); ++b) {
+        int top = -1;
+        for (int c = b; c > 0 && m.body(c).dof == scene.finger_dof; c = m.body(c).parent) top = c;
+        if (top != root) continue;
+        multipliers += std::abs(m.body(b).multiplier);
+        for (const models::Shape& s : m.body(b).collision) {
+          reach = std::max(reach, (at_zero.X_WB(b) * s.X_BS.translation() - o).norm() + extent(s));
+        }
+      }
+      scene.finger_speed_bound[static_cast<size_t>(f)] = 2.0 * reach * multipliers;
+    }
+  }
   models::KinematicState state(m);
   state.Update(Eigen::VectorXd::Zero(m.num_dofs()));
   scene.X_PR = state.X_WB(scene.palm).inverse() * state.X_WB(m.BodyIndex(kHandPrefix + hand.root_link));
@@ -199,11 +238,16 @@ std::string Attempt(const Scene& scene, const GraspSamplerOptions& o, int attemp
     }
     return d;
   };
-  // Retract along the approach axis until nothing penetrates.
+  // Retract along the approach axis until nothing penetrates. A translation by s changes every
+  // signed distance by at most s, so with the deepest penetration p no retraction shorter than
+  // p can be free: the retraction jumps by p (rounded up to whole steps), never past a free one.
   double retract = 0.0;
-  for (place(retract, 0.0); deepest(false) < 0.0; place(retract, 0.0)) {
-    retract += o.retract_step_m;
+  for (place(retract, 0.0);;) {
+    const double d = deepest(false);
+    if (d >= 0.0) break;
+    retract += o.retract_step_m * std::max(1.0, std::floor(-d / o.retract_step_m));
     if (retract > o.max_retract_m) return "no way out along the approach axis";
+    place(retract, 0.0);
   }
   // Palm contact: the palm is what touches.
   double palm_distance = std::numeric_limits<double>::infinity();
@@ -273,6 +317,25 @@ std::string Attempt(const Scene& scene, const GraspSamplerOptions& o, int attemp
     }
     previous = *distances;
     finger = next;
+    // No closing finger can penetrate beyond the tolerance before its clearance is used up at
+    // its speed bound: skip the steps in between (the same stops as stepping through them).
+    if (o.adaptive_fingers) {
+      double skip = std::numeric_limits<double>::infinity();
+      for (int g = 0; g < groups; ++g) {
+        if (!closing[static_cast<size_t>(g)]) continue;
+        const double bound = scene.finger_speed_bound[static_cast<size_t>(g)];
+        skip = bound > 0.0 ? std::min(skip, (deepest_of[static_cast<size_t>(g)] + o.max_penetration_m) / bound) : 0.0;
+      }
+      const double steps = std::floor(skip / o.finger_step_rad) - 1.0;
+      if (steps >= 1.0 && std::isfinite(steps)) {
+        const double jumped = std::min(finger + steps * o.finger_step_rad, scene.finger_upper - o.finger_step_rad);
+        if (jumped > finger) {
+          finger = jumped;
+          place(retract, finger);
+          previous = *distances;
+        }
+      }
+    }
   }
   if (!finger_contact) return "no finger contact";
   place(retract, 0.0);
