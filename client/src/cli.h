@@ -89,3 +89,18 @@ void AddTaskMapCommand(CLI::App* app, TaskMapCommand* options);
 int RunTaskMap(const TaskMapCommand& options);
 
 }  // namespace fg::cli
+
+namespace fg::cli {
+
+/// Options of `fluentgrasp status`: the live services (from their heartbeats) and robots on a
+/// DDS domain.
+struct StatusCommand {
+  int domain = 0;
+  std::string profile;
+  double wait_s = 2.0;   // listen this long for heartbeats and robot states
+  bool json = false;
+};
+void AddStatusCommand(CLI::App* app, StatusCommand* options);
+int RunStatus(const StatusCommand& options);
+
+}  // namespace fg::cli

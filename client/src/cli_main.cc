@@ -20,6 +20,8 @@ int main(int argc, char** argv) {
   fg::cli::AddPerceiveCommand(&app, &perceive);
   fg::cli::TaskMapCommand taskmap;
   fg::cli::AddTaskMapCommand(&app, &taskmap);
+  fg::cli::StatusCommand status;
+  fg::cli::AddStatusCommand(&app, &status);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -31,6 +33,7 @@ int main(int argc, char** argv) {
     if (app.got_subcommand("plan")) return fg::cli::RunPlan(plan);
     if (app.got_subcommand("perceive")) return fg::cli::RunPerceive(perceive);
     if (app.got_subcommand("taskmap")) return fg::cli::RunTaskMap(taskmap);
+    if (app.got_subcommand("status")) return fg::cli::RunStatus(status);
   } catch (const std::exception& e) {
     std::cerr << "fluentgrasp: " << e.what() << "\n";
     return 1;

@@ -1,0 +1,94 @@
+// `fluentgrasp status`: which fluentgrasp-service instances are alive on a DDS domain (their
+// heartbeats: load, queue, cached scenes and task maps) and which robots publish their state.
+
+#include <chrono>
+#include <cstdlib>
+#include <iostream>
+#include <nlohmann/json.hpp>
+#include <thread>
+
+#include "cli.h"
+#include "fg/client/planning_client.h"
+#include "fg/client/robot_client.h"
+
+namespace fg::cli {
+
+void AddStatusCommand(CLI::App* app, StatusCommand* o) {
+  CLI::App* cmd = app->add_subcommand("status", "Show the live planning services and robots on a DDS domain");
+  const char* domain = std::getenv("FG_DOMAIN_ID");
+  if (domain != nullptr) o->domain = std::atoi(domain);
+  cmd->add_option("--domain", o->domain, "DDS domain id (default $FG_DOMAIN_ID or 0)")->check(CLI::Range(0, 232));
+  cmd->add_option("--profile", o->profile, "Fast DDS XML profile file (e.g. deploy/profiles/localhost.xml)");
+  cmd->add_option("--wait", o->wait_s, "Seconds to listen for heartbeats and robot states")
+      ->capture_default_str()
+      ->check(CLI::Range(0.1, 600.0));
+  cmd->add_flag("--json", o->json, "Print one JSON object instead of a summary");
+}
+
+int RunStatus(const StatusCommand& o) {
+  client::ClientOptions plan_options;
+  plan_options.domain_id = o.domain;
+  plan_options.profile_file = o.profile;
+  plan_options.name = "fluentgrasp-status";
+  client::PlanningClient planner(plan_options);
+  client::RobotClientOptions robot_options;
+  robot_options.domain_id = o.domain;
+  robot_options.profile_file = o.profile;
+  robot_options.name = "fluentgrasp-status";
+  robot_options.subscribe_camera = false;
+  client::RobotClient robot(robot_options);
+  // Heartbeats come every 0.25 s by default; a robot's state is TRANSIENT_LOCAL.
+  const auto wait = std::chrono::milliseconds(static_cast<int>(o.wait_s * 1000));
+  planner.WaitForService(wait);
+  robot.WaitForRobot(std::chrono::milliseconds(std::min<long>(wait.count(), 1000)));
+  const std::vector<client::ServiceInfo> services = planner.Services();
+  const std::optional<client::RobotStateInfo> state = robot.LatestState();
+
+  nlohmann::json out = {{"domain", o.domain}};
+  nlohmann::json list = nlohmann::json::array();
+  for (const client::ServiceInfo& s : services) {
+    list.push_back({{"instance_id", s.instance_id},
+                    {"hostname", s.hostname},
+                    {"pid", s.pid},
+                    {"workers", s.workers},
+                    {"busy_workers", s.busy_workers},
+                    {"load", s.load},
+                    {"queue_length", s.queue_length},
+                    {"queue_capacity", s.queue_capacity},
+                    {"scenarios", s.scenarios},
+                    {"cached_maps", s.cached_maps},
+                    {"last_heard_s", s.last_heard_s}});
+  }
+  out["services"] = list;
+  if (state) {
+    out["robot"] = {{"name", state->robot},
+                    {"dofs", state->dof_names.size()},
+                    {"executing", state->executing},
+                    {"request_id", state->request_id}};
+  } else {
+    out["robot"] = nullptr;
+  }
+  out["status"] = services.empty() ? "no_service" : "success";
+  if (o.json) {
+    std::cout << out.dump() << "\n";
+  } else {
+    std::cout << "DDS domain " << o.domain << ": " << services.size() << " planning service(s)\n";
+    for (const client::ServiceInfo& s : services) {
+      std::cout << "  " << s.instance_id << " on " << s.hostname << " (pid " << s.pid << "): " << s.busy_workers << "/"
+                << s.workers << " workers busy, queue " << s.queue_length << "/" << s.queue_capacity << ", heard "
+                << s.last_heard_s << " s ago\n";
+      std::cout << "    cached:";
+      for (const std::string& m : s.cached_maps) std::cout << " " << m;
+      std::cout << (s.cached_maps.empty() ? " nothing yet" : "") << "\n";
+    }
+    if (state) {
+      std::cout << "robot " << state->robot << ": " << state->dof_names.size() << " DoF, "
+                << (state->executing ? "executing " + state->request_id : std::string("idle")) << "\n";
+    } else {
+      std::cout << "no robot state on this domain\n";
+    }
+  }
+  return services.empty() ? 1 : 0;
+}
+
+}  // namespace fg::cli
