@@ -181,6 +181,14 @@ PlanningService::Impl::Impl(ServiceOptions options) : options_(std::move(options
                           ? options_.workers
                           : std::max(1, static_cast<int>(std::thread::hardware_concurrency()));
   pool_ = std::make_unique<WorkerPool>(workers, options_.queue_capacity);
+  for (const std::string& entry : options_.preload) {
+    const size_t slash = entry.find('/');
+    FG_THROW_UNLESS(slash != std::string::npos && slash > 0 && slash + 1 < entry.size(), "preload entry \"", entry,
+                    "\" is not scenario/placement (e.g. paper-basket/near)");
+    const SceneCache::Entry scene = cache_.Get(entry.substr(0, slash), entry.substr(slash + 1), {});
+    const models::Scenario& s = *scene.scenario;
+    task_maps_.Get(planning::ModelObjectTaskMapSpec(s.model.body(s.object).name), planning::HumanoidRightHand());
+  }
   try {
     CreateEntities();
   } catch (...) {

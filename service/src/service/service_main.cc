@@ -20,6 +20,9 @@ extern "C" void OnSignal(int) { g_stop.store(true); }
 
 int main(int argc, char** argv) {
   CLI::App app{"fluentgrasp-service — plans grasp-and-reach motions for clients over DDS"};
+  // Every option can also come from a TOML file (deploy/fluentgrasp-service.toml): key = option
+  // name without the dashes; the command line wins over the file.
+  app.set_config("--config", "", "TOML configuration file (options by name, e.g. taskmap-dir = \"...\")");
   fg::service::ServiceOptions options;
   app.add_option("--domain", options.domain_id, "DDS domain id [0, 232]")->capture_default_str();
   app.add_option("--profile", options.profile_file,
@@ -38,6 +41,8 @@ int main(int argc, char** argv) {
                  "liveliness lease [s]: clients notice a dead service after about this long")
       ->capture_default_str();
   app.add_option("--instance-id", options.instance_id, "instance id (default: host-pid-random)");
+  app.add_option("--preload", options.preload,
+                 "scenes to load before serving, scenario/placement (e.g. paper-basket/near), with their task maps");
   app.add_option("--taskmap-dir", options.taskmap_directory,
                  "task-map store (default: $FLUENTGRASP_TASKMAP_DIR or ~/.cache/fluentgrasp/taskmaps)");
   app.add_flag("--verbose", options.verbose, "one line per request on stderr");

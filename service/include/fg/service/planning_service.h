@@ -9,6 +9,7 @@
 #include <atomic>
 #include <memory>
 #include <string>
+#include <vector>
 
 namespace fg::service {
 
@@ -30,6 +31,10 @@ struct ServiceOptions {
   /// The task-map store (one file per object signature); "" = $FLUENTGRASP_TASKMAP_DIR or
   /// ~/.cache/fluentgrasp/taskmaps. Maps missing from it are built on first use and saved.
   std::string taskmap_directory;
+  /// Scenes to load before serving, "scenario/placement" (e.g. "paper-basket/near"): the robot
+  /// and scene models are built and their objects' task maps loaded from the store (or built
+  /// and saved), so the first requests find them cached.
+  std::vector<std::string> preload;
 
   /// @returns false and says why if a field is out of range.
   bool IsValid(std::string* why) const;
