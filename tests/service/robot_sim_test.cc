@@ -161,6 +161,13 @@ TEST_F(RobotSimTest, BasketGraspExecutedSuccessfully) {
   ASSERT_TRUE(j.contains("execution")) << out;
   EXPECT_EQ(j["plan"]["status"], "success") << out;
   EXPECT_GE(j["plan"]["cluster"].get<int>(), 0) << out;
+  // The service perceived the camera cloud: the table top and the basket where the model has it.
+  ASSERT_TRUE(j["plan"].contains("perception")) << out;
+  const nlohmann::json& p = j["plan"]["perception"];
+  EXPECT_EQ(p["status"], "success") << p["message"];
+  EXPECT_NEAR(p["table_height_m"].get<double>(), 0.60, 0.01) << p["message"];
+  EXPECT_TRUE(p["target_found"].get<bool>()) << p["message"];
+  EXPECT_LT(p["target_offset_m"].get<double>(), 0.03) << p["message"];
   EXPECT_TRUE(j["plan"]["force_closure"].get<bool>()) << out;
   EXPECT_GT(j["cloud"]["finite_points"].get<int>(), 10000) << out;
   const nlohmann::json& e = j["execution"];

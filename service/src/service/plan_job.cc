@@ -9,6 +9,7 @@
 
 #include "fg/models/error.h"
 #include "fg/models/kinematics.h"
+#include "fg/perception/perceive.h"
 #include "scene_cache.h"
 #include "task_map_cache.h"
 
@@ -107,6 +108,53 @@ planning::PlanningProblem MakeProblem(const PlanJob& job,
   const std::vector<std::string> layout = s.task.ComponentNames();
   for (const int row : p.target_rows) target_components->push_back(layout[row]);
   return p;
+}
+
+// The request's cloud through perception: seen from the scenario's body named by its frame
+// (e.g. the head camera's optical frame) at the start posture; the target is the object
+// nearest the modelled one.
+JobOutcome::Perception PerceiveCloud(const SceneCloud& c, const models::Scenario& s, const Eigen::VectorXd& q_start) {
+  const int sensor = s.model.FindBody(c.frame_id);
+  FG_THROW_UNLESS(sensor > 0, "cloud frame \"", c.frame_id, "\" names no body of scenario ", s.name,
+                  " (the camera's is \"camera\")");
+  models::KinematicState state(s.model);
+  state.Update(q_start);
+  perception::PointCloud cloud;
+  cloud.width = c.width;
+  cloud.height = c.height;
+  cloud.points.reserve(static_cast<size_t>(c.width) * static_cast<size_t>(c.height));
+  for (int v = 0; v < c.height; ++v) {
+    for (int u = 0; u < c.width; ++u) {
+      const std::uint8_t* point = c.data.data() + std::size_t(v) * c.row_step + std::size_t(u) * c.point_step;
+      float p[3];
+      for (int a = 0; a < 3; ++a) std::memcpy(&p[a], point + c.offset[a], sizeof(float));
+      cloud.points.emplace_back(p[0], p[1], p[2]);
+    }
+  }
+  Eigen::Vector3d object_W = Eigen::Vector3d::Zero();
+  for (const int b : s.object_bodies) object_W += state.X_WB(b).translation();
+  object_W /= std::max<size_t>(1, s.object_bodies.size());
+  perception::PerceptionOptions options;
+  options.target_hint_W = object_W;
+  options.max_hint_distance_m = 0.3;
+  const perception::PerceptionResult r = perception::Perceive(cloud, state.X_WB(sensor), options);
+  JobOutcome::Perception out;
+  out.status = perception::ToString(r.status);
+  out.message = r.message;
+  out.table_height_m = r.support.found ? r.support.height_m : 0.0;
+  out.num_objects = static_cast<int>(r.objects.size());
+  out.obstacle_voxels = r.counts.obstacle_voxels;
+  out.time_ms = r.timings.total_ms;
+  if (r.target >= 0) {
+    const perception::ObjectEstimate& t = r.target_object();
+    out.target_found = true;
+    out.target_primitive = perception::ToString(t.primitive.type);
+    out.target_center_W = t.center_W;
+    out.target_dims_m = t.dims_m;
+    out.target_signature = t.signature;
+    out.target_offset_m = (t.center_W.head<2>() - object_W.head<2>()).norm();
+  }
+  return out;
 }
 
 }  // namespace
@@ -227,6 +275,10 @@ JobOutcome JobRunner::Run(const PlanJob& job, const planning::CancelCallback& ca
                     "\" is not the robot of scenario ", s.name, " (", robot, ")");
     out.robot = robot;
     for (const models::Dof& d : s.model.dofs()) out.dof_names.push_back(d.name);
+    if (job.cloud) {
+      out.perception = PerceiveCloud(*job.cloud, s, StartConfiguration(job, s));
+      out.timings_ms.push_back({"perception", out.perception->time_ms});
+    }
     const bool map_goal = job.use_task_map && job.target_components.empty();
     const planning::PlanningProblem problem =
         MakeProblem(job, scene.scenario, map_goal, &out.target_components);

@@ -108,6 +108,23 @@ struct JobOutcome {
   std::string taskmap_signature;
   bool taskmap_hit = false;
   double taskmap_build_ms = 0.0;
+  /// With a cloud: what perception made of it (fg::perception), seen from the scenario's body
+  /// named by the cloud's frame at the start posture.
+  struct Perception {
+    std::string status;   ///< PerceptionStatus name ("success", "no_plane", ...)
+    std::string message;
+    double table_height_m = 0.0;
+    int num_objects = 0;
+    bool target_found = false;
+    std::string target_primitive;
+    Eigen::Vector3d target_center_W = Eigen::Vector3d::Zero();
+    Eigen::Vector3d target_dims_m = Eigen::Vector3d::Zero();
+    std::string target_signature;
+    double target_offset_m = 0.0;  ///< perceived target centre to the modelled object's
+    int obstacle_voxels = 0;
+    double time_ms = 0.0;
+  };
+  std::optional<Perception> perception;
 };
 
 /// An outcome without a plan (rejections, errors).

@@ -332,6 +332,23 @@ void TranslateReply(const JobOutcome& o, const std::string& request_id,
     timings.push_back(std::move(v));
   }
   reply->timings_ms(std::move(timings));
+  if (o.perception) {
+    const JobOutcome::Perception& p = *o.perception;
+    idl::PerceptionReport w;
+    w.status(p.status);
+    w.message(p.message);
+    w.table_height_m(p.table_height_m);
+    w.num_objects(p.num_objects);
+    w.target_found(p.target_found);
+    w.target_primitive(p.target_primitive);
+    w.target_center_W({p.target_center_W.x(), p.target_center_W.y(), p.target_center_W.z()});
+    w.target_dims_m({p.target_dims_m.x(), p.target_dims_m.y(), p.target_dims_m.z()});
+    w.target_signature(p.target_signature);
+    w.target_offset_m(p.target_offset_m);
+    w.obstacle_voxels(p.obstacle_voxels);
+    w.time_ms(p.time_ms);
+    reply->perception(std::move(w));
+  }
   if (o.grasp) {
     const planning::GraspPlanResult& g = *o.grasp;
     idl::GraspReport w;

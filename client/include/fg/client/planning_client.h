@@ -171,6 +171,22 @@ struct GraspReport {
   std::vector<ClusterReport> clusters;
 };
 
+/// What the service's perception made of the request's cloud (PlanReply.perception).
+struct PerceptionReport {
+  bool present = false;  ///< the request had a cloud
+  std::string status, message;
+  double table_height_m = 0.0;
+  int num_objects = 0;
+  bool target_found = false;
+  std::string target_primitive;
+  Eigen::Vector3d target_center_W = Eigen::Vector3d::Zero();
+  Eigen::Vector3d target_dims_m = Eigen::Vector3d::Zero();
+  std::string target_signature;
+  double target_offset_m = 0.0;
+  int obstacle_voxels = 0;
+  double time_ms = 0.0;
+};
+
 struct ClientPlanReply {
   ReplyStatus status = ReplyStatus::kInternalError;
   std::string status_name;  ///< ToString(status), or the service's name for a code this client does
@@ -204,6 +220,7 @@ struct ClientPlanReply {
   int backward_passes = 0;
   bool cache_hit = false;
   GraspReport grasp;
+  PerceptionReport perception;
   double round_trip_ms = 0.0;  ///< Plan() call to resolution, measured by the client
 
   bool ok() const { return status == ReplyStatus::kSuccess; }
