@@ -14,3 +14,4 @@ target_link_libraries(perception_bench PRIVATE fg::perception benchmark::benchma
 set_target_properties(perception_bench PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bench)
 
 include(${CMAKE_CURRENT_LIST_DIR}/dds.cmake)
+include(${CMAKE_CURRENT_LIST_DIR}/evaluation.cmake)
