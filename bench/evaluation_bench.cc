@@ -78,6 +78,7 @@ struct Settings {
   double resolution_rad = 0.01;             // motion-check step in joint space [rad]
   double duration_s = 3.0;                  // the timed path: same as our 3 s
   double dt_s = 0.01;                       // and 10 ms
+  int short_iterations = 40;                // BM_OursShort: our planner stopped early; 0: not run
 };
 Settings& Config() {
   static Settings s;
@@ -227,16 +228,19 @@ std::vector<RunRecord>& Records() {
   return r;
 }
 
-RunRecord RunOurs(const Fixture& f, int run) {
+// `max_iterations` ≤ 0: the planner's default (150); else a shorter optimization.
+RunRecord RunOurs(const Fixture& f, int run, int max_iterations) {
   RunRecord r;
-  r.method = "ours";
+  r.method = max_iterations > 0 ? "ours-" + std::to_string(max_iterations) + "it" : "ours";
   r.placement = f.placement;
   r.group = "body";
   r.run = run;
   const auto map = BasketMap();
   const auto start = std::chrono::steady_clock::now();
-  const planning::GraspPlanResult g = planning::PlanGrasp(planning::MakeTaskMapProblem(f.scenario), map,
-                                                          planning::TaskMapPlanOptions{}, planning::PlannerOptions{});
+  planning::PlannerOptions options;
+  if (max_iterations > 0) options.max_iterations = max_iterations;
+  const planning::GraspPlanResult g =
+      planning::PlanGrasp(planning::MakeTaskMapProblem(f.scenario), map, planning::TaskMapPlanOptions{}, options);
   r.time_ms = MsSince(start);
   r.ik_ms = g.comfort_ms;
   r.success = g.plan.status == planning::PlanStatus::kSuccess;
@@ -440,16 +444,16 @@ void Summarize(benchmark::State& bench, const std::vector<RunRecord>& runs) {
   bench.counters["grasps_tried"] = tried / static_cast<double>(runs.size());
 }
 
-void BM_Ours(benchmark::State& bench, std::string placement) {
+void BM_Ours(benchmark::State& bench, std::string placement, int max_iterations) {
   const Fixture& f = GetFixture(placement);
   BasketMap();
   std::vector<RunRecord> runs;
   for (auto _ : bench) {
-    runs.push_back(RunOurs(f, static_cast<int>(runs.size())));
+    runs.push_back(RunOurs(f, static_cast<int>(runs.size()), max_iterations));
     benchmark::DoNotOptimize(runs.back().time_ms);
   }
   Summarize(bench, runs);
-  bench.SetLabel(placement);
+  bench.SetLabel(placement + (max_iterations > 0 ? "/" + std::to_string(max_iterations) + " iterations" : ""));
   for (RunRecord& r : runs) Records().push_back(std::move(r));
 }
 
@@ -606,7 +610,9 @@ nlohmann::json Scene(const models::Scenario& s) {
       shapes.push_back(j);
     }
   }
-  return {{"shapes", shapes}, {"p_W_object", Vec(state.X_WB(s.object).translation())}};
+  nlohmann::json soles = nlohmann::json::array();
+  for (const char* sole : {"l_sole", "r_sole"}) soles.push_back(Vec(state.X_WB(s.model.BodyIndex(sole)).translation()));
+  return {{"shapes", shapes}, {"p_W_object", Vec(state.X_WB(s.object).translation())}, {"p_W_soles", soles}};
 }
 
 nlohmann::json RecordJson(const RunRecord& r) {
@@ -639,7 +645,7 @@ void WriteResults(const std::string& path) {
   planning::TaskMapLookup lookup;
   const auto map = BasketMap(&lookup);
   nlohmann::json out;
-  out["settings"] = {{"runs", cfg.runs},         {"ompl_seed", cfg.seed},        {"rrt_time_s", cfg.rrt_time_s},
+  out["settings"] = {{"runs", cfg.runs}, {"short_iterations", cfg.short_iterations},         {"ompl_seed", cfg.seed},        {"rrt_time_s", cfg.rrt_time_s},
                      {"budget_s", cfg.budget_s}, {"margin_m", cfg.margin_m},     {"resolution_rad", cfg.resolution_rad},
                      {"duration_s", cfg.duration_s}, {"dt_s", cfg.dt_s}};
   out["taskmap"] = {{"signature", map->object_signature()}, {"samples", map->num_samples()},
@@ -659,6 +665,7 @@ void WriteResults(const std::string& path) {
     for (const RunRecord& r : Records()) {
       const std::string key = r.method + "/" + r.group;
       if (r.placement != placement || r.q_trajectory.cols() == 0 || trajectories.contains(key)) continue;
+      if (r.method != "ours" && r.method != "baseline") continue;
       nlohmann::json j = AlongTrajectory(f, costs, r.q_trajectory, cfg.dt_s);
       j["success"] = r.success;
       j["grasp_sample"] = r.grasp_sample;
@@ -701,6 +708,8 @@ int main(int argc, char** argv) {
       cfg.rrt_time_s = std::atof(v.c_str());
     } else if (TakeFlag(argv[i], "--budget", &v)) {
       cfg.budget_s = std::atof(v.c_str());
+    } else if (TakeFlag(argv[i], "--short-iterations", &v)) {
+      cfg.short_iterations = std::atoi(v.c_str());
     } else if (TakeFlag(argv[i], "--margin", &v)) {
       cfg.margin_m = std::atof(v.c_str());
     } else {
@@ -712,10 +721,16 @@ int main(int argc, char** argv) {
   ompl::RNG::setSeed(cfg.seed);
   ompl::msg::setLogLevel(ompl::msg::LOG_WARN);
   for (const std::string& p : kPlacements) {
-    benchmark::RegisterBenchmark(("BM_Ours/" + p).c_str(), BM_Ours, p)
+    benchmark::RegisterBenchmark(("BM_Ours/" + p).c_str(), BM_Ours, p, 0)
         ->Iterations(cfg.runs)
         ->Unit(benchmark::kMillisecond)
         ->UseRealTime();
+    if (cfg.short_iterations > 0) {
+      benchmark::RegisterBenchmark(("BM_OursShort/" + p).c_str(), BM_Ours, p, cfg.short_iterations)
+          ->Iterations(cfg.runs)
+          ->Unit(benchmark::kMillisecond)
+          ->UseRealTime();
+    }
     for (const Group g : {Group::kArm, Group::kBody}) {
       benchmark::RegisterBenchmark(("BM_Baseline/" + p + "/" + ToString(g)).c_str(), BM_Baseline, p, g)
           ->Iterations(cfg.runs)
