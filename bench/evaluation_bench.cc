@@ -71,7 +71,7 @@ const char* ToString(Group g) { return g == Group::kArm ? "arm" : "body"; }
 struct Settings {
   int runs = 10;                            // runs per benchmark, ≥ 1
   std::string results = "evaluation_results.json";
-  unsigned seed = 1;                        // OMPL's seed generator, set once per process
+  unsigned seed = 1;                        // run i of a baseline benchmark uses seed + i, > 0
   double rrt_time_s = 10.0;                 // RRTConnect's budget per run [s]
   double budget_s = 10.0;                   // the baseline's whole budget per run (IK + RRT) [s]
   double margin_m = 0.0;                    // a state is valid if every pair is ≥ −margin apart
@@ -207,6 +207,7 @@ struct RunRecord {
   std::string placement;
   std::string group;      // baseline's planning group; "body" for ours (it moves every DoF)
   int run = 0;
+  unsigned seed = 0;      // baseline: OMPL's seed of this run
   bool success = false;
   std::string status;
   double time_ms = 0.0;   // the whole pipeline, from call to trajectory
@@ -286,6 +287,13 @@ RunRecord RunBaseline(const Fixture& f, Group group, int run) {
   r.placement = f.placement;
   r.group = ToString(group);
   r.run = run;
+  // Every OMPL generator made from here on (planner, samplers, simplifier) draws its seed from
+  // this one, so a run is reproducible on its own. OMPL reports an error when the seed changes
+  // after the first generator was made, yet reseeds: silence it.
+  r.seed = cfg.seed + static_cast<unsigned>(run);
+  ompl::msg::setLogLevel(ompl::msg::LOG_NONE);
+  ompl::RNG::setSeed(r.seed);
+  ompl::msg::setLogLevel(ompl::msg::LOG_WARN);
   const auto map = BasketMap();
   const models::Scenario& s = *f.scenario;
   const models::KinematicModel& m = s.model;
@@ -620,6 +628,7 @@ nlohmann::json RecordJson(const RunRecord& r) {
           {"placement", r.placement},
           {"group", r.group},
           {"run", r.run},
+          {"seed", r.seed},
           {"success", r.success},
           {"status", r.status},
           {"time_ms", r.time_ms},
@@ -645,9 +654,15 @@ void WriteResults(const std::string& path) {
   planning::TaskMapLookup lookup;
   const auto map = BasketMap(&lookup);
   nlohmann::json out;
-  out["settings"] = {{"runs", cfg.runs}, {"short_iterations", cfg.short_iterations},         {"ompl_seed", cfg.seed},        {"rrt_time_s", cfg.rrt_time_s},
-                     {"budget_s", cfg.budget_s}, {"margin_m", cfg.margin_m},     {"resolution_rad", cfg.resolution_rad},
-                     {"duration_s", cfg.duration_s}, {"dt_s", cfg.dt_s}};
+  out["settings"] = {{"runs", cfg.runs},
+                     {"short_iterations", cfg.short_iterations},
+                     {"first_seed", cfg.seed},
+                     {"rrt_time_s", cfg.rrt_time_s},
+                     {"budget_s", cfg.budget_s},
+                     {"margin_m", cfg.margin_m},
+                     {"resolution_rad", cfg.resolution_rad},
+                     {"duration_s", cfg.duration_s},
+                     {"dt_s", cfg.dt_s}};
   out["taskmap"] = {{"signature", map->object_signature()}, {"samples", map->num_samples()},
                     {"clusters", map->num_clusters()}, {"cache_hit", lookup.cache_hit},
                     {"build_time_ms", lookup.build_time_ms}};
@@ -716,9 +731,7 @@ int main(int argc, char** argv) {
       rest.push_back(argv[i]);
     }
   }
-  // Every run of the process draws from one seeded sequence: reproducible for a seed and a
-  // benchmark filter, different from run to run.
-  ompl::RNG::setSeed(cfg.seed);
+  if (cfg.seed == 0) cfg.seed = 1;  // OMPL takes no seed 0
   ompl::msg::setLogLevel(ompl::msg::LOG_WARN);
   for (const std::string& p : kPlacements) {
     benchmark::RegisterBenchmark(("BM_Ours/" + p).c_str(), BM_Ours, p, 0)
