@@ -229,19 +229,32 @@ std::vector<RunRecord>& Records() {
   return r;
 }
 
-// `max_iterations` ≤ 0: the planner's default (150); else a shorter optimization.
-RunRecord RunOurs(const Fixture& f, int run, int max_iterations) {
+// Our planner in one of its configurations.
+struct OursVariant {
+  int max_iterations = 0;     // ≤ 0: the planner's default (150); else a shorter optimization
+  bool all_clusters = false;  // optimize from every reachable cluster (on every core), keep the best
+  std::string Name() const {
+    std::string name = "ours";
+    if (max_iterations > 0) name += "-" + std::to_string(max_iterations) + "it";
+    if (all_clusters) name += "-all-clusters";
+    return name;
+  }
+};
+
+RunRecord RunOurs(const Fixture& f, int run, const OursVariant& variant) {
   RunRecord r;
-  r.method = max_iterations > 0 ? "ours-" + std::to_string(max_iterations) + "it" : "ours";
+  r.method = variant.Name();
   r.placement = f.placement;
   r.group = "body";
   r.run = run;
   const auto map = BasketMap();
   const auto start = std::chrono::steady_clock::now();
   planning::PlannerOptions options;
-  if (max_iterations > 0) options.max_iterations = max_iterations;
+  if (variant.max_iterations > 0) options.max_iterations = variant.max_iterations;
+  planning::TaskMapPlanOptions map_options;
+  map_options.plan_all_clusters = variant.all_clusters;
   const planning::GraspPlanResult g =
-      planning::PlanGrasp(planning::MakeTaskMapProblem(f.scenario), map, planning::TaskMapPlanOptions{}, options);
+      planning::PlanGrasp(planning::MakeTaskMapProblem(f.scenario), map, map_options, options);
   r.time_ms = MsSince(start);
   r.ik_ms = g.comfort_ms;
   r.success = g.plan.status == planning::PlanStatus::kSuccess;
@@ -452,16 +465,16 @@ void Summarize(benchmark::State& bench, const std::vector<RunRecord>& runs) {
   bench.counters["grasps_tried"] = tried / static_cast<double>(runs.size());
 }
 
-void BM_Ours(benchmark::State& bench, std::string placement, int max_iterations) {
+void BM_Ours(benchmark::State& bench, std::string placement, OursVariant variant) {
   const Fixture& f = GetFixture(placement);
   BasketMap();
   std::vector<RunRecord> runs;
   for (auto _ : bench) {
-    runs.push_back(RunOurs(f, static_cast<int>(runs.size()), max_iterations));
+    runs.push_back(RunOurs(f, static_cast<int>(runs.size()), variant));
     benchmark::DoNotOptimize(runs.back().time_ms);
   }
   Summarize(bench, runs);
-  bench.SetLabel(placement + (max_iterations > 0 ? "/" + std::to_string(max_iterations) + " iterations" : ""));
+  bench.SetLabel(placement + "/" + variant.Name());
   for (RunRecord& r : runs) Records().push_back(std::move(r));
 }
 
@@ -734,16 +747,20 @@ int main(int argc, char** argv) {
   if (cfg.seed == 0) cfg.seed = 1;  // OMPL takes no seed 0
   ompl::msg::setLogLevel(ompl::msg::LOG_WARN);
   for (const std::string& p : kPlacements) {
-    benchmark::RegisterBenchmark(("BM_Ours/" + p).c_str(), BM_Ours, p, 0)
+    benchmark::RegisterBenchmark(("BM_Ours/" + p).c_str(), BM_Ours, p, OursVariant{})
         ->Iterations(cfg.runs)
         ->Unit(benchmark::kMillisecond)
         ->UseRealTime();
     if (cfg.short_iterations > 0) {
-      benchmark::RegisterBenchmark(("BM_OursShort/" + p).c_str(), BM_Ours, p, cfg.short_iterations)
+      benchmark::RegisterBenchmark(("BM_OursShort/" + p).c_str(), BM_Ours, p, OursVariant{cfg.short_iterations, false})
           ->Iterations(cfg.runs)
           ->Unit(benchmark::kMillisecond)
           ->UseRealTime();
     }
+    benchmark::RegisterBenchmark(("BM_OursAllClusters/" + p).c_str(), BM_Ours, p, OursVariant{0, true})
+        ->Iterations(cfg.runs)
+        ->Unit(benchmark::kMillisecond)
+        ->UseRealTime();
     for (const Group g : {Group::kArm, Group::kBody}) {
       benchmark::RegisterBenchmark(("BM_Baseline/" + p + "/" + ToString(g)).c_str(), BM_Baseline, p, g)
           ->Iterations(cfg.runs)
