@@ -3,7 +3,8 @@
 //
 //  - BM_Ours: the full pipeline, PlanGrasp (end-state comfort over the task map's clusters, then
 //    the attractor optimization with the map's proximity and quality costs), the map built once
-//    and cached in the task-map store ($FLUENTGRASP_TASKMAP_DIR).
+//    and cached in the task-map store ($FLUENTGRASP_TASKMAP_DIR); BM_OursShort stops the
+//    optimization at 40 iterations, BM_OursAllClusters optimizes from every reachable cluster.
 //  - BM_Baseline: what a user of a MoveIt-style pipeline would do with the same map: the map's
 //    grasps ordered by quality (force closure first), each solved by inverse kinematics (our
 //    controller's, EvaluateEndStateComfort, to the grasp's 5-D hand task value), the first one
@@ -13,6 +14,7 @@
 //    posture, the IK on the hand task alone) and "body" (every DoF the controller moves; the
 //    IK keeps the feet, the centre of gravity and the gaze as our controller does, but the path
 //    between start and goal does not: the feet may drift along it, see foot_drift_m).
+//    Run i of a baseline benchmark seeds OMPL with --seed + i.
 //
 // Per run: success, planning time, joint-space path length Σ‖q_{t+1} − q_t‖ over the moved DoFs
 // (fingers excluded), peak jerk max_t ‖Δ³q_t‖ / dt³, minimum signed distance over the
@@ -21,7 +23,7 @@
 // figures (cost terms along a trajectory, quality over a hand rotation, a top view), goes to one
 // JSON file.
 //
-//   FLUENTGRASP_TASKMAP_DIR=/tmp/maps build/bench/evaluation_bench --runs=10
+//   FLUENTGRASP_TASKMAP_DIR=/tmp/maps build/bench/evaluation_bench --runs=10 --seed=1
 //       --results=evaluation_results.json --benchmark_out=evaluation_bench.json
 //       --benchmark_out_format=json       (one command line)
 
