@@ -46,6 +46,24 @@ BENCHMARK(BM_PlanPaperBasket)
     ->Args({1, 1})
     ->Unit(benchmark::kMillisecond);
 
+// The trivial plan of dds_bench (one attractor, two control steps, one iteration): what
+// Plan() costs besides the optimization itself, the service's per-request overhead.
+void BM_PlanTrivial(benchmark::State& bench) {
+  const planning::PlanningProblem problem = planning::MakeHandleTargetProblem(Scenario());
+  planning::PlannerOptions options;
+  options.max_iterations = 1;
+  options.attractor.num_attractors = 1;
+  options.attractor.duration_s = 0.02;
+  planning::PlanResult result;
+  for (auto _ : bench) {
+    result = planning::Plan(problem, options);
+    benchmark::DoNotOptimize(result.cost);
+  }
+  bench.counters["forward_ms"] = result.forward_ms;
+  bench.counters["backward_ms"] = result.backward_ms;
+}
+BENCHMARK(BM_PlanTrivial)->Unit(benchmark::kMicrosecond);
+
 // A rollout with the same terms as the planner's, for pass-level timings.
 struct Passes {
   planning::PlanningProblem problem = planning::MakeHandleTargetProblem(Scenario());
