@@ -433,7 +433,14 @@ TEST_F(ServiceTest, FullQueueAnswersBusy) {
   PlanningClient client(OptionsFor(domain, "busy-client"));
   ASSERT_TRUE(client.WaitForService(seconds(30)));
   std::vector<std::future<ClientPlanReply>> futures;
-  for (int i = 0; i < 6; ++i) {
+  // The first one running (its first progress seen), then five at once: one fits the queue.
+  std::atomic<bool> running{false};
+  ClientPlanRequest first = QuickRequest("q0");
+  first.options.max_iterations = 60;
+  futures.push_back(client.Plan(first, seconds(120), [&](const PlanProgress&) { running = true; }));
+  for (int i = 0; i < 1000 && !running; ++i) std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  ASSERT_TRUE(running) << "the first request did not start";
+  for (int i = 1; i < 6; ++i) {
     ClientPlanRequest r = QuickRequest("q" + std::to_string(i));
     r.options.max_iterations = 20;
     futures.push_back(client.Plan(r, seconds(120)));

@@ -169,6 +169,15 @@ PlanningProblem MakeHandleTargetProblem(std::shared_ptr<const models::Scenario> 
   // The pregrasp: 6 cm back along the approach.
   p.x_pregrasp = x;
   p.x_pregrasp.segment(scenario->task.offset(position), 3) -= kPregraspDistance_m * (X_WO.linear().transpose() * approach_W);
+  // The feet stay planted: their attractors are held at the start (not optimized).
+  const char* held[] = {"l_foot_position", "l_foot_orientation", "r_foot_position", "r_foot_orientation"};
+  for (int e = 0; e < static_cast<int>(scenario->task.elements().size()); ++e) {
+    const std::string& name = scenario->task.elements()[static_cast<size_t>(e)].name;
+    if (std::find(std::begin(held), std::end(held), name) != std::end(held)) continue;
+    for (int i = 0; i < scenario->task.elements()[static_cast<size_t>(e)].dim(); ++i) {
+      p.optimized_rows.push_back(scenario->task.offset(e) + i);
+    }
+  }
   return p;
 }
 

@@ -21,7 +21,7 @@ const char* ToString(OptimizerType type);
 struct CostWeights {
   double target = 1e4;          ///< final task-state distance [1/m²], ≥ 0
   double collision = 1e3;       ///< collision / proximity penalty [1/m²], ≥ 0
-  double joint_limits = 100.0;  ///< joint-limit proximity, ≥ 0
+  double joint_limits = 1000.0;  ///< joint-limit proximity, ≥ 0
   double length = 0.1;          ///< joint-space trajectory length, ≥ 0
   double final_velocity = 1.0;  ///< velocity at the end [s²], ≥ 0
 };
