@@ -18,4 +18,7 @@ target_compile_features(fluentgrasp-robot-sim PRIVATE cxx_std_17)
 install(TARGETS fluentgrasp-robot-sim RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 
 # `fluentgrasp execute`, the robot's side of the CLI (fg::client's RobotClient).
-target_sources(fluentgrasp PRIVATE ${CMAKE_CURRENT_LIST_DIR}/src/cli_execute.cc)
+target_sources(fluentgrasp PRIVATE ${CMAKE_CURRENT_LIST_DIR}/src/cli_execute.cc ${CMAKE_CURRENT_LIST_DIR}/src/cli_demo.cc)
+# `fluentgrasp demo` uses the repository's localhost-only profile unless given another.
+target_compile_definitions(fluentgrasp PRIVATE
+  FG_LOCALHOST_PROFILE="${CMAKE_CURRENT_LIST_DIR}/../deploy/profiles/localhost.xml")

@@ -5,6 +5,7 @@
 #include <iostream>
 
 #include "cli.h"
+#include "cli_demo.h"
 #include "cli_execute.h"
 
 int main(int argc, char** argv) {
@@ -22,6 +23,8 @@ int main(int argc, char** argv) {
   fg::cli::AddTaskMapCommand(&app, &taskmap);
   fg::cli::StatusCommand status;
   fg::cli::AddStatusCommand(&app, &status);
+  fg::cli::DemoCommand demo;
+  fg::cli::AddDemoCommand(&app, &demo);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -34,6 +37,7 @@ int main(int argc, char** argv) {
     if (app.got_subcommand("perceive")) return fg::cli::RunPerceive(perceive);
     if (app.got_subcommand("taskmap")) return fg::cli::RunTaskMap(taskmap);
     if (app.got_subcommand("status")) return fg::cli::RunStatus(status);
+    if (app.got_subcommand("demo")) return fg::cli::RunDemo(demo);
   } catch (const std::exception& e) {
     std::cerr << "fluentgrasp: " << e.what() << "\n";
     return 1;
