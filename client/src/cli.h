@@ -30,6 +30,7 @@ struct PlanCommand {
   std::string optimizer = "rprop";
   std::string gradient = "exact";
   int max_iterations = 150;
+  double tolerance = -1.0;     // --local: the planner's convergence tolerance; < 0 = its default
   double time_budget_s = 10.0;
   bool local = false;
   int domain = 0;              // DDS domain id

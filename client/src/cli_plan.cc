@@ -197,6 +197,7 @@ client::ClientPlanReply PlanLocal(const PlanCommand& o) {
                                                    : planning::GradientMode::kExact;
     options.max_iterations = o.max_iterations;
     options.time_budget_s = o.time_budget_s;
+    if (o.tolerance >= 0.0) options.tolerance = o.tolerance;
     const bool bar = o.progress && !o.json;
     auto draw = [&](const planning::IterationRecord& rec) {
       if (bar) DrawProgress(rec.iteration, o.max_iterations, rec.total);
@@ -286,6 +287,9 @@ void AddPlanCommand(CLI::App* app, PlanCommand* o) {
   cmd->add_option("--gradient", o->gradient, "exact or first_order")
       ->check(CLI::IsMember({"exact", "first_order"}));
   cmd->add_option("--max-iterations", o->max_iterations, "Iteration limit")->check(CLI::Range(1, 100000));
+  cmd->add_option("--tolerance", o->tolerance,
+                  "--local: stop when the best cost fell by less than this fraction over 10 iterations")
+      ->check(CLI::Range(0.0, 1.0));
   cmd->add_option("--time-budget", o->time_budget_s, "Wall-clock budget [s]; best so far at the end")
       ->check(CLI::Range(0.001, 600.0));
   cmd->add_flag("--local", o->local, "Run the planner in this process instead of asking the service");

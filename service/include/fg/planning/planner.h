@@ -35,7 +35,7 @@ struct PlannerOptions {
   GradientMode gradient = GradientMode::kExact;
   int max_iterations = 150;        ///< ≥ 1
   /// Stop when the best cost fell by less than this fraction over the last 10 iterations, ≥ 0.
-  double tolerance = 1e-4;
+  double tolerance = 1e-2;
   double time_budget_s = 10.0;     ///< wall-clock limit; the best so far is returned, > 0
   double rprop_initial_step = 0.005;  ///< RPROP initial step [m or rad], > 0
   bool IsValid(int num_dofs, std::string* why) const;
