@@ -473,7 +473,7 @@ void BM_Ours(benchmark::State& bench, std::string placement, OursVariant variant
   std::vector<RunRecord> runs;
   for (auto _ : bench) {
     runs.push_back(RunOurs(f, static_cast<int>(runs.size()), variant));
-    benchmark::DoNotOptimize(runs.back().time_ms);
+    benchmark::DoNotOptimize(static_cast<const RunRecord&>(runs.back()));
   }
   Summarize(bench, runs);
   bench.SetLabel(placement + "/" + variant.Name());
@@ -486,7 +486,7 @@ void BM_Baseline(benchmark::State& bench, std::string placement, Group group) {
   std::vector<RunRecord> runs;
   for (auto _ : bench) {
     runs.push_back(RunBaseline(f, group, static_cast<int>(runs.size())));
-    benchmark::DoNotOptimize(runs.back().time_ms);
+    benchmark::DoNotOptimize(static_cast<const RunRecord&>(runs.back()));
   }
   Summarize(bench, runs);
   bench.SetLabel(placement + "/" + ToString(group));

@@ -29,7 +29,7 @@ void BM_PlanPaperBasket(benchmark::State& bench) {
   planning::PlanResult result;
   for (auto _ : bench) {
     result = planning::Plan(problem, options);
-    benchmark::DoNotOptimize(result.cost);
+    benchmark::DoNotOptimize(static_cast<const planning::PlanResult&>(result));
   }
   bench.counters["iterations"] = result.iterations;
   bench.counters["cost"] = result.cost;
@@ -57,12 +57,16 @@ void BM_PlanTrivial(benchmark::State& bench) {
   planning::PlanResult result;
   for (auto _ : bench) {
     result = planning::Plan(problem, options);
-    benchmark::DoNotOptimize(result.cost);
+    benchmark::DoNotOptimize(static_cast<const planning::PlanResult&>(result));
   }
   bench.counters["forward_ms"] = result.forward_ms;
   bench.counters["backward_ms"] = result.backward_ms;
 }
 BENCHMARK(BM_PlanTrivial)->Unit(benchmark::kMicrosecond);
+
+// Note: benchmark 1.7.1's DoNotOptimize(double&) (an in-out asm operand) hands back a clobbered
+// value with GCC 12 (the plan's cost read 0 after the loop); results are passed by const
+// reference (an input operand) here.
 
 // A rollout with the same terms as the planner's, for pass-level timings.
 struct Passes {
