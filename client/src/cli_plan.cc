@@ -130,6 +130,8 @@ nlohmann::json ToJson(const client::ClientPlanReply& r, const PlanCommand& o) {
                     {"force_closure", g.force_closure},
                     {"smoothed_quality", g.smoothed_quality},
                     {"map_distance_m", g.map_distance_m},
+                    {"palm_offset_m", g.palm_offset_m},
+                    {"palm_rotation_rad", g.palm_rotation_rad},
                     {"all_clusters", g.all_clusters},
                     {"beat_comfort_choice", g.beat_comfort_choice},
                     {"comfort_ms", g.comfort_ms},
@@ -166,6 +168,8 @@ client::GraspReport ToReport(const planning::GraspPlanResult& g, const std::shar
   r.force_closure = g.force_closure;
   r.smoothed_quality = g.smoothed_quality;
   r.map_distance_m = g.map_distance;
+  r.palm_offset_m = g.palm_offset_m;
+  r.palm_rotation_rad = g.palm_rotation_rad;
   r.all_clusters = g.all_clusters_planned;
   r.beat_comfort_choice = g.beat_comfort_choice;
   r.comfort_ms = g.comfort_ms;

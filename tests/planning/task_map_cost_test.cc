@@ -128,6 +128,38 @@ TEST_F(TaskMapCostTest, ProximityIsZeroOnASampleAndItsGradientIsExact) {
   EXPECT_LT(g.norm(), 1e-9);
 }
 
+// The hand's full orientation against the nearest sample's: exact gradient, zero on a sample's
+// own orientation, 2 w (1 − cos θ) at an angle θ from it.
+TEST_F(TaskMapCostTest, OrientationGradientIsExactAndZeroAtTheSamplesRoll) {
+  state_->Update(scenario_->q_start);
+  const Eigen::Matrix3d R0 = state_->X_WB(scenario_->hand).linear();
+  std::mt19937 rng(5);
+  std::normal_distribution<double> angle(0.0, 0.4);
+  auto R_WS = std::make_shared<std::vector<Eigen::Matrix3d>>();
+  for (int i = 0; i < index_->size(); ++i) {
+    const Eigen::Vector3d w(angle(rng), angle(rng), angle(rng));
+    R_WS->push_back(Eigen::AngleAxisd(w.norm(), w.normalized()).toRotationMatrix() * R0);
+  }
+  TaskMapOrientationCost orientation(index_, R_WS, scenario_->hand, 3.0);
+  CheckGradient(&orientation, 1e-6);
+  // Every sample at the start's orientation: zero, flat; turned by θ about the grasp axis:
+  // 2 w (1 − cos θ).
+  auto same = std::make_shared<std::vector<Eigen::Matrix3d>>(static_cast<size_t>(index_->size()), R0);
+  TaskMapOrientationCost zero(index_, same, scenario_->hand, 3.0);
+  Eigen::VectorXd g;
+  EXPECT_NEAR(Evaluate(&zero, scenario_->q_start, &g), 0.0, 1e-12);
+  EXPECT_LT(g.norm(), 1e-9);
+  const double theta = 0.7;
+  auto turned = std::make_shared<std::vector<Eigen::Matrix3d>>(
+      static_cast<size_t>(index_->size()), R0 * Eigen::AngleAxisd(theta, Eigen::Vector3d::UnitY()).toRotationMatrix());
+  TaskMapOrientationCost at_theta(index_, turned, scenario_->hand, 3.0);
+  EXPECT_NEAR(Evaluate(&at_theta, scenario_->q_start, nullptr), 2.0 * 3.0 * (1.0 - std::cos(theta)), 1e-12);
+  EXPECT_NEAR(at_theta.angle(), theta, 1e-9);
+  // A table of orientations that does not match the map is refused.
+  auto short_table = std::make_shared<std::vector<Eigen::Matrix3d>>(3, R0);
+  EXPECT_THROW(TaskMapOrientationCost(index_, short_table, scenario_->hand, 1.0), InputError);
+}
+
 TEST_F(TaskMapCostTest, QualityGradientIsExactAndUniformQualityIsFlat) {
   TaskMapQualityCost quality(index_, 0.03, 5.0);
   CheckGradient(&quality, 1e-5);

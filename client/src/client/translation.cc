@@ -185,6 +185,8 @@ ClientPlanReply TranslateReply(const idl::PlanReply& w) {
   r.grasp.force_closure = g.force_closure();
   r.grasp.smoothed_quality = g.smoothed_quality();
   r.grasp.map_distance_m = g.map_distance_m();
+  r.grasp.palm_offset_m = g.palm_offset_m();
+  r.grasp.palm_rotation_rad = g.palm_rotation_rad();
   r.grasp.all_clusters = g.all_clusters();
   r.grasp.beat_comfort_choice = g.beat_comfort_choice();
   r.grasp.comfort_ms = g.comfort_ms();

@@ -93,6 +93,7 @@ bool TaskMapPlanOptions::IsValid(std::string* why) const {
   if (!(proximity_weight >= 0.0) || !std::isfinite(proximity_weight)) return fail("proximity_weight must be ≥ 0");
   if (!(quality_weight >= 0.0) || !std::isfinite(quality_weight)) return fail("quality_weight must be ≥ 0");
   if (!(kernel_width > 0.0) || !std::isfinite(kernel_width)) return fail("kernel_width must be > 0");
+  if (!(orientation_weight >= 0.0) || !std::isfinite(orientation_weight)) return fail("orientation_weight must be ≥ 0");
   if (metric.size() != 0 && metric.size() != 5) return fail("metric must have 5 entries (or none)");
   if (metric.size() == 5 && !(metric.array() > 0.0).all()) return fail("metric entries must be > 0");
   if (!(manifold_tolerance > 0.0)) return fail("manifold_tolerance must be > 0");
@@ -179,6 +180,16 @@ GraspPlanResult PlanGrasp(const PlanningProblem& problem, std::shared_ptr<const 
     const ScenarioTaskMap proximity_map = MakeScenarioTaskMap(scenario, *map, metric, closure_only);
     const ScenarioTaskMap quality_map = MakeScenarioTaskMap(scenario, *map, metric, false);
     auto proximity_index = std::make_shared<const TaskMapIndex>(proximity_map.features);
+    // The palm's world orientation at each proximity column's grasp (the object is fixed).
+    auto R_WS = std::make_shared<std::vector<Eigen::Matrix3d>>();
+    {
+      models::KinematicState start(scenario.model);
+      start.Update(problem.q_start);
+      const Eigen::Matrix3d R_WO = start.X_WB(scenario.object).linear();
+      for (const int i : proximity_map.source) {
+        R_WS->push_back(R_WO * map->samples()[static_cast<size_t>(i)].q_OH.toRotationMatrix());
+      }
+    }
     auto quality_index = std::make_shared<const TaskMapIndex>(quality_map.features);
 
     // (III-B) end-state comfort of every cluster: the IK to a few of its grasps — the medoid and
@@ -275,6 +286,10 @@ GraspPlanResult PlanGrasp(const PlanningProblem& problem, std::shared_ptr<const 
       p.extra_terms.push_back(std::make_shared<const TaskMapProximityCost>(proximity_index, map_options.proximity_weight));
       p.extra_terms.push_back(
           std::make_shared<const TaskMapQualityCost>(quality_index, map_options.kernel_width, map_options.quality_weight));
+      if (map_options.orientation_weight > 0.0) {
+        p.extra_terms.push_back(std::make_shared<const TaskMapOrientationCost>(
+            proximity_index, R_WS, scenario.hand, map_options.orientation_weight));
+      }
       return Plan(p, options, cancel, cb);
     };
     // Where a motion ends on the map.
@@ -362,6 +377,15 @@ GraspPlanResult PlanGrasp(const PlanningProblem& problem, std::shared_ptr<const 
       ctx.need_gradient = false;
       Eigen::VectorXd unused = Eigen::VectorXd::Zero(scenario.model.num_dofs());
       out.smoothed_quality = quality.StepCost(ctx, unused);
+      // How far the final palm frame is from the sample's (the 5-D task leaves the roll about
+      // the grasp axis free, so the palm may sit elsewhere around the bar than sampled).
+      {
+        models::KinematicState final_state(scenario.model);
+        final_state.Update(out.plan.q_trajectory.col(out.plan.q_trajectory.cols() - 1));
+        const Eigen::Isometry3d X_OH = final_state.X_WB(scenario.object).inverse() * final_state.X_WB(scenario.hand);
+        out.palm_offset_m = (X_OH.translation() - s.p_OH).norm();
+        out.palm_rotation_rad = Eigen::AngleAxisd(s.q_OH.toRotationMatrix().transpose() * X_OH.linear()).angle();
+      }
       // The map is the target: report the distance to it as the target error.
       Eigen::VectorXd f(5);
       for (int i = 0; i < 5; ++i) f[i] = x[hand.rows[static_cast<size_t>(i)]] - GraspFeature(hand, s)[i];

@@ -1,5 +1,7 @@
 #include "fg/planning/task_map_cost.h"
 
+#include <algorithm>
+
 #include <nanoflann.hpp>
 
 #include <cmath>
@@ -148,6 +150,39 @@ double TaskMapQualityCost::StepCost(const StepContext& ctx, Eigen::Ref<Eigen::Ve
 
 std::unique_ptr<CostTerm> TaskMapQualityCost::Clone() const {
   return std::make_unique<TaskMapQualityCost>(index_, sigma_, weight_);
+}
+
+TaskMapOrientationCost::TaskMapOrientationCost(std::shared_ptr<const TaskMapIndex> index,
+                                               std::shared_ptr<const std::vector<Eigen::Matrix3d>> R_WS,
+                                               int hand, double weight)
+    : index_(std::move(index)), R_WS_(std::move(R_WS)), hand_(hand), weight_(weight) {
+  FG_DEMAND(index_ != nullptr && R_WS_ != nullptr);
+  FG_THROW_UNLESS(static_cast<int>(R_WS_->size()) == index_->size(), "orientation cost: ", R_WS_->size(),
+                  " orientations for ", index_->size(), " map columns");
+  FG_THROW_UNLESS(weight >= 0.0 && std::isfinite(weight), "orientation weight ", weight, " must be ≥ 0");
+}
+
+double TaskMapOrientationCost::StepCost(const StepContext& ctx, Eigen::Ref<Eigen::VectorXd> grad) {
+  if (ctx.t != ctx.num_steps) return 0.0;
+  Feature(*index_, ctx, &x_);
+  double d2 = 0.0;
+  const int nearest = index_->Nearest(x_, &d2);
+  const Eigen::Matrix3d& R_s = (*R_WS_)[static_cast<size_t>(nearest)];
+  const Eigen::Matrix3d R = ctx.state->X_WB(hand_).linear();
+  const Eigen::Matrix3d M = R * R_s.transpose();
+  const double trace = M.trace();
+  angle_ = std::acos(std::clamp(0.5 * (trace - 1.0), -1.0, 1.0));
+  if (ctx.need_gradient) {
+    const Eigen::Vector3d v(M(1, 2) - M(2, 1), M(2, 0) - M(0, 2), M(0, 1) - M(1, 0));
+    Jw_.resize(3, grad.size());
+    ctx.state->AngularJacobian(hand_, Jw_);
+    grad.noalias() -= weight_ * (Jw_.transpose() * v);
+  }
+  return weight_ * (3.0 - trace);
+}
+
+std::unique_ptr<CostTerm> TaskMapOrientationCost::Clone() const {
+  return std::make_unique<TaskMapOrientationCost>(index_, R_WS_, hand_, weight_);
 }
 
 }  // namespace fg::planning

@@ -363,6 +363,8 @@ void TranslateReply(const JobOutcome& o, const std::string& request_id,
     w.force_closure(g.force_closure);
     w.smoothed_quality(g.smoothed_quality);
     w.map_distance_m(g.map_distance);
+    w.palm_offset_m(g.palm_offset_m);
+    w.palm_rotation_rad(g.palm_rotation_rad);
     w.all_clusters(g.all_clusters_planned);
     w.beat_comfort_choice(g.beat_comfort_choice);
     w.comfort_ms(g.comfort_ms);

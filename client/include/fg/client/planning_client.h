@@ -164,6 +164,8 @@ struct GraspReport {
   bool force_closure = false;
   double smoothed_quality = 0.0;  ///< the quality cost's mixture at the final pose
   double map_distance_m = 0.0;    ///< final hand pose to the map (W_map distance)
+  double palm_offset_m = 0.0;     ///< final palm frame to the grasp sample's: origin distance
+  double palm_rotation_rad = 0.0; ///< and rotation angle (the roll about the grasp axis is free)
   bool all_clusters = false;      ///< every reachable cluster was optimized
   bool beat_comfort_choice = false;
   double comfort_ms = 0.0;  ///< end-state comfort (the IK to every cluster's candidates)

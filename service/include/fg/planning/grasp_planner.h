@@ -24,6 +24,9 @@ struct TaskMapPlanOptions {
   double proximity_weight = 1e4;  ///< weight of (18) [per W_map unit, i.e. 1/m²], ≥ 0
   double quality_weight = 1e2;    ///< weight of (20), ≥ 0
   double kernel_width = 0.01;     ///< σ of (20) in W_map units (0.01 ≙ 1 cm), > 0
+  /// Weight of the hand's full orientation against the nearest grasp's (TaskMapOrientationCost:
+  /// the sampled roll about the grasp axis, which the 5-D task leaves free), ≥ 0; 0 = off.
+  double orientation_weight = 10.0;
   /// W_map diagonal over [position (3, per m²); polar angles (2, per rad²)]; empty: 1, 1, 1,
   /// 0.01, 0.01 (0.1 rad weighs as 1 cm).
   Eigen::VectorXd metric;
@@ -96,6 +99,11 @@ struct GraspPlanResult {
   double grasp_quality = 0.0;   ///< that sample's quality: −ε < 0 for force closure
   bool force_closure = false;
   double smoothed_quality = 0.0;  ///< (20) at the final pose, unweighted
+  /// The final palm frame against the grasp sample's: the distance of the origins [m] and the
+  /// rotation angle between them [rad] (the hand task leaves the roll about the grasp axis
+  /// free, so these need not be small even on the map).
+  double palm_offset_m = 0.0;
+  double palm_rotation_rad = 0.0;
   bool all_clusters_planned = false;
   double comfort_ms = 0.0;  ///< the end-state comfort evaluation (all IK solutions)
   double total_ms = 0.0;    ///< PlanGrasp from call to return

@@ -86,4 +86,32 @@ class TaskMapQualityCost : public CostTerm {
   Eigen::VectorXd x_;
 };
 
+/// The hand's full orientation against the nearest map sample's at t = T (beyond the paper:
+/// its 5-D hand task leaves the roll about the grasp axis free, but a sampled grasp's force
+/// closure holds at its own roll): g_o = w (3 − tr(R_sᵀ R_WH)) = 2 w (1 − cos θ), θ the angle
+/// between the hand frame and the sample's. The nearest sample is found (in the index's
+/// feature space) once per rollout and held; the gradient is exact for it:
+/// ∂g_o/∂q = −w vᵀ J_ω, v = vee(M − Mᵀ) of M = R_WH R_sᵀ.
+class TaskMapOrientationCost : public CostTerm {
+ public:
+  /// `R_WS[i]`: the world orientation of the palm at the index's column i; `hand`: the body
+  /// whose orientation is compared (the palm frame the samples were taken in).
+  TaskMapOrientationCost(std::shared_ptr<const TaskMapIndex> index,
+                         std::shared_ptr<const std::vector<Eigen::Matrix3d>> R_WS, int hand, double weight);
+  std::string name() const override { return "orientation"; }
+  double StepCost(const StepContext& ctx, Eigen::Ref<Eigen::VectorXd> grad) override;
+  std::unique_ptr<CostTerm> Clone() const override;
+  /// The angle to the nearest sample's orientation at the last rollout's end [rad].
+  double angle() const { return angle_; }
+
+ private:
+  std::shared_ptr<const TaskMapIndex> index_;
+  std::shared_ptr<const std::vector<Eigen::Matrix3d>> R_WS_;
+  int hand_;
+  double weight_;
+  double angle_ = 0.0;
+  Eigen::VectorXd x_;
+  Eigen::MatrixXd Jw_;
+};
+
 }  // namespace fg::planning
