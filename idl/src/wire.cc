@@ -163,6 +163,26 @@ eprosima::fastdds::dds::DomainParticipantQos ParticipantQos(const std::string& p
   return qos;
 }
 
+Participant CreateParticipant(int domain_id, const std::string& profile_file,
+                              const std::string& participant_profile, const std::string& name) {
+  namespace dds = eprosima::fastdds::dds;
+  auto* factory = dds::DomainParticipantFactory::get_instance();
+  const dds::DomainParticipantQos qos = ParticipantQos(profile_file, participant_profile, name);
+  Participant p;
+  p.participant = factory->create_participant(domain_id, qos);
+  if (p.participant == nullptr) {
+    throw std::runtime_error("could not create a DDS participant on domain " + std::to_string(domain_id));
+  }
+  p.publisher = p.participant->create_publisher(dds::PUBLISHER_QOS_DEFAULT);
+  p.subscriber = p.participant->create_subscriber(dds::SUBSCRIBER_QOS_DEFAULT);
+  if (p.publisher == nullptr || p.subscriber == nullptr) {
+    p.participant->delete_contained_entities();
+    factory->delete_participant(p.participant);
+    throw std::runtime_error(std::string("could not create the ") + (p.publisher == nullptr ? "publisher" : "subscriber"));
+  }
+  return p;
+}
+
 PlanTopics CreatePlanTopics(eprosima::fastdds::dds::DomainParticipant* participant) {
   namespace dds = eprosima::fastdds::dds;
   using eprosima::fastrtps::types::ReturnCode_t;

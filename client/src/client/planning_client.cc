@@ -282,46 +282,37 @@ PlanningClient::Impl::~Impl() {
 }
 
 void PlanningClient::Impl::CreateEntities() {
-  dds::DomainParticipantFactory* factory = dds::DomainParticipantFactory::get_instance();
-  const dds::DomainParticipantQos participant_qos = idl::ParticipantQos(
-      options_.profile_file, options_.participant_profile, "fluentgrasp client " + name_);
-  participant_ = factory->create_participant(options_.domain_id, participant_qos);
-  if (participant_ == nullptr) {
-    throw std::runtime_error("could not create a DDS participant on domain " +
-                             std::to_string(options_.domain_id));
-  }
-  auto must = [](auto* entity, const char* what) {
-    if (entity == nullptr) throw std::runtime_error(std::string("could not create the ") + what);
-    return entity;
-  };
+  const idl::Participant p = idl::CreateParticipant(options_.domain_id, options_.profile_file,
+                                                    options_.participant_profile, "fluentgrasp client " + name_);
+  participant_ = p.participant;
+  publisher_ = p.publisher;
+  subscriber_ = p.subscriber;
   const idl::PlanTopics topics = idl::CreatePlanTopics(participant_);
   dds::Topic* request_topic = topics.request;
   dds::Topic* reply_topic = topics.reply;
   dds::Topic* progress_topic = topics.progress;
   dds::Topic* status_topic = topics.status;
-  publisher_ = must(participant_->create_publisher(dds::PUBLISHER_QOS_DEFAULT), "publisher");
-  subscriber_ = must(participant_->create_subscriber(dds::SUBSCRIBER_QOS_DEFAULT), "subscriber");
 
   const double lease = options_.liveliness_lease_s;
   dds::StatusMask reader_mask = dds::StatusMask::data_available();
   reader_mask << dds::StatusMask::subscription_matched() << dds::StatusMask::liveliness_changed();
   readers_[kReply] =
-      must(subscriber_->create_datareader(
+      idl::Require(subscriber_->create_datareader(
                reply_topic, idl::ReplyReaderQos(subscriber_->get_default_datareader_qos(), lease),
                &reply_listener_, reader_mask),
            "reply reader");
-  readers_[kProgress] = must(
+  readers_[kProgress] = idl::Require(
       subscriber_->create_datareader(
           progress_topic, idl::ProgressReaderQos(subscriber_->get_default_datareader_qos(), lease),
           &progress_listener_, reader_mask),
       "progress reader");
   readers_[kStatus] =
-      must(subscriber_->create_datareader(
+      idl::Require(subscriber_->create_datareader(
                status_topic, idl::StatusReaderQos(subscriber_->get_default_datareader_qos(), lease),
                &status_listener_, reader_mask),
            "status reader");
   request_writer_ =
-      must(publisher_->create_datawriter(
+      idl::Require(publisher_->create_datawriter(
                request_topic, idl::RequestWriterQos(publisher_->get_default_datawriter_qos()),
                &writer_listener_, dds::StatusMask::publication_matched()),
            "request writer");

@@ -240,37 +240,28 @@ RobotClient::Impl::~Impl() {
 }
 
 void RobotClient::Impl::CreateEntities() {
-  auto* factory = dds::DomainParticipantFactory::get_instance();
-  const dds::DomainParticipantQos qos = idl::ParticipantQos(
-      options_.profile_file, options_.participant_profile, "fluentgrasp robot client " + name_);
-  participant_ = factory->create_participant(options_.domain_id, qos);
-  if (participant_ == nullptr) {
-    throw std::runtime_error("could not create a DDS participant on domain " +
-                             std::to_string(options_.domain_id));
-  }
-  auto must = [](auto* entity, const char* what) {
-    if (entity == nullptr) throw std::runtime_error(std::string("could not create the ") + what);
-    return entity;
-  };
+  const idl::Participant p = idl::CreateParticipant(options_.domain_id, options_.profile_file,
+                                                    options_.participant_profile, "fluentgrasp robot client " + name_);
+  participant_ = p.participant;
+  publisher_ = p.publisher;
+  subscriber_ = p.subscriber;
   const idl::RobotTopics topics = idl::CreateRobotTopics(participant_);
-  publisher_ = must(participant_->create_publisher(dds::PUBLISHER_QOS_DEFAULT), "publisher");
-  subscriber_ = must(participant_->create_subscriber(dds::SUBSCRIBER_QOS_DEFAULT), "subscriber");
   dds::StatusMask mask = dds::StatusMask::data_available();
   mask << dds::StatusMask::subscription_matched() << dds::StatusMask::liveliness_changed();
   const dds::DataReaderQos base = subscriber_->get_default_datareader_qos();
-  readers_[kReport] = must(subscriber_->create_datareader(
+  readers_[kReport] = idl::Require(subscriber_->create_datareader(
                                topics.report, idl::ReportReaderQos(base, options_.liveliness_lease_s),
                                &report_listener_, mask),
                            "report reader");
-  readers_[kState] = must(subscriber_->create_datareader(topics.state, idl::RobotStateReaderQos(base),
+  readers_[kState] = idl::Require(subscriber_->create_datareader(topics.state, idl::RobotStateReaderQos(base),
                                                          &state_listener_, mask),
                           "state reader");
   if (options_.subscribe_camera) {
-    readers_[kCamera] = must(subscriber_->create_datareader(topics.camera, idl::CameraReaderQos(base),
+    readers_[kCamera] = idl::Require(subscriber_->create_datareader(topics.camera, idl::CameraReaderQos(base),
                                                             &camera_listener_, mask),
                              "camera reader");
   }
-  execute_writer_ = must(
+  execute_writer_ = idl::Require(
       publisher_->create_datawriter(topics.execute,
                                     idl::ExecuteWriterQos(publisher_->get_default_datawriter_qos()),
                                     &writer_listener_, dds::StatusMask::publication_matched()),

@@ -201,35 +201,26 @@ RobotSim::Impl::~Impl() {
 }
 
 void RobotSim::Impl::CreateEntities() {
-  auto* factory = dds::DomainParticipantFactory::get_instance();
-  const dds::DomainParticipantQos qos = idl::ParticipantQos(
-      options_.profile_file, options_.participant_profile, "fluentgrasp robot-sim " + robot());
-  participant_ = factory->create_participant(options_.domain_id, qos);
-  if (participant_ == nullptr) {
-    throw std::runtime_error("could not create a DDS participant on domain " +
-                             std::to_string(options_.domain_id));
-  }
-  auto must = [](auto* entity, const char* what) {
-    if (entity == nullptr) throw std::runtime_error(std::string("could not create the ") + what);
-    return entity;
-  };
+  const idl::Participant p = idl::CreateParticipant(options_.domain_id, options_.profile_file,
+                                                    options_.participant_profile, "fluentgrasp robot-sim " + robot());
+  participant_ = p.participant;
+  publisher_ = p.publisher;
+  subscriber_ = p.subscriber;
   const idl::RobotTopics topics = idl::CreateRobotTopics(participant_);
-  publisher_ = must(participant_->create_publisher(dds::PUBLISHER_QOS_DEFAULT), "publisher");
-  subscriber_ = must(participant_->create_subscriber(dds::SUBSCRIBER_QOS_DEFAULT), "subscriber");
   idl::Liveliness liveliness;
   liveliness.lease_s = options_.liveliness_lease_s;
   liveliness.announcement_s = 0.25 * options_.liveliness_lease_s;
   const dds::DataWriterQos base = publisher_->get_default_datawriter_qos();
-  state_writer_ = must(publisher_->create_datawriter(topics.state, idl::RobotStateWriterQos(base)),
+  state_writer_ = idl::Require(publisher_->create_datawriter(topics.state, idl::RobotStateWriterQos(base)),
                        "state writer");
-  report_writer_ = must(
+  report_writer_ = idl::Require(
       publisher_->create_datawriter(topics.report, idl::ReportWriterQos(base, liveliness)),
       "report writer");
   if (options_.camera_hz > 0.0) {
-    camera_writer_ = must(publisher_->create_datawriter(topics.camera, idl::CameraWriterQos(base)),
+    camera_writer_ = idl::Require(publisher_->create_datawriter(topics.camera, idl::CameraWriterQos(base)),
                           "camera writer");
   }
-  execute_reader_ = must(
+  execute_reader_ = idl::Require(
       subscriber_->create_datareader(
           topics.execute, idl::ExecuteReaderQos(subscriber_->get_default_datareader_qos()),
           &execute_listener_, dds::StatusMask::data_available()),

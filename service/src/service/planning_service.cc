@@ -200,45 +200,37 @@ PlanningService::Impl::Impl(ServiceOptions options) : options_(std::move(options
 PlanningService::Impl::~Impl() { Shutdown(); }
 
 void PlanningService::Impl::CreateEntities() {
-  dds::DomainParticipantFactory* factory = dds::DomainParticipantFactory::get_instance();
-  const dds::DomainParticipantQos participant_qos = idl::ParticipantQos(
-      options_.profile_file, options_.participant_profile, "fluentgrasp-service " + instance_id_);
-  participant_ = factory->create_participant(options_.domain_id, participant_qos);
-  if (participant_ == nullptr) {
-    throw std::runtime_error("could not create a DDS participant on domain " +
-                             std::to_string(options_.domain_id));
-  }
-  auto must = [](auto* entity, const char* what) {
-    if (entity == nullptr) throw std::runtime_error(std::string("could not create the ") + what);
-    return entity;
-  };
+  const idl::Participant p = idl::CreateParticipant(options_.domain_id, options_.profile_file,
+                                                    options_.participant_profile,
+                                                    "fluentgrasp-service " + instance_id_);
+  participant_ = p.participant;
+  publisher_ = p.publisher;
+  subscriber_ = p.subscriber;
   const idl::PlanTopics topics = idl::CreatePlanTopics(participant_);
   dds::Topic* request_topic = topics.request;
   dds::Topic* reply_topic = topics.reply;
   dds::Topic* progress_topic = topics.progress;
   dds::Topic* status_topic = topics.status;
-  publisher_ = must(participant_->create_publisher(dds::PUBLISHER_QOS_DEFAULT), "publisher");
-  subscriber_ = must(participant_->create_subscriber(dds::SUBSCRIBER_QOS_DEFAULT), "subscriber");
 
   const idl::Liveliness liveliness{options_.liveliness_lease_s, options_.heartbeat_period_s};
-  reply_writer_ = must(
+  reply_writer_ = idl::Require(
       publisher_->create_datawriter(
           reply_topic, idl::ReplyWriterQos(publisher_->get_default_datawriter_qos(), liveliness),
           &reply_listener_, dds::StatusMask::publication_matched()),
       "reply writer");
   progress_writer_ =
-      must(publisher_->create_datawriter(
+      idl::Require(publisher_->create_datawriter(
                progress_topic,
                idl::ProgressWriterQos(publisher_->get_default_datawriter_qos(), liveliness)),
            "progress writer");
-  status_writer_ = must(
+  status_writer_ = idl::Require(
       publisher_->create_datawriter(
           status_topic, idl::StatusWriterQos(publisher_->get_default_datawriter_qos(), liveliness)),
       "status writer");
   PublishStatus();
   // Last: from here on requests arrive.
   request_reader_ =
-      must(subscriber_->create_datareader(
+      idl::Require(subscriber_->create_datareader(
                request_topic, idl::RequestReaderQos(subscriber_->get_default_datareader_qos()),
                &request_listener_, dds::StatusMask::data_available()),
            "request reader");

@@ -6,9 +6,12 @@
 
 #include <fastdds/dds/domain/DomainParticipant.hpp>
 #include <fastdds/dds/domain/qos/DomainParticipantQos.hpp>
+#include <fastdds/dds/publisher/Publisher.hpp>
+#include <fastdds/dds/subscriber/Subscriber.hpp>
 #include <fastdds/dds/topic/Topic.hpp>
 #include <fastdds/dds/publisher/qos/DataWriterQos.hpp>
 #include <fastdds/dds/subscriber/qos/DataReaderQos.hpp>
+#include <stdexcept>
 #include <string>
 
 #include "fg/idl/fluentgrasp.h"
@@ -79,6 +82,27 @@ PlanTopics CreatePlanTopics(eprosima::fastdds::dds::DomainParticipant* participa
 eprosima::fastdds::dds::DomainParticipantQos ParticipantQos(const std::string& profile_file,
                                                              const std::string& participant_profile,
                                                              const std::string& name);
+
+/// A participant with its one publisher and one subscriber: what service, robot-sim and clients
+/// all start with.
+struct Participant {
+  eprosima::fastdds::dds::DomainParticipant* participant = nullptr;
+  eprosima::fastdds::dds::Publisher* publisher = nullptr;
+  eprosima::fastdds::dds::Subscriber* subscriber = nullptr;
+};
+/// Creates the participant on `domain_id` with ParticipantQos(profile_file, participant_profile,
+/// name), and its publisher and subscriber (default QoS).
+/// @throws InputError as ParticipantQos; std::runtime_error naming the entity that could not be
+///         created (then nothing is left behind).
+Participant CreateParticipant(int domain_id, const std::string& profile_file,
+                              const std::string& participant_profile, const std::string& name);
+
+/// `entity` if not null; else throws std::runtime_error("could not create the <what>").
+template <class Entity>
+Entity* Require(Entity* entity, const char* what) {
+  if (entity == nullptr) throw std::runtime_error(std::string("could not create the ") + what);
+  return entity;
+}
 
 // ---- The simulated robot's side (fluentgrasp-robot-sim and fg::client::RobotClient) ----
 
