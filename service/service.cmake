@@ -21,7 +21,10 @@ target_include_directories(fg_service PUBLIC
   $<BUILD_INTERFACE:${FG_SERVICE_DIR}/include>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 # The public header holds no DDS, wire, planner or Eigen type: everything else is private.
-target_link_libraries(fg_service PRIVATE fg::planning fg::perception fg::models fg::idl Threads::Threads)
+find_package(octomap REQUIRED)
+target_include_directories(fg_service SYSTEM PRIVATE ${OCTOMAP_INCLUDE_DIRS})
+target_link_libraries(fg_service PRIVATE fg::planning fg::perception fg::models fg::idl Threads::Threads
+                      ${OCTOMAP_LIBRARIES})
 
 add_executable(fluentgrasp-service ${FG_SERVICE_DIR}/src/service/service_main.cc)
 target_link_libraries(fluentgrasp-service PRIVATE fg::service CLI11::CLI11)

@@ -66,6 +66,7 @@ nlohmann::json PlanJson(const client::ClientPlanReply& r) {
                          {"target_signature", p.target_signature},
                          {"target_offset_m", p.target_offset_m},
                          {"obstacle_voxels", p.obstacle_voxels},
+                         {"unmodelled_voxels", p.unmodelled_voxels},
                          {"time_ms", p.time_ms}};
   }
   if (r.grasp.used_task_map) {

@@ -28,6 +28,9 @@
 
 #include "child_process.h"
 #include "fg/client/planning_client.h"
+#include "fg/models/kinematics.h"
+#include "fg/models/scenario.h"
+#include "fg/perception/depth_camera.h"
 
 namespace fg::client {
 namespace {
@@ -400,6 +403,69 @@ TEST_F(ServiceTest, ServiceKilledMidRequestReportedLostWithinTwoSeconds) {
 }
 
 // The time budget is honoured: the best so far comes back when it runs out.
+// The head camera's cloud of the scene with a box the scene model does not have (10 cm, on the
+// table beside the basket): the service perceives it, keeps it as an obstacle the plan watches,
+// and still plans.
+TEST_F(ServiceTest, UnmodelledObstacleInTheCloudIsPlannedAround) {
+  const models::Scenario scene = models::MakePaperBasketScenario("near");
+  // The head turned down toward the table (the start posture looks ahead, over it).
+  Eigen::VectorXd q = scene.q_start;
+  const int tilt = scene.model.DofIndex("head_tilt");
+  q[tilt] = std::min(0.7, scene.model.dof(tilt).upper);
+  models::KinematicState state(scene.model);
+  state.Update(q);
+  const Eigen::Isometry3d X_WC = state.X_WB(scene.model.BodyIndex("camera"));
+  const perception::DepthCamera camera(scene.model);
+  const perception::PointCloud seen = camera.Render(state, X_WC);
+  std::vector<Eigen::Vector3f> points;
+  for (const Eigen::Vector3f& p : seen.points) {
+    if (p.allFinite()) points.push_back(p);
+  }
+  // The box's top and its faces toward the robot, 5 mm apart, in the camera frame.
+  const Eigen::Vector3d centre(0.40, 0.16, 0.65);
+  int box_points = 0;
+  for (double u = -0.05; u <= 0.05; u += 0.005) {
+    for (double v = -0.05; v <= 0.05; v += 0.005) {
+      for (const Eigen::Vector3d& p_W : {Eigen::Vector3d(centre.x() + u, centre.y() + v, centre.z() + 0.05),
+                                         Eigen::Vector3d(centre.x() - 0.05, centre.y() + u, centre.z() + v),
+                                         Eigen::Vector3d(centre.x() + u, centre.y() - 0.05, centre.z() + v)}) {
+        points.push_back((X_WC.inverse() * p_W).cast<float>());
+        ++box_points;
+      }
+    }
+  }
+  ASSERT_GT(points.size(), 10000u) << "the camera does not see the table";
+  Eigen::Matrix3Xf p_C(3, static_cast<Eigen::Index>(points.size()));
+  for (size_t i = 0; i < points.size(); ++i) p_C.col(static_cast<Eigen::Index>(i)) = points[i];
+
+  const int domain = DomainFor(6);
+  ServiceProcess service(domain, 1, 4);
+  ASSERT_TRUE(service.started());
+  PlanningClient client(OptionsFor(domain, "obstacle-client"));
+  ASSERT_TRUE(client.WaitForService(seconds(30)));
+  ClientPlanRequest r = QuickRequest("obstacle");
+  r.options.max_iterations = 20;
+  r.cloud = MakeXyzCloud(p_C, "camera");
+  r.start_dof_names = {"head_tilt"};
+  r.q_start = Eigen::VectorXd::Constant(1, q[tilt]);
+  const ClientPlanReply reply = client.Plan(r, seconds(120)).get();
+  std::printf("[ result ] %zu points (%d of the box): %s; perception %s, %d obstacle cells, %d unmodelled\n",
+              points.size(), box_points, reply.status_name.c_str(), reply.perception.status.c_str(),
+              reply.perception.obstacle_voxels, reply.perception.unmodelled_voxels);
+  EXPECT_TRUE(Planned(reply.status)) << reply.status_name << ": " << reply.message;
+  ASSERT_TRUE(reply.perception.present);
+  EXPECT_EQ(reply.perception.status, "success") << reply.perception.message;
+  EXPECT_GT(reply.perception.unmodelled_voxels, 0) << "the box was not kept as an obstacle";
+  // Without the box, everything the camera sees is in the model: nothing unmodelled.
+  ClientPlanRequest plain = QuickRequest("plain");
+  plain.options.max_iterations = 1;
+  plain.cloud = MakeXyzCloud(p_C.leftCols(p_C.cols() - box_points), "camera");
+  plain.start_dof_names = r.start_dof_names;
+  plain.q_start = r.q_start;
+  const ClientPlanReply without = client.Plan(plain, seconds(120)).get();
+  EXPECT_EQ(without.perception.unmodelled_voxels, 0) << without.perception.message;
+}
+
 TEST_F(ServiceTest, TimeBudgetHonoured) {
   const int domain = DomainFor(6);
   ServiceProcess service(domain, 1, 4);

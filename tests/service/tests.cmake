@@ -4,7 +4,8 @@ find_package(Threads REQUIRED)
 
 add_executable(service_integration_test ${CMAKE_CURRENT_LIST_DIR}/service_integration_test.cc)
 # Its own main(): registers the SHM clean-up environment, so no gtest_main.
-target_link_libraries(service_integration_test PRIVATE fg::client GTest::gtest Threads::Threads)
+target_link_libraries(service_integration_test PRIVATE fg::client fg::perception fg::models GTest::gtest
+                      Threads::Threads)
 target_compile_features(service_integration_test PRIVATE cxx_std_17)
 target_compile_definitions(service_integration_test PRIVATE
   FG_SERVICE_BINARY="$<TARGET_FILE:fluentgrasp-service>"

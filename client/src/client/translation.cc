@@ -172,6 +172,7 @@ ClientPlanReply TranslateReply(const idl::PlanReply& w) {
   r.perception.target_signature = pr.target_signature();
   r.perception.target_offset_m = pr.target_offset_m();
   r.perception.obstacle_voxels = pr.obstacle_voxels();
+  r.perception.unmodelled_voxels = pr.unmodelled_voxels();
   r.perception.time_ms = pr.time_ms();
   const idl::GraspReport& g = w.grasp();
   r.grasp.used_task_map = g.used_task_map();

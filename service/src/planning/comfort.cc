@@ -35,7 +35,13 @@ std::vector<ComfortResult> EvaluateEndStateComfort(const PlanningProblem& proble
         scenario.inverse_weights.size() == n ? scenario.inverse_weights : Eigen::VectorXd::Ones(n);
     for (const int f : scenario.finger_dofs) controller_options.inverse_weights[f] = 0.0;
   }
-  const models::CollisionModel collision(model, scenario.pairs);
+  // The scenario's own collision model when it has one (it may hold octree obstacles that its
+  // pairs alone cannot rebuild), else one from its pairs.
+  const bool shared = scenario.collision != nullptr &&
+                      scenario.collision->num_pairs() == static_cast<int>(scenario.pairs.size());
+  const std::shared_ptr<const models::CollisionModel> collision_model =
+      shared ? scenario.collision : std::make_shared<const models::CollisionModel>(model, scenario.pairs);
+  const models::CollisionModel& collision = *collision_model;
   models::KinematicState state(model);
   ControllerWorkspace ws;
   std::vector<models::PairDistance> distances;

@@ -10,6 +10,9 @@
 #include "fg/models/error.h"
 #include "fg/models/kinematics.h"
 #include "fg/perception/perceive.h"
+
+#include <octomap/OcTree.h>
+
 #include "scene_cache.h"
 #include "task_map_cache.h"
 
@@ -113,7 +116,8 @@ planning::PlanningProblem MakeProblem(const PlanJob& job,
 // The request's cloud through perception: seen from the scenario's body named by its frame
 // (e.g. the head camera's optical frame) at the start posture; the target is the object
 // nearest the modelled one.
-JobOutcome::Perception PerceiveCloud(const SceneCloud& c, const models::Scenario& s, const Eigen::VectorXd& q_start) {
+JobOutcome::Perception PerceiveCloud(const SceneCloud& c, const models::Scenario& s, const Eigen::VectorXd& q_start,
+                                     std::shared_ptr<const octomap::OcTree>* obstacles) {
   const int sensor = s.model.FindBody(c.frame_id);
   FG_THROW_UNLESS(sensor > 0, "cloud frame \"", c.frame_id, "\" names no body of scenario ", s.name,
                   " (the camera's is \"camera\")");
@@ -138,6 +142,7 @@ JobOutcome::Perception PerceiveCloud(const SceneCloud& c, const models::Scenario
   options.target_hint_W = object_W;
   options.max_hint_distance_m = 0.3;
   const perception::PerceptionResult r = perception::Perceive(cloud, state.X_WB(sensor), options);
+  *obstacles = r.obstacles;
   JobOutcome::Perception out;
   out.status = perception::ToString(r.status);
   out.message = r.message;
@@ -155,6 +160,68 @@ JobOutcome::Perception PerceiveCloud(const SceneCloud& c, const models::Scenario
     out.target_offset_m = (t.center_W.head<2>() - object_W.head<2>()).norm();
   }
   return out;
+}
+
+// The perceived obstacles the scene model does not explain: the occupied cells farther than
+// `margin_m` outside the world-aligned box of every collision shape of the scene (robot, table,
+// the object) at the start posture. What remains is what the model lacks: e.g. a box put next
+// to the basket.
+std::shared_ptr<octomap::OcTree> UnmodelledObstacles(const octomap::OcTree& perceived, const models::Scenario& s,
+                                                     const Eigen::VectorXd& q_start, double margin_m) {
+  models::KinematicState state(s.model);
+  state.Update(q_start);
+  std::vector<Eigen::AlignedBox3d> boxes;
+  for (int b = 0; b < s.model.num_bodies(); ++b) {
+    for (const models::Shape& shape : s.model.body(b).collision) {
+      const Eigen::Isometry3d X_WS = state.X_WB(b) * shape.X_BS;
+      Eigen::Vector3d half = Eigen::Vector3d::Zero();
+      switch (shape.type) {
+        case models::ShapeType::kBox: half = 0.5 * shape.box_size; break;
+        case models::ShapeType::kSphere: half.setConstant(shape.radius); break;
+        case models::ShapeType::kCapsule: half << shape.radius, shape.radius, 0.5 * shape.length + shape.radius; break;
+        case models::ShapeType::kCylinder: half << shape.radius, shape.radius, 0.5 * shape.length; break;
+        case models::ShapeType::kMesh:
+          if (shape.mesh) {
+            for (const Eigen::Vector3d& v : shape.mesh->vertices) half = half.cwiseMax(v.cwiseAbs());
+          }
+          break;
+      }
+      // The shape's box in its own frame, then its world-aligned bound.
+      const Eigen::Vector3d extent = X_WS.linear().cwiseAbs() * half + Eigen::Vector3d::Constant(margin_m);
+      boxes.emplace_back(X_WS.translation() - extent, X_WS.translation() + extent);
+    }
+  }
+  auto out = std::make_shared<octomap::OcTree>(perceived.getResolution());
+  for (auto it = perceived.begin_leafs(); it != perceived.end_leafs(); ++it) {
+    if (!perceived.isNodeOccupied(*it)) continue;
+    const octomap::point3d c = it.getCoordinate();
+    const Eigen::Vector3d p(c.x(), c.y(), c.z());
+    bool explained = false;
+    for (const Eigen::AlignedBox3d& box : boxes) explained = explained || box.contains(p);
+    if (!explained) out->updateNode(c, true);
+  }
+  return out;
+}
+
+// The scene with the unmodelled obstacles attached to the world and watched by the hand and arm
+// (threshold 3 cm), or null if there are none.
+std::shared_ptr<const models::Scenario> WithObstacles(const std::shared_ptr<const models::Scenario>& scene,
+                                                      const std::shared_ptr<octomap::OcTree>& obstacles) {
+  size_t occupied = 0;
+  for (auto it = obstacles->begin_leafs(); it != obstacles->end_leafs(); ++it) occupied += obstacles->isNodeOccupied(*it);
+  if (occupied == 0) return nullptr;
+  auto s = std::make_shared<models::Scenario>(*scene);
+  auto collision = std::make_shared<models::CollisionModel>(*scene->collision);
+  collision->AddOctree(obstacles, 0, Eigen::Isometry3d::Identity(), "perceived_obstacles");
+  std::vector<models::CollisionPair> pairs;
+  for (const char* part : {"r_hand", "r_thumb_distal", "r_index_distal", "r_middle_distal", "r_forearm"}) {
+    const int b = s->model.FindBody(part);
+    if (b > 0) pairs.push_back({b, 0, 0.03, std::string(part) + "/perceived_obstacles"});
+  }
+  collision->AddPairs(pairs);
+  s->pairs.insert(s->pairs.end(), pairs.begin(), pairs.end());
+  s->collision = collision;
+  return s;
 }
 
 }  // namespace
@@ -275,13 +342,22 @@ JobOutcome JobRunner::Run(const PlanJob& job, const planning::CancelCallback& ca
                     "\" is not the robot of scenario ", s.name, " (", robot, ")");
     out.robot = robot;
     for (const models::Dof& d : s.model.dofs()) out.dof_names.push_back(d.name);
+    // The cloud: perceived; what the scene model does not explain becomes an obstacle.
+    std::shared_ptr<const models::Scenario> planned_scene = scene.scenario;
     if (job.cloud) {
-      out.perception = PerceiveCloud(*job.cloud, s, StartConfiguration(job, s));
+      const Eigen::VectorXd q_start = StartConfiguration(job, s);
+      std::shared_ptr<const octomap::OcTree> perceived;
+      out.perception = PerceiveCloud(*job.cloud, s, q_start, &perceived);
+      if (perceived) {
+        const auto unmodelled = UnmodelledObstacles(*perceived, s, q_start, 0.03);
+        out.perception->unmodelled_voxels = static_cast<int>(unmodelled->getNumLeafNodes());
+        if (auto with = WithObstacles(scene.scenario, unmodelled)) planned_scene = with;
+      }
       out.timings_ms.push_back({"perception", out.perception->time_ms});
     }
     const bool map_goal = job.use_task_map && job.target_components.empty();
     const planning::PlanningProblem problem =
-        MakeProblem(job, scene.scenario, map_goal, &out.target_components);
+        MakeProblem(job, planned_scene, map_goal, &out.target_components);
     // The object's task map: in memory, from the store, or built now (and saved).
     std::shared_ptr<const planning::TaskMap> map;
     if (map_goal) {

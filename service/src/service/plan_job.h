@@ -122,6 +122,9 @@ struct JobOutcome {
     std::string target_signature;
     double target_offset_m = 0.0;  ///< perceived target centre to the modelled object's
     int obstacle_voxels = 0;
+    /// Obstacle cells the scene model does not explain (3 cm outside every modelled shape's
+    /// box): added to this request's collision model, watched by the hand and forearm.
+    int unmodelled_voxels = 0;
     double time_ms = 0.0;
   };
   std::optional<Perception> perception;

@@ -346,6 +346,7 @@ void TranslateReply(const JobOutcome& o, const std::string& request_id,
     w.target_signature(p.target_signature);
     w.target_offset_m(p.target_offset_m);
     w.obstacle_voxels(p.obstacle_voxels);
+    w.unmodelled_voxels(p.unmodelled_voxels);
     w.time_ms(p.time_ms);
     reply->perception(std::move(w));
   }

@@ -186,6 +186,7 @@ struct PerceptionReport {
   std::string target_signature;
   double target_offset_m = 0.0;
   int obstacle_voxels = 0;
+  int unmodelled_voxels = 0;  ///< obstacle cells the model does not explain: planned around
   double time_ms = 0.0;
 };
 
