@@ -175,6 +175,16 @@ std::vector<double> BruteForceHeights(const Eigen::MatrixXd& X, Linkage linkage,
         if (linkage == Linkage::kAverage) {
           agg /= static_cast<double>(clusters[i].size() * clusters[j].size());
         }
+        if (linkage == Linkage::kWard) {
+          // From its definition: √(2 n_i n_j / (n_i + n_j)) times the centroids' distance.
+          Eigen::VectorXd ci = Eigen::VectorXd::Zero(X.rows());
+          Eigen::VectorXd cj = Eigen::VectorXd::Zero(X.rows());
+          for (const int p : clusters[i]) ci += X.col(p);
+          for (const int q : clusters[j]) cj += X.col(q);
+          const double ni = static_cast<double>(clusters[i].size());
+          const double nj = static_cast<double>(clusters[j].size());
+          agg = std::sqrt(2.0 * ni * nj / (ni + nj)) * (ci / ni - cj / nj).norm();
+        }
         if (agg < best) {
           best = agg;
           bi = i;
@@ -205,7 +215,8 @@ TEST(ClusteringTest, AgreesWithBruteForceAgglomeration) {
   for (int i = 0; i < n; ++i) {
     for (int d = 0; d < 3; ++d) X(d, i) = uniform(rng);
   }
-  for (const Linkage linkage : {Linkage::kSingle, Linkage::kAverage, Linkage::kComplete}) {
+  for (const Linkage linkage :
+       {Linkage::kSingle, Linkage::kAverage, Linkage::kComplete, Linkage::kWard}) {
     SCOPED_TRACE(ToString(linkage));
     Partition unused;
     const std::vector<double> heights = BruteForceHeights(X, linkage, 1e9, &unused);
@@ -228,6 +239,32 @@ TEST(ClusteringTest, AgreesWithBruteForceAgglomeration) {
       EXPECT_EQ(r.num_clusters(), n - static_cast<int>(level) - 1);
     }
   }
+}
+
+// Blobs on a line at 0, 1, 2, 10 and 11 (8 points each, spread 0.01): under single linkage the
+// significant merges are at 0.98 (three times) and 7.98, so the widest gap leaves two clusters, the
+// three blobs near 0 and the two near 10. A lone point far away merges last, at ≈ 100, but
+// is not significant (size 1 < min 5): it stays an outlier and does not set the cut.
+TEST(ClusteringTest, LargestGapCutIgnoresOutliers) {
+  std::vector<double> x;
+  for (const double centre : {0.0, 1.0, 2.0, 10.0, 11.0}) {
+    for (int i = 0; i < 8; ++i) x.push_back(centre + 0.01 * (i - 3.5) / 3.5);
+  }
+  x.push_back(110.0);
+  const Eigen::MatrixXd X = Eigen::Map<const Eigen::MatrixXd>(x.data(), 1, static_cast<Eigen::Index>(x.size()));
+  ClusteringOptions o = Options(Linkage::kSingle, 0.5, 5);
+  o.cut_at_largest_gap = true;
+  const ClusteringResult r = ClusterPoints(X, o);
+  EXPECT_EQ(r.sizes, (std::vector<int>{24, 16}));
+  EXPECT_EQ(r.num_outliers, 1);
+  EXPECT_NEAR(r.cut, 0.5 * (0.98 + 7.98), 1e-9);  // blob edges 0.98 and 7.98 apart
+  // The given cut (0.5) keeps the five blobs apart.
+  o.cut_at_largest_gap = false;
+  EXPECT_EQ(ClusterPoints(X, o).num_clusters(), 5);
+  // Ward: the same two groups at the widest gap.
+  o.linkage = Linkage::kWard;
+  o.cut_at_largest_gap = true;
+  EXPECT_EQ(ClusterPoints(X, o).sizes, (std::vector<int>{24, 16}));
 }
 
 TEST(ClusteringTest, EmptySingleAndDuplicatePoints) {

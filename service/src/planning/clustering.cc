@@ -120,9 +120,12 @@ class CondensedMatrix {
   std::vector<double> data_;
 };
 
-// Average and complete linkage by the nearest-neighbour chain (both are reducible, so merging
-// reciprocal nearest neighbours in any order yields the same hierarchy), Lance–Williams updates.
+// Average, complete and Ward linkage by the nearest-neighbour chain (all are reducible, so
+// merging reciprocal nearest neighbours in any order yields the same hierarchy), Lance–Williams
+// updates. Ward works on squared distances throughout (the chain compares them just as well)
+// and reports the square root.
 std::vector<RawMerge> ChainLinkage(const Eigen::MatrixXd& X, Linkage linkage) {
+  const bool ward = linkage == Linkage::kWard;
   const int n = static_cast<int>(X.cols());
   std::vector<RawMerge> merges;
   if (n < 2) return merges;
@@ -130,7 +133,10 @@ std::vector<RawMerge> ChainLinkage(const Eigen::MatrixXd& X, Linkage linkage) {
   CondensedMatrix D(n);
   for (int i = 0; i + 1 < n; ++i) {
     double* row = D.UpperRow(i);
-    for (int j = i + 1; j < n; ++j) row[j - i - 1] = std::sqrt(SquaredDistance(X, i, j));
+    for (int j = i + 1; j < n; ++j) {
+      const double d2 = SquaredDistance(X, i, j);
+      row[j - i - 1] = ward ? d2 : std::sqrt(d2);
+    }
   }
   std::vector<int> size(n, 1);
   std::vector<int> active(n);  // compact list of live cluster slots
@@ -164,7 +170,7 @@ std::vector<RawMerge> ChainLinkage(const Eigen::MatrixXd& X, Linkage linkage) {
     }
     chain.pop_back();
     chain.pop_back();
-    merges.push_back({a, b, d_ab});
+    merges.push_back({a, b, ward ? std::sqrt(d_ab) : d_ab});
 
     // The merged cluster lives on in slot b; slot a retires.
     const double na = size[a];
@@ -173,8 +179,15 @@ std::vector<RawMerge> ChainLinkage(const Eigen::MatrixXd& X, Linkage linkage) {
       if (x == a || x == b) continue;
       const double dax = D(a, x);
       const double dbx = D(b, x);
-      D(b, x) =
-          linkage == Linkage::kComplete ? std::max(dax, dbx) : (na * dax + nb * dbx) / (na + nb);
+      if (linkage == Linkage::kComplete) {
+        D(b, x) = std::max(dax, dbx);
+      } else if (ward) {
+        // Squared Ward distance of (a ∪ b) to x from those of a and b (Lance–Williams).
+        const double nx = size[x];
+        D(b, x) = ((na + nx) * dax + (nb + nx) * dbx - nx * d_ab) / (na + nb + nx);
+      } else {
+        D(b, x) = (na * dax + nb * dbx) / (na + nb);
+      }
     }
     size[b] += size[a];
     const int pa = position[a];
@@ -195,6 +208,8 @@ const char* ToString(Linkage linkage) {
       return "average";
     case Linkage::kComplete:
       return "complete";
+    case Linkage::kWard:
+      return "ward";
   }
   return "?";
 }
@@ -205,8 +220,8 @@ bool ClusteringOptions::IsValid(std::string* why) const {
     return false;
   };
   if (linkage != Linkage::kSingle && linkage != Linkage::kAverage &&
-      linkage != Linkage::kComplete) {
-    return fail("linkage is not one of single, average, complete");
+      linkage != Linkage::kComplete && linkage != Linkage::kWard) {
+    return fail("linkage is not one of single, average, complete, ward");
   }
   if (!(cut_distance > 0.0) || !std::isfinite(cut_distance)) {
     return fail(internal::Concat("cut_distance = ", cut_distance, " must be finite and > 0"));
@@ -257,17 +272,20 @@ ClusteringResult ClusterPoints(const Eigen::Ref<const Eigen::MatrixXd>& points,
   std::stable_sort(merges.begin(), merges.end(),
                    [](const RawMerge& l, const RawMerge& r) { return l.distance < r.distance; });
 
-  // Dendrogram with SciPy node numbering, and the flat cut in the same pass.
+  // Dendrogram with SciPy node numbering; the distances of the significant merges.
   UnionFind hierarchy(n);
   std::vector<int> node_of_root(n);
   std::iota(node_of_root.begin(), node_of_root.end(), 0);
-  UnionFind flat(n);
+  std::vector<double> significant;
   result.dendrogram.reserve(merges.size());
   for (size_t t = 0; t < merges.size(); ++t) {
     const RawMerge& m = merges[t];
     const int ru = hierarchy.Find(m.u);
     const int rv = hierarchy.Find(m.v);
     FG_DEMAND(ru != rv);
+    if (std::min(hierarchy.Size(ru), hierarchy.Size(rv)) >= options.min_cluster_size) {
+      significant.push_back(m.distance);
+    }
     ClusterMerge merge;
     merge.a = std::min(node_of_root[ru], node_of_root[rv]);
     merge.b = std::max(node_of_root[ru], node_of_root[rv]);
@@ -276,7 +294,24 @@ ClusteringResult ClusterPoints(const Eigen::Ref<const Eigen::MatrixXd>& points,
     merge.size = hierarchy.Size(root);
     node_of_root[root] = n + static_cast<int>(t);
     result.dendrogram.push_back(merge);
-    if (m.distance <= options.cut_distance) flat.Union(m.u, m.v);
+  }
+
+  // The cut: given, or in the middle of the widest gap between significant merges (the
+  // lowest such gap on ties, i.e. the more clusters).
+  result.cut = options.cut_distance;
+  if (options.cut_at_largest_gap && significant.size() >= 2) {
+    double widest = -1.0;
+    for (size_t j = 0; j + 1 < significant.size(); ++j) {
+      const double gap = significant[j + 1] - significant[j];
+      if (gap > widest) {
+        widest = gap;
+        result.cut = 0.5 * (significant[j] + significant[j + 1]);
+      }
+    }
+  }
+  UnionFind flat(n);
+  for (const RawMerge& m : merges) {
+    if (m.distance <= result.cut) flat.Union(m.u, m.v);
   }
 
   // Components of the cut, ordered by size (largest first), then by lowest member.
