@@ -65,8 +65,9 @@ TaskMap MakeMap(const std::string& signature, int n, unsigned seed) {
   header.parameters.quality.num_cone_edges = 6;
   header.parameters.quality.torque_length_m = 0.12;
   header.parameters.quality.torque_reference_O = Eigen::Vector3d(0.01, -0.02, 0.3);
-  header.parameters.clustering.linkage = Linkage::kAverage;
+  header.parameters.clustering.linkage = Linkage::kWard;
   header.parameters.clustering.cut_distance = 0.07;
+  header.parameters.clustering.cut_at_largest_gap = true;
   header.parameters.clustering.min_cluster_size = 3;
   header.parameters.clustering.weights = (Eigen::VectorXd(6) << 1, 1, 1, 0.1, 0.1, 0.1).finished();
   header.parameters.counters = {{"collision_at_placement", 41}, {"no_contact", 17}};

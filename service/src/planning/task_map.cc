@@ -197,6 +197,7 @@ void WritePayload(const TaskMap& map, Writer* w) {
   w->F64(q.rank_tolerance);
   const ClusteringOptions& c = p.clustering;
   w->U8(static_cast<std::uint8_t>(c.linkage));
+  w->U8(c.cut_at_largest_gap ? 1 : 0);
   w->F64(c.cut_distance);
   w->I32(c.min_cluster_size);
   w->U32(static_cast<std::uint32_t>(c.weights.size()));
@@ -250,10 +251,13 @@ TaskMap ReadPayload(Reader* r) {
   q.rank_tolerance = r->F64();
   ClusteringOptions& c = p.clustering;
   const std::uint8_t linkage = r->U8();
-  if (linkage > static_cast<std::uint8_t>(Linkage::kComplete)) {
+  if (linkage > static_cast<std::uint8_t>(Linkage::kWard)) {
     throw ParseError(internal::Concat("linkage code ", int{linkage}, " is unknown"));
   }
   c.linkage = static_cast<Linkage>(linkage);
+  const std::uint8_t largest_gap = r->U8();
+  if (largest_gap > 1) throw ParseError("largest-gap cut flag is neither 0 nor 1");
+  c.cut_at_largest_gap = largest_gap == 1;
   c.cut_distance = r->F64();
   c.min_cluster_size = r->I32();
   const size_t num_weights = r->Count(r->U32(), 8, "clustering weight");
@@ -390,6 +394,7 @@ bool SameOptions(const GraspQualityOptions& a, const GraspQualityOptions& b) {
 
 bool SameOptions(const ClusteringOptions& a, const ClusteringOptions& b) {
   return a.linkage == b.linkage && a.cut_distance == b.cut_distance &&
+         a.cut_at_largest_gap == b.cut_at_largest_gap &&
          a.min_cluster_size == b.min_cluster_size && a.weights.size() == b.weights.size() &&
          a.weights == b.weights;
 }
@@ -464,9 +469,10 @@ TaskMap TaskMap::Create(TaskMapHeader header, std::vector<TaskMapSample> samples
   std::string why;
   FG_THROW_UNLESS(p.quality.IsValid(&why), "TaskMap: quality options: ", why);
   FG_THROW_UNLESS(p.clustering.IsValid(&why), "TaskMap: clustering options: ", why);
-  FG_THROW_UNLESS(p.clustering.weights.size() == 0 || p.clustering.weights.size() == 6,
-                  "TaskMap: clustering has ", p.clustering.weights.size(),
-                  " weights, expected 0 or 6 (the pose feature)");
+  const Eigen::Index num_weights = p.clustering.weights.size();
+  FG_THROW_UNLESS(num_weights == 0 || num_weights == 6 || num_weights == 9,
+                  "TaskMap: clustering has ", num_weights,
+                  " weights, expected 0, 6 (the pose feature) or 9 (the contact feature)");
   for (const auto& [name, value] : p.counters) {
     FG_THROW_UNLESS(!name.empty() && name.size() <= kMaxSignatureBytes && value >= 0,
                     "TaskMap: counter '", name, "' = ", value,
@@ -529,24 +535,37 @@ bool TaskMap::operator==(const TaskMap& other) const {
          clusters_ == other.clusters_;
 }
 
-TaskMap ClusterTaskMap(const TaskMap& map, const ClusteringOptions& options,
-                       ClusteringResult* result, const Eigen::Vector3d& point_H,
-                       const Eigen::Vector3d& axis_H) {
-  FG_THROW_UNLESS(point_H.allFinite(), "the clustering's hand point is not finite");
-  FG_THROW_UNLESS(axis_H.allFinite(), "the clustering's hand axis is not finite");
-  Eigen::MatrixXd features = map.PoseFeatures();
-  for (int i = 0; i < map.num_samples(); ++i) {
-    const Eigen::Isometry3d X_OH = map.samples()[static_cast<size_t>(i)].X_OH();
-    features.col(i).head<3>() = X_OH * point_H;
-    if (axis_H.norm() > 0.0) {
-      // The axis as a line: its sign fixed so that its largest component is positive.
-      Eigen::Vector3d a = X_OH.linear() * axis_H.normalized();
-      Eigen::Index k = 0;
-      a.cwiseAbs().maxCoeff(&k);
-      if (a[k] < 0.0) a = -a;
-      features.col(i).tail<3>() = a;
+Eigen::MatrixXd TaskMap::ContactFeatures() const {
+  Eigen::MatrixXd features(9, static_cast<Eigen::Index>(samples_.size()));
+  const double kSqrt2 = std::sqrt(2.0);
+  for (size_t i = 0; i < samples_.size(); ++i) {
+    const std::vector<GraspContact>& contacts = samples_[i].contacts;
+    FG_THROW_UNLESS(!contacts.empty(), "ContactFeatures: sample ", i, " has no contacts");
+    Eigen::Vector3d p_mean_O = Eigen::Vector3d::Zero();
+    Eigen::Matrix3d scatter = Eigen::Matrix3d::Zero();  // Σ n nᵀ
+    for (const GraspContact& c : contacts) {
+      p_mean_O += c.p_OC;
+      scatter.noalias() += c.n_O * c.n_O.transpose();
     }
+    p_mean_O /= static_cast<double>(contacts.size());
+    // Eigenvalues ascending: column 0 is the direction least along any normal.
+    const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eigen(scatter);
+    const Eigen::Vector3d u = eigen.eigenvectors().col(0).normalized();
+    auto column = features.col(static_cast<Eigen::Index>(i));
+    column.head<3>() = p_mean_O;
+    column.segment<3>(3) = u.cwiseProduct(u);
+    column[6] = kSqrt2 * u.x() * u.y();
+    column[7] = kSqrt2 * u.x() * u.z();
+    column[8] = kSqrt2 * u.y() * u.z();
   }
+  return features;
+}
+
+namespace {
+
+// Labels the samples with the clusters of their features (k × N) and summarizes each cluster.
+TaskMap ClusterFeatures(const TaskMap& map, const Eigen::MatrixXd& features,
+                        const ClusteringOptions& options, ClusteringResult* result) {
   ClusteringResult clustering = ClusterPoints(features, options);
 
   std::vector<TaskMapSample> samples = map.samples();
@@ -556,7 +575,9 @@ TaskMap ClusterTaskMap(const TaskMap& map, const ClusteringOptions& options,
   std::vector<Eigen::Vector4d> first_q(num_clusters, Eigen::Vector4d::Zero());
   std::vector<double> best_quality(num_clusters, std::numeric_limits<double>::infinity());
   std::vector<double> medoid_distance(num_clusters, std::numeric_limits<double>::infinity());
-  const Eigen::VectorXd w = options.weights.size() == 6 ? options.weights : Vector6d::Ones();
+  const Eigen::VectorXd w = options.weights.size() == features.rows()
+                                ? options.weights
+                                : Eigen::VectorXd::Ones(features.rows());
   for (size_t i = 0; i < samples.size(); ++i) {
     TaskMapSample& s = samples[i];
     const int k = clustering.labels[i];
@@ -593,6 +614,34 @@ TaskMap ClusterTaskMap(const TaskMap& map, const ClusteringOptions& options,
   header.parameters.clustering = options;
   if (result != nullptr) *result = std::move(clustering);
   return TaskMap::Create(std::move(header), std::move(samples), std::move(clusters));
+}
+
+}  // namespace
+
+TaskMap ClusterTaskMap(const TaskMap& map, const ClusteringOptions& options,
+                       ClusteringResult* result, const Eigen::Vector3d& point_H,
+                       const Eigen::Vector3d& axis_H) {
+  FG_THROW_UNLESS(point_H.allFinite(), "the clustering's hand point is not finite");
+  FG_THROW_UNLESS(axis_H.allFinite(), "the clustering's hand axis is not finite");
+  Eigen::MatrixXd features = map.PoseFeatures();
+  for (int i = 0; i < map.num_samples(); ++i) {
+    const Eigen::Isometry3d X_OH = map.samples()[static_cast<size_t>(i)].X_OH();
+    features.col(i).head<3>() = X_OH * point_H;
+    if (axis_H.norm() > 0.0) {
+      // The axis as a line: its sign fixed so that its largest component is positive.
+      Eigen::Vector3d a = X_OH.linear() * axis_H.normalized();
+      Eigen::Index k = 0;
+      a.cwiseAbs().maxCoeff(&k);
+      if (a[k] < 0.0) a = -a;
+      features.col(i).tail<3>() = a;
+    }
+  }
+  return ClusterFeatures(map, features, options, result);
+}
+
+TaskMap ClusterTaskMapByContacts(const TaskMap& map, const ClusteringOptions& options,
+                                 ClusteringResult* result) {
+  return ClusterFeatures(map, map.ContactFeatures(), options, result);
 }
 
 // -------------------------------------------------------------------------------------------

@@ -32,7 +32,8 @@
 namespace fg::planning {
 
 /// The binary format this build writes and reads.
-inline constexpr std::uint32_t kTaskMapFormatVersion = 1;
+/// Version 2 stores the clustering's cut rule (ClusteringOptions::cut_at_largest_gap).
+inline constexpr std::uint32_t kTaskMapFormatVersion = 2;
 
 /// One sampled pregrasp: the hand pose H in the object frame O, its quality and contacts.
 struct TaskMapSample {
@@ -120,6 +121,14 @@ class TaskMap {
 
   /// Samples' pose features as columns (6 × N), the input of ClusterPoints.
   Eigen::MatrixXd PoseFeatures() const;
+  /// Samples' contact features as columns (9 × N): where the grasp touches and along which
+  /// line, whatever the hand's orientation. Rows 0–2: the centroid of the sample's contacts
+  /// in O [m]. Rows 3–8: the line u the contact normals leave free — the unit eigenvector of
+  /// the smallest eigenvalue of Σ n nᵀ, on a bar the bar's axis — as the projector u uᵀ
+  /// (diagonal xx, yy, zz, then xy, xz, yz times √2), so that the Euclidean distance of two
+  /// lines is √2 sin of their angle, blind to u's sign.
+  /// @throws InputError if a sample has no contacts.
+  Eigen::MatrixXd ContactFeatures() const;
 
   bool operator==(const TaskMap& other) const;
   bool operator!=(const TaskMap& other) const { return !(*this == other); }
@@ -145,6 +154,13 @@ TaskMap ClusterTaskMap(const TaskMap& map, const ClusteringOptions& options,
                        ClusteringResult* result = nullptr,
                        const Eigen::Vector3d& point_H = Eigen::Vector3d::Zero(),
                        const Eigen::Vector3d& axis_H = Eigen::Vector3d::Zero());
+
+/// The same on the samples' ContactFeatures (options.weights: 9 entries or empty): grasps
+/// grouped by where they touch the object and the line they hold, which for a sampler that
+/// draws random hand orientations is what tells the parts of an object apart.
+/// @throws InputError as ClusterPoints, or if a sample has no contacts.
+TaskMap ClusterTaskMapByContacts(const TaskMap& map, const ClusteringOptions& options,
+                                 ClusteringResult* result = nullptr);
 
 /// CRC-32 (IEEE 802.3, reflected, polynomial 0xEDB88320; "123456789" → 0xCBF43926).
 std::uint32_t Crc32(std::string_view bytes);
