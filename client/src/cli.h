@@ -79,9 +79,10 @@ struct TaskMapCommand {
   bool json = false;
   bool progress = true;
   bool list_samples = false;  // show: every sample too
-  std::string linkage = "complete";  // build: clustering
-  double cut_m = 0.21;
-  double axis_weight = 0.0;
+  std::string linkage = "ward";  // build: clustering (defaults: planning::DefaultTaskMapClustering)
+  std::string feature = "contacts";  // contacts | hand-pose
+  double cut_m = 0.0;                // 0: in the hierarchy's largest gap
+  double axis_weight = 0.15 * 0.15;  // weight of the line (contacts) or hand axis (hand-pose) [m²]
   int min_cluster_size = 10;
   double soft_finger_m = 0.0;  // build: torsional friction γ of the contacts
   double contact_tolerance_m = 0.002;  // build: a finger segment this close touches

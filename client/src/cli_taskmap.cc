@@ -35,6 +35,7 @@ nlohmann::json Describe(const planning::TaskMap& map, bool samples) {
   for (const auto& [name, value] : map.parameters().counters) counters[name] = value;
   out["counters"] = counters;
   out["clustering"] = {{"linkage", planning::ToString(map.parameters().clustering.linkage)},
+                       {"cut_at_largest_gap", map.parameters().clustering.cut_at_largest_gap},
                        {"cut_distance", map.parameters().clustering.cut_distance},
                        {"min_cluster_size", map.parameters().clustering.min_cluster_size}};
   nlohmann::json clusters = nlohmann::json::array();
@@ -90,13 +91,18 @@ int Build(const TaskMapCommand& o) {
   options.sampler.threads = o.threads;
   options.sampler.quality.torsional_friction_m = o.soft_finger_m;
   options.sampler.contact_tolerance_m = o.contact_tolerance_m;
-  options.clustering.linkage = o.linkage == "single" ? planning::Linkage::kSingle
+  options.clustering.linkage = o.linkage == "single"     ? planning::Linkage::kSingle
                                : o.linkage == "complete" ? planning::Linkage::kComplete
-                                                         : planning::Linkage::kAverage;
-  options.clustering.cut_distance = o.cut_m;
+                               : o.linkage == "average"  ? planning::Linkage::kAverage
+                                                         : planning::Linkage::kWard;
+  options.clustering.cut_at_largest_gap = o.cut_m == 0.0;
+  if (o.cut_m > 0.0) options.clustering.cut_distance = o.cut_m;
   options.clustering.min_cluster_size = o.min_cluster_size;
-  options.clustering.weights.resize(6);
-  options.clustering.weights << 1.0, 1.0, 1.0, o.axis_weight, o.axis_weight, o.axis_weight;
+  options.cluster_feature = o.feature == "hand-pose" ? planning::GraspClusterFeature::kHandPose
+                                                     : planning::GraspClusterFeature::kContacts;
+  const int num_line = o.feature == "hand-pose" ? 3 : 6;  // hand axis, or the line's projector
+  options.clustering.weights.setConstant(3 + num_line, o.axis_weight);
+  options.clustering.weights.head<3>().setOnes();
   if (!o.force) {
     const auto found = store.Find(spec.signature);
     std::string stale;
@@ -212,10 +218,13 @@ void AddTaskMapCommand(CLI::App* app, TaskMapCommand* o) {
   cmd->add_option("--samples", o->samples, "build: valid grasps to sample")->capture_default_str()->check(CLI::Range(1, 100000));
   cmd->add_option("--seed", o->seed, "build: sampler seed")->capture_default_str();
   cmd->add_option("--threads", o->threads, "build: threads (0 = every core)")->capture_default_str()->check(CLI::Range(0, 256));
-  cmd->add_option("--linkage", o->linkage, "build: single, average or complete")
-      ->capture_default_str()->check(CLI::IsMember({"single", "average", "complete"}));
-  cmd->add_option("--cut", o->cut_m, "build: clustering cut distance [m]")->capture_default_str()->check(CLI::PositiveNumber);
-  cmd->add_option("--axis-weight", o->axis_weight, "build: clustering weight of the grasp axis [m²]")
+  cmd->add_option("--linkage", o->linkage, "build: single, average, complete or ward")
+      ->capture_default_str()->check(CLI::IsMember({"single", "average", "complete", "ward"}));
+  cmd->add_option("--feature", o->feature, "build: cluster on the contacts (centroid and line) or the hand pose")
+      ->capture_default_str()->check(CLI::IsMember({"contacts", "hand-pose"}));
+  cmd->add_option("--cut", o->cut_m, "build: clustering cut distance (0 = at the dendrogram's largest gap)")
+      ->capture_default_str()->check(CLI::NonNegativeNumber);
+  cmd->add_option("--axis-weight", o->axis_weight, "build: clustering weight of the contacts' line or the hand axis [m²]")
       ->capture_default_str()->check(CLI::NonNegativeNumber);
   cmd->add_option("--min-cluster-size", o->min_cluster_size, "build: smaller clusters are outliers")
       ->capture_default_str()->check(CLI::Range(1, 100000));

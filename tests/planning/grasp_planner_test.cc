@@ -16,6 +16,7 @@
 
 #include "fg/models/error.h"
 #include "fg/models/kinematics.h"
+#include "fg/models/urdf_loader.h"
 #include "fg/planning/task_map_builder.h"
 
 namespace fg::planning {
@@ -49,24 +50,90 @@ TEST(TaskMapBuilderTest, BasketMapClustersIntoTheHandlesParts) {
   int counted = 0;
   for (const auto& s : map.samples()) counted += s.quality < 0.0 ? 1 : 0;
   EXPECT_EQ(closures, counted);
-  // The clusters are regions of the handle: one on the top bar's middle, and the two sides
-  // (y = ±0.10 m) each with clusters of their own; none spans more than one side.
-  ASSERT_GE(map.num_clusters(), 3);
-  bool top = false, left = false, right = false;
-  for (const TaskMapCluster& c : map.clusters()) {
-    EXPECT_GE(c.size, map.parameters().clustering.min_cluster_size);
-    top |= std::abs(c.p_mean_OH.y()) < 0.05 && c.p_mean_OH.z() > 0.27;
-    left |= c.p_mean_OH.y() > 0.05;
-    right |= c.p_mean_OH.y() < -0.05;
+  // Exactly three clusters, one per bar of the handle (paper Fig. 2). A contact is on a bar if
+  // it is on that bar's capsule (the basket's URDF, in the basket frame O); the corners, where
+  // the top bar's capsule and a side bar's overlap, belong to both. A member that touches one
+  // bar only is in that bar's cluster; a member that touches two (a corner grasp) is in the
+  // cluster of one of them.
+  struct Bar {
+    std::string name;
+    Eigen::Vector3d a_O, b_O;  // the capsule's segment
+    double radius = 0.0;
+  };
+  const models::KinematicModel basket = models::LoadUrdf(ModelObjectTaskMapSpec("basket").urdf);
+  std::vector<Bar> bars;
+  for (const char* name : {"handle_top", "handle_left", "handle_right"}) {
+    const models::Body& body = basket.body(basket.BodyIndex(name));
+    ASSERT_EQ(body.parent, basket.BodyIndex("basket"));
+    ASSERT_EQ(body.collision.size(), 1u);
+    const models::Shape& capsule = body.collision[0];
+    ASSERT_EQ(capsule.type, models::ShapeType::kCapsule);
+    const Eigen::Isometry3d X_OS = body.X_PJ * capsule.X_BS;  // fixed joints
+    bars.push_back({name, X_OS * Eigen::Vector3d(0, 0, -capsule.length / 2),
+                    X_OS * Eigen::Vector3d(0, 0, capsule.length / 2), capsule.radius});
   }
-  EXPECT_TRUE(top && left && right);
+  auto on_bars = [&](const TaskMapSample& s) {  // bit k: touches bars[k]
+    unsigned touched = 0;
+    for (const GraspContact& c : s.contacts) {
+      for (size_t k = 0; k < bars.size(); ++k) {
+        const Eigen::Vector3d ab = bars[k].b_O - bars[k].a_O;
+        const double t = std::clamp((c.p_OC - bars[k].a_O).dot(ab) / ab.squaredNorm(), 0.0, 1.0);
+        const double distance = (c.p_OC - (bars[k].a_O + t * ab)).norm();
+        if (distance < bars[k].radius + 0.004) touched |= 1u << k;  // the sampler's tolerances
+      }
+    }
+    return touched;
+  };
+  ASSERT_EQ(map.num_clusters(), 3);
+  std::vector<std::map<unsigned, int>> touched_by_cluster(3);
+  int outliers = 0;
   for (const auto& s : map.samples()) {
-    if (s.cluster < 0) continue;
-    const double y = map.clusters()[static_cast<size_t>(s.cluster)].p_mean_OH.y();
-    // A member's grasp centre is on its cluster's side of the handle (or the top's middle).
-    const double centre_y = (s.X_OH() * Eigen::Vector3d(0, 0, 0.035)).y();
-    if (std::abs(y) > 0.05) EXPECT_GT(centre_y * y, -0.05 * 0.05) << "cluster " << s.cluster;
+    if (s.cluster < 0) {
+      ++outliers;
+      continue;
+    }
+    ++touched_by_cluster[static_cast<size_t>(s.cluster)][on_bars(s)];
   }
+  std::vector<int> bar_of_cluster(3, -1);
+  for (int c = 0; c < 3; ++c) {
+    const TaskMapCluster& cluster = map.clusters()[static_cast<size_t>(c)];
+    EXPECT_GE(cluster.size, map.parameters().clustering.min_cluster_size);
+    // The cluster's bar: the one most of its single-bar members touch. A few members (8 of the
+  // 1000, measured) touch only other bars: grasps that also touch the basket's rim or walls,
+  // whose normals turn the contacts' line; at most 1% of the map may be so misplaced.
+  int misplaced = 0;
+    int most = 0;
+    for (int k = 0; k < 3; ++k) {
+      const auto it = touched_by_cluster[c].find(1u << k);
+      const int n = it == touched_by_cluster[c].end() ? 0 : it->second;
+      if (n > most) {
+        most = n;
+        bar_of_cluster[c] = k;
+      }
+    }
+    ASSERT_GE(bar_of_cluster[c], 0) << "cluster " << c << " has no member on a single bar";
+    std::cout << "cluster " << c << " (" << bars[bar_of_cluster[c]].name << "): " << cluster.size
+              << " grasps;";
+    for (const auto& [bits, n] : touched_by_cluster[c]) {
+      std::cout << " " << n << " on";
+      for (int k = 0; k < 3; ++k) {
+        if (bits & (1u << k)) std::cout << " " << bars[k].name;
+      }
+      if (bits == 0) std::cout << " no bar";
+    }
+    std::cout << "\n";
+    const unsigned own = 1u << bar_of_cluster[c];
+    for (const auto& [bits, n] : touched_by_cluster[c]) {
+      // A member on other bars only, or on all three, is in the wrong cluster.
+      if (bits != 0 && ((bits & own) == 0 || bits == 7u)) misplaced += n;
+    }
+  }
+  std::cout << misplaced << " members touch only other bars than their cluster's\n";
+  EXPECT_LE(misplaced, map.num_samples() / 100);
+  std::vector<int> sorted_bars = bar_of_cluster;
+  std::sort(sorted_bars.begin(), sorted_bars.end());
+  EXPECT_EQ(sorted_bars, (std::vector<int>{0, 1, 2})) << "one cluster per bar";
+  EXPECT_LE(outliers, map.num_samples() / 20);
 }
 
 TEST(TaskMapBuilderTest, FindOrBuildCachesBySignatureAndRebuildsCorruptFiles) {
@@ -136,7 +203,7 @@ TEST(TaskMapBuilderTest, ModelObjectsHaveRecipesAndOthersAreNamed) {
 // A grasp placed where the scenario's hand is has the hand task's own values as its feature:
 // the map and the task agree on frames, the grasp centre and the polar angles.
 TEST(ScenarioTaskMapTest, SampleFeaturesAreTheHandTasksValues) {
-  for (const char* placement : {"near", "left"}) {
+  for (const char* placement : {"near", "far", "left"}) {
     const auto scenario = Basket(placement);
     const models::KinematicModel& m = scenario->model;
     models::KinematicState state(m);
@@ -215,13 +282,16 @@ TEST(GraspPlannerTest, ComfortChoiceChangesWithThePlacement) {
   PlannerOptions options;
   options.max_iterations = 1;  // the comfort choice is made before the optimization
   std::map<std::string, int> choice;
-  for (const char* placement : {"near", "left"}) {
+  for (const char* placement : {"near", "far", "left"}) {
     const GraspPlanResult r = PlanGrasp(MakeTaskMapProblem(Basket(placement)), map, TaskMapPlanOptions{}, options);
     ASSERT_GE(r.comfort_cluster, 0) << placement << ": " << r.plan.message;
     choice[placement] = r.comfort_cluster;
     std::cout << placement << ": comfort chooses cluster " << r.comfort_cluster << "\n";
   }
-  EXPECT_NE(choice["near"], choice["left"]);
+  // As in the paper's Fig. 7: farther away the top bar is chosen, nearer (and to the left) a
+  // side bar.
+  EXPECT_NE(choice["near"], choice["far"]);
+  EXPECT_NE(choice["far"], choice["left"]);
 }
 
 TEST(GraspPlannerTest, BadInputIsAStatusNotACrash) {
@@ -238,7 +308,7 @@ TEST(GraspPlannerTest, BadInputIsAStatusNotACrash) {
   // A map whose every grasp is an outlier has no cluster to reach.
   ClusteringOptions huge = BasketMap().parameters().clustering;
   huge.min_cluster_size = 100000;
-  r = PlanGrasp(problem, std::make_shared<const TaskMap>(ClusterTaskMap(BasketMap(), huge)), TaskMapPlanOptions{}, options);
+  r = PlanGrasp(problem, std::make_shared<const TaskMap>(ClusterTaskMapByContacts(BasketMap(), huge)), TaskMapPlanOptions{}, options);
   EXPECT_EQ(r.plan.status, PlanStatus::kTargetOutOfReach);
   EXPECT_NE(r.plan.message.find("no cluster"), std::string::npos) << r.plan.message;
 }

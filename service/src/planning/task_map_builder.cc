@@ -29,6 +29,8 @@ TaskMapHeader MakeHeader(const HandSpec& hand, const std::string& signature,
   for (const GraspSample& s : sampling.samples) closures += s.quality.force_closure() ? 1 : 0;
   header.parameters.counters.emplace_back("force_closure", closures);
   header.parameters.counters.emplace_back("sampler_model", SamplerModel(options));
+  header.parameters.counters.emplace_back("cluster_feature",
+                                          static_cast<std::int64_t>(options.cluster_feature));
   return header;
 }
 
@@ -52,16 +54,22 @@ bool TaskMapFits(const TaskMap& map, const TaskMapBuildOptions& options, std::st
   if (!SameOptions(p.quality, options.sampler.quality)) return fail("with other force-closure options");
   if (!SameOptions(p.clustering, options.clustering)) return fail("with other clustering options");
   if (Counter(map, "sampler_model") != SamplerModel(options)) return fail("by another version of the grasp sampler");
+  if (Counter(map, "cluster_feature") != static_cast<std::int64_t>(options.cluster_feature)) {
+    return fail("clustered on another feature");
+  }
   return true;
 }
 
 ClusteringOptions DefaultTaskMapClustering() {
   ClusteringOptions o;
-  o.linkage = Linkage::kComplete;
-  o.cut_distance = 0.21;
+  o.linkage = Linkage::kWard;
+  o.cut_at_largest_gap = true;
+  o.cut_distance = 1.0;  // used only if the hierarchy has fewer than two significant merges
   o.min_cluster_size = 10;
-  o.weights.resize(6);
-  o.weights << 1.0, 1.0, 1.0, 0.0, 0.0, 0.0;
+  constexpr double kLineWeight = 0.15 * 0.15;  // [m²]
+  o.weights.resize(9);
+  o.weights << 1.0, 1.0, 1.0, kLineWeight, kLineWeight, kLineWeight, kLineWeight, kLineWeight,
+      kLineWeight;
   return o;
 }
 
@@ -102,6 +110,9 @@ TaskMap MakeTaskMap(const HandSpec& hand, const std::string& signature,
   }
   const TaskMap raw =
       TaskMap::Create(MakeHeader(hand, signature, sampling, options), std::move(samples), {});
+  if (options.cluster_feature == GraspClusterFeature::kContacts) {
+    return ClusterTaskMapByContacts(raw, options.clustering);
+  }
   return ClusterTaskMap(raw, options.clustering, nullptr, options.grasp_point_H, options.grasp_axis_H);
 }
 

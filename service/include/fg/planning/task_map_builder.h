@@ -18,16 +18,30 @@
 
 namespace fg::planning {
 
-/// Clustering of grasps by where they hold the object: complete linkage on the grasp centre
-/// (TaskMapBuildOptions::grasp_point_H), the hand's orientation left out (weight 0: sampled
-/// orientations are random, so they would split every part into many), cut at 21 cm — no
-/// cluster wider than about one bar of the basket's handle; clusters below 10 grasps are
-/// outliers. (ClusterTaskMap can also weigh the grasp axis as a line, grasp_axis_H.)
+/// What a map's grasps are clustered on (recorded in the map as the counter "cluster_feature").
+enum class GraspClusterFeature {
+  /// TaskMap::ContactFeatures: where the contacts are and the line their normals leave free.
+  kContacts = 1,
+  /// The hand pose: the grasp centre grasp_point_H and the hand axis grasp_axis_H as a line.
+  kHandPose = 2,
+};
+
+/// Clustering of grasps by where and along which line they hold the object (paper §II-B),
+/// on the contact feature: Ward linkage, cut in the hierarchy's widest gap (no number of
+/// clusters given; scale-free, so the same for any map size), clusters below 10 grasps are
+/// outliers. Weights 1 on the contact centroid [m] and 0.15² on the line's projector: a right
+/// angle between two lines (projector distance √2) counts as 0.21 m, about one bar of the
+/// basket's handle. Measured on the basket (1000 grasps, seed 1): the sampled hand
+/// orientations are random, so neither the grasp centre (the U-shaped handle has no gap in
+/// position; the corners, touched by half of the grasps, are its densest part) nor a hand
+/// axis tells its bars apart; the contacts' line does, and Ward keeps the corners with a bar.
 ClusteringOptions DefaultTaskMapClustering();
 
 struct TaskMapBuildOptions {
   GraspSamplerOptions sampler;
   ClusteringOptions clustering = DefaultTaskMapClustering();
+  /// kContacts: clustering.weights has 9 entries (or none); kHandPose: 6 (or none).
+  GraspClusterFeature cluster_feature = GraspClusterFeature::kContacts;
   /// The grasp centre in the palm frame, where a closed hand holds a bar: 3.5 cm ahead of the
   /// palm along its approach axis (+z) for the humanoid hand.
   Eigen::Vector3d grasp_point_H = Eigen::Vector3d(0.0, 0.0, 0.035);
@@ -84,7 +98,7 @@ struct TaskMapLookup {
 };
 
 /// Whether a stored map was built as `options` would build it (seed, sample count, quality and
-/// clustering options, the sampler's hand model); `why` says what differs.
+/// clustering options, the clustering feature, the sampler's hand model); `why` says what differs.
 bool TaskMapFits(const TaskMap& map, const TaskMapBuildOptions& options, std::string* why = nullptr);
 
 /// The store's map of `signature` if it has a trustworthy one of `hand` (and, with `expected`,
