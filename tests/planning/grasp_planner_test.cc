@@ -95,13 +95,13 @@ TEST(TaskMapBuilderTest, BasketMapClustersIntoTheHandlesParts) {
     ++touched_by_cluster[static_cast<size_t>(s.cluster)][on_bars(s)];
   }
   std::vector<int> bar_of_cluster(3, -1);
+  int misplaced = 0;
   for (int c = 0; c < 3; ++c) {
     const TaskMapCluster& cluster = map.clusters()[static_cast<size_t>(c)];
     EXPECT_GE(cluster.size, map.parameters().clustering.min_cluster_size);
     // The cluster's bar: the one most of its single-bar members touch. A few members (8 of the
-  // 1000, measured) touch only other bars: grasps that also touch the basket's rim or walls,
-  // whose normals turn the contacts' line; at most 1% of the map may be so misplaced.
-  int misplaced = 0;
+    // 1000, measured) touch only other bars: grasps that also touch the basket's rim or walls,
+    // whose normals turn the contacts' line; at most 1% of the map may be so misplaced.
     int most = 0;
     for (int k = 0; k < 3; ++k) {
       const auto it = touched_by_cluster[c].find(1u << k);
