@@ -26,6 +26,7 @@ void BM_PlanPaperBasket(benchmark::State& bench) {
   planning::PlannerOptions options;
   options.optimizer = static_cast<planning::OptimizerType>(bench.range(0));
   options.gradient = static_cast<planning::GradientMode>(bench.range(1));
+  options.coarse_factor = static_cast<int>(bench.range(2));
   planning::PlanResult result;
   for (auto _ : bench) {
     result = planning::Plan(problem, options);
@@ -36,14 +37,22 @@ void BM_PlanPaperBasket(benchmark::State& bench) {
   bench.counters["success"] = result.status == planning::PlanStatus::kSuccess;
   bench.counters["forward_ms"] = result.forward_ms;
   bench.counters["backward_ms"] = result.backward_ms;
+  bench.counters["coarse_iterations"] = result.coarse_iterations;
+  bench.counters["coarse_forward_ms"] = result.coarse_forward_ms;
+  bench.counters["coarse_backward_ms"] = result.coarse_backward_ms;
+  bench.counters["min_clearance_mm"] = result.min_clearance_m * 1e3;
   bench.SetLabel(std::string(planning::ToString(options.optimizer)) + "/" +
-                 planning::ToString(options.gradient));
+                 planning::ToString(options.gradient) + "/coarse " + std::to_string(options.coarse_factor));
 }
+// Arguments: optimizer (0 RPROP, 1 L-BFGS), gradient (0 exact, 1 first order), coarse factor.
 BENCHMARK(BM_PlanPaperBasket)
-    ->Args({0, 0})
-    ->Args({0, 1})
-    ->Args({1, 0})
-    ->Args({1, 1})
+    ->Args({0, 0, 1})
+    ->Args({0, 0, 2})
+    ->Args({0, 0, 4})
+    ->Args({0, 1, 1})
+    ->Args({1, 0, 1})
+    ->Args({1, 0, 4})
+    ->Args({1, 1, 1})
     ->Unit(benchmark::kMillisecond);
 
 // The trivial plan of dds_bench (one attractor, two control steps, one iteration): what

@@ -27,10 +27,12 @@ namespace fg::cli {
 struct PlanCommand {
   std::string scenario = "paper-basket";
   std::string placement = "near";
-  std::string optimizer = "rprop";
+  std::string optimizer = "lbfgs";
   std::string gradient = "exact";
   int max_iterations = 150;
   double tolerance = -1.0;     // --local: the planner's convergence tolerance; < 0 = its default
+  double absolute_tolerance = -1.0;  // --local: the same, absolute; < 0 = its default
+  int coarse_factor = 0;       // --local: the coarse stage's step factor; 0 = the default
   double time_budget_s = 10.0;
   bool local = false;
   int domain = 0;              // DDS domain id

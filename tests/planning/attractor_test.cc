@@ -5,6 +5,9 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
+#include <vector>
+
 #include "fg/models/error.h"
 
 namespace fg::planning {
@@ -47,6 +50,45 @@ TEST(AttractorTest, DefaultGainsAreCriticallyDampedAndSettle) {
   }
   EXPECT_LE(peak, 1.0 + 1e-12);
   EXPECT_GT(x, 0.99);
+}
+
+// Coarsened(): every factor-th step of the fine dynamics is a step of the coarse ones, for a
+// reference held constant, whatever the damping (double, real or complex poles).
+TEST(AttractorTest, CoarsenedDynamicsSampleTheFineOnes) {
+  for (const double b : {0.7225, 0.5, 0.9}) {
+    for (const double a : {(1.0 - std::sqrt(b)) * (1.0 - std::sqrt(b)), 0.02, 0.3}) {
+      AttractorOptions fine;
+      fine.a = a;
+      fine.b = b;
+      ASSERT_TRUE(fine.IsValid(nullptr));
+      for (const int factor : {1, 2, 4, 7}) {
+        const AttractorOptions coarse = Coarsened(fine, factor);
+        EXPECT_DOUBLE_EQ(coarse.dt_s, fine.dt_s * factor);
+        // Strongly oscillating gains sampled coarsely need a > 1, outside the valid range (the
+        // planner then plans fine only); the default gains stay valid.
+        if (a == fine.a && b == 0.7225 && a < 0.1) ASSERT_TRUE(coarse.IsValid(nullptr)) << factor;
+        if (!coarse.IsValid(nullptr)) continue;
+        // From rest at 0 toward 1; the coarse state starts from the fine one's samples.
+        double x = 0.0, x_prev = 0.0;
+        std::vector<double> fine_path{0.0};
+        for (int t = 0; t < 40 * factor; ++t) {
+          const double next = x + a * (1.0 - x) + b * (x - x_prev);
+          x_prev = x;
+          x = next;
+          fine_path.push_back(x);
+        }
+        // The coarse recursion needs two samples: x_0 and x_{factor} of the fine path.
+        double y_prev = fine_path[0], y = fine_path[static_cast<size_t>(factor)];
+        for (int k = 2; k <= 40; ++k) {
+          const double next = y + coarse.a * (1.0 - y) + coarse.b * (y - y_prev);
+          y_prev = y;
+          y = next;
+          EXPECT_NEAR(y, fine_path[static_cast<size_t>(k * factor)], 1e-12)
+              << "a " << a << " b " << b << " factor " << factor << " step " << k;
+        }
+      }
+    }
+  }
 }
 
 TEST(AttractorTest, InvalidOptionsAreNamed) {

@@ -35,7 +35,9 @@ TEST(ComfortTest, RatesReachableAndUnreachableGoals) {
   ASSERT_GE(best, 0);
   EXPECT_TRUE(r[best].reachable);
   for (const auto& c : r) {
-    if (c.reachable) EXPECT_LE(r[best].comfort, c.comfort);
+    if (c.reachable) {
+      EXPECT_LE(r[best].comfort, c.comfort);
+    }
   }
   // The goal posture realizes the goal: its task state has the target rows at the target.
   for (size_t i = 0; i < problem.target_rows.size(); ++i) {

@@ -38,6 +38,32 @@ TEST(PlannerTest, PaperScenarioConvergesCollisionFree) {
   EXPECT_EQ(result.attractors.cols(), options.attractor.num_attractors);
   EXPECT_EQ(result.attractors.rows(), 21);
   EXPECT_EQ(result.q_trajectory.cols(), options.attractor.num_steps() + 1);
+  // The coarse stage came first, the fine one polished; the records say which was which and
+  // how feasible each iteration's motion was: the initialization is not, the end is.
+  EXPECT_GT(result.coarse_iterations, 0);
+  EXPECT_LT(result.coarse_iterations, result.iterations);
+  ASSERT_EQ(static_cast<int>(result.history.size()), result.iterations + 1);
+  for (const IterationRecord& rec : result.history) {
+    EXPECT_EQ(rec.coarse, rec.iteration <= result.coarse_iterations) << rec.iteration;
+  }
+  EXPECT_FALSE(result.history.front().feasible);
+  EXPECT_LT(result.history.front().min_clearance_m, 0.0);
+  EXPECT_GT(result.history.front().limit_excess, 0.1);
+  EXPECT_TRUE(result.history.back().feasible);
+  EXPECT_GT(result.coarse_forward_ms, 0.0);
+  EXPECT_LT(result.coarse_forward_ms, result.forward_ms);
+}
+
+// Fine only (coarse_factor 1) reaches a collision-free motion to the target as well.
+TEST(PlannerTest, FineOnlyPlanSucceeds) {
+  const PlanningProblem problem = MakeHandleTargetProblem(Basket());
+  PlannerOptions options;
+  options.coarse_factor = 1;
+  const PlanResult result = Plan(problem, options);
+  ASSERT_EQ(result.status, PlanStatus::kSuccess) << result.message;
+  EXPECT_EQ(result.coarse_iterations, 0);
+  for (const IterationRecord& rec : result.history) EXPECT_FALSE(rec.coarse);
+  EXPECT_GE(result.min_clearance_m, 0.0);
 }
 
 TEST(PlannerTest, InvalidOptionsAreReported) {

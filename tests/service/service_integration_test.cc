@@ -474,6 +474,8 @@ TEST_F(ServiceTest, TimeBudgetHonoured) {
   ASSERT_TRUE(client.WaitForService(seconds(30)));
   ClientPlanRequest r = QuickRequest("budget");
   r.options.max_iterations = 100000;
+  // A 30 s movement (3000 steps): its optimization takes longer than the budget.
+  r.options.duration_s = 30.0;
   r.options.time_budget_s = 0.8;
   const ClientPlanReply reply = client.Plan(r, seconds(30)).get();
   double total_ms = -1.0;
@@ -486,7 +488,7 @@ TEST_F(ServiceTest, TimeBudgetHonoured) {
   EXPECT_EQ(reply.status, ReplyStatus::kTimeout) << reply.status_name << ": " << reply.message;
   EXPECT_GT(reply.iterations, 0);
   EXPECT_GT(reply.q_trajectory.cols(), 0) << "the best so far";
-  // The deadline is checked once per iteration (one rollout and gradient, tens of ms here).
+  // The deadline is checked once per iteration (one rollout and gradient, under 100 ms here).
   EXPECT_GT(total_ms, 700.0);
   EXPECT_LT(total_ms, 800.0 + 400.0);
 }

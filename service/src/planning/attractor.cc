@@ -1,6 +1,8 @@
 #include "fg/planning/attractor.h"
 
 #include <algorithm>
+#include <cmath>
+#include <complex>
 
 #include "fg/models/error.h"
 
@@ -43,6 +45,21 @@ void Reference(const Eigen::Ref<const Eigen::MatrixXd>& attractors, int t, int n
   const ReferenceWeights w = ReferenceAt(t, num_steps, K);
   const int k1 = std::min(w.k + 1, K);
   r.noalias() = w.w0 * attractors.col(w.k) + w.w1 * attractors.col(k1);
+}
+
+AttractorOptions Coarsened(const AttractorOptions& fine, int factor) {
+  FG_DEMAND(factor >= 1 && fine.IsValid(nullptr));
+  // x_{t+1} = s x_t − b x_{t−1} + a r with s = 1 − a + b has poles z₁, z₂: z² − s z + b = 0.
+  // Every factor-th sample obeys the same recursion with poles z₁^f, z₂^f:
+  // b' = (z₁ z₂)^f = b^f, s' = z₁^f + z₂^f, and a' = 1 + b' − s' (unit gain at rest).
+  const double s = 1.0 - fine.a + fine.b;
+  const std::complex<double> root = std::sqrt(std::complex<double>(s * s - 4.0 * fine.b));
+  const std::complex<double> z1 = 0.5 * (s + root), z2 = 0.5 * (s - root);
+  AttractorOptions coarse = fine;
+  coarse.dt_s = fine.dt_s * factor;
+  coarse.b = std::pow(fine.b, factor);
+  coarse.a = 1.0 + coarse.b - (std::pow(z1, factor) + std::pow(z2, factor)).real();
+  return coarse;
 }
 
 Eigen::MatrixXd LinearAttractors(const Eigen::Ref<const Eigen::VectorXd>& x_start,

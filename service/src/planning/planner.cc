@@ -75,6 +75,131 @@ struct Objective {
   }
 };
 
+// The optimizer's state over the variables: iRprop+ or L-BFGS with a backtracking line search.
+struct Descent {
+  OptimizerType type;
+  double initial_step;
+  Eigen::VectorXd v, g, g_prev, step, last_move;
+  double cost = 0.0, previous_cost = 0.0;
+  std::deque<Eigen::VectorXd> S, Y;  // L-BFGS pairs
+
+  Descent(OptimizerType t, double s0, Eigen::VectorXd v0)
+      : type(t), initial_step(s0), v(std::move(v0)), g(Eigen::VectorXd::Zero(v.size())),
+        g_prev(g), step(Eigen::VectorXd::Constant(v.size(), s0)), last_move(g) {}
+
+  // (Re)starts at v on an objective: its cost and gradient there. RPROP's step sizes carry
+  // over (the scale of the moves is the same on another rollout of the same movement); the
+  // sign memory and the L-BFGS pairs do not.
+  void Start(Objective& f) {
+    cost = previous_cost = f.Value(v, true);
+    f.Gradient(&g);
+    g_prev.setZero();
+    last_move.setZero();
+    step.setConstant(initial_step);
+    S.clear();
+    Y.clear();
+  }
+
+  // One iteration. False if the line search found no descent (a local minimum); v and cost
+  // then stay, and the objective's last rollout is not at v.
+  bool Iterate(Objective& f) {
+    if (type == OptimizerType::kRprop) {
+      // iRprop+ (Igel & Hüsken): per-coordinate steps grow while the gradient keeps its sign
+      // and shrink when it flips; a flip after a cost increase takes that coordinate's last
+      // step back.
+      const bool worse = cost > previous_cost;
+      for (int i = 0; i < v.size(); ++i) {
+        const double s = g[i] * g_prev[i];
+        if (s > 0.0) {
+          step[i] = std::min(step[i] * 1.2, 0.2);
+          last_move[i] = g[i] > 0.0 ? -step[i] : step[i];
+          v[i] += last_move[i];
+        } else if (s < 0.0) {
+          step[i] = std::max(step[i] * 0.5, 1e-7);
+          if (worse) v[i] -= last_move[i];
+          last_move[i] = 0.0;
+          g[i] = 0.0;
+        } else {
+          last_move[i] = g[i] > 0.0 ? -step[i] : (g[i] < 0.0 ? step[i] : 0.0);
+          v[i] += last_move[i];
+        }
+      }
+      g_prev = g;
+      previous_cost = cost;
+      cost = f.Value(v, true);
+      f.Gradient(&g);
+      return true;
+    }
+    // L-BFGS two-loop recursion with a backtracking (Armijo) line search.
+    Eigen::VectorXd q = g;
+    std::vector<double> alphas(S.size());
+    for (int i = static_cast<int>(S.size()) - 1; i >= 0; --i) {
+      alphas[i] = S[i].dot(q) / Y[i].dot(S[i]);
+      q -= alphas[i] * Y[i];
+    }
+    const double gamma = S.empty() ? initial_step / std::max(g.cwiseAbs().maxCoeff(), 1e-12)
+                                   : S.back().dot(Y.back()) / Y.back().squaredNorm();
+    q *= gamma;
+    for (size_t i = 0; i < S.size(); ++i) {
+      const double beta = Y[i].dot(q) / Y[i].dot(S[i]);
+      q += (alphas[i] - beta) * S[i];
+    }
+    Eigen::VectorXd dir = -q;
+    double slope = g.dot(dir);
+    if (!(slope < 0.0)) {
+      S.clear();
+      Y.clear();
+      dir = -g * (initial_step / std::max(g.cwiseAbs().maxCoeff(), 1e-12));
+      slope = g.dot(dir);
+    }
+    double t = 1.0, c_new = 0.0;
+    Eigen::VectorXd v_new;
+    bool accepted = false;
+    for (int ls = 0; ls < 20 && !accepted; ++ls) {
+      v_new = v + t * dir;
+      c_new = f.Value(v_new, true);
+      accepted = c_new <= cost + 1e-4 * t * slope;
+      if (!accepted) t *= 0.5;
+    }
+    if (!accepted) return false;
+    Eigen::VectorXd g_new;
+    f.Gradient(&g_new);
+    const Eigen::VectorXd s = v_new - v, y = g_new - g;
+    if (s.dot(y) > 1e-12) {
+      S.push_back(s);
+      Y.push_back(y);
+      if (S.size() > 8) {
+        S.pop_front();
+        Y.pop_front();
+      }
+    }
+    v = v_new;
+    g = g_new;
+    cost = c_new;
+    return true;
+  }
+};
+
+// The largest excess of a joint beyond its limits along a trajectory (n × (T+1)), 0 if none;
+// *dof receives the joint (−1 if none).
+double LimitExcess(const models::KinematicModel& model, const Eigen::MatrixXd& q, int* dof) {
+  double worst = 0.0;
+  if (dof != nullptr) *dof = -1;
+  for (int t = 0; t < q.cols(); ++t) {
+    for (int i = 0; i < model.num_dofs(); ++i) {
+      const double over = std::max(model.lower_limits()[i] - q(i, t), q(i, t) - model.upper_limits()[i]);
+      if (over > worst) {
+        worst = over;
+        if (dof != nullptr) *dof = i;
+      }
+    }
+  }
+  return worst;
+}
+
+// A joint this far beyond its limit [rad or m] still counts as within it.
+constexpr double kLimitSlack = 1e-3;
+
 }  // namespace
 
 const char* ToString(OptimizerType type) {
@@ -122,10 +247,15 @@ bool PlannerOptions::IsValid(int num_dofs, std::string* why) const {
   }
   if (max_iterations < 1) return fail("max_iterations must be ≥ 1, got " + std::to_string(max_iterations));
   if (!(tolerance >= 0.0)) return fail("tolerance must be ≥ 0, got " + Fmt(tolerance));
+  if (!(absolute_tolerance >= 0.0)) return fail("absolute_tolerance must be ≥ 0, got " + Fmt(absolute_tolerance));
+  if (!(target_tolerance > 0.0) || !std::isfinite(target_tolerance)) {
+    return fail("target_tolerance must be positive and finite, got " + Fmt(target_tolerance));
+  }
   if (!(time_budget_s > 0.0) || !std::isfinite(time_budget_s)) {
     return fail("time_budget_s must be > 0, got " + Fmt(time_budget_s));
   }
   if (!(rprop_initial_step > 0.0)) return fail("rprop_initial_step must be > 0");
+  if (coarse_factor < 1) return fail("coarse_factor must be ≥ 1, got " + std::to_string(coarse_factor));
   return true;
 }
 
@@ -274,21 +404,36 @@ PlanResult Plan(const PlanningProblem& problem, const PlannerOptions& options_in
       }
     }
 
-    std::vector<std::unique_ptr<CostTerm>> terms;
-    terms.push_back(std::make_unique<TargetCost>(scenario.task, problem.target_rows, problem.target,
-                                                 problem.target_row_weights, options.weights.target));
-    terms.push_back(std::make_unique<CollisionCost>(model, collision, options.weights.collision));
-    terms.push_back(std::make_unique<JointLimitCost>(model, options.joint_limit_margin,
-                                                     options.weights.joint_limits,
-                                                     options.controller.inverse_weights));
-    terms.push_back(std::make_unique<TrajectoryLengthCost>(options.weights.length));
-    terms.push_back(std::make_unique<FinalVelocityCost>(options.weights.final_velocity));
     for (const auto& extra : problem.extra_terms) {
       if (extra == nullptr) return Fail(PlanStatus::kInvalidInput, "an extra cost term is null");
-      terms.push_back(extra->Clone());
     }
+    auto make_terms = [&] {
+      std::vector<std::unique_ptr<CostTerm>> terms;
+      terms.push_back(std::make_unique<TargetCost>(scenario.task, problem.target_rows, problem.target,
+                                                   problem.target_row_weights, options.weights.target));
+      terms.push_back(std::make_unique<CollisionCost>(model, collision, options.weights.collision));
+      terms.push_back(std::make_unique<JointLimitCost>(model, options.joint_limit_margin,
+                                                       options.weights.joint_limits,
+                                                       options.controller.inverse_weights));
+      terms.push_back(std::make_unique<TrajectoryLengthCost>(options.weights.length));
+      terms.push_back(std::make_unique<FinalVelocityCost>(options.weights.final_velocity));
+      for (const auto& extra : problem.extra_terms) terms.push_back(extra->Clone());
+      return terms;
+    };
     WholeBodyController controller(model, scenario.task, options.controller);
-    Rollout rollout(model, controller, options.attractor, std::move(terms));
+    Rollout rollout(model, controller, options.attractor, make_terms());
+    // The coarse stage's rollout: the same movement at coarse_factor × dt.
+    std::unique_ptr<Rollout> coarse;
+    if (options.coarse_factor > 1) {
+      const AttractorOptions coarse_attractor = Coarsened(options.attractor, options.coarse_factor);
+      if (coarse_attractor.IsValid(nullptr) &&
+          coarse_attractor.num_steps() >= std::max(kMinCoarseSteps, coarse_attractor.num_attractors)) {
+        ControllerOptions coarse_controller = options.controller;
+        coarse_controller.null_space_gain *= options.coarse_factor;
+        coarse = std::make_unique<Rollout>(model, WholeBodyController(model, scenario.task, coarse_controller),
+                                           coarse_attractor, make_terms());
+      }
+    }
 
     // (III-B) linear initialization from the start task state to the goal.
     const Eigen::VectorXd x_start = rollout.TaskState(problem.q_start);
@@ -332,39 +477,59 @@ PlanResult Plan(const PlanningProblem& problem, const PlannerOptions& options_in
       initial.leftCols(k_pre + 1) = LinearAttractors(x_start, x_pre, k_pre);
       initial.rightCols(K - k_pre + 1) = LinearAttractors(x_pre, x_pre + scenario.task.Difference(x_goal, x_pre), K - k_pre);
     }
-    Objective objective{&rollout, &problem.q_start, initial, options.gradient, rows};
-    Eigen::VectorXd v = objective.Variables();
+    Objective fine{&rollout, &problem.q_start, initial, options.gradient, rows};
+    Objective rough{coarse ? coarse.get() : &rollout, &problem.q_start, initial, options.gradient, rows};
+    Objective* objective = coarse ? &rough : &fine;
 
     PlanResult result;
     result.dt_s = options.attractor.dt_s;
     result.task_layout = scenario.task.ComponentNames();
     for (const auto& term : rollout.terms()) result.term_names.push_back(term->name());
 
-    const auto deadline = start_time + std::chrono::duration_cast<Clock::duration>(
-                                           std::chrono::duration<double>(options.time_budget_s));
-    Eigen::VectorXd g(v.size()), g_prev = Eigen::VectorXd::Zero(v.size());
-    double cost = objective.Value(v, true);
-    objective.Gradient(&g);
-    Eigen::VectorXd best = v;
-    double best_cost = cost;
+    const Eigen::VectorXd row_weights = problem.target_row_weights.size() == problem.target.size()
+                                            ? problem.target_row_weights
+                                            : Eigen::VectorXd::Ones(problem.target.size());
+    auto target_error = [&](const Rollout& r) {
+      const auto* target = static_cast<const TargetCost*>(r.terms()[0].get());
+      return std::sqrt((target->residual().array().square() * row_weights.array()).sum());
+    };
+    // The record describes the motion of the objective's last rollout, the iteration's.
     auto record = [&](int iteration, double c) {
+      const Rollout& r = *objective->rollout;
       IterationRecord rec;
       rec.iteration = iteration;
       rec.total = c;
-      rec.terms = rollout.term_values();
+      rec.terms = r.term_values();
+      rec.coarse = objective == &rough;
+      rec.min_clearance_m = static_cast<const CollisionCost*>(r.terms()[1].get())->min_distance();
+      rec.target_error = target_error(r);
+      rec.limit_excess = LimitExcess(model, r.q_trajectory(), nullptr);
+      rec.feasible = rec.min_clearance_m >= 0.0 && rec.target_error < options.target_tolerance &&
+                     rec.limit_excess <= kLimitSlack;
       rec.time_ms = Ms(Clock::now() - start_time);
       result.history.push_back(rec);
       if (progress) progress(rec);
     };
-    record(0, cost);
+
+    const auto deadline = start_time + std::chrono::duration_cast<Clock::duration>(
+                                           std::chrono::duration<double>(options.time_budget_s));
+    Descent descent(options.optimizer, options.rprop_initial_step, objective->Variables());
+    descent.Start(*objective);
+    Eigen::VectorXd best = descent.v;
+    double best_cost = descent.cost;
+    size_t stage_start = 0;  // the current stage's first record
+    record(0, descent.cost);
     PlanStatus stop = PlanStatus::kNotConverged;
     bool converged = false;
-    // RPROP (iRprop−) state
-    Eigen::VectorXd step = Eigen::VectorXd::Constant(v.size(), options.rprop_initial_step);
-    Eigen::VectorXd last_move = Eigen::VectorXd::Zero(v.size());
-    double previous_cost = cost;
-    // L-BFGS state
-    std::deque<Eigen::VectorXd> S, Y;
+    // Ends the coarse stage: the fine rollout continues from the coarse stage's best.
+    auto refine = [&](int coarse_iterations) {
+      result.coarse_iterations = coarse_iterations;
+      objective = &fine;
+      descent.v = best;
+      descent.Start(fine);
+      best_cost = descent.cost;
+      stage_start = result.history.size();
+    };
     int iteration = 0;
     for (iteration = 1; iteration <= options.max_iterations; ++iteration) {
       if (cancel && cancel()) {
@@ -375,144 +540,72 @@ PlanResult Plan(const PlanningProblem& problem, const PlannerOptions& options_in
         stop = PlanStatus::kTimeout;
         break;
       }
-      if (options.optimizer == OptimizerType::kRprop) {
-        // iRprop+ (Igel & Hüsken): per-coordinate steps grow while the gradient keeps its sign
-        // and shrink when it flips; a flip after a cost increase takes that coordinate's last
-        // step back.
-        const bool worse = cost > previous_cost;
-        for (int i = 0; i < v.size(); ++i) {
-          const double s = g[i] * g_prev[i];
-          if (s > 0.0) {
-            step[i] = std::min(step[i] * 1.2, 0.2);
-            last_move[i] = g[i] > 0.0 ? -step[i] : step[i];
-            v[i] += last_move[i];
-          } else if (s < 0.0) {
-            step[i] = std::max(step[i] * 0.5, 1e-7);
-            if (worse) v[i] -= last_move[i];
-            last_move[i] = 0.0;
-            g[i] = 0.0;
-          } else {
-            last_move[i] = g[i] > 0.0 ? -step[i] : (g[i] < 0.0 ? step[i] : 0.0);
-            v[i] += last_move[i];
-          }
-        }
-        g_prev = g;
-        previous_cost = cost;
-        cost = objective.Value(v, true);
-        objective.Gradient(&g);
-      } else {
-        // L-BFGS two-loop recursion with a backtracking (Armijo) line search.
-        Eigen::VectorXd q = g;
-        std::vector<double> alphas(S.size());
-        for (int i = static_cast<int>(S.size()) - 1; i >= 0; --i) {
-          alphas[i] = S[i].dot(q) / Y[i].dot(S[i]);
-          q -= alphas[i] * Y[i];
-        }
-        double gamma = S.empty() ? options.rprop_initial_step / std::max(g.cwiseAbs().maxCoeff(), 1e-12)
-                                 : S.back().dot(Y.back()) / Y.back().squaredNorm();
-        q *= gamma;
-        for (size_t i = 0; i < S.size(); ++i) {
-          const double beta = Y[i].dot(q) / Y[i].dot(S[i]);
-          q += (alphas[i] - beta) * S[i];
-        }
-        Eigen::VectorXd dir = -q;
-        double slope = g.dot(dir);
-        if (!(slope < 0.0)) {
-          S.clear();
-          Y.clear();
-          dir = -g * (options.rprop_initial_step / std::max(g.cwiseAbs().maxCoeff(), 1e-12));
-          slope = g.dot(dir);
-        }
-        double t = 1.0, c_new = 0.0;
-        Eigen::VectorXd v_new;
-        bool accepted = false;
-        for (int ls = 0; ls < 20; ++ls) {
-          v_new = v + t * dir;
-          c_new = objective.Value(v_new, true);
-          if (c_new <= cost + 1e-4 * t * slope) {
-            accepted = true;
-            break;
-          }
-          t *= 0.5;
-        }
-        if (!accepted) {
-          converged = true;  // no descent possible along the direction: a local minimum
-          objective.Value(v, true);
-          break;
-        }
-        Eigen::VectorXd g_new;
-        objective.Gradient(&g_new);
-        const Eigen::VectorXd s = v_new - v, y = g_new - g;
-        if (s.dot(y) > 1e-12) {
-          S.push_back(s);
-          Y.push_back(y);
-          if (S.size() > 8) {
-            S.pop_front();
-            Y.pop_front();
-          }
-        }
-        v = v_new;
-        g = g_new;
-        cost = c_new;
+      const bool descended = descent.Iterate(*objective);
+      if (descended && descent.cost < best_cost) {
+        best_cost = descent.cost;
+        best = descent.v;
       }
-      if (cost < best_cost) {
-        best_cost = cost;
-        best = v;
+      if (!descended) {
+        // No descent along the direction: a local minimum of this stage.
+        if (objective == &rough) {  // the fine stage starts here, with this iteration's record
+          refine(iteration - 1);
+          record(iteration, descent.cost);
+          continue;
+        }
+        converged = true;
+        objective->Value(best, false);
+        break;
       }
-      record(iteration, cost);
-      // Converged when the best cost fell by less than the tolerance over 10 iterations.
+      record(iteration, descent.cost);
+      // A stage has converged when its best cost fell by less than the tolerance over 10
+      // iterations; the coarse stage also ends after half the iterations.
       const size_t h = result.history.size();
-      if (h > 11) {
+      bool stage_done = false;
+      if (h > stage_start + 11) {
         double old_best = std::numeric_limits<double>::infinity();
-        for (size_t i = 0; i + 10 < h; ++i) old_best = std::min(old_best, result.history[i].total);
-        if (old_best - best_cost <= options.tolerance * std::max(1e-12, std::abs(old_best))) {
-          converged = true;
-          break;
-        }
+        for (size_t i = stage_start; i + 10 < h; ++i) old_best = std::min(old_best, result.history[i].total);
+        stage_done = old_best - best_cost <= std::max(options.tolerance * std::abs(old_best),
+                                                      options.absolute_tolerance);
+      }
+      if (objective == &rough && (stage_done || 2 * iteration >= options.max_iterations)) {
+        refine(iteration);
+      } else if (stage_done) {
+        converged = true;
+        break;
       }
     }
-    result.iterations = std::min(iteration, options.max_iterations);
+    result.iterations = result.history.back().iteration;  // the iterations completed
     // Final rollout of the best attractors, with every pair's distance for the true clearance.
     auto* collision_term = static_cast<CollisionCost*>(rollout.terms()[1].get());
     collision_term->set_exact_clearance(true);
-    cost = objective.Value(best, false);
+    const double cost = fine.Value(best, false);
     result.cost = cost;
     result.term_values = rollout.term_values();
-    result.attractors = objective.attractors.rightCols(K);
+    result.attractors = fine.attractors.rightCols(K);
     result.q_trajectory = rollout.q_trajectory();
     result.min_clearance_m = collision_term->min_distance();
     result.min_clearance_pair = collision_term->min_pair();
-    const auto* target_term = static_cast<const TargetCost*>(rollout.terms()[0].get());
-    const Eigen::VectorXd residual = target_term->residual();
-    const Eigen::VectorXd row_weights = problem.target_row_weights.size() == residual.size()
-                                            ? problem.target_row_weights
-                                            : Eigen::VectorXd::Ones(residual.size());
-    result.target_error = std::sqrt((residual.array().square() * row_weights.array()).sum());
-    result.target_residual = residual;
-    result.forward_ms = objective.forward_ms / std::max(1, objective.forwards);
-    result.backward_ms = objective.backward_ms / std::max(1, objective.backwards);
-    result.forward_passes = objective.forwards;
-    result.backward_passes = objective.backwards;
-    // Joint limits along the motion.
-    double worst_limit = 0.0;
-    std::string worst_dof;
-    for (int t = 0; t < result.q_trajectory.cols(); ++t) {
-      for (int i = 0; i < n; ++i) {
-        const double q = result.q_trajectory(i, t);
-        const double over = std::max(model.lower_limits()[i] - q, q - model.upper_limits()[i]);
-        if (over > worst_limit) {
-          worst_limit = over;
-          worst_dof = model.dof(i).name;
-        }
-      }
+    result.target_error = target_error(rollout);
+    result.target_residual = static_cast<const TargetCost*>(rollout.terms()[0].get())->residual();
+    result.forward_ms = fine.forward_ms / std::max(1, fine.forwards);
+    result.backward_ms = fine.backward_ms / std::max(1, fine.backwards);
+    result.forward_passes = fine.forwards;
+    result.backward_passes = fine.backwards;
+    if (coarse) {
+      result.coarse_forward_ms = rough.forward_ms / std::max(1, rough.forwards);
+      result.coarse_backward_ms = rough.backward_ms / std::max(1, rough.backwards);
     }
-    const bool reached = result.target_error < 0.01;  // 1 cm (0.1 rad weighs as 1 cm)
+    // Joint limits along the motion.
+    int worst = -1;
+    const double worst_limit = LimitExcess(model, result.q_trajectory, &worst);
+    const std::string worst_dof = worst >= 0 ? model.dof(worst).name : "";
+    const bool reached = result.target_error < options.target_tolerance;
     const bool free = result.min_clearance_m >= 0.0;
     std::string summary = "cost " + Fmt(cost, 4) + " after " + std::to_string(result.iterations) +
                           " iterations; target error " + Fmt(result.target_error * 1000.0) +
                           " mm; minimum clearance " + Fmt(result.min_clearance_m * 1000.0) + " mm (" +
                           result.min_clearance_pair + ")";
-    if (worst_limit > 1e-3) summary += "; joint " + worst_dof + " exceeds its limit by " + Fmt(worst_limit) + " rad";
+    if (worst_limit > kLimitSlack) summary += "; joint " + worst_dof + " exceeds its limit by " + Fmt(worst_limit) + " rad";
     if (stop == PlanStatus::kCancelled || stop == PlanStatus::kTimeout) {
       result.status = stop;
       result.message = std::string(stop == PlanStatus::kTimeout ? "time budget reached, best so far: "
@@ -523,7 +616,7 @@ PlanResult Plan(const PlanningProblem& problem, const PlannerOptions& options_in
     } else if (!reached) {
       result.status = PlanStatus::kTargetNotReached;
       result.message = "the motion misses the target: " + summary;
-    } else if (worst_limit > 1e-3) {
+    } else if (worst_limit > kLimitSlack) {
       result.status = PlanStatus::kNotConverged;
       result.message = summary;
     } else {

@@ -38,6 +38,14 @@ struct ReferenceWeights {
 };
 ReferenceWeights ReferenceAt(int t, int num_steps, int num_attractors);
 
+/// The same movement at a step `factor` times longer: dt·factor, and gains a, b whose poles are
+/// the fine poles to the power `factor`, so that the attractor dynamics (A.4) sampled every
+/// factor-th step are the same (exactly, for a reference held constant over those steps).
+/// A coarse rollout of these options costs about 1/factor of the fine one. Strongly
+/// oscillating gains may need a > 1 at the coarse step: the result is then not IsValid().
+/// @pre factor ≥ 1 and `fine` valid (FG_DEMAND).
+AttractorOptions Coarsened(const AttractorOptions& fine, int factor);
+
 /// Linear initialization (III-B): attractors evenly spaced from x_start to x_goal
 /// (d × (K+1), column 0 = x_start, column K = x_goal).
 Eigen::MatrixXd LinearAttractors(const Eigen::Ref<const Eigen::VectorXd>& x_start,

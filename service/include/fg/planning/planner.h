@@ -31,15 +31,32 @@ struct PlannerOptions {
   ControllerOptions controller;
   CostWeights weights;
   double joint_limit_margin = 0.05;  ///< fraction of each range that counts as "near", (0, 0.5)
-  OptimizerType optimizer = OptimizerType::kRprop;
+  /// L-BFGS by default: on the paper scenario it reached a lower cost in fewer iterations than
+  /// iRprop+ (planning_bench BM_PlanPaperBasket; the numbers in issue 3's note).
+  OptimizerType optimizer = OptimizerType::kLbfgs;
   GradientMode gradient = GradientMode::kExact;
   int max_iterations = 150;        ///< ≥ 1
-  /// Stop when the best cost fell by less than this fraction over the last 10 iterations, ≥ 0.
+  /// Stop when the best cost fell by less than this fraction over the last 10 iterations, or
+  /// by less than absolute_tolerance (for costs near zero, where a fraction of them is below
+  /// anything that changes the motion), ≥ 0.
   double tolerance = 1e-2;
+  double absolute_tolerance = 0.1;
   double time_budget_s = 10.0;     ///< wall-clock limit; the best so far is returned, > 0
+  /// The final weighted target residual that counts as reached [m; 0.1 rad weighs as 1 cm], > 0.
+  double target_tolerance = 0.01;
   double rprop_initial_step = 0.005;  ///< RPROP initial step [m or rad], > 0
+  /// Coarse-to-fine: the optimization first runs on a rollout at coarse_factor × dt with the
+  /// same continuous attractor dynamics (Coarsened(), the null-space gain scaled alike), whose
+  /// iterations cost about 1/coarse_factor of a fine one, until it converges or has used half
+  /// the iterations; then on the fine rollout from the coarse stage's best attractors. 1: fine
+  /// only. A movement with fewer than kMinCoarseSteps coarse steps, or whose gains have no valid
+  /// coarse equivalent, is planned fine only. ≥ 1.
+  int coarse_factor = 4;
   bool IsValid(int num_dofs, std::string* why) const;
 };
+
+/// The fewest steps a coarse rollout may have (see PlannerOptions::coarse_factor).
+inline constexpr int kMinCoarseSteps = 24;
 
 /// What to plan: a scenario's model, task and collision pairs, a start posture, and an
 /// explicit target for chosen task rows (e.g. the hand's pose relative to the basket).
@@ -86,6 +103,15 @@ struct IterationRecord {
   double total = 0.0;
   std::vector<double> terms;  ///< in the order of PlanResult::term_names
   double time_ms = 0.0;       ///< since the start of the optimization
+  bool coarse = false;        ///< an iteration of the coarse stage (PlannerOptions::coarse_factor)
+  /// The motion of this iteration's attractors: its smallest signed distance over the pairs
+  /// and steps (pairs farther than their threshold count as the threshold) [m], the weighted
+  /// target residual at the end [m], and the largest joint-limit excess along it [rad or m].
+  double min_clearance_m = 0.0;
+  double target_error = 0.0;
+  double limit_excess = 0.0;
+  /// Collision-free, the target within PlannerOptions::target_tolerance, limits kept.
+  bool feasible = false;
 };
 
 struct PlanResult {
@@ -110,6 +136,10 @@ struct PlanResult {
   double backward_ms = 0.0;
   int forward_passes = 0;
   int backward_passes = 0;
+  /// The coarse stage: its iterations (counted in `iterations`) and mean pass times.
+  int coarse_iterations = 0;
+  double coarse_forward_ms = 0.0;
+  double coarse_backward_ms = 0.0;
 };
 
 /// Cancellation: return true to stop (checked once per iteration).
