@@ -74,6 +74,11 @@ nlohmann::json PlanJson(const client::ClientPlanReply& r) {
     out["grasp_quality"] = r.grasp.grasp_quality;
     out["force_closure"] = r.grasp.force_closure;
     out["taskmap_cache_hit"] = r.grasp.taskmap_cache_hit;
+    out["final_grasp"] = {{"checked", r.grasp.final_grasp_checked},
+                          {"force_closure", r.grasp.final_force_closure},
+                          {"quality", r.grasp.final_quality},
+                          {"contacts", r.grasp.final_contacts},
+                          {"message", r.grasp.final_grasp_message}};
   }
   return out;
 }

@@ -45,7 +45,10 @@ client::ClientPlanReply FromLocal(const planning::PlanResult& r, const models::S
   out.cost = r.cost;
   out.term_names = r.term_names;
   out.term_values = r.term_values;
-  for (const auto& h : r.history) out.history.push_back({h.iteration, h.total, h.terms, h.time_ms});
+  for (const auto& h : r.history) {
+    out.history.push_back({h.iteration, h.total, h.terms, h.time_ms, h.coarse, h.min_clearance_m,
+                           h.target_error, h.limit_excess, h.feasible});
+  }
   out.task_layout = r.task_layout;
   out.attractors = r.attractors;
   out.dt_s = r.dt_s;
@@ -132,6 +135,11 @@ nlohmann::json ToJson(const client::ClientPlanReply& r, const PlanCommand& o) {
                     {"map_distance_m", g.map_distance_m},
                     {"palm_offset_m", g.palm_offset_m},
                     {"palm_rotation_rad", g.palm_rotation_rad},
+                    {"final_grasp", {{"checked", g.final_grasp_checked},
+                                     {"force_closure", g.final_force_closure},
+                                     {"quality", g.final_quality},
+                                     {"contacts", g.final_contacts},
+                                     {"message", g.final_grasp_message}}},
                     {"all_clusters", g.all_clusters},
                     {"beat_comfort_choice", g.beat_comfort_choice},
                     {"comfort_ms", g.comfort_ms},
@@ -147,7 +155,15 @@ nlohmann::json ToJson(const client::ClientPlanReply& r, const PlanCommand& o) {
     for (const auto& rec : r.history) {
       nlohmann::json terms = nlohmann::json::object();
       for (size_t i = 0; i < r.term_names.size() && i < rec.terms.size(); ++i) terms[r.term_names[i]] = rec.terms[i];
-      history.push_back({{"iteration", rec.iteration}, {"total", rec.total}, {"time_ms", rec.time_ms}, {"costs", terms}});
+      history.push_back({{"iteration", rec.iteration},
+                         {"total", rec.total},
+                         {"time_ms", rec.time_ms},
+                         {"costs", terms},
+                         {"coarse", rec.coarse},
+                         {"min_clearance_m", rec.min_clearance_m},
+                         {"target_error", rec.target_error},
+                         {"limit_excess", rec.limit_excess},
+                         {"feasible", rec.feasible}});
     }
     out["history"] = history;
   }
@@ -170,6 +186,11 @@ client::GraspReport ToReport(const planning::GraspPlanResult& g, const std::shar
   r.map_distance_m = g.map_distance;
   r.palm_offset_m = g.palm_offset_m;
   r.palm_rotation_rad = g.palm_rotation_rad;
+  r.final_grasp_checked = g.final_grasp.checked;
+  r.final_force_closure = g.final_grasp.force_closure;
+  r.final_quality = g.final_grasp.quality;
+  r.final_contacts = g.final_grasp.contacts;
+  r.final_grasp_message = g.final_grasp.message;
   r.all_clusters = g.all_clusters_planned;
   r.beat_comfort_choice = g.beat_comfort_choice;
   r.comfort_ms = g.comfort_ms;
@@ -202,6 +223,8 @@ client::ClientPlanReply PlanLocal(const PlanCommand& o) {
     options.max_iterations = o.max_iterations;
     options.time_budget_s = o.time_budget_s;
     if (o.tolerance >= 0.0) options.tolerance = o.tolerance;
+    if (o.absolute_tolerance >= 0.0) options.absolute_tolerance = o.absolute_tolerance;
+    if (o.coarse_factor > 0) options.coarse_factor = o.coarse_factor;
     const bool bar = o.progress && !o.json;
     auto draw = [&](const planning::IterationRecord& rec) {
       if (bar) DrawProgress(rec.iteration, o.max_iterations, rec.total);
@@ -287,13 +310,19 @@ void AddPlanCommand(CLI::App* app, PlanCommand* o) {
       "plan", "Plan a reach-and-grasp motion through a running fluentgrasp-service (or --local)");
   cmd->add_option("--scenario", o->scenario, "Scenario name (paper-basket)");
   cmd->add_option("--placement", o->placement, "Object placement: near, far or left");
-  cmd->add_option("--optimizer", o->optimizer, "rprop or lbfgs")->check(CLI::IsMember({"rprop", "lbfgs"}));
+  cmd->add_option("--optimizer", o->optimizer, "lbfgs (default) or rprop")->check(CLI::IsMember({"rprop", "lbfgs"}));
   cmd->add_option("--gradient", o->gradient, "exact or first_order")
       ->check(CLI::IsMember({"exact", "first_order"}));
   cmd->add_option("--max-iterations", o->max_iterations, "Iteration limit")->check(CLI::Range(1, 100000));
   cmd->add_option("--tolerance", o->tolerance,
                   "--local: stop when the best cost fell by less than this fraction over 10 iterations")
       ->check(CLI::Range(0.0, 1.0));
+  cmd->add_option("--absolute-tolerance", o->absolute_tolerance,
+                  "--local: ... or by less than this much")
+      ->check(CLI::Range(0.0, 1e9));
+  cmd->add_option("--coarse-factor", o->coarse_factor,
+                  "--local: first optimize on a rollout at this many times the control step (1: off)")
+      ->check(CLI::Range(1, 100));
   cmd->add_option("--time-budget", o->time_budget_s, "Wall-clock budget [s]; best so far at the end")
       ->check(CLI::Range(0.001, 600.0));
   cmd->add_flag("--local", o->local, "Run the planner in this process instead of asking the service");

@@ -275,6 +275,14 @@ TEST(GraspPlannerTest, NearPlacementEndsOnTheMapAtAReachableCluster) {
   // On the manifold: the proximity cost is (nearly) zero at the end.
   const size_t p = static_cast<size_t>(std::find(names.begin(), names.end(), "proximity") - names.begin());
   EXPECT_LT(r.plan.term_values[p], TaskMapPlanOptions{}.proximity_weight * 1e-4);
+  // What the final posture grasps was checked, and it holds.
+  EXPECT_TRUE(r.final_grasp.checked);
+  EXPECT_TRUE(r.final_grasp.force_closure) << r.final_grasp.message;
+  EXPECT_LT(r.final_grasp.quality, 0.0);
+  EXPECT_GE(r.final_grasp.contacts, 3);
+  const ClusterOutcome& chosen = r.clusters[static_cast<size_t>(r.cluster)];
+  EXPECT_TRUE(chosen.planned);
+  EXPECT_GE(chosen.planned_from, 0);
 }
 
 TEST(GraspPlannerTest, ComfortChoiceChangesWithThePlacement) {
@@ -288,9 +296,9 @@ TEST(GraspPlannerTest, ComfortChoiceChangesWithThePlacement) {
     choice[placement] = r.comfort_cluster;
     std::cout << placement << ": comfort chooses cluster " << r.comfort_cluster << "\n";
   }
-  // As in the paper's Fig. 7: farther away the top bar is chosen, nearer (and to the left) a
-  // side bar.
-  EXPECT_NE(choice["near"], choice["far"]);
+  // As in the paper's Fig. 7 the handle changes with the placement: far in front the top bar,
+  // at left the right bar. (Near, where the side bar was chosen before the candidates had to
+  // hold at any roll about the grasp axis, the top bar is now as comfortable.)
   EXPECT_NE(choice["far"], choice["left"]);
 }
 

@@ -6,9 +6,11 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <iostream>
 
 #include "fg/models/error.h"
+#include "fg/models/kinematics.h"
 #include "fg/models/urdf_loader.h"
 
 namespace fg::planning {
@@ -90,6 +92,53 @@ TEST(GraspSamplerTest, SamplesAVolumeEstimate) {
     }
   }
   EXPECT_THROW(SampleGrasps(HumanoidRightHand(), {}, "nothing", o), InputError);
+}
+
+// The basket as the evaluator's parts: every body's shapes in the basket's root frame.
+std::vector<GraspEvaluator::Part> BasketParts() {
+  const models::KinematicModel m = models::LoadUrdf(models::ModelPath("basket"));
+  models::KinematicState state(m);
+  state.Update(Eigen::VectorXd::Zero(m.num_dofs()));
+  std::vector<GraspEvaluator::Part> parts;
+  for (int b = 1; b < m.num_bodies(); ++b) {
+    GraspEvaluator::Part part{m.body(b).name, {}};
+    for (models::Shape s : m.body(b).collision) {
+      s.X_BS = state.X_WB(1).inverse() * state.X_WB(b) * s.X_BS;
+      part.shapes.push_back(s);
+    }
+    parts.push_back(part);
+  }
+  return parts;
+}
+
+// The evaluator closes the hand as the sampler does: from a sampled grasp's own palm pose it
+// finds that grasp again (force closure or not, the same contacts).
+TEST(GraspSamplerTest, EvaluatorReproducesSampledGrasps) {
+  const GraspSamplingResult r =
+      SampleGrasps(HumanoidRightHand(), models::ModelPath("basket"), HandleOptions(300));
+  const GraspEvaluator evaluator(HumanoidRightHand(), BasketParts());
+  int agree = 0, closure = 0, closure_agree = 0;
+  for (const GraspSample& s : r.samples) {
+    GraspSample again;
+    const std::string why = evaluator.Evaluate(s.X_OP, &again);
+    const bool same = why.empty() && again.quality.force_closure() == s.quality.force_closure() &&
+                      again.contacts.size() == s.contacts.size();
+    agree += same;
+    closure += s.quality.force_closure();
+    closure_agree += s.quality.force_closure() && why.empty() && again.quality.force_closure();
+  }
+  std::cout << agree << " of " << r.samples.size() << " grasps found again; " << closure_agree << " of "
+            << closure << " force-closure ones\n";
+  EXPECT_GE(agree, 0.9 * static_cast<double>(r.samples.size()));
+  EXPECT_GE(closure_agree, 0.8 * closure);
+  // Far from the object there is nothing to grasp; a broken pose is an error.
+  GraspSample none;
+  Eigen::Isometry3d away = Eigen::Isometry3d::Identity();
+  away.translation() = Eigen::Vector3d(0.0, 0.0, 2.0);
+  EXPECT_FALSE(evaluator.Evaluate(away, &none).empty());
+  Eigen::Isometry3d broken = Eigen::Isometry3d::Identity();
+  broken.translation().x() = std::nan("");
+  EXPECT_THROW(evaluator.Evaluate(broken, &none), InputError);
 }
 
 TEST(GraspSamplerTest, BadInputIsNamed) {

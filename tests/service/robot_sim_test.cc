@@ -115,14 +115,14 @@ class RobotSimTest : public ::testing::Test {
 };
 
 // End to end: the robot's camera cloud → the service → a plan to a grasp from the basket's task
-// map → executed → the report. The basket near the robot (the handle's right bar) and far in
-// front of it (the top bar) is grasped, lifted, with no collision, by `fluentgrasp execute`.
-// (At left the planned grasp still closes without force closure: see issue 6's note.)
+// map → executed → the report. The basket near the robot, far in front of it and at its left
+// is grasped, lifted, with no collision, by `fluentgrasp execute`; the planner's check of the
+// final posture's grasp (force closure) is what the robot then grasps.
 TEST_F(RobotSimTest, BasketGraspExecutedSuccessfully) {
   const int domain = DomainFor(0);
   ChildProcess service(ServiceArgs(domain));
   ASSERT_TRUE(service.started());
-  for (const std::string placement : {"near", "far"}) {
+  for (const std::string placement : {"near", "far", "left"}) {
   SCOPED_TRACE("basket " + placement);
   ChildProcess robot(RobotArgs(domain, "0", placement), /*quiet_stdout=*/true);
   ASSERT_TRUE(robot.started());
@@ -175,6 +175,8 @@ TEST_F(RobotSimTest, BasketGraspExecutedSuccessfully) {
   // sits 3.5 cm off the box's; far it is a box 2 mm off.
   EXPECT_LT(p["target_offset_m"].get<double>(), 0.05) << p["message"];
   EXPECT_TRUE(j["plan"]["force_closure"].get<bool>()) << out;
+  EXPECT_TRUE(j["plan"]["final_grasp"]["checked"].get<bool>()) << out;
+  EXPECT_TRUE(j["plan"]["final_grasp"]["force_closure"].get<bool>()) << out;
   EXPECT_GT(j["cloud"]["finite_points"].get<int>(), 10000) << out;
   const nlohmann::json& e = j["execution"];
   EXPECT_EQ(e["status"], "success") << e["message"];

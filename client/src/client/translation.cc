@@ -144,7 +144,17 @@ ClientPlanReply TranslateReply(const idl::PlanReply& w) {
   r.term_names = w.term_names();
   r.term_values = w.term_values();
   for (const idl::IterationRecord& h : w.history()) {
-    r.history.push_back({h.iteration(), h.total(), h.terms(), h.time_ms()});
+    IterationRecord rec;
+    rec.iteration = h.iteration();
+    rec.total = h.total();
+    rec.terms = h.terms();
+    rec.time_ms = h.time_ms();
+    rec.coarse = h.coarse();
+    rec.min_clearance_m = h.min_clearance_m();
+    rec.target_error = h.target_error();
+    rec.limit_excess = h.limit_excess();
+    rec.feasible = h.feasible();
+    r.history.push_back(std::move(rec));
   }
   r.task_layout = w.task_layout();
   r.dt_s = w.dt_s();
@@ -188,6 +198,11 @@ ClientPlanReply TranslateReply(const idl::PlanReply& w) {
   r.grasp.map_distance_m = g.map_distance_m();
   r.grasp.palm_offset_m = g.palm_offset_m();
   r.grasp.palm_rotation_rad = g.palm_rotation_rad();
+  r.grasp.final_grasp_checked = g.final_grasp_checked();
+  r.grasp.final_force_closure = g.final_force_closure();
+  r.grasp.final_quality = g.final_quality();
+  r.grasp.final_contacts = g.final_contacts();
+  r.grasp.final_grasp_message = g.final_grasp_message();
   r.grasp.all_clusters = g.all_clusters();
   r.grasp.beat_comfort_choice = g.beat_comfort_choice();
   r.grasp.comfort_ms = g.comfort_ms();

@@ -12,6 +12,11 @@
 namespace fg::robot_sim {
 namespace {
 
+// A guarded move stops when the palm is this fraction of the contact tolerance from the
+// object: touching, not merely within the tolerance the contacts are counted at.
+constexpr double kTouch = 0.25;
+
+
 constexpr double kInf = std::numeric_limits<double>::infinity();
 // A movement of more steps is refused (60 s at 1 kHz): it would hold the robot for too long.
 constexpr long kMaxSteps = 60000;
@@ -359,11 +364,13 @@ ExecutionOutcome Executor::Execute(const ExecuteOrder& order, const Eigen::Vecto
     planning::Reference(X, t + 1, T, r);
     if (!Advance(&run, r)) return finish("stopped during the reach");
     const double palm = PalmDistance(run, run.state);
-    if (t + 1 >= options_.sensor_armed_from * T && palm <= options_.proximity_m) {
-      run.out.proximity_fired = true;  // the sensor stops the reach
+    if (t + 1 >= options_.sensor_armed_from * T && palm <= options_.proximity_m && !run.out.proximity_fired) {
+      // The sensor sees the object: the reach goes on to the planned end (where the grasp is)
+      // unless the palm touches first.
+      run.out.proximity_fired = true;
       run.out.palm_distance_m = palm;
-      break;
     }
+    if (run.out.proximity_fired && palm <= kTouch * options_.contact_tolerance_m) break;
   }
 
   // 2. The final approach along the palm's approach axis (+z): until the sensor fires, then on
@@ -378,7 +385,7 @@ ExecutionOutcome Executor::Execute(const ExecuteOrder& order, const Eigen::Vecto
         run.out.proximity_fired = true;
         run.out.palm_distance_m = palm;  // when the sensor fired
       }
-      return palm <= options_.contact_tolerance_m;
+      return palm <= kTouch * options_.contact_tolerance_m;
     };
     const int ramp = static_cast<int>(std::ceil(options_.max_approach_m / step_m));
     if (!MoveHand(&run, options_.max_approach_m * axis_W, ramp, kNoFinger, palm_contact)) {
@@ -407,6 +414,17 @@ ExecutionOutcome Executor::Execute(const ExecuteOrder& order, const Eigen::Vecto
       return finish("stopped while centring the object on the palm");
     }
     run.out.centred_m = offset_m;
+    // The slide may have left the palm off the object (where it bends): on along the approach
+    // axis until it touches again.
+    auto touching = [&] { return PalmDistance(run, run.state) <= kTouch * options_.contact_tolerance_m; };
+    if (!touching()) {
+      Rest(&run);
+      const Eigen::Vector3d axis_W = run.state.X_WB(s.hand).linear().col(2);
+      const int approach = static_cast<int>(std::ceil(options_.max_approach_m / step_m));
+      if (!MoveHand(&run, options_.max_approach_m * axis_W, approach, kNoFinger, touching)) {
+        return finish("stopped during the approach after centring");
+      }
+    }
   }
 
   // 3. Close the coupled fingers until a segment touches: the next angle would make one
@@ -492,8 +510,15 @@ ExecutionOutcome Executor::Execute(const ExecuteOrder& order, const Eigen::Vecto
   run.out.force_closure = quality.force_closure();
   run.out.epsilon = quality.force_closure() ? quality.epsilon : 0.0;
   if (!run.out.force_closure) {
+    // Which segments touched which bar, e.g. "r_hand/handle_right ×2".
+    std::map<std::string, int> touching;
+    for (const std::string& pair : run.out.contact_pairs) ++touching[pair];
+    std::string list;
+    for (const auto& [pair, count] : touching) {
+      list += (list.empty() ? "" : ", ") + pair + (count > 1 ? " ×" + std::to_string(count) : "");
+    }
     return finish("the hand closed at " + std::to_string(finger) + " rad with " +
-                  std::to_string(contacts.size()) + " contacts but no force closure (" +
+                  std::to_string(contacts.size()) + " contacts (" + list + ") but no force closure (" +
                   planning::ToString(quality.status) + "): not lifted");
   }
 

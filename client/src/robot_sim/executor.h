@@ -1,10 +1,11 @@
 #pragma once
 // The simulated robot's execution of a plan, without DDS: the attractor sequence run through
 // the planner's own attractor dynamics (A.3–A.5) and whole-body controller (A.2) from the
-// robot's current state, a final approach along the palm's axis until the palm proximity
-// sensor sees the object and on to palm contact (a guarded move), the coupled fingers closed until the segments touch (as the grasp
-// sampler does), force closure of the contacts, and a lift. Every collision pair of the
-// scenario is checked at every step.
+// robot's current state — once the palm proximity sensor sees the object, to the plan's end
+// or until the palm touches — then a final approach along the palm's axis on to palm contact
+// (a guarded move), the coupled fingers closed until the segments touch (as the grasp sampler
+// does), force closure of the contacts, and a lift. Every collision pair of the scenario is
+// checked at every step.
 
 #include <Eigen/Core>
 #include <functional>
@@ -41,14 +42,17 @@ struct ExecutorOptions {
   /// (the paper's experiment: about 1.5 cm).
   double proximity_m = 0.015;
   /// The sensor is armed from this fraction of the movement on, [0, 1]: the hand may pass close
-  /// by the object on its way (the reach is planned around it) without closing.
+  /// by the object on its way (the reach is planned around it) without closing. (The reach
+  /// stops early only when the palm touches; the sensor's reading is reported.)
   double sensor_armed_from = 0.9;
   /// Final approach along the palm's +z after the attractor sequence, at most this far [m], ≥ 0.
   double max_approach_m = 0.05;
   double approach_speed_m_s = 0.05;  ///< > 0
   /// After palm contact, slide the hand along its finger axis until the contact is at the
-  /// palm's centre (a tactile palm), so that fingers and thumb meet around the object.
-  bool centre_on_palm = true;
+  /// palm's centre (a tactile palm), so that fingers and thumb meet around the object. Off by
+  /// default: the reach ends where the plan does, at a grasp the planner checked; sliding
+  /// moves the hand off it (at the handle's corners onto the other bar).
+  bool centre_on_palm = false;
   double finger_speed_rad_s = 2.0;   ///< closing rate of the coupled finger DoF, > 0
   /// A hand segment this close to the object (or closer) is in contact [m], > 0.
   double contact_tolerance_m = 0.002;

@@ -47,8 +47,8 @@ int main(int argc, char** argv) {
   app.add_option("--max-approach", o.executor.max_approach_m,
                  "Final approach along the palm axis after the plan, at most [m]")
       ->capture_default_str();
-  bool no_centring = false;
-  app.add_flag("--no-centring", no_centring, "Close the hand where the palm touches, without centring the object on it");
+  bool centring = false;
+  app.add_flag("--centring", centring, "After palm contact, slide the hand to centre the object on the palm before closing");
   app.add_option("--lift", o.executor.lift_m, "Lift after grasping [m]")->capture_default_str();
   app.add_option("--lease", o.liveliness_lease_s,
                  "Liveliness lease [s]: clients notice a dead robot after about this long")
@@ -59,7 +59,7 @@ int main(int argc, char** argv) {
   } catch (const CLI::ParseError& e) {
     return app.exit(e);
   }
-  if (no_centring) o.executor.centre_on_palm = false;
+  if (centring) o.executor.centre_on_palm = true;
 
   struct sigaction action = {};
   action.sa_handler = OnSignal;

@@ -97,6 +97,7 @@ bool TaskMapPlanOptions::IsValid(std::string* why) const {
   if (metric.size() != 0 && metric.size() != 5) return fail("metric must have 5 entries (or none)");
   if (metric.size() == 5 && !(metric.array() > 0.0).all()) return fail("metric entries must be > 0");
   if (!(manifold_tolerance > 0.0)) return fail("manifold_tolerance must be > 0");
+  if (!(roll_robustness_rad >= 0.0 && roll_robustness_rad < 3.2)) return fail("roll_robustness_rad must be in [0, π]");
   if (min_closure_samples < 1) return fail("min_closure_samples must be ≥ 1");
   if (comfort_candidates < 1) return fail("comfort_candidates must be ≥ 1");
   if (!(max_goal_penetration_m >= 0.0)) return fail("max_goal_penetration_m must be ≥ 0");
@@ -192,9 +193,68 @@ GraspPlanResult PlanGrasp(const PlanningProblem& problem, std::shared_ptr<const 
     }
     auto quality_index = std::make_shared<const TaskMapIndex>(quality_map.features);
 
+    // The final grasp's check: the object's shapes in its frame O (its body and those fixed
+    // below it, at the start posture).
+    std::unique_ptr<GraspEvaluator> evaluator;
+    if (map_options.verify_grasp) {
+      models::KinematicState at_start(scenario.model);
+      at_start.Update(problem.q_start);
+      const Eigen::Isometry3d X_OW = at_start.X_WB(scenario.object).inverse();
+      std::vector<GraspEvaluator::Part> parts;
+      bool any = false;
+      for (int b = scenario.object; b < scenario.model.num_bodies(); ++b) {
+        int a = b;
+        while (a > 0 && a != scenario.object) a = scenario.model.body(a).parent;
+        if (a != scenario.object) continue;
+        GraspEvaluator::Part part{scenario.model.body(b).name, {}};
+        for (models::Shape s : scenario.model.body(b).collision) {
+          s.X_BS = X_OW * at_start.X_WB(b) * s.X_BS;
+          part.shapes.push_back(std::move(s));
+        }
+        any |= !part.shapes.empty();
+        parts.push_back(std::move(part));
+      }
+      if (any) evaluator = std::make_unique<GraspEvaluator>(map_options.hand, parts, map_options.grasp_check);
+    }
+    auto check_grasp = [&](const Eigen::VectorXd& q_final) {
+      FinalGrasp g;
+      if (!evaluator) return g;
+      models::KinematicState at(scenario.model);
+      at.Update(q_final);
+      const Eigen::Isometry3d X_OP = at.X_WB(scenario.object).inverse() * at.X_WB(scenario.hand);
+      GraspSample grasp;
+      const std::string why = evaluator->Evaluate(X_OP, &grasp);
+      g.checked = true;
+      if (!why.empty()) {
+        g.message = why;
+        return g;
+      }
+      g.force_closure = grasp.quality.force_closure();
+      g.quality = grasp.quality.force_closure() ? -grasp.quality.epsilon : 0.0;
+      g.contacts = static_cast<int>(grasp.contacts.size());
+      g.message = std::to_string(g.contacts) + " contacts, " +
+                  (g.force_closure ? "force closure, ε " + Fmt(grasp.quality.epsilon)
+                                   : std::string("no force closure (") + ToString(grasp.quality.status) + ")");
+      return g;
+    };
+    // Whether a map grasp holds however the free roll of the 5-D hand task turns it: force
+    // closure (by the evaluator) at the sampled roll and turned by ± roll_robustness_rad about
+    // the grasp axis through the grasp centre (the paper's Fig. 4, force closure over a hand
+    // rotation, made a test).
+    auto roll_robust = [&](const TaskMapSample& sample) {
+      for (const double roll : {0.0, map_options.roll_robustness_rad, -map_options.roll_robustness_rad}) {
+        const Eigen::Isometry3d X_OP = sample.X_OH() * Eigen::Translation3d(hand.point_H) *
+                                       Eigen::AngleAxisd(roll, hand.axis_H) * Eigen::Translation3d(-hand.point_H);
+        GraspSample grasp;
+        if (!evaluator->Evaluate(X_OP, &grasp).empty() || !grasp.quality.force_closure()) return false;
+      }
+      return true;
+    };
+    const bool check_roll = evaluator != nullptr && map_options.roll_robustness_rad > 0.0;
     // (III-B) end-state comfort of every cluster: the IK to a few of its grasps — the medoid and
-    // the best-quality ones (those that are force closure first) — the most comfortable
-    // reachable one stands for the cluster.
+    // the best-quality ones (those that are force closure first; with the roll check, those
+    // that hold at any roll, if the cluster has such) — the most comfortable reachable one
+    // stands for the cluster.
     PlanningProblem ik_problem = problem;
     ik_problem.target_rows = hand.rows;
     ik_problem.target = Eigen::VectorXd::Zero(5);
@@ -212,9 +272,20 @@ GraspPlanResult PlanGrasp(const PlanningProblem& problem, std::shared_ptr<const 
         return map->samples()[static_cast<size_t>(a)].quality < map->samples()[static_cast<size_t>(b)].quality;
       });
       std::vector<int> picks = {map->clusters()[static_cast<size_t>(c)].medoid_sample};
+      if (check_roll) {
+        // Among the best-quality members (up to four times the candidates wanted), those that
+        // hold at any roll; none: the quality order alone.
+        std::vector<int> robust;
+        const size_t examined = std::min(members.size(), static_cast<size_t>(4 * map_options.comfort_candidates));
+        for (size_t k = 0; k < examined && static_cast<int>(robust.size()) < map_options.comfort_candidates; ++k) {
+          const TaskMapSample& s = map->samples()[static_cast<size_t>(members[k])];
+          if (s.quality < 0.0 && roll_robust(s)) robust.push_back(members[k]);
+        }
+        if (!robust.empty()) picks = robust;
+      }
       for (const int i : members) {
         if (static_cast<int>(picks.size()) >= map_options.comfort_candidates) break;
-        if (i != picks.front()) picks.push_back(i);
+        if (std::find(picks.begin(), picks.end(), i) == picks.end()) picks.push_back(i);
       }
       for (const int i : picks) {
         if (i < 0) continue;
@@ -269,17 +340,17 @@ GraspPlanResult PlanGrasp(const PlanningProblem& problem, std::shared_ptr<const 
     // The optimization from one cluster's goal, the map as the target.
     const Eigen::VectorXd x_base =
         problem.x_goal.size() == scenario.task.dim() ? problem.x_goal : FinalTaskState(scenario, problem.q_start);
-    auto plan_from = [&](int c, const ProgressCallback& cb) {
+    // The optimization from one map grasp's goal (a comfort candidate), the map as the target.
+    auto plan_from = [&](int sample, const ProgressCallback& cb) {
       PlanningProblem p = problem;
       p.target_rows.clear();
       p.target.resize(0);
       p.target_row_weights.resize(0);
       p.x_goal = x_base;
-      const Eigen::Matrix<double, 5, 1> goal =
-          GraspFeature(hand, map->samples()[static_cast<size_t>(out.clusters[static_cast<size_t>(c)].representative)]);
+      const TaskMapSample& grasp = map->samples()[static_cast<size_t>(sample)];
+      const Eigen::Matrix<double, 5, 1> goal = GraspFeature(hand, grasp);
       for (int r = 0; r < 5; ++r) p.x_goal[hand.rows[static_cast<size_t>(r)]] = goal[r];
       // The pregrasp: the grasp backed off along its approach axis (the palm's +z).
-      const TaskMapSample& grasp = map->samples()[static_cast<size_t>(out.clusters[static_cast<size_t>(c)].representative)];
       const Eigen::Vector3d approach_O = grasp.X_OH().linear().col(2);
       p.x_pregrasp = p.x_goal;
       for (int r = 0; r < 3; ++r) p.x_pregrasp[hand.rows[static_cast<size_t>(r)]] -= kPregraspDistance_m * approach_O[r];
@@ -292,9 +363,19 @@ GraspPlanResult PlanGrasp(const PlanningProblem& problem, std::shared_ptr<const 
       }
       return Plan(p, options, cancel, cb);
     };
+    // A motion that succeeded, ends on the map and (checked) grasps with force closure; the
+    // better of two: that over not, then the lower cost.
+    auto on_map = [&](const ClusterOutcome& co) {
+      return co.status == PlanStatus::kSuccess && co.map_distance <= map_options.manifold_tolerance &&
+             (!co.final_grasp.checked || co.final_grasp.force_closure);
+    };
+    auto better = [&](const ClusterOutcome& a, const ClusterOutcome& b) {
+      return (on_map(a) && !on_map(b)) || (on_map(a) == on_map(b) && a.cost < b.cost);
+    };
     // Where a motion ends on the map.
-    auto judge = [&](const PlanResult& r, ClusterOutcome* co) {
+    auto judge = [&](const PlanResult& r, int sample, ClusterOutcome* co) {
       co->planned = true;
+      co->planned_from = sample;
       co->status = r.status;
       co->cost = r.cost;
       co->iterations = r.iterations;
@@ -307,6 +388,7 @@ GraspPlanResult PlanGrasp(const PlanningProblem& problem, std::shared_ptr<const 
       const int column = proximity_index->Nearest(f, &d2);
       co->map_distance = std::sqrt(d2);
       co->grasp_sample = proximity_map.source[static_cast<size_t>(column)];
+      co->final_grasp = check_grasp(r.q_trajectory.col(r.q_trajectory.cols() - 1));
     };
 
     std::vector<PlanResult> plans(out.clusters.size());
@@ -324,29 +406,39 @@ GraspPlanResult PlanGrasp(const PlanningProblem& problem, std::shared_ptr<const 
         pool.emplace_back([&] {
           for (size_t i = next++; i < todo.size(); i = next++) {
             const int c = todo[i];
-            plans[static_cast<size_t>(c)] = plan_from(c, c == out.comfort_cluster ? progress : nullptr);
+            plans[static_cast<size_t>(c)] = plan_from(out.clusters[static_cast<size_t>(c)].representative,
+                                                      c == out.comfort_cluster ? progress : nullptr);
           }
         });
       }
       for (auto& th : pool) th.join();
-      for (const int c : todo) judge(plans[static_cast<size_t>(c)], &out.clusters[static_cast<size_t>(c)]);
+      for (const int c : todo) {
+        ClusterOutcome& co = out.clusters[static_cast<size_t>(c)];
+        judge(plans[static_cast<size_t>(c)], co.representative, &co);
+      }
       out.all_clusters_planned = true;
     } else {
-      // The comfort choice first; if its motion fails, the next most comfortable clusters.
-      std::vector<int> order;
-      for (const ClusterOutcome& co : out.clusters) {
-        if (co.comfort.reachable) order.push_back(co.cluster);
+      // The comfort choice first; if its motion fails, the next most comfortable reachable
+      // grasps, of whichever cluster (a cluster's other grasps may be reachable where its most
+      // comfortable one's motion fails). A cluster reports its best attempt.
+      std::vector<size_t> order;
+      for (size_t i = 0; i < comfort.size(); ++i) {
+        if (comfort[i].reachable) order.push_back(i);
       }
-      std::stable_sort(order.begin(), order.end(), [&](int a, int b) {
-        return out.clusters[static_cast<size_t>(a)].comfort.comfort < out.clusters[static_cast<size_t>(b)].comfort.comfort;
-      });
-      for (size_t i = 0; i < order.size() && static_cast<int>(i) <= map_options.max_fallbacks; ++i) {
-        const int c = order[i];
-        plans[static_cast<size_t>(c)] = plan_from(c, progress);
+      std::stable_sort(order.begin(), order.end(),
+                       [&](size_t a, size_t b) { return comfort[a].comfort < comfort[b].comfort; });
+      for (size_t k = 0; k < order.size() && static_cast<int>(k) <= map_options.max_fallbacks; ++k) {
+        const int c = candidate_cluster[order[k]], sample = candidate_sample[order[k]];
+        PlanResult plan = plan_from(sample, progress);
+        ClusterOutcome trial = out.clusters[static_cast<size_t>(c)];
+        judge(plan, sample, &trial);
         ClusterOutcome& co = out.clusters[static_cast<size_t>(c)];
-        judge(plans[static_cast<size_t>(c)], &co);
-        if (co.status == PlanStatus::kSuccess && co.map_distance <= map_options.manifold_tolerance) break;
-        if (co.status == PlanStatus::kCancelled || co.status == PlanStatus::kTimeout) break;
+        if (!co.planned || better(trial, co)) {
+          co = trial;
+          plans[static_cast<size_t>(c)] = std::move(plan);
+        }
+        if (on_map(trial)) break;
+        if (trial.status == PlanStatus::kCancelled || trial.status == PlanStatus::kTimeout) break;
       }
     }
     // The best: a success over anything else, then the lowest cost.
@@ -354,12 +446,11 @@ GraspPlanResult PlanGrasp(const PlanningProblem& problem, std::shared_ptr<const 
     for (const ClusterOutcome& co : out.clusters) {
       if (!co.planned) continue;
       const ClusterOutcome& cur = out.clusters[static_cast<size_t>(chosen)];
-      const bool co_ok = co.status == PlanStatus::kSuccess && co.map_distance <= map_options.manifold_tolerance;
-      const bool cur_ok = cur.status == PlanStatus::kSuccess && cur.map_distance <= map_options.manifold_tolerance;
-      if ((co_ok && !cur_ok) || (co_ok == cur_ok && co.cost < cur.cost)) chosen = co.cluster;
+      if (!cur.planned || better(co, cur)) chosen = co.cluster;
     }
     out.beat_comfort_choice = chosen != out.comfort_cluster;
     const ClusterOutcome& result = out.clusters[static_cast<size_t>(chosen)];
+    out.final_grasp = result.final_grasp;
     out.plan = std::move(plans[static_cast<size_t>(chosen)]);
     out.grasp_sample = result.grasp_sample;
     out.map_distance = result.map_distance;
@@ -395,7 +486,8 @@ GraspPlanResult PlanGrasp(const PlanningProblem& problem, std::shared_ptr<const 
     const std::string where = "cluster " + std::to_string(out.cluster) + " (comfort chose " +
                               std::to_string(out.comfort_cluster) + "), grasp " + std::to_string(out.grasp_sample) +
                               " at " + Fmt(out.map_distance * 1000.0) + " mm from the map, quality " +
-                              Fmt(out.grasp_quality) + (out.force_closure ? " (force closure)" : " (no force closure)");
+                              Fmt(out.grasp_quality) + (out.force_closure ? " (force closure)" : " (no force closure)") +
+                              (out.final_grasp.checked ? "; the final posture grasps: " + out.final_grasp.message : "");
     if (out.plan.status == PlanStatus::kSuccess && out.map_distance > map_options.manifold_tolerance) {
       out.plan.status = PlanStatus::kTargetNotReached;
       out.plan.message = "the motion ends off the task map: " + where + "; " + out.plan.message;

@@ -197,6 +197,10 @@ Scene MakeScene(const HandSpec& hand, const std::string& object_urdf, const Gras
   return scene;
 }
 
+std::string CloseAt(const Scene& scene, const GraspSamplerOptions& o, const Eigen::Isometry3d& X_WP,
+                    models::KinematicState* state, std::vector<models::PairDistance>* distances,
+                    GraspSample* out);
+
 // One attempt; returns an empty reason and fills *out for a valid grasp.
 std::string Attempt(const Scene& scene, const GraspSamplerOptions& o, int attempt,
                     models::KinematicState* state, std::vector<models::PairDistance>* distances,
@@ -214,12 +218,24 @@ std::string Attempt(const Scene& scene, const GraspSamplerOptions& o, int attemp
     }
     pick -= v.volume;
   }
-  Eigen::VectorXd q = Eigen::VectorXd::Zero(m.num_dofs());
-  state->Update(q);
+  state->Update(Eigen::VectorXd::Zero(m.num_dofs()));
   const Eigen::Vector3d p_W = state->X_WB(volume->body) * PointInside(*volume->shape, &rng);
   Eigen::Isometry3d X_WP = Eigen::Isometry3d::Identity();
   X_WP.linear() = RandomRotation(&rng).toRotationMatrix();
   X_WP.translation() = p_W;
+  const std::string reason = CloseAt(scene, o, X_WP, state, distances, out);
+  out->attempt = attempt;
+  return reason;
+}
+
+// The hand at palm pose X_WP (world = object frame, the object at rest): retracted along its
+// approach axis until nothing penetrates, which must leave the palm touching; then the fingers
+// closed. Returns an empty reason and fills *out for a grasp.
+std::string CloseAt(const Scene& scene, const GraspSamplerOptions& o, const Eigen::Isometry3d& X_WP,
+                    models::KinematicState* state, std::vector<models::PairDistance>* distances,
+                    GraspSample* out) {
+  const models::KinematicModel& m = scene.model;
+  Eigen::VectorXd q = Eigen::VectorXd::Zero(m.num_dofs());
   const Eigen::Vector3d approach = X_WP.linear().col(2);
   auto place = [&](double retract, double finger) {
     Eigen::Isometry3d X = X_WP;
@@ -339,7 +355,6 @@ std::string Attempt(const Scene& scene, const GraspSamplerOptions& o, int attemp
   }
   if (!finger_contact) return "no finger contact";
   place(retract, 0.0);
-  out->attempt = attempt;
   out->X_OP = X_OW * state->X_WB(scene.palm);
   out->finger = first_stop >= 0.0 ? first_stop : finger;
   out->quality = EvaluateGraspQuality(out->contacts, o.quality);
@@ -375,6 +390,69 @@ bool GraspSamplerOptions::IsValid(std::string* why) const {
     if (!(v > 0.0) || !std::isfinite(v)) return fail(std::string(name) + " must be > 0");
   }
   return quality.IsValid(why);
+}
+
+struct GraspEvaluator::Impl {
+  Scene scene;
+  GraspSamplerOptions options;
+};
+
+GraspEvaluator::GraspEvaluator(const HandSpec& hand, const std::vector<Part>& parts,
+                               const GraspSamplerOptions& options)
+    : impl_(std::make_unique<Impl>()) {
+  std::string why;
+  FG_THROW_UNLESS(options.IsValid(&why), "invalid grasp sampler options: ", why);
+  bool any = false;
+  for (const Part& part : parts) any |= !part.shapes.empty();
+  FG_THROW_UNLESS(any, "the object to grasp has no shapes");
+  impl_->options = options;
+  impl_->options.sample_bodies.clear();
+  // The object's root (body 1, at the origin) first, then each part fixed to it.
+  impl_->scene = MakeScene(hand, parts.front().name, impl_->options, [&](models::ModelBuilder* builder) {
+    for (size_t i = 0; i < parts.size(); ++i) {
+      models::Body body;
+      body.name = parts[i].name;
+      body.parent = i == 0 ? 0 : 1;
+      body.mass = 1.0;
+      body.collision = parts[i].shapes;
+      builder->AddBody(body);
+    }
+  });
+}
+
+GraspEvaluator::~GraspEvaluator() = default;
+
+std::string GraspEvaluator::Evaluate(const Eigen::Isometry3d& X_OP, GraspSample* out) const {
+  FG_DEMAND(out != nullptr);
+  FG_THROW_UNLESS(X_OP.matrix().allFinite(), "the palm pose to grasp from is not finite");
+  const Scene& scene = impl_->scene;
+  const GraspSamplerOptions& o = impl_->options;
+  models::KinematicState state(scene.model);
+  std::vector<models::PairDistance> distances;
+  // The open hand at the pose: how far the palm is from the object, and nothing else closer.
+  Eigen::VectorXd q = Eigen::VectorXd::Zero(scene.model.num_dofs());
+  auto at = [&](const Eigen::Isometry3d& X_WP) {
+    SetBase(X_WP * scene.X_PR, scene.base_dof, &q);
+    state.Update(q);
+    scene.collision->ComputeDistances(state, &distances);
+    double palm = std::numeric_limits<double>::infinity(), other = palm;
+    for (const auto& pd : distances) {
+      double& d = scene.collision->pair(pd.pair).body_a == scene.palm_body ? palm : other;
+      d = std::min(d, pd.distance_m);
+    }
+    return std::make_pair(palm, other);
+  };
+  // Apart: moved forward along the approach axis until the palm touches, as a hand approaching
+  // under its palm sensor does (a finger in the way then makes the retraction below leave the
+  // palm short: no grasp); in contact or penetrating: as sampled.
+  Eigen::Isometry3d X_WP = X_OP;  // the object frame is the world here
+  const double advance = at(X_WP).first;
+  if (advance > 0.0) {
+    if (advance > o.max_retract_m) return "the palm is " + std::to_string(advance) + " m from the object";
+    X_WP.translation() += advance * X_WP.linear().col(2);
+  }
+  out->attempt = -1;
+  return CloseAt(scene, o, X_WP, &state, &distances, out);
 }
 
 GraspSamplingResult SampleGrasps(const HandSpec& hand, const std::string& object_urdf,

@@ -150,9 +150,9 @@ void TranslateOptions(const idl::PlanOptions& o, const RequestLimits& limits,
             "options.max_iterations is ", p.max_iterations, "; it must be in [1, ",
             limits.max_iterations, "] (0 = ", defaults.max_iterations, ")");
   CheckString(o.optimizer(), "options.optimizer", limits);
-  if (o.optimizer().empty() || o.optimizer() == "rprop") {
+  if (o.optimizer() == "rprop") {
     p.optimizer = planning::OptimizerType::kRprop;
-  } else if (o.optimizer() == "lbfgs") {
+  } else if (o.optimizer().empty() || o.optimizer() == "lbfgs") {
     p.optimizer = planning::OptimizerType::kLbfgs;
   } else {
     BadOption(false, "options.optimizer \"", o.optimizer(), "\" is neither rprop nor lbfgs");
@@ -366,6 +366,11 @@ void TranslateReply(const JobOutcome& o, const std::string& request_id,
     w.map_distance_m(g.map_distance);
     w.palm_offset_m(g.palm_offset_m);
     w.palm_rotation_rad(g.palm_rotation_rad);
+    w.final_grasp_checked(g.final_grasp.checked);
+    w.final_force_closure(g.final_grasp.force_closure);
+    w.final_quality(g.final_grasp.quality);
+    w.final_contacts(g.final_grasp.contacts);
+    w.final_grasp_message(g.final_grasp.message);
     w.all_clusters(g.all_clusters_planned);
     w.beat_comfort_choice(g.beat_comfort_choice);
     w.comfort_ms(g.comfort_ms);
@@ -405,6 +410,11 @@ void TranslateReply(const JobOutcome& o, const std::string& request_id,
     w.total(h.total);
     w.terms(h.terms);
     w.time_ms(h.time_ms);
+    w.coarse(h.coarse);
+    w.min_clearance_m(h.min_clearance_m);
+    w.target_error(h.target_error);
+    w.limit_excess(h.limit_excess);
+    w.feasible(h.feasible);
     history.push_back(std::move(w));
   }
   reply->history(std::move(history));

@@ -89,7 +89,7 @@ struct ObjectPose {
 struct PlanRequestOptions {
   double time_budget_s = 10.0;      ///< wall clock from the request's arrival [s], (0, 600]
   int max_iterations = 150;         ///< [1, 100000]
-  std::string optimizer = "rprop";  ///< "rprop" or "lbfgs"
+  std::string optimizer = "lbfgs";  ///< "lbfgs" or "rprop"
   std::string gradient = "exact";   ///< "exact" or "first_order"
   int num_attractors = 12;          ///< K, [1, 100]
   double duration_s = 3.0;          ///< movement time [s], (0, 60]
@@ -128,6 +128,11 @@ struct IterationRecord {
   double total = 0.0;
   std::vector<double> terms;  ///< in the order of ClientPlanReply::term_names
   double time_ms = 0.0;
+  bool coarse = false;           ///< an iteration of the coarse stage
+  double min_clearance_m = 0.0;  ///< this iteration's motion (see fg::planning::IterationRecord)
+  double target_error = 0.0;
+  double limit_excess = 0.0;
+  bool feasible = false;
 };
 
 struct StageTime {
@@ -166,6 +171,12 @@ struct GraspReport {
   double map_distance_m = 0.0;    ///< final hand pose to the map (W_map distance)
   double palm_offset_m = 0.0;     ///< final palm frame to the grasp sample's: origin distance
   double palm_rotation_rad = 0.0; ///< and rotation angle (the roll about the grasp axis is free)
+  /// What the final posture grasps: the hand closed from its final palm pose on the object.
+  bool final_grasp_checked = false;
+  bool final_force_closure = false;
+  double final_quality = 0.0;  ///< −ε < 0 for force closure
+  int final_contacts = 0;
+  std::string final_grasp_message;
   bool all_clusters = false;      ///< every reachable cluster was optimized
   bool beat_comfort_choice = false;
   double comfort_ms = 0.0;  ///< end-state comfort (the IK to every cluster's candidates)

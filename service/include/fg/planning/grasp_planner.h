@@ -14,6 +14,7 @@
 
 #include "fg/models/scenario.h"
 #include "fg/planning/comfort.h"
+#include "fg/planning/grasp_sampler.h"
 #include "fg/planning/planner.h"
 #include "fg/planning/task_map.h"
 #include "fg/planning/task_map_cost.h"
@@ -42,7 +43,8 @@ struct TaskMapPlanOptions {
   bool plan_all_clusters = false;
   int threads = 0;  ///< for plan_all_clusters; 0: every core
   /// Without plan_all_clusters: if the comfort choice's motion fails (or ends off the map), the
-  /// next most comfortable reachable clusters are tried, at most this many, ≥ 0.
+  /// next most comfortable reachable grasps (comfort candidates of any cluster) are tried, at
+  /// most this many, ≥ 0.
   int max_fallbacks = 2;
   /// Grasps per cluster whose end-state comfort is evaluated: the medoid and the best-quality
   /// ones; the most comfortable reachable one represents the cluster, ≥ 1.
@@ -50,6 +52,25 @@ struct TaskMapPlanOptions {
   /// A goal posture penetrating deeper than this is not reachable [m], ≥ 0.
   double max_goal_penetration_m = 0.003;
   IkOptions ik;
+  /// Check what the final posture grasps: `hand` closed from the final palm pose on the
+  /// object's collision shapes by the sampler's model (GraspEvaluator). The nearest map
+  /// sample's force closure holds at its own roll about the grasp axis, which the 5-D hand
+  /// task leaves free; a motion whose final grasp is not force closure counts as failed, and
+  /// the next candidate is tried.
+  bool verify_grasp = true;
+  HandSpec hand = HumanoidRightHand();
+  /// How the check closes the hand and scores the contacts: as sampling, but with soft
+  /// fingertips and palm (torsional friction over 5 mm), as a real hand's pads and the
+  /// simulated robot's are.
+  GraspSamplerOptions grasp_check = SoftPadCheck();
+  static GraspSamplerOptions SoftPadCheck() {
+    GraspSamplerOptions o;
+    o.quality.torsional_friction_m = 0.005;
+    return o;
+  }
+  /// With verify_grasp: a cluster's comfort candidates are, where it has such, grasps that
+  /// hold at their sampled roll and turned by ± this about the grasp axis [rad], ≥ 0; 0: off.
+  double roll_robustness_rad = 0.35;
   bool IsValid(std::string* why) const;
 };
 
@@ -74,17 +95,30 @@ ScenarioTaskMap MakeScenarioTaskMap(const models::Scenario& scenario, const Task
 PlanningProblem MakeTaskMapProblem(std::shared_ptr<const models::Scenario> scenario);
 
 /// One cluster as PlanGrasp saw it.
+/// The grasp a final posture makes (TaskMapPlanOptions::verify_grasp).
+struct FinalGrasp {
+  bool checked = false;
+  bool force_closure = false;
+  double quality = 0.0;     ///< −ε < 0 for force closure (as the map's qualities)
+  int contacts = 0;
+  std::string message;      ///< why no grasp is made, or its contacts
+};
+
 struct ClusterOutcome {
   int cluster = -1;
   ComfortResult comfort;       ///< IK to the cluster's representative grasp
   int representative = -1;     ///< the map sample that represents it (see comfort_candidates)
   bool planned = false;        ///< optimized (the chosen one, or all with plan_all_clusters)
+  /// The grasp its (best) optimization started from: the representative, or with a fallback
+  /// another of its comfort candidates.
+  int planned_from = -1;
   PlanStatus status = PlanStatus::kInvalidInput;
   double cost = 0.0;
   int iterations = 0;
   double plan_time_ms = 0.0;
   double map_distance = 0.0;   ///< W_map distance of the final hand pose to the map
   int grasp_sample = -1;
+  FinalGrasp final_grasp;      ///< what its final posture grasps (verify_grasp)
 };
 
 struct GraspPlanResult {
@@ -104,6 +138,7 @@ struct GraspPlanResult {
   /// free, so these need not be small even on the map).
   double palm_offset_m = 0.0;
   double palm_rotation_rad = 0.0;
+  FinalGrasp final_grasp;  ///< what the chosen motion's final posture grasps
   bool all_clusters_planned = false;
   double comfort_ms = 0.0;  ///< the end-state comfort evaluation (all IK solutions)
   double total_ms = 0.0;    ///< PlanGrasp from call to return

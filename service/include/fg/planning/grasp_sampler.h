@@ -11,6 +11,7 @@
 #include <Eigen/Geometry>
 #include <functional>
 #include <map>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -67,6 +68,36 @@ struct GraspSamplingResult {
   std::map<std::string, int> rejected;  ///< reason → count
   double time_ms = 0.0;
   bool cancelled = false;
+};
+
+/// The grasp the hand makes from a given palm pose, by the sampler's model: moved along its
+/// approach axis until the palm or a finger touches (forward if apart, back if penetrating),
+/// the palm touching, the fingers closed, the contacts scored. Used to check what a planned
+/// final posture actually grasps. Thread-safe (each call has its own state).
+class GraspEvaluator {
+ public:
+  /// A rigid part of the object: its collision shapes in the object frame O. Each touches the
+  /// hand on its own (one contact per hand segment and part, as in sampling a multi-body
+  /// object such as the basket and its handle bars).
+  struct Part {
+    std::string name;
+    std::vector<models::Shape> shapes;
+  };
+  /// @throws InputError for invalid options or no shape.
+  GraspEvaluator(const HandSpec& hand, const std::vector<Part>& parts,
+                 const GraspSamplerOptions& options = {});
+  ~GraspEvaluator();
+  GraspEvaluator(const GraspEvaluator&) = delete;
+  GraspEvaluator& operator=(const GraspEvaluator&) = delete;
+
+  /// From the palm frame X_OP (in O): an empty string and *out for a grasp, else why none is
+  /// made (e.g. "no palm contact", "no finger contact"). out->X_OP is where the palm ended.
+  /// @throws InputError for a non-finite pose.
+  std::string Evaluate(const Eigen::Isometry3d& X_OP, GraspSample* out) const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
 };
 
 /// Samples grasps of an object given by its collision shapes in its own frame — e.g. the volume
