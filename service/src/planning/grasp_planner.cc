@@ -241,8 +241,9 @@ GraspPlanResult PlanGrasp(const PlanningProblem& problem, std::shared_ptr<const 
     // closure (by the evaluator) at the sampled roll and turned by ± roll_robustness_rad about
     // the grasp axis through the grasp centre (the paper's Fig. 4, force closure over a hand
     // rotation, made a test).
+    // (At the sampled roll it holds by construction of the map.)
     auto roll_robust = [&](const TaskMapSample& sample) {
-      for (const double roll : {0.0, map_options.roll_robustness_rad, -map_options.roll_robustness_rad}) {
+      for (const double roll : {map_options.roll_robustness_rad, -map_options.roll_robustness_rad}) {
         const Eigen::Isometry3d X_OP = sample.X_OH() * Eigen::Translation3d(hand.point_H) *
                                        Eigen::AngleAxisd(roll, hand.axis_H) * Eigen::Translation3d(-hand.point_H);
         GraspSample grasp;
@@ -262,28 +263,59 @@ GraspPlanResult PlanGrasp(const PlanningProblem& problem, std::shared_ptr<const 
     std::vector<GoalCandidate> candidates;
     std::vector<int> candidate_cluster, candidate_sample;
     out.clusters.resize(static_cast<size_t>(map->num_clusters()));
-    for (int c = 0; c < map->num_clusters(); ++c) {
-      out.clusters[static_cast<size_t>(c)].cluster = c;
-      std::vector<int> members;
-      for (int i = 0; i < map->num_samples(); ++i) {
-        if (map->samples()[static_cast<size_t>(i)].cluster == c) members.push_back(i);
-      }
-      std::stable_sort(members.begin(), members.end(), [&](int a, int b) {
+    // Each cluster's members, best quality first.
+    std::vector<std::vector<int>> members(static_cast<size_t>(map->num_clusters()));
+    for (int i = 0; i < map->num_samples(); ++i) {
+      const int c = map->samples()[static_cast<size_t>(i)].cluster;
+      if (c >= 0 && c < map->num_clusters()) members[static_cast<size_t>(c)].push_back(i);
+    }
+    for (auto& m : members) {
+      std::stable_sort(m.begin(), m.end(), [&](int a, int b) {
         return map->samples()[static_cast<size_t>(a)].quality < map->samples()[static_cast<size_t>(b)].quality;
       });
-      std::vector<int> picks = {map->clusters()[static_cast<size_t>(c)].medoid_sample};
-      if (check_roll) {
-        // Among the best-quality members (up to four times the candidates wanted), those that
-        // hold at any roll; none: the quality order alone.
-        std::vector<int> robust;
-        const size_t examined = std::min(members.size(), static_cast<size_t>(4 * map_options.comfort_candidates));
-        for (size_t k = 0; k < examined && static_cast<int>(robust.size()) < map_options.comfort_candidates; ++k) {
-          const TaskMapSample& s = map->samples()[static_cast<size_t>(members[k])];
-          if (s.quality < 0.0 && roll_robust(s)) robust.push_back(members[k]);
+    }
+    // The roll check of each cluster's best force-closure members (up to twice the candidates
+    // wanted), on every core: the same flags whatever the order.
+    std::vector<char> robust_flag(static_cast<size_t>(map->num_samples()), 0);
+    if (check_roll) {
+      std::vector<int> todo;
+      for (const auto& m : members) {
+        int taken = 0;
+        for (const int i : m) {
+          if (taken >= 2 * map_options.comfort_candidates) break;
+          if (map->samples()[static_cast<size_t>(i)].quality < 0.0) {
+            todo.push_back(i);
+            ++taken;
+          }
         }
-        if (!robust.empty()) picks = robust;
       }
-      for (const int i : members) {
+      const int threads = std::max(1, std::min<int>(static_cast<int>(todo.size()),
+                                                    map_options.threads > 0 ? map_options.threads
+                                                                            : static_cast<int>(std::thread::hardware_concurrency())));
+      std::atomic<size_t> next{0};
+      std::vector<std::thread> pool;
+      for (int t = 0; t < threads; ++t) {
+        pool.emplace_back([&] {
+          for (size_t k = next++; k < todo.size(); k = next++) {
+            robust_flag[static_cast<size_t>(todo[k])] = roll_robust(map->samples()[static_cast<size_t>(todo[k])]);
+          }
+        });
+      }
+      for (auto& th : pool) th.join();
+    }
+    for (int c = 0; c < map->num_clusters(); ++c) {
+      out.clusters[static_cast<size_t>(c)].cluster = c;
+      const std::vector<int>& in_cluster = members[static_cast<size_t>(c)];
+      std::vector<int> picks = {map->clusters()[static_cast<size_t>(c)].medoid_sample};
+      // With the roll check: the members that hold at any roll; none: the quality order alone.
+      std::vector<int> robust;
+      for (const int i : in_cluster) {
+        if (robust_flag[static_cast<size_t>(i)] && static_cast<int>(robust.size()) < map_options.comfort_candidates) {
+          robust.push_back(i);
+        }
+      }
+      if (!robust.empty()) picks = robust;
+      for (const int i : in_cluster) {
         if (static_cast<int>(picks.size()) >= map_options.comfort_candidates) break;
         if (std::find(picks.begin(), picks.end(), i) == picks.end()) picks.push_back(i);
       }

@@ -255,6 +255,7 @@ bool PlannerOptions::IsValid(int num_dofs, std::string* why) const {
     return fail("time_budget_s must be > 0, got " + Fmt(time_budget_s));
   }
   if (!(rprop_initial_step > 0.0)) return fail("rprop_initial_step must be > 0");
+  if (window < 1 || polish_window < 1) return fail("window and polish_window must be ≥ 1");
   if (coarse_factor < 1) return fail("coarse_factor must be ≥ 1, got " + std::to_string(coarse_factor));
   return true;
 }
@@ -557,13 +558,15 @@ PlanResult Plan(const PlanningProblem& problem, const PlannerOptions& options_in
         break;
       }
       record(iteration, descent.cost);
-      // A stage has converged when its best cost fell by less than the tolerance over 10
-      // iterations; the coarse stage also ends after half the iterations.
+      // A stage has converged when its best cost fell by less than the tolerance over its
+      // window of iterations; the coarse stage also ends after half the iterations.
+      const size_t window = static_cast<size_t>(
+          objective == &fine && coarse ? options.polish_window : options.window);
       const size_t h = result.history.size();
       bool stage_done = false;
-      if (h > stage_start + 11) {
+      if (h > stage_start + window + 1) {
         double old_best = std::numeric_limits<double>::infinity();
-        for (size_t i = stage_start; i + 10 < h; ++i) old_best = std::min(old_best, result.history[i].total);
+        for (size_t i = stage_start; i + window < h; ++i) old_best = std::min(old_best, result.history[i].total);
         stage_done = old_best - best_cost <= std::max(options.tolerance * std::abs(old_best),
                                                       options.absolute_tolerance);
       }

@@ -36,11 +36,14 @@ struct PlannerOptions {
   OptimizerType optimizer = OptimizerType::kLbfgs;
   GradientMode gradient = GradientMode::kExact;
   int max_iterations = 150;        ///< ≥ 1
-  /// Stop when the best cost fell by less than this fraction over the last 10 iterations, or
-  /// by less than absolute_tolerance (for costs near zero, where a fraction of them is below
-  /// anything that changes the motion), ≥ 0.
+  /// Stop when the best cost fell by less than this fraction over the last `window`
+  /// iterations, or by less than absolute_tolerance (for costs near zero, where a fraction of
+  /// them is below anything that changes the motion), ≥ 0.
   double tolerance = 1e-2;
   double absolute_tolerance = 0.1;
+  int window = 10;  ///< ≥ 1
+  /// The window of the fine stage after a coarse one, which starts near the optimum, ≥ 1.
+  int polish_window = 10;
   double time_budget_s = 10.0;     ///< wall-clock limit; the best so far is returned, > 0
   /// The final weighted target residual that counts as reached [m; 0.1 rad weighs as 1 cm], > 0.
   double target_tolerance = 0.01;
