@@ -255,6 +255,9 @@ RunRecord RunOurs(const Fixture& f, int run, const OursVariant& variant) {
   if (variant.max_iterations > 0) options.max_iterations = variant.max_iterations;
   planning::TaskMapPlanOptions map_options;
   map_options.plan_all_clusters = variant.all_clusters;
+  // The map's roll checks are kept with it, as the map itself is (the service does the same).
+  static const auto checks = std::make_shared<planning::GraspCheckCache>();
+  map_options.check_cache = checks;
   const planning::GraspPlanResult g =
       planning::PlanGrasp(planning::MakeTaskMapProblem(f.scenario), map, map_options, options);
   r.time_ms = MsSince(start);

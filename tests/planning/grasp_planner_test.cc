@@ -285,6 +285,33 @@ TEST(GraspPlannerTest, NearPlacementEndsOnTheMapAtAReachableCluster) {
   EXPECT_GE(chosen.planned_from, 0);
 }
 
+// The roll checks are kept with the map: a second plan on it finds them and plans the same.
+TEST(GraspPlannerTest, RollChecksAreKeptWithTheMap) {
+  auto map = std::make_shared<const TaskMap>(BasketMap());
+  TaskMapPlanOptions map_options;
+  map_options.check_cache = std::make_shared<GraspCheckCache>();
+  PlannerOptions options;
+  options.max_iterations = 1;  // the candidates are chosen before the optimization
+  EXPECT_EQ(map_options.check_cache->Find(map, map_options.roll_robustness_rad), nullptr);
+  const GraspPlanResult first = PlanGrasp(MakeTaskMapProblem(Basket("far")), map, map_options, options);
+  const auto flags = map_options.check_cache->Find(map, map_options.roll_robustness_rad);
+  ASSERT_NE(flags, nullptr);
+  EXPECT_EQ(static_cast<int>(flags->size()), map->num_samples());
+  int robust = 0;
+  for (const char f : *flags) robust += f != 0;
+  std::cout << robust << " of " << map->num_samples() << " grasps hold at ±"
+            << map_options.roll_robustness_rad << " rad\n";
+  EXPECT_GT(robust, 0);
+  const GraspPlanResult again = PlanGrasp(MakeTaskMapProblem(Basket("far")), map, map_options, options);
+  EXPECT_EQ(again.comfort_cluster, first.comfort_cluster);
+  ASSERT_EQ(again.clusters.size(), first.clusters.size());
+  for (size_t c = 0; c < first.clusters.size(); ++c) {
+    EXPECT_EQ(again.clusters[c].representative, first.clusters[c].representative);
+  }
+  EXPECT_EQ(map_options.check_cache->Find(std::make_shared<const TaskMap>(*map), 0.35), nullptr)
+      << "another map (even an equal copy) is not this one";
+}
+
 TEST(GraspPlannerTest, ComfortChoiceChangesWithThePlacement) {
   auto map = std::make_shared<const TaskMap>(BasketMap());
   PlannerOptions options;

@@ -85,6 +85,23 @@ PlanResult Failed(PlanStatus status, std::string message) {
 
 }  // namespace
 
+std::shared_ptr<const std::vector<char>> GraspCheckCache::Find(const std::shared_ptr<const TaskMap>& map,
+                                                                double roll) const {
+  std::lock_guard<std::mutex> lock(mutex_);
+  for (const Entry& e : entries_) {
+    if (e.roll == roll && e.map.lock() == map) return e.flags;
+  }
+  return nullptr;
+}
+
+void GraspCheckCache::Store(const std::shared_ptr<const TaskMap>& map, double roll,
+                            std::shared_ptr<const std::vector<char>> flags) {
+  std::lock_guard<std::mutex> lock(mutex_);
+  entries_.erase(std::remove_if(entries_.begin(), entries_.end(), [](const Entry& e) { return e.map.expired(); }),
+                 entries_.end());
+  entries_.push_back({map, roll, std::move(flags)});
+}
+
 bool TaskMapPlanOptions::IsValid(std::string* why) const {
   auto fail = [&](const std::string& m) {
     if (why) *why = m;
@@ -276,8 +293,11 @@ GraspPlanResult PlanGrasp(const PlanningProblem& problem, std::shared_ptr<const 
     }
     // The roll check of each cluster's best force-closure members (up to twice the candidates
     // wanted), on every core: the same flags whatever the order.
-    std::vector<char> robust_flag(static_cast<size_t>(map->num_samples()), 0);
-    if (check_roll) {
+    std::shared_ptr<const std::vector<char>> cached =
+        check_roll && map_options.check_cache ? map_options.check_cache->Find(map, map_options.roll_robustness_rad)
+                                              : nullptr;
+    std::vector<char> robust_flag = cached ? *cached : std::vector<char>(static_cast<size_t>(map->num_samples()), 0);
+    if (check_roll && !cached) {
       std::vector<int> todo;
       for (const auto& m : members) {
         int taken = 0;
@@ -302,6 +322,10 @@ GraspPlanResult PlanGrasp(const PlanningProblem& problem, std::shared_ptr<const 
         });
       }
       for (auto& th : pool) th.join();
+      if (map_options.check_cache) {
+        map_options.check_cache->Store(map, map_options.roll_robustness_rad,
+                                       std::make_shared<const std::vector<char>>(robust_flag));
+      }
     }
     for (int c = 0; c < map->num_clusters(); ++c) {
       out.clusters[static_cast<size_t>(c)].cluster = c;
@@ -449,13 +473,19 @@ GraspPlanResult PlanGrasp(const PlanningProblem& problem, std::shared_ptr<const 
         judge(plans[static_cast<size_t>(c)], co.representative, &co);
       }
       out.all_clusters_planned = true;
-    } else {
-      // The comfort choice first; if its motion fails, the next most comfortable reachable
-      // grasps, of whichever cluster (a cluster's other grasps may be reachable where its most
-      // comfortable one's motion fails). A cluster reports its best attempt.
+    }
+    bool found = false;
+    for (const ClusterOutcome& co : out.clusters) found |= co.planned && on_map(co);
+    if (!found) {
+      // The comfort choice first (with plan_all_clusters: the representatives failed); if its
+      // motion fails, the next most comfortable reachable grasps, of whichever cluster (a
+      // cluster's other grasps may be reachable where its most comfortable one's motion
+      // fails). A cluster reports its best attempt.
       std::vector<size_t> order;
       for (size_t i = 0; i < comfort.size(); ++i) {
-        if (comfort[i].reachable) order.push_back(i);
+        const ClusterOutcome& co = out.clusters[static_cast<size_t>(candidate_cluster[i])];
+        const bool tried = co.planned && co.planned_from == candidate_sample[i];
+        if (comfort[i].reachable && !tried) order.push_back(i);
       }
       std::stable_sort(order.begin(), order.end(),
                        [&](size_t a, size_t b) { return comfort[a].comfort < comfort[b].comfort; });

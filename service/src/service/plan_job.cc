@@ -386,6 +386,7 @@ JobOutcome JobRunner::Run(const PlanJob& job, const planning::CancelCallback& ca
     if (map_goal) {
       planning::TaskMapPlanOptions map_options;
       map_options.plan_all_clusters = job.all_clusters;
+      map_options.check_cache = grasp_checks_;
       out.grasp = planning::PlanGrasp(problem, map, map_options, options, cancel, progress);
       out.result = out.grasp->plan;
       // The residual is the final hand task's distance to the grasp reached, per component.

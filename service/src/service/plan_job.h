@@ -151,6 +151,8 @@ class JobRunner {
  private:
   SceneCache* cache_;
   TaskMapCache* task_maps_;
+  /// The maps' roll checks, kept with the maps (shared by the workers).
+  std::shared_ptr<planning::GraspCheckCache> grasp_checks_ = std::make_shared<planning::GraspCheckCache>();
 };
 
 }  // namespace fg::service

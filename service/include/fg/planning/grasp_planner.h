@@ -9,6 +9,7 @@
 
 #include <Eigen/Core>
 #include <memory>
+#include <mutex>
 #include <string>
 #include <vector>
 
@@ -20,6 +21,27 @@
 #include "fg/planning/task_map_cost.h"
 
 namespace fg::planning {
+
+/// The roll checks of a map's grasps (TaskMapPlanOptions::roll_robustness_rad) are a property
+/// of the map, the hand, the object and the check, not of the placement: a caller that plans on
+/// the same maps again (the service, a benchmark) gives PlanGrasp one of these to check each
+/// map's grasps once. Entries die with their map. One cache serves one set of check options.
+/// Thread-safe.
+class GraspCheckCache {
+ public:
+  /// Per sample of `map`: 1 if it holds at any roll, 0 if not or not checked; null if absent.
+  std::shared_ptr<const std::vector<char>> Find(const std::shared_ptr<const TaskMap>& map, double roll) const;
+  void Store(const std::shared_ptr<const TaskMap>& map, double roll, std::shared_ptr<const std::vector<char>> flags);
+
+ private:
+  struct Entry {
+    std::weak_ptr<const TaskMap> map;
+    double roll = 0.0;
+    std::shared_ptr<const std::vector<char>> flags;
+  };
+  mutable std::mutex mutex_;
+  std::vector<Entry> entries_;
+};
 
 struct TaskMapPlanOptions {
   double proximity_weight = 1e4;  ///< weight of (18) [per W_map unit, i.e. 1/m²], ≥ 0
@@ -71,6 +93,8 @@ struct TaskMapPlanOptions {
   /// With verify_grasp: a cluster's comfort candidates are, where it has such, grasps that
   /// hold at their sampled roll and turned by ± this about the grasp axis [rad], ≥ 0; 0: off.
   double roll_robustness_rad = 0.35;
+  /// Where the roll checks are kept across calls; null: checked on every call.
+  std::shared_ptr<GraspCheckCache> check_cache;
   bool IsValid(std::string* why) const;
 };
 
