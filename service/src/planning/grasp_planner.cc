@@ -331,7 +331,8 @@ GraspPlanResult PlanGrasp(const PlanningProblem& problem, std::shared_ptr<const 
       out.clusters[static_cast<size_t>(c)].cluster = c;
       const std::vector<int>& in_cluster = members[static_cast<size_t>(c)];
       std::vector<int> picks = {map->clusters()[static_cast<size_t>(c)].medoid_sample};
-      // With the roll check: the members that hold at any roll; none: the quality order alone.
+      // With the roll check: the members that hold at any roll first (in place of the medoid),
+      // then the quality order fills up the candidates.
       std::vector<int> robust;
       for (const int i : in_cluster) {
         if (robust_flag[static_cast<size_t>(i)] && static_cast<int>(robust.size()) < map_options.comfort_candidates) {

@@ -90,8 +90,10 @@ struct TaskMapPlanOptions {
     o.quality.torsional_friction_m = 0.005;
     return o;
   }
-  /// With verify_grasp: a cluster's comfort candidates are, where it has such, grasps that
-  /// hold at their sampled roll and turned by ± this about the grasp axis [rad], ≥ 0; 0: off.
+  /// With verify_grasp: a cluster's comfort candidates are first the grasps that hold at their
+  /// sampled roll and turned by ± this about the grasp axis [rad], then (up to
+  /// comfort_candidates) the best-quality others, which may be the only reachable ones (left);
+  /// ≥ 0; 0: off.
   double roll_robustness_rad = 0.35;
   /// Where the roll checks are kept across calls; null: checked on every call.
   std::shared_ptr<GraspCheckCache> check_cache;
