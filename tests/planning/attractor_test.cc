@@ -52,8 +52,10 @@ TEST(AttractorTest, DefaultGainsAreCriticallyDampedAndSettle) {
   EXPECT_GT(x, 0.99);
 }
 
-// Coarsened(): every factor-th step of the fine dynamics is a step of the coarse ones, for a
-// reference held constant, whatever the damping (double, real or complex poles).
+// Coarsened(): every factor-th sample of the fine dynamics obeys the coarse recursion, for a
+// reference held constant, whatever the damping (double, real or complex poles). (Started at
+// rest instead of from the fine path's first two samples, the coarse path runs a little ahead
+// at first: see attractor.h.)
 TEST(AttractorTest, CoarsenedDynamicsSampleTheFineOnes) {
   for (const double b : {0.7225, 0.5, 0.9}) {
     for (const double a : {(1.0 - std::sqrt(b)) * (1.0 - std::sqrt(b)), 0.02, 0.3}) {
@@ -66,7 +68,9 @@ TEST(AttractorTest, CoarsenedDynamicsSampleTheFineOnes) {
         EXPECT_DOUBLE_EQ(coarse.dt_s, fine.dt_s * factor);
         // Strongly oscillating gains sampled coarsely need a > 1, outside the valid range (the
         // planner then plans fine only); the default gains stay valid.
-        if (a == fine.a && b == 0.7225 && a < 0.1) ASSERT_TRUE(coarse.IsValid(nullptr)) << factor;
+        if (b == 0.7225 && a < 0.1) {
+          ASSERT_TRUE(coarse.IsValid(nullptr)) << factor;
+        }
         if (!coarse.IsValid(nullptr)) continue;
         // From rest at 0 toward 1; the coarse state starts from the fine one's samples.
         double x = 0.0, x_prev = 0.0;

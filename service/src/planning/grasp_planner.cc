@@ -231,7 +231,13 @@ GraspPlanResult PlanGrasp(const PlanningProblem& problem, std::shared_ptr<const 
         any |= !part.shapes.empty();
         parts.push_back(std::move(part));
       }
-      if (any) evaluator = std::make_unique<GraspEvaluator>(map_options.hand, parts, map_options.grasp_check);
+      if (any) {
+        try {
+          evaluator = std::make_unique<GraspEvaluator>(map_options.hand, parts, map_options.grasp_check);
+        } catch (const InputError&) {
+          evaluator.reset();  // e.g. an object of meshes only, without a volume: not checked
+        }
+      }
     }
     auto check_grasp = [&](const Eigen::VectorXd& q_final) {
       FinalGrasp g;
@@ -258,7 +264,8 @@ GraspPlanResult PlanGrasp(const PlanningProblem& problem, std::shared_ptr<const 
     // closure (by the evaluator) at the sampled roll and turned by ± roll_robustness_rad about
     // the grasp axis through the grasp centre (the paper's Fig. 4, force closure over a hand
     // rotation, made a test).
-    // (At the sampled roll it holds by construction of the map.)
+    // (At the sampled roll it was scored force closure when sampled; the final check verifies
+    // the grasp actually reached.)
     auto roll_robust = [&](const TaskMapSample& sample) {
       for (const double roll : {map_options.roll_robustness_rad, -map_options.roll_robustness_rad}) {
         const Eigen::Isometry3d X_OP = sample.X_OH() * Eigen::Translation3d(hand.point_H) *
@@ -437,7 +444,14 @@ GraspPlanResult PlanGrasp(const PlanningProblem& problem, std::shared_ptr<const 
       co->cost = r.cost;
       co->iterations = r.iterations;
       co->plan_time_ms = r.plan_time_ms;
-      if (r.q_trajectory.cols() == 0) return;
+      // Nothing of an earlier attempt carries over; no motion ranks below any motion.
+      co->map_distance = std::numeric_limits<double>::infinity();
+      co->grasp_sample = -1;
+      co->final_grasp = FinalGrasp{};
+      if (r.q_trajectory.cols() == 0) {
+        co->cost = std::numeric_limits<double>::infinity();
+        return;
+      }
       const Eigen::VectorXd x = FinalTaskState(scenario, r.q_trajectory.col(r.q_trajectory.cols() - 1));
       Eigen::VectorXd f(5);
       for (int i = 0; i < 5; ++i) f[i] = x[hand.rows[static_cast<size_t>(i)]];
@@ -475,9 +489,12 @@ GraspPlanResult PlanGrasp(const PlanningProblem& problem, std::shared_ptr<const 
       }
       out.all_clusters_planned = true;
     }
-    bool found = false;
-    for (const ClusterOutcome& co : out.clusters) found |= co.planned && on_map(co);
-    if (!found) {
+    bool found = false, stopped = cancel && cancel();
+    for (const ClusterOutcome& co : out.clusters) {
+      found |= co.planned && on_map(co);
+      stopped |= co.planned && (co.status == PlanStatus::kCancelled || co.status == PlanStatus::kTimeout);
+    }
+    if (!found && !stopped) {
       // The comfort choice first (with plan_all_clusters: the representatives failed); if its
       // motion fails, the next most comfortable reachable grasps, of whichever cluster (a
       // cluster's other grasps may be reachable where its most comfortable one's motion
@@ -517,7 +534,7 @@ GraspPlanResult PlanGrasp(const PlanningProblem& problem, std::shared_ptr<const 
     out.plan = std::move(plans[static_cast<size_t>(chosen)]);
     out.grasp_sample = result.grasp_sample;
     out.map_distance = result.map_distance;
-    if (out.grasp_sample >= 0) {
+    if (out.grasp_sample >= 0 && out.plan.q_trajectory.cols() > 0) {
       const TaskMapSample& s = map->samples()[static_cast<size_t>(out.grasp_sample)];
       out.grasp_quality = s.quality;
       out.force_closure = s.quality < 0.0;
@@ -554,6 +571,9 @@ GraspPlanResult PlanGrasp(const PlanningProblem& problem, std::shared_ptr<const 
     if (out.plan.status == PlanStatus::kSuccess && out.map_distance > map_options.manifold_tolerance) {
       out.plan.status = PlanStatus::kTargetNotReached;
       out.plan.message = "the motion ends off the task map: " + where + "; " + out.plan.message;
+    } else if (out.plan.status == PlanStatus::kSuccess && out.final_grasp.checked && !out.final_grasp.force_closure) {
+      out.plan.status = PlanStatus::kTargetNotReached;
+      out.plan.message = "no candidate's final posture grasps with force closure: " + where + "; " + out.plan.message;
     } else {
       out.plan.message += "; " + where;
     }

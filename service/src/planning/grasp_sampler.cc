@@ -431,25 +431,32 @@ std::string GraspEvaluator::Evaluate(const Eigen::Isometry3d& X_OP, GraspSample*
   std::vector<models::PairDistance> distances;
   // The open hand at the pose: how far the palm is from the object, and nothing else closer.
   Eigen::VectorXd q = Eigen::VectorXd::Zero(scene.model.num_dofs());
-  auto at = [&](const Eigen::Isometry3d& X_WP) {
+  auto palm_distance = [&](const Eigen::Isometry3d& X_WP) {
     SetBase(X_WP * scene.X_PR, scene.base_dof, &q);
     state.Update(q);
     scene.collision->ComputeDistances(state, &distances);
-    double palm = std::numeric_limits<double>::infinity(), other = palm;
+    double palm = std::numeric_limits<double>::infinity();
     for (const auto& pd : distances) {
-      double& d = scene.collision->pair(pd.pair).body_a == scene.palm_body ? palm : other;
-      d = std::min(d, pd.distance_m);
+      if (scene.collision->pair(pd.pair).body_a == scene.palm_body) palm = std::min(palm, pd.distance_m);
     }
-    return std::make_pair(palm, other);
+    return palm;
   };
   // Apart: moved forward along the approach axis until the palm touches, as a hand approaching
   // under its palm sensor does (a finger in the way then makes the retraction below leave the
-  // palm short: no grasp); in contact or penetrating: as sampled.
+  // palm short: no grasp); in contact or penetrating: as sampled. Each move is the palm's
+  // distance to the object, never more than the way along the axis: no overshoot.
   Eigen::Isometry3d X_WP = X_OP;  // the object frame is the world here
-  const double advance = at(X_WP).first;
-  if (advance > 0.0) {
-    if (advance > o.max_retract_m) return "the palm is " + std::to_string(advance) + " m from the object";
-    X_WP.translation() += advance * X_WP.linear().col(2);
+  const double touch = 0.25 * o.contact_tolerance_m;
+  double travelled = 0.0;
+  for (int k = 0; k < 100; ++k) {
+    const double d = palm_distance(X_WP);
+    if (d <= touch) break;
+    travelled += d;
+    if (travelled > o.max_retract_m) {
+      return "the palm does not reach the object within " + std::to_string(o.max_retract_m) +
+             " m along its approach axis";
+    }
+    X_WP.translation() += d * X_WP.linear().col(2);
   }
   out->attempt = -1;
   return CloseAt(scene, o, X_WP, &state, &distances, out);

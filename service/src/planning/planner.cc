@@ -87,9 +87,9 @@ struct Descent {
       : type(t), initial_step(s0), v(std::move(v0)), g(Eigen::VectorXd::Zero(v.size())),
         g_prev(g), step(Eigen::VectorXd::Constant(v.size(), s0)), last_move(g) {}
 
-  // (Re)starts at v on an objective: its cost and gradient there. RPROP's step sizes carry
-  // over (the scale of the moves is the same on another rollout of the same movement); the
-  // sign memory and the L-BFGS pairs do not.
+  // (Re)starts at v on an objective: its cost and gradient there, from a clean state (RPROP's
+  // step sizes back at the initial step: carried over from a converged coarse stage they were
+  // measured to leave the fine stage crawling; no sign memory, no L-BFGS pairs).
   void Start(Objective& f) {
     cost = previous_cost = f.Value(v, true);
     f.Gradient(&g);
@@ -535,10 +535,12 @@ PlanResult Plan(const PlanningProblem& problem, const PlannerOptions& options_in
     for (iteration = 1; iteration <= options.max_iterations; ++iteration) {
       if (cancel && cancel()) {
         stop = PlanStatus::kCancelled;
+        if (objective == &rough) result.coarse_iterations = iteration - 1;
         break;
       }
       if (Clock::now() >= deadline) {
         stop = PlanStatus::kTimeout;
+        if (objective == &rough) result.coarse_iterations = iteration - 1;
         break;
       }
       const bool descended = descent.Iterate(*objective);

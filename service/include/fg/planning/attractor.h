@@ -40,7 +40,10 @@ ReferenceWeights ReferenceAt(int t, int num_steps, int num_attractors);
 
 /// The same movement at a step `factor` times longer: dt·factor, and gains a, b whose poles are
 /// the fine poles to the power `factor`, so that the attractor dynamics (A.4) sampled every
-/// factor-th step are the same (exactly, for a reference held constant over those steps).
+/// factor-th step obey the same recursion (exactly, for a reference held constant over those
+/// steps, given the same two starting samples; a rollout starts at rest, so its first coarse
+/// steps run somewhat ahead of the fine samples: 0.228 / 0.467 against 0.165 / 0.401 of a unit
+/// step for the default gains at factor 4).
 /// A coarse rollout of these options costs about 1/factor of the fine one. Strongly
 /// oscillating gains may need a > 1 at the coarse step: the result is then not IsValid().
 /// @pre factor ≥ 1 and `fine` valid (FG_DEMAND).
