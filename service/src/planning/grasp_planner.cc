@@ -5,6 +5,7 @@
 #include <cstdio>
 #include <atomic>
 #include <chrono>
+#include <functional>
 #include <limits>
 #include <thread>
 
@@ -21,6 +22,21 @@ std::string Fmt(double v, int digits = 3) {
 }
 
 Eigen::VectorXd DefaultMetric() { return (Eigen::VectorXd(5) << 1.0, 1.0, 1.0, 0.01, 0.01).finished(); }
+
+// Runs fn(0..n−1) on up to `threads` threads (0: every core), each index once; returns when all
+// are done.
+void ParallelFor(size_t n, int threads, const std::function<void(size_t)>& fn) {
+  const int count = std::max(1, std::min<int>(static_cast<int>(n), threads > 0 ? threads
+                                                                       : static_cast<int>(std::thread::hardware_concurrency())));
+  std::atomic<size_t> next{0};
+  std::vector<std::thread> pool;
+  for (int t = 0; t < count; ++t) {
+    pool.emplace_back([&] {
+      for (size_t i = next++; i < n; i = next++) fn(i);
+    });
+  }
+  for (auto& th : pool) th.join();
+}
 
 // The scenario's hand task: the position of the hand relative to the object (3 rows) and its
 // grasp axis as polar angles (2 rows), with what is needed to map a grasp into them.
@@ -316,19 +332,9 @@ GraspPlanResult PlanGrasp(const PlanningProblem& problem, std::shared_ptr<const 
           }
         }
       }
-      const int threads = std::max(1, std::min<int>(static_cast<int>(todo.size()),
-                                                    map_options.threads > 0 ? map_options.threads
-                                                                            : static_cast<int>(std::thread::hardware_concurrency())));
-      std::atomic<size_t> next{0};
-      std::vector<std::thread> pool;
-      for (int t = 0; t < threads; ++t) {
-        pool.emplace_back([&] {
-          for (size_t k = next++; k < todo.size(); k = next++) {
-            robust_flag[static_cast<size_t>(todo[k])] = roll_robust(map->samples()[static_cast<size_t>(todo[k])]);
-          }
-        });
-      }
-      for (auto& th : pool) th.join();
+      ParallelFor(todo.size(), map_options.threads, [&](size_t k) {
+        robust_flag[static_cast<size_t>(todo[k])] = roll_robust(map->samples()[static_cast<size_t>(todo[k])]);
+      });
       if (map_options.check_cache) {
         map_options.check_cache->Store(map, map_options.roll_robustness_rad,
                                        std::make_shared<const std::vector<char>>(robust_flag));
@@ -468,21 +474,11 @@ GraspPlanResult PlanGrasp(const PlanningProblem& problem, std::shared_ptr<const 
       for (const ClusterOutcome& co : out.clusters) {
         if (co.comfort.reachable) todo.push_back(co.cluster);
       }
-      const int threads = std::max(1, std::min<int>(static_cast<int>(todo.size()),
-                                                    map_options.threads > 0 ? map_options.threads
-                                                                            : static_cast<int>(std::thread::hardware_concurrency())));
-      std::atomic<size_t> next{0};
-      std::vector<std::thread> pool;
-      for (int t = 0; t < threads; ++t) {
-        pool.emplace_back([&] {
-          for (size_t i = next++; i < todo.size(); i = next++) {
-            const int c = todo[i];
-            plans[static_cast<size_t>(c)] = plan_from(out.clusters[static_cast<size_t>(c)].representative,
-                                                      c == out.comfort_cluster ? progress : nullptr);
-          }
-        });
-      }
-      for (auto& th : pool) th.join();
+      ParallelFor(todo.size(), map_options.threads, [&](size_t i) {
+        const int c = todo[i];
+        plans[static_cast<size_t>(c)] = plan_from(out.clusters[static_cast<size_t>(c)].representative,
+                                                  c == out.comfort_cluster ? progress : nullptr);
+      });
       for (const int c : todo) {
         ClusterOutcome& co = out.clusters[static_cast<size_t>(c)];
         judge(plans[static_cast<size_t>(c)], co.representative, &co);
