@@ -318,7 +318,7 @@ void AddPlanCommand(CLI::App* app, PlanCommand* o) {
                   "--local: stop when the best cost fell by less than this fraction over 10 iterations")
       ->check(CLI::Range(0.0, 1.0));
   cmd->add_option("--absolute-tolerance", o->absolute_tolerance,
-                  "--local: ... or by less than this much")
+                  "--local: ... or when it fell by less than this (in cost units) over those iterations")
       ->check(CLI::Range(0.0, 1e9));
   cmd->add_option("--coarse-factor", o->coarse_factor,
                   "--local: first optimize on a rollout at this many times the control step (1: off)")

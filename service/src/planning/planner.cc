@@ -523,8 +523,7 @@ PlanResult Plan(const PlanningProblem& problem, const PlannerOptions& options_in
     PlanStatus stop = PlanStatus::kNotConverged;
     bool converged = false;
     // Ends the coarse stage: the fine rollout continues from the coarse stage's best.
-    auto refine = [&](int coarse_iterations) {
-      result.coarse_iterations = coarse_iterations;
+    auto refine = [&] {
       objective = &fine;
       descent.v = best;
       descent.Start(fine);
@@ -535,12 +534,10 @@ PlanResult Plan(const PlanningProblem& problem, const PlannerOptions& options_in
     for (iteration = 1; iteration <= options.max_iterations; ++iteration) {
       if (cancel && cancel()) {
         stop = PlanStatus::kCancelled;
-        if (objective == &rough) result.coarse_iterations = iteration - 1;
         break;
       }
       if (Clock::now() >= deadline) {
         stop = PlanStatus::kTimeout;
-        if (objective == &rough) result.coarse_iterations = iteration - 1;
         break;
       }
       const bool descended = descent.Iterate(*objective);
@@ -551,7 +548,7 @@ PlanResult Plan(const PlanningProblem& problem, const PlannerOptions& options_in
       if (!descended) {
         // No descent along the direction: a local minimum of this stage.
         if (objective == &rough) {  // the fine stage starts here, with this iteration's record
-          refine(iteration - 1);
+          refine();
           record(iteration, descent.cost);
           continue;
         }
@@ -573,13 +570,16 @@ PlanResult Plan(const PlanningProblem& problem, const PlannerOptions& options_in
                                                       options.absolute_tolerance);
       }
       if (objective == &rough && (stage_done || 2 * iteration >= options.max_iterations)) {
-        refine(iteration);
+        refine();
       } else if (stage_done) {
         converged = true;
         break;
       }
     }
     result.iterations = result.history.back().iteration;  // the iterations completed
+    for (const IterationRecord& rec : result.history) {
+      if (rec.coarse) result.coarse_iterations = rec.iteration;
+    }
     // Final rollout of the best attractors, with every pair's distance for the true clearance.
     auto* collision_term = static_cast<CollisionCost*>(rollout.terms()[1].get());
     collision_term->set_exact_clearance(true);
