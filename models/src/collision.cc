@@ -1790,6 +1790,71 @@ std::vector<CollisionPair> MakePairs(const KinematicModel& model,
   return pairs;
 }
 
+// How far a point p (world) is from geometry G at X_WG, where that is cheap (a box, a sphere's or
+// a capsule's core, a cylinder): the distance from p to the closest point of G, 0 inside; −1 for the other
+// kinds (no cheap answer).
+double CheapPointDistance(const Geometry& G, const Isometry3d& X_WG, const Vector3d& p_W) {
+  switch (G.kind) {
+    case Kind::kBox: {
+      const Vector3d p_G = X_WG.inverse() * p_W;
+      return (p_G.cwiseAbs() - G.half_size).cwiseMax(0.0).norm();
+    }
+    case Kind::kSphere:
+      return std::max(0.0, (p_W - X_WG.translation()).norm() - G.radius);
+    case Kind::kCapsule: {
+      const Vector3d p_G = X_WG.inverse() * p_W;
+      const double z = std::clamp(p_G.z(), -G.half_length, G.half_length);
+      return std::max(0.0, (p_G - Vector3d(0.0, 0.0, z)).norm() - G.radius);
+    }
+    case Kind::kCylinder: {
+      const Vector3d p_G = X_WG.inverse() * p_W;
+      return std::hypot(std::max(0.0, p_G.head<2>().norm() - G.radius),
+                        std::max(0.0, std::abs(p_G.z()) - G.half_length));
+    }
+    default:
+      return -1.0;
+  }
+}
+
+// The gap between two boxes along their six face normals, the largest: a lower bound on their
+// distance where positive (a separating axis of the pair, so the projections are that far apart).
+double BoxFaceGap(const Geometry& A, const Isometry3d& X_WA, const Geometry& B, const Isometry3d& X_WB) {
+  const Eigen::Matrix3d R = X_WA.linear().transpose() * X_WB.linear();  // B's axes in A
+  const Vector3d t = X_WA.linear().transpose() * (X_WB.translation() - X_WA.translation());
+  const Eigen::Matrix3d R_abs = R.cwiseAbs();
+  double gap = -kInf;
+  for (int i = 0; i < 3; ++i) {  // A's faces
+    gap = std::max(gap, std::abs(t[i]) - A.half_size[i] - R_abs.row(i).dot(B.half_size));
+  }
+  const Vector3d t_B = R.transpose() * t;
+  for (int j = 0; j < 3; ++j) {  // B's faces
+    gap = std::max(gap, std::abs(t_B[j]) - B.half_size[j] - R_abs.col(j).dot(A.half_size));
+  }
+  return gap;
+}
+
+// A lower bound on the signed distance of A and B: their bounding spheres' distance, tightened
+// by the distance of one's bounding sphere from the other's shape where that is cheap (a long
+// box, the table top, has a bounding sphere far larger than itself) and, for two boxes, by their
+// gap along the face normals. The tightened bounds are used
+// only where it is positive, where the sphere, so the geometry in it, is apart from the shape.
+double DistanceLowerBound(const Geometry& A, const Isometry3d& X_WA, const Geometry& B,
+                          const Isometry3d& X_WB) {
+  const Vector3d c_A = X_WA * A.center_G;
+  const Vector3d c_B = X_WB * B.center_G;
+  double lower = (c_A - c_B).norm() - A.bound_radius - B.bound_radius;
+  if (lower > 0.0) return lower;
+  const double to_B = CheapPointDistance(B, X_WB, c_A) - A.bound_radius;
+  if (to_B > 0.0) lower = std::max(lower, to_B);
+  const double to_A = CheapPointDistance(A, X_WA, c_B) - B.bound_radius;
+  if (to_A > 0.0) lower = std::max(lower, to_A);
+  if (A.kind == Kind::kBox && B.kind == Kind::kBox) {
+    const double gap = BoxFaceGap(A, X_WA, B, X_WB);
+    if (gap > 0.0) lower = std::max(lower, gap);
+  }
+  return lower;
+}
+
 struct CollisionModel::Impl {
   int num_dofs = 0;
   std::vector<std::string> body_names;
@@ -1826,10 +1891,8 @@ struct CollisionModel::Impl {
         if (B.empty) continue;
         const Isometry3d X_WB = X_WBb * B.X_BG;
         if (prune) {
-          // Bounding spheres give a lower bound; skip what cannot beat the best so far.
-          const double lower =
-              (X_WA * A.center_G - X_WB * B.center_G).norm() - A.bound_radius - B.bound_radius;
-          if (lower >= best.distance_m) continue;
+          // Skip what cannot beat the best so far.
+          if (DistanceLowerBound(A, X_WA, B, X_WB) >= best.distance_m) continue;
         }
         const Result r = GeometryDistance(A, X_WA, B, X_WB);
         if (r.d < best.distance_m) {

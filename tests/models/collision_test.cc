@@ -970,6 +970,53 @@ TEST(CollisionCrossCheck, AnalyticAgreesWithReference) {
   EXPECT_LT(penetrating, samples - samples / 10);
 }
 
+// A query with a cutoff skips geometry pairs by lower bounds (bounding spheres, a sphere
+// against a box, capsule or cylinder, two boxes' face gaps): it must find what the full query
+// finds wherever that is closer than the cutoff, and nothing otherwise. Long thin shapes, so
+// the bounding spheres are loose and the tighter bounds decide.
+TEST(CollisionCutoff, PrunedQueryAgreesWithFullQuery) {
+  std::mt19937 rng(Seed());
+  std::uniform_real_distribution<double> unit(-1.0, 1.0);
+  std::uniform_real_distribution<double> thin(0.01, 0.06);
+  std::uniform_real_distribution<double> long_side(0.2, 1.0);
+  std::uniform_real_distribution<double> cut(0.0, 0.3);
+  auto random_pose = [&](double spread) {
+    const Eigen::Quaterniond q(unit(rng), unit(rng), unit(rng), unit(rng));
+    return Pose(spread * Vector3d(unit(rng), unit(rng), unit(rng)), q.normalized().toRotationMatrix());
+  };
+  auto random_shape = [&](int kind) {
+    Shape s = kind == 0   ? Shape::Sphere(thin(rng))
+              : kind == 1 ? Shape::Capsule(thin(rng), long_side(rng))
+              : kind == 2 ? Shape::Box({long_side(rng), thin(rng), long_side(rng)})
+                          : Shape::Cylinder(thin(rng), long_side(rng));
+    s.X_BS = random_pose(0.2);
+    return s;
+  };
+  const int samples = Samples(400);
+  int closer = 0, farther = 0;
+  for (int i = 0; i < samples; ++i) {
+    std::vector<Shape> a, b;
+    for (int k = 0; k < 3; ++k) a.push_back(random_shape((i + k) % 4));
+    for (int k = 0; k < 2; ++k) b.push_back(random_shape((i / 4 + k) % 4));
+    const KinematicModel model = TwoBodyModel(a, random_pose(0.5), b, random_pose(0.1));
+    const CollisionModel collision(model, {{1, 2, 0.1, "a/b"}});
+    const KinematicState state(model);
+    const PairDistance full = collision.ComputeDistance(state, 0);
+    const double cutoff = cut(rng);
+    const PairDistance pruned = collision.ComputeDistance(state, 0, cutoff);
+    if (full.distance_m < cutoff) {
+      ++closer;
+      EXPECT_NEAR(pruned.distance_m, full.distance_m, 1e-12) << "sample " << i << ", cutoff " << cutoff;
+    } else {
+      ++farther;
+      EXPECT_EQ(pruned.method, DistanceMethod::kNone) << "sample " << i << ": " << pruned.distance_m
+                                                      << " found beyond the cutoff " << cutoff;
+    }
+  }
+  EXPECT_GT(closer, samples / 10);
+  EXPECT_GT(farther, samples / 10);
+}
+
 // ---------------------------------------------------------------------------------------------
 // Gradients against central differences, on a small arm:
 //   world ─ j1 (revolute z) ─ link1 ─ j2 (revolute y) ─ link2 ─ j3 (prismatic x) ─ tip
