@@ -41,6 +41,8 @@ void BM_PlanPaperBasket(benchmark::State& bench) {
   bench.counters["coarse_forward_ms"] = result.coarse_forward_ms;
   bench.counters["coarse_backward_ms"] = result.coarse_backward_ms;
   bench.counters["min_clearance_mm"] = result.min_clearance_m * 1e3;
+  // Set-up: checks, rollouts built, the initial attractors' cost and gradient (record 0).
+  bench.counters["setup_ms"] = result.history.empty() ? 0.0 : result.history.front().time_ms;
   bench.SetLabel(std::string(planning::ToString(options.optimizer)) + "/" +
                  planning::ToString(options.gradient) + "/coarse " + std::to_string(options.coarse_factor));
 }

@@ -91,9 +91,9 @@ void KinematicState::PointJacobian(int b, const Eigen::Vector3d& p_W,
   for (const int s : model_->body(b).support) {
     const Body& body = model_->body(s);
     if (body.joint_type == JointType::kPrismatic) {
-      Jv.col(body.dof) += body.multiplier * axis_W_[s];
+      Jv.block<3, 1>(0, body.dof) += body.multiplier * axis_W_[s];
     } else {
-      Jv.col(body.dof) += body.multiplier * axis_W_[s].cross(p_W - X_WB_[s].translation());
+      Jv.block<3, 1>(0, body.dof) += body.multiplier * axis_W_[s].cross(p_W - X_WB_[s].translation());
     }
   }
 }
@@ -137,10 +137,10 @@ void KinematicState::CenterOfMassJacobian(Eigen::Ref<Eigen::MatrixXd> J) const {
     if (body.dof < 0 || subtree_mass_[s] == 0.0) continue;
     const double w = body.multiplier * inv_total;
     if (body.joint_type == JointType::kPrismatic) {
-      J.col(body.dof) += (w * subtree_mass_[s]) * axis_W_[s];
+      J.block<3, 1>(0, body.dof) += (w * subtree_mass_[s]) * axis_W_[s];
     } else {
       // ∂c/∂θ = (m_sub / M) · axis × (c_sub − o) = axis × (h_sub − m_sub o) / M
-      J.col(body.dof) += w * axis_W_[s].cross(subtree_moment_W_[s] -
+      J.block<3, 1>(0, body.dof) += w * axis_W_[s].cross(subtree_moment_W_[s] -
                                               subtree_mass_[s] * X_WB_[s].translation());
     }
   }

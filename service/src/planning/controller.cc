@@ -93,7 +93,8 @@ void WholeBodyController::Step(const Eigen::Ref<const Eigen::VectorXd>& q,
   const int d = task_.dim();
   // J# = W⁻¹ Jᵀ (J W⁻¹ Jᵀ + λ I)⁻¹
   ws->PJt.noalias() = inverse_weights_.asDiagonal() * ws->J.transpose();
-  ws->A.noalias() = ws->J * ws->PJt;
+  // Symmetric: only the lower triangle is formed, the one the Cholesky factor reads.
+  ws->A.triangularView<Eigen::Lower>() = ws->J * ws->PJt;
   ws->A.diagonal().array() += options_.damping;
   ws->llt.compute(ws->A);
   task_.Difference(x_next, ws->x, ws->e);

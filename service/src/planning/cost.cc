@@ -48,6 +48,7 @@ namespace {
 // A sphere in the body frame around every point of a shape (not tight, but cheap and safe).
 void ShapeBound(const models::Shape& shape, Eigen::Vector3d* center, double* radius) {
   *center = shape.X_BS.translation();
+  *radius = std::numeric_limits<double>::infinity();  // a shape not listed is never skipped
   switch (shape.type) {
     case models::ShapeType::kSphere: *radius = shape.radius; break;
     case models::ShapeType::kBox: *radius = 0.5 * shape.box_size.norm(); break;

@@ -285,7 +285,9 @@ PlanningProblem MakeHandleTargetProblem(std::shared_ptr<const models::Scenario> 
   for (int i = 0; i < 3; ++i) p.target_rows.push_back(scenario->task.offset(position) + i);
   for (int i = 0; i < 2; ++i) p.target_rows.push_back(scenario->task.offset(axis) + i);
   p.target.resize(5);
-  p.target << p_O, std::atan2(bar_F.y(), bar_F.x()), std::atan2(bar_F.head<2>().norm(), bar_F.z());
+  p.target.head<3>() = p_O;
+  p.target[3] = std::atan2(bar_F.y(), bar_F.x());
+  p.target[4] = std::atan2(bar_F.head<2>().norm(), bar_F.z());
   p.target_row_weights.resize(5);
   p.target_row_weights << 1.0, 1.0, 1.0, 0.01, 0.01;  // 0.1 rad weighs as 1 cm
   // The gaze travels toward the top bar's centre (its zero), as in the paper (§IV). All rows
@@ -299,7 +301,7 @@ PlanningProblem MakeHandleTargetProblem(std::shared_ptr<const models::Scenario> 
   p.x_goal = x;
   // The pregrasp: 6 cm back along the approach.
   p.x_pregrasp = x;
-  p.x_pregrasp.segment(scenario->task.offset(position), 3) -= kPregraspDistance_m * (X_WO.linear().transpose() * approach_W);
+  p.x_pregrasp.segment<3>(scenario->task.offset(position)) -= kPregraspDistance_m * (X_WO.linear().transpose() * approach_W);
   // The feet stay planted: their attractors are held at the start (not optimized).
   const char* held[] = {"l_foot_position", "l_foot_orientation", "r_foot_position", "r_foot_orientation"};
   for (int e = 0; e < static_cast<int>(scenario->task.elements().size()); ++e) {
