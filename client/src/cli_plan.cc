@@ -143,6 +143,9 @@ nlohmann::json ToJson(const client::ClientPlanReply& r, const PlanCommand& o) {
                     {"all_clusters", g.all_clusters},
                     {"beat_comfort_choice", g.beat_comfort_choice},
                     {"comfort_ms", g.comfort_ms},
+                    {"roll_check_ms", g.roll_check_ms},
+                    {"goal_checks", g.goal_checks},
+                    {"motions_planned", g.motions_planned},
                     {"total_ms", g.total_ms},
                     {"clusters", clusters}};
     out["taskmap"] = {{"signature", g.taskmap_signature},
@@ -194,6 +197,9 @@ client::GraspReport ToReport(const planning::GraspPlanResult& g, const std::shar
   r.all_clusters = g.all_clusters_planned;
   r.beat_comfort_choice = g.beat_comfort_choice;
   r.comfort_ms = g.comfort_ms;
+  r.roll_check_ms = g.roll_check_ms;
+  r.goal_checks = g.goal_checks;
+  r.motions_planned = g.motions_planned;
   r.total_ms = g.total_ms;
   for (const planning::ClusterOutcome& c : g.clusters) {
     client::ClusterReport cr;

@@ -283,6 +283,21 @@ TEST(GraspPlannerTest, NearPlacementEndsOnTheMapAtAReachableCluster) {
   const ClusterOutcome& chosen = r.clusters[static_cast<size_t>(r.cluster)];
   EXPECT_TRUE(chosen.planned);
   EXPECT_GE(chosen.planned_from, 0);
+  EXPECT_EQ(r.motions_planned, 1);
+  EXPECT_GE(r.goal_checks, 1);
+}
+
+// At left the two most comfortable candidates' goal postures close the fingers beside the
+// bar (and so did their motions' final postures, when they were planned first): checked
+// before planning, they go last, and the first motion planned grasps.
+TEST(GraspPlannerTest, CandidatesWhoseGoalMakesNoGraspArePlannedLast) {
+  auto map = std::make_shared<const TaskMap>(BasketMap());
+  const GraspPlanResult r = PlanGrasp(MakeTaskMapProblem(Basket("left")), map, TaskMapPlanOptions{}, PlannerOptions{});
+  std::cout << "left: " << r.goal_checks << " goal checks, " << r.motions_planned << " motions — " << r.plan.message << "\n";
+  EXPECT_EQ(r.plan.status, PlanStatus::kSuccess) << r.plan.message;
+  EXPECT_TRUE(r.final_grasp.force_closure) << r.final_grasp.message;
+  EXPECT_GE(r.goal_checks, 2);
+  EXPECT_EQ(r.motions_planned, 1);
 }
 
 // The roll checks are kept with the map: a second plan on it finds them and plans the same.
@@ -302,7 +317,9 @@ TEST(GraspPlannerTest, RollChecksAreKeptWithTheMap) {
   std::cout << robust << " of " << map->num_samples() << " grasps hold at ±"
             << map_options.roll_robustness_rad << " rad\n";
   EXPECT_GT(robust, 0);
+  EXPECT_GT(first.roll_check_ms, 0.0);
   const GraspPlanResult again = PlanGrasp(MakeTaskMapProblem(Basket("far")), map, map_options, options);
+  EXPECT_EQ(again.roll_check_ms, 0.0) << "found in the cache";
   EXPECT_EQ(again.comfort_cluster, first.comfort_cluster);
   ASSERT_EQ(again.clusters.size(), first.clusters.size());
   for (size_t c = 0; c < first.clusters.size(); ++c) {

@@ -206,6 +206,9 @@ ClientPlanReply TranslateReply(const idl::PlanReply& w) {
   r.grasp.all_clusters = g.all_clusters();
   r.grasp.beat_comfort_choice = g.beat_comfort_choice();
   r.grasp.comfort_ms = g.comfort_ms();
+  r.grasp.roll_check_ms = g.roll_check_ms();
+  r.grasp.goal_checks = g.goal_checks();
+  r.grasp.motions_planned = g.motions_planned();
   r.grasp.total_ms = g.total_ms();
   for (const idl::ClusterReport& c : g.clusters()) {
     client::ClusterReport cr;

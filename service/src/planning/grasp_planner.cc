@@ -7,6 +7,7 @@
 #include <chrono>
 #include <functional>
 #include <limits>
+#include <optional>
 #include <thread>
 
 #include "fg/models/error.h"
@@ -321,6 +322,7 @@ GraspPlanResult PlanGrasp(const PlanningProblem& problem, std::shared_ptr<const 
                                               : nullptr;
     std::vector<char> robust_flag = cached ? *cached : std::vector<char>(static_cast<size_t>(map->num_samples()), 0);
     if (check_roll && !cached) {
+      const auto roll_start = std::chrono::steady_clock::now();
       std::vector<int> todo;
       for (const auto& m : members) {
         int taken = 0;
@@ -339,6 +341,7 @@ GraspPlanResult PlanGrasp(const PlanningProblem& problem, std::shared_ptr<const 
         map_options.check_cache->Store(map, map_options.roll_robustness_rad,
                                        std::make_shared<const std::vector<char>>(robust_flag));
       }
+      out.roll_check_ms = ms_since(roll_start);
     }
     for (int c = 0; c < map->num_clusters(); ++c) {
       out.clusters[static_cast<size_t>(c)].cluster = c;
@@ -411,6 +414,7 @@ GraspPlanResult PlanGrasp(const PlanningProblem& problem, std::shared_ptr<const 
     const Eigen::VectorXd x_base =
         problem.x_goal.size() == scenario.task.dim() ? problem.x_goal : FinalTaskState(scenario, problem.q_start);
     // The optimization from one map grasp's goal (a comfort candidate), the map as the target.
+    std::atomic<int> motions_planned{0};
     auto plan_from = [&](int sample, const ProgressCallback& cb) {
       PlanningProblem p = problem;
       p.target_rows.clear();
@@ -431,6 +435,7 @@ GraspPlanResult PlanGrasp(const PlanningProblem& problem, std::shared_ptr<const 
         p.extra_terms.push_back(std::make_shared<const TaskMapOrientationCost>(
             proximity_index, R_WS, scenario.hand, map_options.orientation_weight));
       }
+      ++motions_planned;  // plan_all_clusters plans on several threads
       return Plan(p, options, cancel, cb);
     };
     // A motion that succeeded, ends on the map and (checked) grasps with force closure; the
@@ -503,8 +508,39 @@ GraspPlanResult PlanGrasp(const PlanningProblem& problem, std::shared_ptr<const 
       }
       std::stable_sort(order.begin(), order.end(),
                        [&](size_t a, size_t b) { return comfort[a].comfort < comfort[b].comfort; });
-      for (size_t k = 0; k < order.size() && static_cast<int>(k) <= map_options.max_fallbacks; ++k) {
-        const int c = candidate_cluster[order[k]], sample = candidate_sample[order[k]];
+      // With the grasp check: a candidate whose goal posture makes no grasp at all (e.g. its
+      // fingers close beside the bar) is tried after those whose goal posture grasps, force
+      // closure or not. The goal posture (the comfort IK's) reaches the grasp's 5-D feature at a
+      // roll of its own; where it made no grasp, the motion's final posture was measured to make
+      // none either (left placement: 2 of 2), while the motions from the grasping ones ended in
+      // force closure (near, far, left: 3 of 3). Checked as the candidates come up (a check
+      // costs about a tenth of a plan), the first kMaxGoalChecks of them.
+      constexpr int kMaxGoalChecks = 12;
+      int goal_checks = 0;
+      std::vector<size_t> deferred;
+      auto next_candidate = [&](size_t* pos) -> std::optional<size_t> {
+        while (*pos < order.size()) {
+          const size_t i = order[(*pos)++];
+          if (evaluator && goal_checks < kMaxGoalChecks) {
+            ++goal_checks;
+            ++out.goal_checks;
+            if (check_grasp(comfort[i].q_goal).contacts == 0) {
+              deferred.push_back(i);
+              continue;
+            }
+          }
+          return i;
+        }
+        if (deferred.empty()) return std::nullopt;
+        const size_t i = deferred.front();
+        deferred.erase(deferred.begin());
+        return i;
+      };
+      size_t pos = 0;
+      for (int k = 0; k <= map_options.max_fallbacks; ++k) {
+        const std::optional<size_t> next = next_candidate(&pos);
+        if (!next) break;
+        const int c = candidate_cluster[*next], sample = candidate_sample[*next];
         PlanResult plan = plan_from(sample, progress);
         ClusterOutcome trial = out.clusters[static_cast<size_t>(c)];
         judge(plan, sample, &trial);
@@ -573,6 +609,7 @@ GraspPlanResult PlanGrasp(const PlanningProblem& problem, std::shared_ptr<const 
     } else {
       out.plan.message += "; " + where;
     }
+    out.motions_planned = motions_planned;
     out.total_ms = ms_since(start);
     return out;
   } catch (const InputError& e) {

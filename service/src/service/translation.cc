@@ -374,6 +374,9 @@ void TranslateReply(const JobOutcome& o, const std::string& request_id,
     w.all_clusters(g.all_clusters_planned);
     w.beat_comfort_choice(g.beat_comfort_choice);
     w.comfort_ms(g.comfort_ms);
+    w.roll_check_ms(g.roll_check_ms);
+    w.goal_checks(g.goal_checks);
+    w.motions_planned(g.motions_planned);
     w.total_ms(g.total_ms);
     std::vector<idl::ClusterReport> clusters;
     for (const planning::ClusterOutcome& c : g.clusters) {

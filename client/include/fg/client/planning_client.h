@@ -180,6 +180,9 @@ struct GraspReport {
   bool all_clusters = false;      ///< every reachable cluster was optimized
   bool beat_comfort_choice = false;
   double comfort_ms = 0.0;  ///< end-state comfort (the IK to every cluster's candidates)
+  double roll_check_ms = 0.0;  ///< the candidates' roll checks (0: kept from earlier)
+  int goal_checks = 0;      ///< candidates' goal postures checked for a grasp before planning
+  int motions_planned = 0;  ///< optimizations run (fallbacks and all-clusters included)
   double total_ms = 0.0;    ///< comfort + every optimization run
   std::vector<ClusterReport> clusters;
 };

@@ -167,6 +167,10 @@ struct GraspPlanResult {
   FinalGrasp final_grasp;  ///< what the chosen motion's final posture grasps
   bool all_clusters_planned = false;
   double comfort_ms = 0.0;  ///< the end-state comfort evaluation (all IK solutions)
+  double roll_check_ms = 0.0;  ///< the candidates' roll checks (0: found in check_cache)
+  /// Candidates whose goal posture was checked for a grasp before their motion was planned.
+  int goal_checks = 0;
+  int motions_planned = 0;  ///< optimizations run (fallbacks and plan_all_clusters included)
   double total_ms = 0.0;    ///< PlanGrasp from call to return
   /// Whether another cluster's optimization beat the comfort choice (with plan_all_clusters,
   /// or a fallback after the comfort choice failed).
