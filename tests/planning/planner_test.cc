@@ -6,6 +6,7 @@
 #include <gtest/gtest.h>
 
 #include <iostream>
+#include <limits>
 
 #include "fg/models/scenario.h"
 
@@ -31,6 +32,27 @@ TEST(PlannerTest, PaperScenarioConvergesCollisionFree) {
   ASSERT_EQ(result.status, PlanStatus::kSuccess) << result.message;
   EXPECT_GE(result.min_clearance_m, 0.0);
   EXPECT_LT(result.target_error, 0.01);
+  // The reported clearance is the true minimum over every pair and step (the final rollout
+  // skips pairs only where they cannot beat it): against every pair's full distance.
+  {
+    const models::Scenario& s = *problem.scenario;
+    models::KinematicState state(s.model);
+    std::vector<models::PairDistance> distances;
+    double brute = std::numeric_limits<double>::infinity();
+    std::string brute_pair;
+    for (int t = 0; t < result.q_trajectory.cols(); ++t) {
+      state.Update(result.q_trajectory.col(t));
+      s.collision->ComputeDistances(state, &distances);
+      for (const models::PairDistance& d : distances) {
+        if (d.distance_m < brute) {
+          brute = d.distance_m;
+          brute_pair = s.pairs[static_cast<size_t>(d.pair)].name;
+        }
+      }
+    }
+    EXPECT_NEAR(result.min_clearance_m, brute, 1e-12);
+    EXPECT_EQ(result.min_clearance_pair, brute_pair);
+  }
   // The initialization collides; the optimum does not (collision term index 1).
   EXPECT_GT(result.history.front().terms[1], 0.0);
   EXPECT_LT(result.term_values[1], 0.1 * result.history.front().terms[1]);

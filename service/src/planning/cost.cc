@@ -106,16 +106,20 @@ double CollisionCost::StepCost(const StepContext& ctx, Eigen::Ref<Eigen::VectorX
   for (int p = 0; p < static_cast<int>(pairs.size()); ++p) {
     const models::CollisionPair& pair = pairs[p];
     const double theta = pair.threshold_m;
+    // What the pair's distance matters below: its threshold (the cost), and with the exact
+    // clearance also the smallest distance so far (the minimum); a pair not closer than that
+    // is skipped, without changing the exact minimum.
+    const double cutoff = exact_clearance_ ? std::max(theta, min_distance_) : theta;
     const Bound& ba = bounds_[pair.body_a];
     const Bound& bb = bounds_[pair.body_b];
-    if (!exact_clearance_ && std::isfinite(ba.radius) && std::isfinite(bb.radius)) {
+    if (std::isfinite(ba.radius) && std::isfinite(bb.radius)) {
       const double lower = (ctx.state->X_WB(pair.body_a) * ba.center_B -
                             ctx.state->X_WB(pair.body_b) * bb.center_B)
                                .norm() -
                            ba.radius - bb.radius;
-      if (lower >= theta) {  // farther than the threshold: no cost, no gradient
+      if (lower >= cutoff) {  // no cost, no gradient
         ++skipped_;
-        if (lower < min_distance_) {
+        if (!exact_clearance_ && lower < min_distance_) {
           min_distance_ = lower;
           min_pair_ = pair.name;
         }
@@ -123,12 +127,11 @@ double CollisionCost::StepCost(const StepContext& ctx, Eigen::Ref<Eigen::VectorX
       }
     }
     ++queries_;
-    const models::PairDistance pd = exact_clearance_
-                                        ? collision_->ComputeDistance(*ctx.state, p)
-                                        : collision_->ComputeDistance(*ctx.state, p, theta);
-    if (!std::isfinite(pd.distance_m)) {  // not closer than θ
+    // An infinite cutoff (the first pair of an exact rollout) is the full query.
+    const models::PairDistance pd = collision_->ComputeDistance(*ctx.state, p, cutoff);
+    if (!std::isfinite(pd.distance_m)) {  // not closer than the cutoff
       ++skipped_;
-      if (theta < min_distance_) {
+      if (!exact_clearance_ && theta < min_distance_) {
         min_distance_ = theta;
         min_pair_ = pair.name;
       }

@@ -356,15 +356,13 @@ PlanResult Plan(const PlanningProblem& problem, const PlannerOptions& options_in
     models::KinematicState state(model);
     state.Update(problem.q_start);
     // Start in collision: a penetrating pair at q_start cannot be planned out of reliably.
-    {
-      std::vector<models::PairDistance> distances;
-      collision->ComputeDistances(state, &distances);
-      for (size_t i = 0; i < distances.size(); ++i) {
-        if (distances[i].distance_m < 0.0) {
-          return Fail(PlanStatus::kStartInCollision,
-                      "the start posture penetrates pair " + scenario.pairs[i].name + " by " +
-                          Fmt(-distances[i].distance_m * 1000.0) + " mm");
-        }
+    // (A query with cutoff 0 computes only what penetrates.)
+    for (int i = 0; i < collision->num_pairs(); ++i) {
+      const models::PairDistance d = collision->ComputeDistance(state, i, 0.0);
+      if (d.distance_m < 0.0) {
+        return Fail(PlanStatus::kStartInCollision,
+                    "the start posture penetrates pair " + collision->pair(i).name + " by " +
+                        Fmt(-d.distance_m * 1000.0) + " mm");
       }
     }
     // Target out of reach: farther from the first joint of the effector's chain than the chain

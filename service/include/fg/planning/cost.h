@@ -75,8 +75,9 @@ class TargetCost : public CostTerm {
 
 /// g at every step: Σ_pairs weight · dt · ((θ − d)/θ)² below each pair's threshold θ.
 /// A broad phase skips pairs whose bounding spheres are farther apart than θ (they cost
-/// nothing); with exact_clearance() on, every pair is computed so that min_distance() is the
-/// true minimum signed distance over the rollout, else a lower bound where pairs were skipped.
+/// nothing); with exact_clearance() on, it skips only pairs that are also no closer than the
+/// smallest distance so far, so that min_distance() is the true minimum signed distance over
+/// the rollout, else a lower bound where pairs were skipped.
 class CollisionCost : public CostTerm {
  public:
   /// `model` gives the shapes for the broad phase; it is the model `collision` was built from.
