@@ -43,6 +43,7 @@
 #include <fastdds/dds/subscriber/Subscriber.hpp>
 #include <fastdds/dds/topic/Topic.hpp>
 #include <fastdds/dds/topic/TypeSupport.hpp>
+#include <map>
 #include <memory>
 #include <mutex>
 #include <string>
@@ -340,6 +341,7 @@ void BM_FgTrivialPlan(benchmark::State& state) {
   const fg::client::ClientPlanRequest request = TrivialRequest();
   fg::client::ClientPlanReply reply;
   double service_ms = 0.0;
+  std::map<std::string, double> stage_ms;  // the service's stages, summed
   const Clock::time_point start = Clock::now();
   for (auto _ : state) {
     reply = g_client->Plan(request, std::chrono::seconds(30)).get();
@@ -350,9 +352,15 @@ void BM_FgTrivialPlan(benchmark::State& state) {
     }
     for (const auto& t : reply.timings_ms) {
       if (t.stage == "total") service_ms += t.ms;
+      stage_ms[t.stage] += t.ms;
     }
   }
   state.counters["service_ms"] = benchmark::Counter(service_ms, benchmark::Counter::kAvgIterations);
+  // Where the service's time goes: in the queue, the set-up (scene, problem), the planner.
+  for (const char* stage : {"accept", "queue", "setup", "optimize"}) {
+    state.counters[std::string(stage) + "_ms"] =
+        benchmark::Counter(stage_ms[stage], benchmark::Counter::kAvgIterations);
+  }
   // What the round trip costs beyond the service's own time: transport and both adapters.
   state.counters["transport_us"] = benchmark::Counter(
       state.iterations() == 0
