@@ -29,6 +29,7 @@ Rollout::Rollout(const models::KinematicModel& model, WholeBodyController contro
   x_.resize(d, T_ + 1);
   steps_.resize(T_ + 1);
   for (ControllerWorkspace& ws : steps_) ws.Resize(d, n);
+  states_.assign(static_cast<size_t>(T_ + 1), models::KinematicState(model));
   dCdq_.resize(n, T_ + 1);
   term_values_.assign(terms_.size(), 0.0);
   r_.resize(d);
@@ -56,16 +57,16 @@ double Rollout::Forward(const Eigen::Ref<const Eigen::VectorXd>& q_start,
   dCdq_.setZero();
 
   q_.col(0) = q_start;
-  state_.Update(q_start);
-  controller_.Linearize(state_, &steps_[0]);
+  states_[0].Update(q_start);
+  controller_.Linearize(states_[0], &steps_[0]);
   x_.col(0) = steps_[0].x;
   StepContext ctx;
   ctx.num_steps = T_;
   ctx.dt_s = dt;
-  ctx.state = &state_;
   ctx.need_gradient = need_gradient;
   for (int t = 0;; ++t) {
     ctx.t = t;
+    ctx.state = &states_[static_cast<size_t>(t)];
     ctx.x = &steps_[t].x;
     ctx.J = &steps_[t].J;
     for (size_t i = 0; i < terms_.size(); ++i) {
@@ -83,8 +84,9 @@ double Rollout::Forward(const Eigen::Ref<const Eigen::VectorXd>& q_start,
                                                    need_gradient, dCdq_.col(t), dCdq_.col(t + 1));
     }
     FG_THROW_UNLESS(q_.col(t + 1).allFinite(), "the rollout diverged at step ", t + 1);
-    state_.Update(q_.col(t + 1));
-    controller_.Linearize(state_, &steps_[t + 1]);
+    models::KinematicState& next = states_[static_cast<size_t>(t + 1)];
+    next.Update(q_.col(t + 1));
+    controller_.Linearize(next, &steps_[t + 1]);
   }
   double total = 0.0;
   for (const double v : term_values_) total += v;
@@ -117,8 +119,9 @@ void Rollout::Backward(GradientMode mode, Eigen::MatrixXd* grad) {
       // ∇_q ⟨G, J(q)⟩ with G = y (W⁻¹ λ_N)ᵀ − ν Δqᵀ collects every ∂J/∂q term of (A.11).
       G.noalias() = ws.y * PlambdaN.transpose();
       G.noalias() -= nu_t * ws.dq.transpose();
-      state_.Update(q_.col(t));
-      models::ContractedJacobianGradient(controller_.task(), state_, G, contracted, &derivatives_);
+      // The forward pass's kinematics at q_t, kept per step.
+      models::ContractedJacobianGradient(controller_.task(), states_[static_cast<size_t>(t)], G,
+                                         contracted, &derivatives_);
       g += contracted;
     }
     lambda = dCdq_.col(t) + g;  // (A.6)

@@ -60,7 +60,8 @@ class Rollout {
   AttractorOptions attractor_;
   std::vector<std::unique_ptr<CostTerm>> terms_;
   int T_ = 0;
-  models::KinematicState state_;
+  models::KinematicState state_;                // TaskState()'s
+  std::vector<models::KinematicState> states_;  // per step, of the last forward pass
   models::TaskDerivativeWorkspace derivatives_;
   Eigen::MatrixXd q_, x_;                       // n × (T+1), d × (T+1)
   std::vector<ControllerWorkspace> steps_;      // linearization at q_t, t = 0..T
