@@ -1,5 +1,7 @@
 #include "fg/models/scenario.h"
 
+#include <cmath>
+
 #include "fg/models/error.h"
 #include "fg/models/kinematics.h"
 #include "fg/models/urdf_loader.h"
@@ -45,6 +47,61 @@ void AddPair(const KinematicModel& model, const char* a, const char* b, double t
   pairs->push_back(pair);
 }
 
+// ---- arm7 scenes -------------------------------------------------------------------------
+// The arm's base stands on the floor at the world origin; the table (top at 0.60 m) in front
+// of it along +x, its long side across, the near edge 0.30 m from the base's axis (the base
+// cylinder has a radius of 0.10 m, link1 of 0.07 m).
+constexpr double kArm7TableNearEdge_m = 0.30;
+// The arm7 hand's grasp centre in the palm frame: 4 cm ahead of the palm face, about the radius
+// of the objects it closes around (mug 4 cm, cylinder 3.5 cm, the box's half width 3 cm); the
+// proximal finger segments stand upright at 5 cm from the palm axis.
+const Eigen::Vector3d kArm7GraspCentre_P(0.0, 0.0, 0.04);
+
+// An object and its reference grasp (the fixed target): a side grasp from the arm's side, the
+// grasp axis horizontal across the reach, so finger 1 is above and fingers 2 and 3 close round
+// the object from below on either side (the lowest points of the open hand 6.3 cm below the
+// palm's axis); the grasp centre level with the object's top, so that whatever roll about the
+// axis the optimizer leaves (down to a grasp from above, over an obstacle) the palm clears the
+// object's near top edge.
+struct Arm7ObjectSpec {
+  const char* name;
+  double yaw_rad;            // turned by this from facing the arm (object +x along the reach)
+  double grasp_height_m;     // the grasp centre above the object's base
+  double depth_m;            // from the object's axis to its face toward the arm
+};
+const Arm7ObjectSpec kArm7Objects[] = {
+    {"mug", 0.0, 0.10, 0.04},       // r 0.04, h 0.10; the handle (object +x) away from the arm
+    {"box", M_PI / 2, 0.16, 0.05},  // 0.06 × 0.10 × 0.16; the narrow 6 cm face toward the arm
+    {"cylinder", 0.0, 0.20, 0.035},  // r 0.035, h 0.20
+};
+// A reference side grasp leaves this gap between the palm and the object [m]: the roll about
+// the grasp axis is free, and a palm turned by 10° still clears a corner of the box.
+constexpr double kPalmGap_m = 0.01;
+
+struct Arm7PlacementSpec {
+  const char* name;
+  double x_m, y_m;      // the object's base centre on the table top, world frame
+  double yaw_offset_rad;  // added to the object's own yaw: not every placement faces the arm
+};
+const Arm7PlacementSpec kArm7Placements[] = {
+    {"near", 0.52, -0.05, 0.0},
+    {"far", 0.70, 0.08, -0.45},
+    {"left", 0.45, 0.33, 0.6},
+};
+constexpr const char* kObstacleSuffix = "-obstacle";
+// The obstacle: a wall standing on the table across the reach, between the hand's start and the
+// object, its face toward the object this far in front of the object's axis (6 or 7 cm from the
+// object), 3 cm higher than the reference grasp's centre: the reach from the arm's side (the
+// initialization) passes the hand and the wrist through it; the motion has to come over it,
+// onto the object from above.
+constexpr double kObstacleDistance_m = 0.15;
+const Eigen::Vector3d kObstacleSize_m(0.04, 0.24, 0.0);  // radial, across; the height per object
+constexpr double kObstacleAboveGrasp_m = 0.0;
+// The camera on a post to the right of the table, 1.35 m up, looking at the middle of the
+// placements on the table top.
+const Eigen::Vector3d kCameraEye_W(0.55, -1.0, 1.35);
+const Eigen::Vector3d kCameraTarget_W(0.55, 0.1, 0.62);
+
 }  // namespace
 
 std::vector<std::string> PaperBasketPlacements() {
@@ -53,13 +110,41 @@ std::vector<std::string> PaperBasketPlacements() {
   return names;
 }
 
-std::vector<std::string> ScenarioNames() { return {"paper-basket"}; }
+std::vector<std::string> ScenarioNames() { return {"paper-basket", "arm7-mug", "arm7-box", "arm7-cylinder"}; }
 
-Scenario MakeScenario(const std::string& name, const std::string& placement) {
-  if (name == "paper-basket") return MakePaperBasketScenario(placement);
+namespace {
+
+// The object of an arm7 scenario name ("arm7-mug" → "mug"), or "" for another name.
+std::string Arm7Object(const std::string& name) {
+  const std::string prefix = "arm7-";
+  if (name.compare(0, prefix.size(), prefix) != 0) return "";
+  const std::string object = name.substr(prefix.size());
+  for (const Arm7ObjectSpec& o : kArm7Objects) {
+    if (object == o.name) return object;
+  }
+  return "";
+}
+
+void ThrowUnknownScenario(const std::string& name) {
   std::string known;
   for (const std::string& n : ScenarioNames()) known += (known.empty() ? "" : ", ") + n;
   FG_THROW_UNLESS(false, "unknown scenario \"", name, "\" (known: ", known, ")");
+}
+
+}  // namespace
+
+std::vector<std::string> ScenarioPlacements(const std::string& name) {
+  if (name == "paper-basket") return PaperBasketPlacements();
+  if (!Arm7Object(name).empty()) return Arm7Placements();
+  ThrowUnknownScenario(name);
+  return {};
+}
+
+Scenario MakeScenario(const std::string& name, const std::string& placement) {
+  if (name == "paper-basket") return MakePaperBasketScenario(placement);
+  const std::string object = Arm7Object(name);
+  if (!object.empty()) return MakeArm7Scenario(object, placement);
+  ThrowUnknownScenario(name);
   return {};
 }
 
@@ -190,6 +275,175 @@ Scenario MakePaperBasketScenario(const std::string& placement) {
   AddPair(m, "r_forearm", "r_thigh", kSelf, &s.pairs);
   AddPair(m, "r_hand", "l_thigh", kSelf, &s.pairs);
   s.collision = std::make_shared<const CollisionModel>(m, s.pairs);
+
+  s.grasp_hand = {"humanoid_right_hand", ModelPath("humanoid"), "r_hand", "r_palm",
+                  "r_index_proximal_joint", "r_hand"};
+  // The reference grasp: the top bar at its centre, the palm facing world +x, the grasp axis
+  // along the bar (y = z × x of that palm).
+  state.Update(s.q_start);
+  s.reference_grasp.p_O = (state.X_WB(s.object).inverse() * state.X_WB(handle_top)).translation();
+  s.reference_grasp.approach_W = Eigen::Vector3d::UnitX();
+  s.reference_grasp.axis_W = Eigen::Vector3d::UnitX().cross(Eigen::Vector3d::UnitZ());
+  return s;
+}
+
+std::vector<std::string> Arm7Placements() {
+  std::vector<std::string> names;
+  for (const Arm7PlacementSpec& p : kArm7Placements) names.push_back(p.name);
+  for (const Arm7PlacementSpec& p : kArm7Placements) names.push_back(std::string(p.name) + kObstacleSuffix);
+  return names;
+}
+
+Scenario MakeArm7Scenario(const std::string& object, const std::string& placement) {
+  const Arm7ObjectSpec* o = nullptr;
+  std::string objects;
+  for (const Arm7ObjectSpec& spec : kArm7Objects) {
+    if (object == spec.name) o = &spec;
+    objects += (objects.empty() ? "" : ", ") + std::string(spec.name);
+  }
+  FG_THROW_UNLESS(o != nullptr, "unknown arm7 object \"", object, "\" (known: ", objects, ")");
+  const std::string name = "arm7-" + object;
+  const Arm7PlacementSpec* spec = nullptr;
+  bool obstacle = false;
+  for (const Arm7PlacementSpec& p : kArm7Placements) {
+    if (placement == p.name) spec = &p;
+    if (placement == std::string(p.name) + kObstacleSuffix) spec = &p, obstacle = true;
+  }
+  if (spec == nullptr) {
+    std::string known;
+    for (const std::string& p : Arm7Placements()) known += (known.empty() ? "" : ", ") + p;
+    FG_THROW_UNLESS(false, "unknown placement \"", placement, "\" for scenario ", name, " (known: ", known, ")");
+  }
+
+  Scenario s;
+  s.name = name;
+  s.placement = placement;
+  ModelBuilder builder;
+  AddUrdf(ModelPath("arm7"), UrdfOptions{}, &builder);
+  UrdfOptions table;
+  table.X_PR = Pose(kArm7TableNearEdge_m + kTableDepth_m / 2, 0.0, 0.0, M_PI / 2);
+  AddUrdf(ModelPath("table"), table, &builder);
+  // The object faces the arm: its yaw is the reach's direction from the base plus its own.
+  const double reach_yaw = std::atan2(spec->y_m, spec->x_m);
+  UrdfOptions object_options;
+  object_options.X_PR = Pose(spec->x_m, spec->y_m, kTableTop_m, reach_yaw + o->yaw_rad + spec->yaw_offset_rad);
+  AddUrdf(ModelPath(object), object_options, &builder);
+  // The frame the grasp axis is measured in (polar angles), turned like the reach R (x along it,
+  // y to the left, z up): its pole (and the antipole, as singular) is the diagonal (1, 1, −1) of
+  // R, 55° from the axis of the reference grasps (−y) and from the vertical, 88° from the start
+  // posture's (back and down); the azimuth, 0 along (1, −1, 0) of R, has its cut 60° or more
+  // from the reference grasps' axes (30°), the vertical's (−90°) and the start's (121°).
+  {
+    Body frame;
+    frame.name = "object_axis_frame";
+    frame.parent = 0;
+    frame.joint_name = "object_axis_frame_joint";
+    frame.joint_type = JointType::kFixed;
+    frame.X_PJ = Pose(spec->x_m, spec->y_m, kTableTop_m, reach_yaw);
+    Eigen::Matrix3d R_RF;
+    R_RF.col(0) = Eigen::Vector3d(1.0, -1.0, 0.0).normalized();
+    R_RF.col(1) = Eigen::Vector3d(-1.0, -1.0, -2.0).normalized();
+    R_RF.col(2) = Eigen::Vector3d(1.0, 1.0, -1.0).normalized();
+    frame.X_PJ.linear() = frame.X_PJ.linear() * R_RF;
+    builder.AddBody(std::move(frame));
+  }
+  const Eigen::Vector3d reach_W(std::cos(reach_yaw), std::sin(reach_yaw), 0.0);
+  const double obstacle_height_m = o->grasp_height_m + kObstacleAboveGrasp_m;
+  if (obstacle) {
+    Body box;
+    box.name = "obstacle";
+    box.parent = 0;
+    box.joint_name = "obstacle_joint";
+    box.joint_type = JointType::kFixed;
+    const Eigen::Vector3d p_W =
+        Eigen::Vector3d(spec->x_m, spec->y_m, kTableTop_m) - (kObstacleDistance_m + 0.5 * kObstacleSize_m.x()) * reach_W;
+    box.X_PJ = Pose(p_W.x(), p_W.y(), p_W.z(), reach_yaw);
+    box.mass = 1.0;
+    const Eigen::Vector3d size(kObstacleSize_m.x(), kObstacleSize_m.y(), obstacle_height_m);
+    box.collision.push_back(Shape::Box(size, Pose(0.0, 0.0, 0.5 * size.z())));
+    box.collision.back().name = "obstacle";
+    builder.AddBody(std::move(box));
+  }
+  {
+    // The camera's optical frame: +z along the view, +x right in the image, +y down.
+    Body camera;
+    camera.name = "camera";
+    camera.parent = 0;
+    camera.joint_name = "camera_joint";
+    camera.joint_type = JointType::kFixed;
+    const Eigen::Vector3d z = (kCameraTarget_W - kCameraEye_W).normalized();
+    const Eigen::Vector3d x = z.cross(Eigen::Vector3d::UnitZ()).normalized();
+    Eigen::Matrix3d R_WC;
+    R_WC << x, z.cross(x), z;
+    camera.X_PJ.linear() = R_WC;
+    camera.X_PJ.translation() = kCameraEye_W;
+    builder.AddBody(std::move(camera));
+  }
+  s.robot_urdfs = {ModelPath("arm7"), ModelPath("table"), ModelPath(object)};
+  s.model = std::move(builder).Build();
+  const KinematicModel& m = s.model;
+
+  // Start posture: the upper arm leaning back a little, the forearm raised forward, the hand
+  // 0.35 m above the table in front of its near edge, the palm facing forward and down, its
+  // grasp axis along the forearm (90° from the grasp axes of side grasps, either way round);
+  // open fingers.
+  Eigen::VectorXd q = m.NeutralConfiguration();
+  q[m.DofIndex("joint2")] = -0.3;
+  q[m.DofIndex("joint4")] = 0.9;
+  q[m.DofIndex("joint6")] = 1.8;
+  q[m.DofIndex("joint7")] = -M_PI / 2;
+  s.q_start = q.cwiseMax(m.lower_limits()).cwiseMin(m.upper_limits());
+
+  s.hand = m.BodyIndex("palm");
+  s.object = m.BodyIndex(object);
+  s.object_bodies = {s.object};
+  s.finger_dofs = {m.DofIndex("finger_1_proximal_joint")};
+  s.inverse_weights = Eigen::VectorXd::Ones(m.num_dofs());
+  for (const int f : s.finger_dofs) s.inverse_weights[f] = 0.0;
+  // The task: the grasp centre relative to the object (3) and the palm's grasp axis (+y, the
+  // axis finger 1 curls around) as polar angles in object_axis_frame (2). A fixed base needs no
+  // balance or feet, and the arm has no head: 5-D, the arm's 7 DoF leave 2 to the null space.
+  s.task = TaskVector(m, {TaskElement::Position("hand_position", s.hand, s.object, kArm7GraspCentre_P),
+                          TaskElement::AxisPolar("hand_axis", s.hand, Eigen::Vector3d::UnitY(),
+                                                 m.BodyIndex("object_axis_frame"))});
+
+  // Collision pairs: palm and finger segments against the object at 2 mm, the wrist against it
+  // at 1 cm; hand, fingertips and the arm's links against the table (the hand has to come close
+  // to the table top for a side grasp: 1 cm; the elbow 5 cm); with an obstacle, the hand, the
+  // fingertips and the forearm against it; the hand against the upper arm and the base.
+  const char* const fingers[] = {"finger_1_proximal", "finger_1_distal", "finger_2_proximal",
+                                 "finger_2_distal", "finger_3_proximal", "finger_3_distal"};
+  const double kObject = 0.002, kHandTable = 0.01, kArmTable = 0.05, kObstacle = 0.02, kSelf = 0.03;
+  AddPair(m, "hand", object.c_str(), kObject, &s.pairs);
+  for (const char* f : fingers) AddPair(m, f, object.c_str(), kObject, &s.pairs);
+  for (const char* link : {"link7", "link6"}) AddPair(m, link, object.c_str(), 0.01, &s.pairs);
+  for (const char* part : {"hand", "finger_1_distal", "finger_2_distal", "finger_3_distal", "link7", "link6"}) {
+    AddPair(m, part, "table", kHandTable, &s.pairs);
+  }
+  for (const char* link : {"link5", "link4", "link3"}) AddPair(m, link, "table", kArmTable, &s.pairs);
+  if (obstacle) {
+    for (const char* part : {"hand", "finger_1_distal", "finger_2_distal", "finger_3_distal", "link6", "link5",
+                             "link4"}) {
+      AddPair(m, part, "obstacle", kObstacle, &s.pairs);
+    }
+  }
+  for (const char* link : {"link3", "link2", "base_link"}) AddPair(m, "hand", link, kSelf, &s.pairs);
+  AddPair(m, "link6", "base_link", kSelf, &s.pairs);
+  s.collision = std::make_shared<const CollisionModel>(m, s.pairs);
+
+  s.grasp_hand = {"arm7_hand", ModelPath("arm7"), "hand", "palm", "finger_1_proximal_joint", "hand"};
+  // The reference grasp (see Arm7ObjectSpec): from the side, the palm kPalmGap_m off the
+  // object's face toward the arm.
+  const Eigen::Vector3d up_W = Eigen::Vector3d::UnitZ();
+  const Eigen::Vector3d across_W = up_W.cross(reach_W);  // to the left of the reach
+  KinematicState state(m);
+  state.Update(s.q_start);
+  const Eigen::Isometry3d& X_WO = state.X_WB(s.object);
+  const Eigen::Vector3d p_WG = X_WO.translation() + o->grasp_height_m * up_W -
+                               (o->depth_m + kPalmGap_m - kArm7GraspCentre_P.z()) * reach_W;
+  s.reference_grasp.p_O = X_WO.inverse() * p_WG;
+  s.reference_grasp.approach_W = reach_W;
+  s.reference_grasp.axis_W = -across_W;  // palm x = y × z = up: finger 1 above
   return s;
 }
 

@@ -2,7 +2,10 @@
 /// @file
 /// Named reference problems: a robot, the objects around it, the controlled task vector and
 /// the collision pairs. `paper-basket` is the paper's scenario (DESIGN.md §5): the humanoid,
-/// a table and a basket with a U-shaped handle at one of three placements.
+/// a table and a basket with a U-shaped handle at one of three placements. `arm7-mug`,
+/// `arm7-box` and `arm7-cylinder`: the fixed-base 7-DoF arm with its three-finger hand beside a
+/// table with the object on it, at several placements, each also with a box obstacle between
+/// the hand's start and the object (`<placement>-obstacle`).
 
 #include <Eigen/Geometry>
 #include <memory>
@@ -14,6 +17,26 @@
 #include "fg/models/task.h"
 
 namespace fg::models {
+
+/// The hand a scenario grasps with, as the grasp sampler takes it out of the robot's URDF
+/// (planning turns it into a HandSpec).
+struct ScenarioHand {
+  std::string name;        ///< names the hand in task maps, e.g. "humanoid_right_hand"
+  std::string urdf;        ///< the robot's URDF file the hand is part of
+  std::string root_link;   ///< the link the hand's subtree hangs from (the sampler's free hand)
+  std::string palm_link;   ///< the palm frame, +z the approach axis (Scenario::hand)
+  std::string finger_dof;  ///< the coupled DoF that closes the fingers
+  std::string palm_body;   ///< the body whose collision shape makes palm contact
+};
+
+/// The scenario's reference grasp: the fixed target of a plan without a task map.
+struct ReferenceGrasp {
+  Eigen::Vector3d p_O = Eigen::Vector3d::Zero();  ///< the grasp centre in the object frame [m]
+  /// The direction the palm moves in onto the grasp, unit, world frame (the palm's +z there).
+  Eigen::Vector3d approach_W = Eigen::Vector3d::UnitX();
+  /// The hand task's grasp axis at the grasp, unit, world frame (the roll about it is free).
+  Eigen::Vector3d axis_W = -Eigen::Vector3d::UnitY();
+};
 
 struct Scenario {
   std::string name;
@@ -33,6 +56,8 @@ struct Scenario {
   /// floating base and the legs than for the arm).
   Eigen::VectorXd inverse_weights;
   std::vector<std::string> robot_urdfs;  ///< URDF files that make up the model
+  ScenarioHand grasp_hand;               ///< the hand `hand` belongs to, for grasp sampling
+  ReferenceGrasp reference_grasp;        ///< the fixed target (planning::MakeHandleTargetProblem)
 };
 
 /// Placements the paper-basket scenario knows.
@@ -42,9 +67,20 @@ std::vector<std::string> PaperBasketPlacements();
 /// @throws InputError for an unknown placement, listing the known ones.
 Scenario MakePaperBasketScenario(const std::string& placement = "near");
 
-/// Names MakeScenario() accepts.
+/// Placements an arm7 scenario knows: near, far, left, right-yaw, each also as
+/// "<placement>-obstacle" with a box standing between the hand's start and the object.
+std::vector<std::string> Arm7Placements();
+
+/// The 7-DoF arm beside a table with `object` ("mug", "box" or "cylinder") on it.
+/// @throws InputError for an unknown object or placement, listing the known ones.
+Scenario MakeArm7Scenario(const std::string& object, const std::string& placement = "near");
+
+/// Names MakeScenario() accepts: "paper-basket" (the default), "arm7-mug", "arm7-box",
+/// "arm7-cylinder".
 std::vector<std::string> ScenarioNames();
-/// A scenario by name ("paper-basket"). @throws InputError for an unknown name or placement.
+/// The placements scenario `name` knows. @throws InputError for an unknown name.
+std::vector<std::string> ScenarioPlacements(const std::string& name);
+/// A scenario by name. @throws InputError for an unknown name or placement.
 Scenario MakeScenario(const std::string& name, const std::string& placement = "near");
 
 }  // namespace fg::models
