@@ -108,7 +108,7 @@ std::shared_ptr<const planning::TaskMap> BasketMap(planning::TaskMapLookup* look
   static std::shared_ptr<const planning::TaskMap> map = [] {
     const planning::TaskMapStore store(planning::DefaultTaskMapDirectory());
     const planning::ObjectTaskMapSpec spec = planning::ModelObjectTaskMapSpec("basket");
-    const planning::HandSpec hand = planning::HumanoidRightHand();
+    const planning::HandSpec hand = planning::ScenarioHandSpec(models::MakePaperBasketScenario("near"));
     return std::make_shared<const planning::TaskMap>(planning::FindOrBuildTaskMap(
         store, spec.signature, hand.name,
         [&] { return planning::BuildTaskMap(hand, spec, planning::TaskMapBuildOptions{}); }, &lookup));

@@ -18,6 +18,11 @@ struct ModelsCommand {
 void AddModelsCommand(CLI::App* app, ModelsCommand* options);
 int RunModels(const ModelsCommand& options);
 
+/// Help texts of --scenario and --placement: the scenarios and each one's placements
+/// (models::ScenarioNames, models::ScenarioPlacements).
+std::string ScenarioHelp();
+std::string PlacementHelp();
+
 }  // namespace fg::cli
 
 namespace fg::cli {
@@ -72,6 +77,7 @@ namespace fg::cli {
 struct TaskMapCommand {
   std::string action;        // "build", "list" or "show"
   std::string object = "basket";
+  std::string hand = "humanoid";  // build: the hand that grasps, "humanoid" (right) or "arm7"
   std::string signature;     // show: instead of --object
   std::string directory;     // the store; empty = the default (DefaultTaskMapDirectory)
   int samples = 1000;

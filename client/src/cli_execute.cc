@@ -5,6 +5,8 @@
 
 #include "cli_execute.h"
 
+#include "cli.h"
+
 #include <unistd.h>
 
 #include <chrono>
@@ -102,8 +104,8 @@ nlohmann::json ExecutionJson(const client::ExecutionResult& r) {
 void AddExecuteCommand(CLI::App* app, ExecuteCommand* o) {
   CLI::App* cmd = app->add_subcommand(
       "execute", "Plan from a running fluentgrasp-robot-sim's state and have the robot execute it");
-  cmd->add_option("--scenario", o->scenario, "Scenario name (paper-basket)");
-  cmd->add_option("--placement", o->placement, "Object placement: near, far or left (the robot-sim's)");
+  cmd->add_option("--scenario", o->scenario, ScenarioHelp() + " (the robot-sim's)");
+  cmd->add_option("--placement", o->placement, PlacementHelp());
   const char* domain = std::getenv("FG_DOMAIN_ID");
   if (domain != nullptr) o->domain = std::atoi(domain);
   cmd->add_option("--domain", o->domain, "DDS domain id (default $FG_DOMAIN_ID or 0)")->check(CLI::Range(0, 232));

@@ -12,10 +12,26 @@
 
 namespace fg::cli {
 
+std::string ScenarioHelp() {
+  std::string list;
+  for (const std::string& name : models::ScenarioNames()) list += (list.empty() ? "" : ", ") + name;
+  return "Scenario name: " + list + " (default paper-basket)";
+}
+
+std::string PlacementHelp() {
+  std::string help = "Object placement (default near):";
+  for (const std::string& name : models::ScenarioNames()) {
+    std::string list;
+    for (const std::string& p : models::ScenarioPlacements(name)) list += (list.empty() ? "" : ", ") + p;
+    help += "\n  " + name + ": " + list;
+  }
+  return help;
+}
+
 void AddModelsCommand(CLI::App* app, ModelsCommand* o) {
   CLI::App* cmd = app->add_subcommand("models", "Load a scenario's models and describe them");
-  cmd->add_option("--scenario", o->scenario, "Scenario name (paper-basket)");
-  cmd->add_option("--placement", o->placement, "Object placement: near, far or left");
+  cmd->add_option("--scenario", o->scenario, ScenarioHelp());
+  cmd->add_option("--placement", o->placement, PlacementHelp());
   cmd->add_option("--urdf", o->urdf, "Describe this URDF instead of a scenario");
   cmd->add_flag("--floating-base", o->floating_base, "With --urdf: add a 6-DoF floating base");
   cmd->add_flag("--json", o->json, "Print one JSON object instead of a summary");
@@ -32,6 +48,7 @@ int RunModels(const ModelsCommand& o) {
       model = scenario.model;
       out["scenario"] = scenario.name;
       out["placement"] = scenario.placement;
+      out["placements"] = models::ScenarioPlacements(o.scenario);
     } else {
       models::UrdfOptions options;
       options.floating_base = o.floating_base;

@@ -240,7 +240,7 @@ client::ClientPlanReply PlanLocal(const PlanCommand& o) {
                                                              : std::filesystem::path(o.taskmap_dir));
     const planning::ObjectTaskMapSpec spec =
         planning::ModelObjectTaskMapSpec(scenario->model.body(scenario->object).name);
-    const planning::HandSpec hand = planning::HumanoidRightHand();
+    const planning::HandSpec hand = planning::ScenarioHandSpec(*scenario);
     planning::TaskMapLookup lookup;
     const planning::TaskMapBuildOptions build_options;
     auto map = std::make_shared<const planning::TaskMap>(planning::FindOrBuildTaskMap(
@@ -308,8 +308,8 @@ client::ClientPlanReply PlanRemote(const PlanCommand& o) {
 void AddPlanCommand(CLI::App* app, PlanCommand* o) {
   CLI::App* cmd = app->add_subcommand(
       "plan", "Plan a reach-and-grasp motion through a running fluentgrasp-service (or --local)");
-  cmd->add_option("--scenario", o->scenario, "Scenario name (paper-basket)");
-  cmd->add_option("--placement", o->placement, "Object placement: near, far or left");
+  cmd->add_option("--scenario", o->scenario, ScenarioHelp());
+  cmd->add_option("--placement", o->placement, PlacementHelp());
   cmd->add_option("--optimizer", o->optimizer, "lbfgs (default) or rprop")->check(CLI::IsMember({"rprop", "lbfgs"}));
   cmd->add_option("--gradient", o->gradient, "exact or first_order")
       ->check(CLI::IsMember({"exact", "first_order"}));

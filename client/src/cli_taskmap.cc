@@ -84,6 +84,7 @@ void PrintSummary(const nlohmann::json& d) {
 int Build(const TaskMapCommand& o) {
   const planning::TaskMapStore store(StoreDirectory(o));
   const planning::ObjectTaskMapSpec spec = planning::ModelObjectTaskMapSpec(o.object);
+  const planning::HandSpec hand = o.hand == "arm7" ? planning::Arm7Hand() : planning::HumanoidRightHand();
   planning::TaskMapBuildOptions options;
   options.sampler.num_samples = o.samples;
   options.sampler.max_attempts = std::max(100000, 100 * o.samples);
@@ -106,7 +107,9 @@ int Build(const TaskMapCommand& o) {
   if (!o.force) {
     const auto found = store.Find(spec.signature);
     std::string stale;
-    if (found && planning::TaskMapFits(*found, options, &stale)) {
+    if (found && found->hand_name() != hand.name) {
+      stale = "the stored map of \"" + spec.signature + "\" is of hand \"" + found->hand_name() + "\"; rebuilt";
+    } else if (found && planning::TaskMapFits(*found, options, &stale)) {
       const nlohmann::json d = Describe(*found, false);
       if (o.json) {
         nlohmann::json out = {{"status", "success"}, {"cache_hit", true}, {"path", store.PathFor(spec.signature).string()},
@@ -123,7 +126,7 @@ int Build(const TaskMapCommand& o) {
   const bool bar = o.progress && !o.json;
   const auto start = std::chrono::steady_clock::now();
   const planning::TaskMap map = planning::BuildTaskMap(
-      planning::HumanoidRightHand(), spec, options, [&](int valid, int wanted) {
+      hand, spec, options, [&](int valid, int wanted) {
         if (!bar) return;
         const int width = 30, filled = wanted > 0 ? std::min(width, width * valid / wanted) : 0;
         std::cerr << "\r  sampling [" << std::string(filled, '#') << std::string(width - filled, ' ') << "] " << valid
@@ -213,6 +216,9 @@ void AddTaskMapCommand(CLI::App* app, TaskMapCommand* o) {
   CLI::App* cmd = app->add_subcommand("taskmap", "Build, list or show task maps (sampled, clustered grasps)");
   cmd->add_option("action", o->action, "build | list | show")->required()->check(CLI::IsMember({"build", "list", "show"}));
   cmd->add_option("--object", o->object, "model object: basket, mug, box, cylinder")->capture_default_str();
+  cmd->add_option("--hand", o->hand, "build: the hand that grasps: humanoid (right hand) or arm7")
+      ->capture_default_str()
+      ->check(CLI::IsMember({"humanoid", "arm7"}));
   cmd->add_option("--signature", o->signature, "show: the map of this object signature");
   cmd->add_option("--dir", o->directory, "task-map store directory (default: $FLUENTGRASP_TASKMAP_DIR or ~/.cache/fluentgrasp/taskmaps)");
   cmd->add_option("--samples", o->samples, "build: valid grasps to sample")->capture_default_str()->check(CLI::Range(1, 100000));

@@ -98,21 +98,38 @@ Executor::Executor(std::shared_ptr<const models::Scenario> scenario, ExecutorOpt
   for (const int f : s.finger_dofs) controller.inverse_weights[f] = 0.0;
   controller_ = planning::WholeBodyController(m, s.task, controller);
 
-  // The palm frame sits on a fixed joint; the nearest moving body above it carries the palm box.
+  // The palm frame sits on a fixed joint; the nearest moving body above it carries the hand.
   const std::vector<int>& support = m.body(s.hand).support;
   FG_THROW_UNLESS(!support.empty(), "the hand of ", s.name, " does not move");
-  palm_body_ = support.back();
+  const int carrier = support.back();
+  // The body whose shape makes palm contact and the hand's root, as the scenario names them
+  // (the arm7's palm cylinder is a body fixed to its last link); else the carrier for both.
+  palm_body_ = carrier;
+  int hand_root = carrier;
+  const models::ScenarioHand& named = s.grasp_hand;
+  if (!named.palm_body.empty()) {
+    palm_body_ = m.FindBody(named.palm_body);
+    FG_THROW_UNLESS(palm_body_ > 0, "scenario ", s.name, " has no palm body \"", named.palm_body, "\"");
+  }
+  if (!named.root_link.empty()) {
+    hand_root = m.FindBody(named.root_link);
+    FG_THROW_UNLESS(hand_root > 0, "scenario ", s.name, " has no hand root \"", named.root_link, "\"");
+  }
+  auto in_hand = [&](int b) {
+    while (b > 0 && b != hand_root) b = m.body(b).parent;
+    return b == hand_root;
+  };
   for (const int f : s.finger_dofs) {
     for (int b = 1; b < m.num_bodies(); ++b) {
       const auto& sb = m.body(b).support;
-      if (m.body(b).dof == f && std::find(sb.begin(), sb.end(), palm_body_) != sb.end()) finger_dof_ = f;
+      if (m.body(b).dof == f && std::find(sb.begin(), sb.end(), carrier) != sb.end()) finger_dof_ = f;
     }
   }
   FG_THROW_UNLESS(finger_dof_ >= 0, "no coupled finger DoF of ", s.name, " moves a finger of ",
                   m.body(palm_body_).name);
   for (int b = 1; b < m.num_bodies(); ++b) {
     const auto& sb = m.body(b).support;
-    if (!m.body(b).collision.empty() && std::find(sb.begin(), sb.end(), palm_body_) != sb.end()) {
+    if (!m.body(b).collision.empty() && std::find(sb.begin(), sb.end(), carrier) != sb.end() && in_hand(b)) {
       hand_bodies_.push_back(b);
     }
   }

@@ -6,7 +6,9 @@
 #include <csignal>
 #include <cstdio>
 #include <exception>
+#include <string>
 
+#include "fg/models/scenario.h"
 #include "robot_sim.h"
 
 namespace {
@@ -23,8 +25,15 @@ int main(int argc, char** argv) {
       "fluentgrasp-robot-sim — a simulated robot: publishes its state and camera clouds, executes "
       "plans (attractor sequences) with the planner's controller, grasps, lifts and reports"};
   fg::robot_sim::RobotSimOptions o;
-  app.add_option("--scenario", o.scenario, "Scenario (paper-basket)")->capture_default_str();
-  app.add_option("--placement", o.placement, "Object placement: near, far or left")->capture_default_str();
+  std::string scenarios, placements;
+  for (const std::string& name : fg::models::ScenarioNames()) {
+    scenarios += (scenarios.empty() ? "" : ", ") + name;
+    std::string list;
+    for (const std::string& p : fg::models::ScenarioPlacements(name)) list += (list.empty() ? "" : ", ") + p;
+    placements += "\n  " + name + ": " + list;
+  }
+  app.add_option("--scenario", o.scenario, "Scenario: " + scenarios)->capture_default_str();
+  app.add_option("--placement", o.placement, "Object placement:" + placements)->capture_default_str();
   const char* domain = std::getenv("FG_DOMAIN_ID");
   if (domain != nullptr) o.domain_id = std::atoi(domain);
   app.add_option("--domain", o.domain_id, "DDS domain id [0, 232] (default $FG_DOMAIN_ID or 0)")

@@ -249,7 +249,8 @@ GraspPlanResult PlanGrasp(const PlanningProblem& problem, std::shared_ptr<const 
       }
       if (any) {
         try {
-          evaluator = std::make_unique<GraspEvaluator>(map_options.hand, parts, map_options.grasp_check);
+          const HandSpec hand = map_options.hand ? *map_options.hand : ScenarioHandSpec(scenario);
+          evaluator = std::make_unique<GraspEvaluator>(hand, parts, map_options.grasp_check);
         } catch (const InputError&) {
           evaluator.reset();  // e.g. an object of meshes only, without a volume: not checked
         }

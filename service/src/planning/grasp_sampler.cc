@@ -374,6 +374,30 @@ HandSpec HumanoidRightHand() {
   return hand;
 }
 
+HandSpec Arm7Hand() {
+  HandSpec hand;
+  hand.name = "arm7_hand";
+  hand.urdf = models::ModelPath("arm7");
+  hand.root_link = "hand";
+  hand.palm_link = "palm";
+  hand.finger_dof = "finger_1_proximal_joint";
+  hand.palm_body = "hand";
+  return hand;
+}
+
+HandSpec ScenarioHandSpec(const models::Scenario& scenario) {
+  const models::ScenarioHand& h = scenario.grasp_hand;
+  FG_THROW_UNLESS(!h.name.empty() && !h.urdf.empty(), "scenario ", scenario.name, " names no hand to grasp with");
+  HandSpec hand;
+  hand.name = h.name;
+  hand.urdf = h.urdf;
+  hand.root_link = h.root_link;
+  hand.palm_link = h.palm_link;
+  hand.finger_dof = h.finger_dof;
+  hand.palm_body = h.palm_body;
+  return hand;
+}
+
 bool GraspSamplerOptions::IsValid(std::string* why) const {
   auto fail = [&](const std::string& m) {
     if (why) *why = m;

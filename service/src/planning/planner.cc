@@ -266,13 +266,12 @@ PlanningProblem MakeHandleTargetProblem(std::shared_ptr<const models::Scenario> 
   models::KinematicState state(m);
   state.Update(scenario->q_start);
   const Eigen::Isometry3d& X_WO = state.X_WB(scenario->object);
-  const Eigen::Isometry3d X_OH = X_WO.inverse() * state.X_WB(m.BodyIndex("handle_top"));
-  // The hand task's point, the grasp centre 3.5 cm ahead of the palm, on the bar's centre; the
-  // grasp axis along the bar (y = z × x for a palm facing world +x). The hand's roll about the
-  // bar is left to the optimizer.
-  const Eigen::Vector3d approach_W = Eigen::Vector3d::UnitX();
-  const Eigen::Vector3d p_O = X_OH.translation();
-  const Eigen::Vector3d palm_y_W = approach_W.cross(Eigen::Vector3d::UnitZ());
+  // The scenario's reference grasp: the hand task's point (the grasp centre ahead of the palm)
+  // there, the grasp axis along its axis (for the basket: on the top bar's centre, along the
+  // bar). The hand's roll about the axis is left to the optimizer.
+  const Eigen::Vector3d approach_W = scenario->reference_grasp.approach_W.normalized();
+  const Eigen::Vector3d p_O = scenario->reference_grasp.p_O;
+  const Eigen::Vector3d palm_y_W = scenario->reference_grasp.axis_W.normalized();
   PlanningProblem p;
   p.scenario = scenario;
   p.q_start = scenario->q_start;

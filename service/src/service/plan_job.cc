@@ -1,5 +1,6 @@
 #include "plan_job.h"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <cstring>
@@ -213,10 +214,14 @@ std::shared_ptr<const models::Scenario> WithObstacles(const std::shared_ptr<cons
   auto s = std::make_shared<models::Scenario>(*scene);
   auto collision = std::make_shared<models::CollisionModel>(*scene->collision);
   collision->AddOctree(obstacles, 0, Eigen::Isometry3d::Identity(), "perceived_obstacles");
+  // The robot's bodies that the scenario watches against its object (hand, fingers, forearm).
   std::vector<models::CollisionPair> pairs;
-  for (const char* part : {"r_hand", "r_thumb_distal", "r_index_distal", "r_middle_distal", "r_forearm"}) {
-    const int b = s->model.FindBody(part);
-    if (b > 0) pairs.push_back({b, 0, 0.03, std::string(part) + "/perceived_obstacles"});
+  std::vector<int> watched;
+  for (const models::CollisionPair& p : scene->pairs) {
+    const bool object = std::count(scene->object_bodies.begin(), scene->object_bodies.end(), p.body_b) > 0;
+    if (!object || std::count(watched.begin(), watched.end(), p.body_a) > 0) continue;
+    watched.push_back(p.body_a);
+    pairs.push_back({p.body_a, 0, 0.03, s->model.body(p.body_a).name + "/perceived_obstacles"});
   }
   collision->AddPairs(pairs);
   s->pairs.insert(s->pairs.end(), pairs.begin(), pairs.end());
@@ -363,7 +368,7 @@ JobOutcome JobRunner::Run(const PlanJob& job, const planning::CancelCallback& ca
     if (map_goal) {
       const planning::ObjectTaskMapSpec spec = planning::ModelObjectTaskMapSpec(s.model.body(s.object).name);
       const Clock::time_point map_start = Clock::now();
-      const TaskMapCache::Entry entry = task_maps_->Get(spec, planning::HumanoidRightHand());
+      const TaskMapCache::Entry entry = task_maps_->Get(spec, planning::ScenarioHandSpec(s));
       map = entry.map;
       out.taskmap_signature = spec.signature;
       out.taskmap_hit = entry.hit;

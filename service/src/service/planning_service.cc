@@ -187,7 +187,7 @@ PlanningService::Impl::Impl(ServiceOptions options) : options_(std::move(options
                     "\" is not scenario/placement (e.g. paper-basket/near)");
     const SceneCache::Entry scene = cache_.Get(entry.substr(0, slash), entry.substr(slash + 1), {});
     const models::Scenario& s = *scene.scenario;
-    task_maps_.Get(planning::ModelObjectTaskMapSpec(s.model.body(s.object).name), planning::HumanoidRightHand());
+    task_maps_.Get(planning::ModelObjectTaskMapSpec(s.model.body(s.object).name), planning::ScenarioHandSpec(s));
   }
   try {
     CreateEntities();

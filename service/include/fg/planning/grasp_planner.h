@@ -10,6 +10,7 @@
 #include <Eigen/Core>
 #include <memory>
 #include <mutex>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -80,7 +81,8 @@ struct TaskMapPlanOptions {
   /// task leaves free; a motion whose final grasp is not force closure counts as failed, and
   /// the next candidate is tried.
   bool verify_grasp = true;
-  HandSpec hand = HumanoidRightHand();
+  /// The hand that closes in the check; empty: the scenario's (models::Scenario::grasp_hand).
+  std::optional<HandSpec> hand;
   /// How the check closes the hand and scores the contacts: as sampling, but with soft
   /// fingertips and palm (torsional friction over 5 mm), as a real hand's pads and the
   /// simulated robot's are.
@@ -116,8 +118,9 @@ struct ScenarioTaskMap {
 ScenarioTaskMap MakeScenarioTaskMap(const models::Scenario& scenario, const TaskMap& map,
                                     const Eigen::VectorXd& metric, bool closure_only);
 
-/// The paper scenario's problem with the task map as the goal: no fixed target rows; the gaze
-/// travels toward the top bar's centre; the attractors' goal comes from the comfort choice.
+/// A scenario's problem with the task map as the goal: no fixed target rows (for paper-basket
+/// the gaze travels toward the top bar's centre); the attractors' goal comes from the comfort
+/// choice.
 PlanningProblem MakeTaskMapProblem(std::shared_ptr<const models::Scenario> scenario);
 
 /// One cluster as PlanGrasp saw it.

@@ -16,6 +16,7 @@
 #include <vector>
 
 #include "fg/models/kinematic_model.h"
+#include "fg/models/scenario.h"
 #include "fg/planning/grasp_quality.h"
 
 namespace fg::planning {
@@ -32,6 +33,12 @@ struct HandSpec {
 
 /// The paper's humanoid hand (right).
 HandSpec HumanoidRightHand();
+/// The arm7's three-finger hand (models/urdf/arm7.urdf: palm "palm", master finger DoF
+/// finger_1_proximal_joint).
+HandSpec Arm7Hand();
+/// The hand a scenario grasps with (models::Scenario::grasp_hand).
+/// @throws InputError if the scenario names no hand.
+HandSpec ScenarioHandSpec(const models::Scenario& scenario);
 
 struct GraspSamplerOptions {
   int num_samples = 1000;            ///< valid grasps wanted, ≥ 1

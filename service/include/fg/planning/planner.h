@@ -154,12 +154,13 @@ using ProgressCallback = std::function<void(const IterationRecord&)>;
 PlanResult Plan(const PlanningProblem& problem, const PlannerOptions& options,
                 const CancelCallback& cancel = nullptr, const ProgressCallback& progress = nullptr);
 
-/// The paper scenario's reference problem: grasp the basket's top bar at its centre (the hand's
-/// grasp centre on the bar's axis, the palm's grasp axis along the bar, the roll about the bar
-/// free), as an explicit target.
 /// How far back from a grasp along its approach the initialization's pregrasp lies [m].
 inline constexpr double kPregraspDistance_m = 0.06;
 
+/// A scenario's reference problem: its reference grasp (models::Scenario::reference_grasp) as an
+/// explicit target of the hand task, the hand's grasp centre there and the palm's grasp axis
+/// along its axis, the roll about the axis free. For paper-basket: the top bar at its centre,
+/// the axis along the bar.
 PlanningProblem MakeHandleTargetProblem(std::shared_ptr<const models::Scenario> scenario);
 
 }  // namespace fg::planning
