@@ -34,6 +34,7 @@ fg_add_test(clustering_test planning/clustering_test.cc fg::planning)
 fg_add_test(task_map_store_test planning/task_map_store_test.cc fg::planning)
 fg_add_test(grasp_sampler_test planning/grasp_sampler_test.cc fg::planning)
 fg_add_test(grasp_planner_test planning/grasp_planner_test.cc fg::planning)
+fg_add_test(arm7_test planning/arm7_test.cc fg::planning)
 
 fg_add_test(point_cloud_test perception/point_cloud_test.cc fg::perception)
 fg_add_test(object_estimate_test perception/object_estimate_test.cc fg::perception)

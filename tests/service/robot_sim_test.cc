@@ -52,9 +52,10 @@ std::vector<std::string> ServiceArgs(int domain) {
 }
 
 std::vector<std::string> RobotArgs(int domain, const std::string& speed,
-                                   const std::string& placement = "near") {
+                                   const std::string& placement = "near",
+                                   const std::string& scenario = "paper-basket") {
   return {Env("FG_ROBOT_SIM_BINARY", FG_ROBOT_SIM_BINARY), "--domain", std::to_string(domain),
-          "--placement", placement, "--speed", speed, "--camera-hz", "2"};
+          "--scenario", scenario, "--placement", placement, "--speed", speed, "--camera-hz", "2"};
 }
 
 RobotClientOptions RobotOptions(int domain) {
@@ -281,6 +282,55 @@ TEST_F(RobotSimTest, RobotKilledMidExecutionReportedLostWithinTwoSeconds) {
   std::printf("robot lost reported %.0f ms after the kill: %s\n", lost_s * 1000.0, r.message.c_str());
   // A new request finds no robot.
   EXPECT_EQ(client.Execute(plan, seconds(5)).get().status, ExecutionStatus::kNoRobot);
+}
+
+// The second robot end to end: the arm7 beside the table, its camera on a post; `fluentgrasp
+// execute` plans from its state and cloud with the mug's task map of the arm7's three-finger
+// hand (built by the service into this run's store), and the arm grasps and lifts the mug.
+TEST_F(RobotSimTest, Arm7MugGraspExecutedSuccessfully) {
+  const int domain = DomainFor(3);
+  ChildProcess service(ServiceArgs(domain));
+  ASSERT_TRUE(service.started());
+  ChildProcess robot(RobotArgs(domain, "0", "near", "arm7-mug"), /*quiet_stdout=*/true);
+  ASSERT_TRUE(robot.started());
+  {
+    RobotClient client(RobotOptions(domain));
+    ASSERT_TRUE(client.WaitForRobot(seconds(30))) << "no robot on domain " << domain;
+    const std::optional<RobotStateInfo> state = client.LatestState();
+    ASSERT_TRUE(state.has_value());
+    EXPECT_EQ(state->robot, "arm7");
+    EXPECT_EQ(state->dof_names.size(), 8u);
+  }
+  const std::string command = Env("FG_CLI_BINARY", FG_CLI_BINARY) +
+                              std::string(" execute --scenario arm7-mug --placement near") +
+                              // The budget includes building the map (10 s on one core).
+                              std::string(" --use-cloud --json --wait 30 --time-budget 60 --domain ") +
+                              std::to_string(domain);
+  int status = 0;
+  const std::string out = RunCommand(command, &status);
+  ASSERT_FALSE(out.empty()) << command;
+  const nlohmann::json j = nlohmann::json::parse(out, nullptr, false);
+  ASSERT_FALSE(j.is_discarded()) << out;
+  ASSERT_TRUE(j.contains("execution")) << out;
+  EXPECT_EQ(j["plan"]["status"], "success") << out;
+  EXPECT_GT(j["cloud"]["finite_points"].get<int>(), 10000) << "the camera does not see the table and the mug";
+  // The service perceived the mug where the scene model has it, on the table top.
+  ASSERT_TRUE(j["plan"].contains("perception")) << out;
+  const nlohmann::json& p = j["plan"]["perception"];
+  EXPECT_EQ(p["status"], "success") << p["message"];
+  EXPECT_NEAR(p["table_height_m"].get<double>(), 0.60, 0.01) << p["message"];
+  EXPECT_TRUE(p["target_found"].get<bool>()) << p["message"];
+  EXPECT_LT(p["target_offset_m"].get<double>(), 0.02) << p["message"];
+  EXPECT_TRUE(j["plan"]["final_grasp"]["force_closure"].get<bool>()) << out;
+  const nlohmann::json& e = j["execution"];
+  EXPECT_EQ(e["status"], "success") << e["message"];
+  EXPECT_EQ(e["robot"], "arm7") << e["message"];
+  EXPECT_TRUE(e["grasped"].get<bool>()) << e["message"];
+  EXPECT_EQ(e["collisions"].get<int>(), 0) << e["message"];
+  EXPECT_GT(e["force_closure"].get<double>(), 0.0) << e["message"];
+  EXPECT_GT(e["min_clearance_m"].get<double>(), 0.0) << e["message"];
+  EXPECT_EQ(WEXITSTATUS(status), 0) << out;
+  EXPECT_TRUE(robot.running()) << "the robot-sim died";
 }
 
 }  // namespace

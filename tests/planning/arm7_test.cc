@@ -1,0 +1,98 @@
+// The second robot in planning: the arm7's three-finger hand samples force-closure grasps of
+// the mug, and the planner reaches the arm7 scenarios' reference grasp, over the obstacle
+// where the straight reach runs into it.
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <iostream>
+
+#include "fg/models/kinematics.h"
+#include "fg/models/scenario.h"
+#include "fg/models/urdf_loader.h"
+#include "fg/planning/grasp_sampler.h"
+#include "fg/planning/planner.h"
+#include "fg/planning/task_map_builder.h"
+
+namespace fg::planning {
+namespace {
+
+std::shared_ptr<const models::Scenario> Arm7(const char* object, const char* placement) {
+  return std::make_shared<const models::Scenario>(models::MakeArm7Scenario(object, placement));
+}
+
+TEST(Arm7Test, ScenarioNamesTheArm7Hand) {
+  const HandSpec hand = ScenarioHandSpec(*Arm7("mug", "near"));
+  const HandSpec arm7 = Arm7Hand();
+  EXPECT_EQ(hand.name, arm7.name);
+  EXPECT_EQ(hand.urdf, arm7.urdf);
+  EXPECT_EQ(hand.root_link, arm7.root_link);
+  EXPECT_EQ(hand.palm_link, arm7.palm_link);
+  EXPECT_EQ(hand.finger_dof, arm7.finger_dof);
+  EXPECT_EQ(hand.palm_body, arm7.palm_body);
+  EXPECT_EQ(ScenarioHandSpec(models::MakePaperBasketScenario("near")).name, HumanoidRightHand().name);
+}
+
+// Sampling the mug with the arm7 hand (seed 1, 200 grasps): most attempts give a grasp (the
+// palm touches and a finger closes on the mug), many of them force closure, and the map of them
+// clusters.
+TEST(Arm7Test, HandSamplesForceClosureGraspsOfTheMug) {
+  GraspSamplerOptions o;
+  o.num_samples = 200;
+  o.max_attempts = 2000;
+  const GraspSamplingResult r = SampleGrasps(Arm7Hand(), models::ModelPath("mug"), o);
+  ASSERT_EQ(static_cast<int>(r.samples.size()), o.num_samples);
+  int closures = 0;
+  for (const GraspSample& s : r.samples) {
+    closures += s.quality.force_closure() ? 1 : 0;
+    EXPECT_GE(s.contacts.size(), 2u);
+    EXPECT_GT(std::count(s.contact_bodies.begin(), s.contact_bodies.end(), "hand"), 0) << "no palm contact";
+    EXPECT_GT(s.finger, 0.0);
+    EXPECT_LT(s.finger, 1.4);
+  }
+  const double valid = static_cast<double>(r.samples.size()) / r.attempts;
+  const double closure = static_cast<double>(closures) / r.samples.size();
+  std::cout << "arm7 hand on the mug: " << r.samples.size() << " grasps of " << r.attempts << " attempts ("
+            << valid << "), force closure " << closure << "\n";
+  EXPECT_GT(valid, 0.4);
+  EXPECT_GT(closure, 0.4);
+
+  TaskMapBuildOptions build;
+  build.sampler = o;
+  const TaskMap map = MakeTaskMap(Arm7Hand(), "model:mug", r, build);
+  EXPECT_EQ(map.hand_name(), "arm7_hand");
+  EXPECT_GE(map.num_clusters(), 1);
+}
+
+void ExpectReached(const PlanResult& r) {
+  std::cout << ToString(r.status) << ": " << r.message << "\n  " << r.iterations << " iterations, "
+            << r.plan_time_ms << " ms\n";
+  EXPECT_EQ(r.status, PlanStatus::kSuccess) << r.message;
+  EXPECT_GT(r.min_clearance_m, 0.0) << r.min_clearance_pair;
+  EXPECT_LT(r.target_error, 0.01);
+  EXPECT_EQ(r.attractors.rows(), 5);
+}
+
+TEST(Arm7Test, FixedTargetPlanReachesTheMug) {
+  const PlanResult r = Plan(MakeHandleTargetProblem(Arm7("mug", "near")), PlannerOptions{});
+  ExpectReached(r);
+}
+
+// With the wall across the reach the straight initialization runs into it; the optimized motion
+// comes over it, the palm pointing down onto the mug at the end (the reference grasp's approach
+// is horizontal; 23° down measured), and reaches the grasp collision-free.
+TEST(Arm7Test, FixedTargetPlanComesOverTheObstacle) {
+  const auto scenario = Arm7("mug", "near-obstacle");
+  const PlanResult r = Plan(MakeHandleTargetProblem(scenario), PlannerOptions{});
+  ExpectReached(r);
+  ASSERT_FALSE(r.history.empty());
+  EXPECT_LT(r.history.front().min_clearance_m, 0.0) << "the straight reach should run into the wall";
+  models::KinematicState state(scenario->model);
+  state.Update(r.q_trajectory.rightCols(1));
+  const Eigen::Vector3d approach_W = state.X_WB(scenario->hand).linear().col(2);
+  std::cout << "  final approach " << approach_W.transpose() << "\n";
+  EXPECT_LT(approach_W.z(), -0.25) << "the palm should come down onto the mug over the wall";
+}
+
+}  // namespace
+}  // namespace fg::planning
