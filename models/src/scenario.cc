@@ -90,11 +90,13 @@ const Arm7PlacementSpec kArm7Placements[] = {
 };
 constexpr const char* kObstacleSuffix = "-obstacle";
 // The obstacle: a wall standing on the table across the reach, between the hand's start and the
-// object, its face toward the object this far in front of the object's axis (6 or 7 cm from the
-// object), 3 cm higher than the reference grasp's centre: the reach from the arm's side (the
-// initialization) passes the hand and the wrist through it; the motion has to come over it,
-// onto the object from above.
-constexpr double kObstacleDistance_m = 0.15;
+// object, its face toward the object this far in front of the object's axis (12 to 13.5 cm from
+// the object), as high as the reference grasp's centre (the object's top): the reach from the
+// arm's side (the initialization) passes the lower half of the hand and the wrist through it;
+// the motion has to come over it, the palm pitched down onto the object. (At 11 cm, and 3 cm
+// higher, the optimized motions stopped against it, the palm short of the object's top edge;
+// at 15 cm 7 of 9 fixed-target and task-map plans succeeded, at 17 cm 7 and 8.)
+constexpr double kObstacleDistance_m = 0.17;
 const Eigen::Vector3d kObstacleSize_m(0.04, 0.24, 0.0);  // radial, across; the height per object
 constexpr double kObstacleAboveGrasp_m = 0.0;
 // The camera on a post to the right of the table, 1.35 m up, looking at the middle of the
