@@ -49,9 +49,9 @@ void AddPair(const KinematicModel& model, const char* a, const char* b, double t
 
 // ---- arm7 scenes -------------------------------------------------------------------------
 // The arm's base stands on the floor at the world origin; the table (top at 0.60 m) in front
-// of it along +x, its long side across, the near edge 0.30 m from the base's axis (the base
+// of it along +x, its long side across, the near edge 0.23 m from the base's axis (the base
 // cylinder has a radius of 0.10 m, link1 of 0.07 m).
-constexpr double kArm7TableNearEdge_m = 0.30;
+constexpr double kArm7TableNearEdge_m = 0.23;
 // The arm7 hand's grasp centre in the palm frame: 4 cm ahead of the palm face, about the radius
 // of the objects it closes around (mug 4 cm, cylinder 3.5 cm, the box's half width 3 cm); the
 // proximal finger segments stand upright at 5 cm from the palm axis.
@@ -86,7 +86,7 @@ struct Arm7PlacementSpec {
 const Arm7PlacementSpec kArm7Placements[] = {
     {"near", 0.52, -0.05, 0.0},
     {"far", 0.70, 0.08, -0.45},
-    {"left", 0.45, 0.33, 0.6},
+    {"left", 0.47, 0.34, 0.6},
 };
 constexpr const char* kObstacleSuffix = "-obstacle";
 // The obstacle: a wall standing on the table across the reach, between the hand's start and the
@@ -94,10 +94,10 @@ constexpr const char* kObstacleSuffix = "-obstacle";
 // the object), as high as the reference grasp's centre (the object's top): the reach from the
 // arm's side (the initialization) passes the lower half of the hand and the wrist through it;
 // the motion has to come over it, the palm pitched down onto the object. (At 11 cm, and 3 cm
-// higher, the optimized motions stopped against it, the palm short of the object's top edge;
-// at 15 cm 7 of 9 fixed-target and task-map plans succeeded, at 17 cm 7 and 8.)
+// higher, the optimized motions stopped against it, the palm short of the object's top edge.)
+// Its 20 cm length stands on the table at every placement (scenario_test).
 constexpr double kObstacleDistance_m = 0.17;
-const Eigen::Vector3d kObstacleSize_m(0.04, 0.24, 0.0);  // radial, across; the height per object
+const Eigen::Vector3d kObstacleSize_m(0.04, 0.20, 0.0);  // radial, across; the height per object
 constexpr double kObstacleAboveGrasp_m = 0.0;
 // The camera on a post to the right of the table, 1.35 m up, looking at the middle of the
 // placements on the table top.

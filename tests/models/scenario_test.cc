@@ -7,6 +7,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cmath>
 #include <set>
 
 #include "fg/models/error.h"
@@ -113,7 +114,7 @@ TEST(ScenarioTest, Arm7ScenariosStartFreeWithTheObjectInReach) {
 // straight reach to the reference grasp: the straight line from the hand's grasp centre at the
 // start to the pregrasp (6 cm back along the approach), or the hand's axis behind the grasp
 // centre at the grasp (palm and wrist, 25 cm back), passes within the palm's radius (6 cm) of
-// it.
+// it. It stands on the table top.
 TEST(ScenarioTest, ObstacleStandsBetweenHandAndObject) {
   for (const char* name : kArm7Scenarios) {
     for (const char* placement : {"near-obstacle", "far-obstacle", "left-obstacle"}) {
@@ -136,6 +137,19 @@ TEST(ScenarioTest, ObstacleStandsBetweenHandAndObject) {
         blocked = near(p_WG - (0.04 + 0.0021 * i) * approach_W) || near(p_WS + (i / 100.0) * (p_WP - p_WS));
       }
       EXPECT_TRUE(blocked);
+      // Standing on the table top: every corner of its footprint over the table.
+      const int table = s.model.BodyIndex("table");
+      const Shape& top = s.model.body(table).collision.at(0);
+      const Eigen::Isometry3d X_WT = state.X_WB(table) * top.X_BS;
+      EXPECT_NEAR((X_WS * Eigen::Vector3d(0.0, 0.0, -0.5 * box.box_size.z())).z(), 0.60, 1e-9);
+      for (const double sx : {-0.5, 0.5}) {
+        for (const double sy : {-0.5, 0.5}) {
+          const Eigen::Vector3d p_T =
+              X_WT.inverse() * (X_WS * Eigen::Vector3d(sx * box.box_size.x(), sy * box.box_size.y(), 0.0));
+          EXPECT_LT(std::abs(p_T.x()), 0.5 * top.box_size.x());
+          EXPECT_LT(std::abs(p_T.y()), 0.5 * top.box_size.y());
+        }
+      }
     }
   }
 }

@@ -67,7 +67,7 @@ std::vector<std::string> PaperBasketPlacements();
 /// @throws InputError for an unknown placement, listing the known ones.
 Scenario MakePaperBasketScenario(const std::string& placement = "near");
 
-/// Placements an arm7 scenario knows: near, far, left, right-yaw, each also as
+/// Placements an arm7 scenario knows: near, far, left (turned by a yaw at far and left), each also as
 /// "<placement>-obstacle" with a box standing between the hand's start and the object.
 std::vector<std::string> Arm7Placements();
 
