@@ -1,5 +1,7 @@
 // Evaluation against a sampling-based pipeline (issue 7), side by side in one process, on the
-// paper's three basket placements (near, far, left):
+// paper's three basket placements (near, far, left) and on the arm7 scenes (mug, box, cylinder
+// at near, far, left, each with and without an obstacle wall between hand and object; ours and
+// the baseline's one group, every arm joint, there):
 //
 //  - BM_Ours: the full pipeline, PlanGrasp (end-state comfort over the task map's clusters, then
 //    the attractor optimization with the map's proximity and quality costs), the map built once
@@ -66,6 +68,8 @@ namespace ob = ompl::base;
 namespace og = ompl::geometric;
 
 const std::vector<std::string> kPlacements = {"near", "far", "left"};
+const char kBasket[] = "paper-basket";
+const std::vector<std::string> kArm7Scenarios = {"arm7-mug", "arm7-box", "arm7-cylinder"};
 enum class Group { kArm = 0, kBody = 1 };
 const char* ToString(Group g) { return g == Group::kArm ? "arm" : "body"; }
 
@@ -81,6 +85,7 @@ struct Settings {
   double duration_s = 3.0;                  // the timed path: same as our 3 s
   double dt_s = 0.01;                       // and 10 ms
   int short_iterations = 40;                // BM_OursShort: our planner stopped early; 0: not run
+  int arm7_runs = -1;                       // runs per arm7 scene and pipeline; < 0: as runs; 0: none
 };
 Settings& Config() {
   static Settings s;
@@ -92,9 +97,10 @@ double MsSince(std::chrono::steady_clock::time_point t) {
 }
 
 // ---------------------------------------------------------------------------------------------
-// The problems: scenario per placement, one task map (the basket's) for all.
+// The problems: a scenario at a placement, and its object's task map (built with its hand).
 
 struct Fixture {
+  std::string scenario_name;
   std::string placement;
   std::shared_ptr<const models::Scenario> scenario;
   std::shared_ptr<const models::Scenario> arm_scenario;  // same robot, the hand task alone
@@ -103,27 +109,41 @@ struct Fixture {
   Eigen::Vector3d point_H = Eigen::Vector3d::Zero();  // the hand task's point (grasp centre)
 };
 
-std::shared_ptr<const planning::TaskMap> BasketMap(planning::TaskMapLookup* lookup_out = nullptr) {
-  static planning::TaskMapLookup lookup;
-  static std::shared_ptr<const planning::TaskMap> map = [] {
+// The map of a scenario's object with the scenario's hand, built once per process (and kept in
+// the task-map store across processes).
+std::shared_ptr<const planning::TaskMap> ObjectMap(const models::Scenario& s,
+                                                   planning::TaskMapLookup* lookup_out = nullptr) {
+  struct Entry {
+    std::shared_ptr<const planning::TaskMap> map;
+    planning::TaskMapLookup lookup;
+  };
+  static std::map<std::string, Entry> maps;
+  const std::string object = s.model.body(s.object).name;
+  const planning::HandSpec hand = planning::ScenarioHandSpec(s);
+  const std::string key = object + "/" + hand.name;
+  auto it = maps.find(key);
+  if (it == maps.end()) {
     const planning::TaskMapStore store(planning::DefaultTaskMapDirectory());
-    const planning::ObjectTaskMapSpec spec = planning::ModelObjectTaskMapSpec("basket");
-    const planning::HandSpec hand = planning::ScenarioHandSpec(models::MakePaperBasketScenario("near"));
-    return std::make_shared<const planning::TaskMap>(planning::FindOrBuildTaskMap(
+    const planning::ObjectTaskMapSpec spec = planning::ModelObjectTaskMapSpec(object);
+    Entry e;
+    e.map = std::make_shared<const planning::TaskMap>(planning::FindOrBuildTaskMap(
         store, spec.signature, hand.name,
-        [&] { return planning::BuildTaskMap(hand, spec, planning::TaskMapBuildOptions{}); }, &lookup));
-  }();
-  if (lookup_out != nullptr) *lookup_out = lookup;
-  return map;
+        [&] { return planning::BuildTaskMap(hand, spec, planning::TaskMapBuildOptions{}); }, &e.lookup));
+    it = maps.emplace(key, std::move(e)).first;
+  }
+  if (lookup_out != nullptr) *lookup_out = it->second.lookup;
+  return it->second.map;
 }
 
-const Fixture& GetFixture(const std::string& placement) {
+const Fixture& GetFixture(const std::string& scenario_name, const std::string& placement) {
   static std::map<std::string, Fixture> cache;
-  auto it = cache.find(placement);
+  const std::string key = scenario_name + "/" + placement;
+  auto it = cache.find(key);
   if (it != cache.end()) return it->second;
   Fixture f;
+  f.scenario_name = scenario_name;
   f.placement = placement;
-  auto scenario = std::make_shared<models::Scenario>(models::MakePaperBasketScenario(placement));
+  auto scenario = std::make_shared<models::Scenario>(models::MakeScenario(scenario_name, placement));
   const models::KinematicModel& m = scenario->model;
   // The hand task's two elements (position relative to the object, grasp axis), alone.
   std::vector<models::TaskElement> hand_elements;
@@ -150,7 +170,7 @@ const Fixture& GetFixture(const std::string& placement) {
   for (const int i : f.arm_dofs) arm->inverse_weights[i] = 1.0;
   f.scenario = scenario;
   f.arm_scenario = arm;
-  return cache.emplace(placement, std::move(f)).first->second;
+  return cache.emplace(key, std::move(f)).first->second;
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -181,9 +201,12 @@ PathMetrics Measure(const Fixture& f, const Eigen::MatrixXd& q, double dt_s) {
   }
   models::KinematicState state(m);
   std::vector<models::PairDistance> distances;
-  const int soles[2] = {m.BodyIndex("l_sole"), m.BodyIndex("r_sole")};
+  // The humanoid's soles (a robot without feet drifts nowhere).
+  const int soles[2] = {m.FindBody("l_sole"), m.FindBody("r_sole")};
+  const bool feet = soles[0] > 0 && soles[1] > 0;
   state.Update(q.col(0));
-  const Eigen::Vector3d p_sole0[2] = {state.X_WB(soles[0]).translation(), state.X_WB(soles[1]).translation()};
+  Eigen::Vector3d p_sole0[2] = {Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero()};
+  for (int k = 0; feet && k < 2; ++k) p_sole0[k] = state.X_WB(soles[k]).translation();
   for (Eigen::Index t = 0; t < q.cols(); ++t) {
     state.Update(q.col(t));
     s.collision->ComputeDistances(state, &distances);
@@ -193,7 +216,7 @@ PathMetrics Measure(const Fixture& f, const Eigen::MatrixXd& q, double dt_s) {
         out.min_clearance_pair = s.pairs[p].name;
       }
     }
-    for (int k = 0; k < 2; ++k) {
+    for (int k = 0; feet && k < 2; ++k) {
       out.foot_drift_m = std::max(out.foot_drift_m, (state.X_WB(soles[k]).translation() - p_sole0[k]).norm());
     }
   }
@@ -206,6 +229,7 @@ PathMetrics Measure(const Fixture& f, const Eigen::MatrixXd& q, double dt_s) {
 
 struct RunRecord {
   std::string method;     // "ours" or "baseline"
+  std::string scenario;
   std::string placement;
   std::string group;      // baseline's planning group; "body" for ours (it moves every DoF)
   int run = 0;
@@ -246,10 +270,11 @@ struct OursVariant {
 RunRecord RunOurs(const Fixture& f, int run, const OursVariant& variant) {
   RunRecord r;
   r.method = variant.Name();
+  r.scenario = f.scenario_name;
   r.placement = f.placement;
   r.group = "body";
   r.run = run;
-  const auto map = BasketMap();
+  const auto map = ObjectMap(*f.scenario);
   const auto start = std::chrono::steady_clock::now();
   planning::PlannerOptions options;
   if (variant.max_iterations > 0) options.max_iterations = variant.max_iterations;
@@ -302,6 +327,7 @@ RunRecord RunBaseline(const Fixture& f, Group group, int run) {
   const Settings& cfg = Config();
   RunRecord r;
   r.method = "baseline";
+  r.scenario = f.scenario_name;
   r.placement = f.placement;
   r.group = ToString(group);
   r.run = run;
@@ -312,7 +338,7 @@ RunRecord RunBaseline(const Fixture& f, Group group, int run) {
   ompl::msg::setLogLevel(ompl::msg::LOG_NONE);
   ompl::RNG::setSeed(r.seed);
   ompl::msg::setLogLevel(ompl::msg::LOG_WARN);
-  const auto map = BasketMap();
+  const auto map = ObjectMap(*f.scenario);
   const models::Scenario& s = *f.scenario;
   const models::KinematicModel& m = s.model;
   const auto start = std::chrono::steady_clock::now();
@@ -470,29 +496,29 @@ void Summarize(benchmark::State& bench, const std::vector<RunRecord>& runs) {
   bench.counters["grasps_tried"] = tried / static_cast<double>(runs.size());
 }
 
-void BM_Ours(benchmark::State& bench, std::string placement, OursVariant variant) {
-  const Fixture& f = GetFixture(placement);
-  BasketMap();
+void BM_Ours(benchmark::State& bench, std::string scenario, std::string placement, OursVariant variant) {
+  const Fixture& f = GetFixture(scenario, placement);
+  ObjectMap(*f.scenario);
   std::vector<RunRecord> runs;
   for (auto _ : bench) {
     runs.push_back(RunOurs(f, static_cast<int>(runs.size()), variant));
     benchmark::DoNotOptimize(static_cast<const RunRecord&>(runs.back()));
   }
   Summarize(bench, runs);
-  bench.SetLabel(placement + "/" + variant.Name());
+  bench.SetLabel(scenario + "/" + placement + "/" + variant.Name());
   for (RunRecord& r : runs) Records().push_back(std::move(r));
 }
 
-void BM_Baseline(benchmark::State& bench, std::string placement, Group group) {
-  const Fixture& f = GetFixture(placement);
-  BasketMap();
+void BM_Baseline(benchmark::State& bench, std::string scenario, std::string placement, Group group) {
+  const Fixture& f = GetFixture(scenario, placement);
+  ObjectMap(*f.scenario);
   std::vector<RunRecord> runs;
   for (auto _ : bench) {
     runs.push_back(RunBaseline(f, group, static_cast<int>(runs.size())));
     benchmark::DoNotOptimize(static_cast<const RunRecord&>(runs.back()));
   }
   Summarize(bench, runs);
-  bench.SetLabel(placement + "/" + ToString(group));
+  bench.SetLabel(scenario + "/" + placement + "/" + ToString(group));
   for (RunRecord& r : runs) Records().push_back(std::move(r));
 }
 
@@ -637,12 +663,16 @@ nlohmann::json Scene(const models::Scenario& s) {
     }
   }
   nlohmann::json soles = nlohmann::json::array();
-  for (const char* sole : {"l_sole", "r_sole"}) soles.push_back(Vec(state.X_WB(s.model.BodyIndex(sole)).translation()));
+  for (const char* sole : {"l_sole", "r_sole"}) {
+    const int b = s.model.FindBody(sole);
+    if (b > 0) soles.push_back(Vec(state.X_WB(b).translation()));
+  }
   return {{"shapes", shapes}, {"p_W_object", Vec(state.X_WB(s.object).translation())}, {"p_W_soles", soles}};
 }
 
 nlohmann::json RecordJson(const RunRecord& r) {
   return {{"method", r.method},
+          {"scenario", r.scenario},
           {"placement", r.placement},
           {"group", r.group},
           {"run", r.run},
@@ -670,7 +700,7 @@ nlohmann::json RecordJson(const RunRecord& r) {
 void WriteResults(const std::string& path) {
   const Settings& cfg = Config();
   planning::TaskMapLookup lookup;
-  const auto map = BasketMap(&lookup);
+  const auto map = ObjectMap(*GetFixture(kBasket, "near").scenario, &lookup);
   nlohmann::json out;
   out["settings"] = {{"runs", cfg.runs},
                      {"short_iterations", cfg.short_iterations},
@@ -687,17 +717,32 @@ void WriteResults(const std::string& path) {
   nlohmann::json runs = nlohmann::json::array();
   for (const RunRecord& r : Records()) runs.push_back(RecordJson(r));
   out["runs"] = runs;
-  // Per placement: the scene, and for the first successful run of each method and group the
-  // costs along its trajectory; the quality over a hand rotation at our grasp.
+  // The arm7 maps (one per object, the arm7 hand).
+  nlohmann::json arm7_maps = nlohmann::json::object();
+  if (cfg.arm7_runs != 0) {
+    for (const std::string& name : kArm7Scenarios) {
+      planning::TaskMapLookup l;
+      const auto m = ObjectMap(*GetFixture(name, "near").scenario, &l);
+      arm7_maps[name] = {{"signature", m->object_signature()}, {"samples", m->num_samples()},
+                         {"clusters", m->num_clusters()}, {"cache_hit", l.cache_hit},
+                         {"build_time_ms", l.build_time_ms}};
+    }
+  }
+  out["arm7_taskmaps"] = arm7_maps;
+  // Per basket placement: the scene, and for the first successful run of each method and group
+  // the costs along its trajectory; the quality over a hand rotation at our grasp.
   nlohmann::json figures = nlohmann::json::object();
   for (const std::string& placement : kPlacements) {
-    const Fixture& f = GetFixture(placement);
+    const Fixture& f = GetFixture(kBasket, placement);
     const MapCosts costs = MakeMapCosts(*f.scenario, *map);
     nlohmann::json fig = {{"scene", Scene(*f.scenario)}};
     nlohmann::json trajectories = nlohmann::json::object();
     for (const RunRecord& r : Records()) {
       const std::string key = r.method + "/" + r.group;
-      if (r.placement != placement || r.q_trajectory.cols() == 0 || trajectories.contains(key)) continue;
+      if (r.scenario != kBasket || r.placement != placement || r.q_trajectory.cols() == 0 ||
+          trajectories.contains(key)) {
+        continue;
+      }
       if (r.method != "ours" && r.method != "baseline") continue;
       nlohmann::json j = AlongTrajectory(f, costs, r.q_trajectory, cfg.dt_s);
       j["success"] = r.success;
@@ -745,6 +790,8 @@ int main(int argc, char** argv) {
       cfg.short_iterations = std::atoi(v.c_str());
     } else if (TakeFlag(argv[i], "--margin", &v)) {
       cfg.margin_m = std::atof(v.c_str());
+    } else if (TakeFlag(argv[i], "--arm7-runs", &v)) {
+      cfg.arm7_runs = std::atoi(v.c_str());
     } else {
       rest.push_back(argv[i]);
     }
@@ -752,23 +799,40 @@ int main(int argc, char** argv) {
   if (cfg.seed == 0) cfg.seed = 1;  // OMPL takes no seed 0
   ompl::msg::setLogLevel(ompl::msg::LOG_WARN);
   for (const std::string& p : kPlacements) {
-    benchmark::RegisterBenchmark(("BM_Ours/" + p).c_str(), BM_Ours, p, OursVariant{})
+    benchmark::RegisterBenchmark(("BM_Ours/" + p).c_str(), BM_Ours, kBasket, p, OursVariant{})
         ->Iterations(cfg.runs)
         ->Unit(benchmark::kMillisecond)
         ->UseRealTime();
     if (cfg.short_iterations > 0) {
-      benchmark::RegisterBenchmark(("BM_OursShort/" + p).c_str(), BM_Ours, p, OursVariant{cfg.short_iterations, false})
+      benchmark::RegisterBenchmark(("BM_OursShort/" + p).c_str(), BM_Ours, kBasket, p,
+                                   OursVariant{cfg.short_iterations, false})
           ->Iterations(cfg.runs)
           ->Unit(benchmark::kMillisecond)
           ->UseRealTime();
     }
-    benchmark::RegisterBenchmark(("BM_OursAllClusters/" + p).c_str(), BM_Ours, p, OursVariant{0, true})
+    benchmark::RegisterBenchmark(("BM_OursAllClusters/" + p).c_str(), BM_Ours, kBasket, p, OursVariant{0, true})
         ->Iterations(cfg.runs)
         ->Unit(benchmark::kMillisecond)
         ->UseRealTime();
     for (const Group g : {Group::kArm, Group::kBody}) {
-      benchmark::RegisterBenchmark(("BM_Baseline/" + p + "/" + ToString(g)).c_str(), BM_Baseline, p, g)
+      benchmark::RegisterBenchmark(("BM_Baseline/" + p + "/" + ToString(g)).c_str(), BM_Baseline, kBasket, p, g)
           ->Iterations(cfg.runs)
+          ->Unit(benchmark::kMillisecond)
+          ->UseRealTime();
+    }
+  }
+  // The arm7 scenes: ours and the baseline's body group (for a fixed-base arm every moved joint
+  // is on the hand's chain, so "arm" and "body" are the same group).
+  const int arm7_runs = cfg.arm7_runs < 0 ? cfg.runs : cfg.arm7_runs;
+  for (const std::string& name : arm7_runs > 0 ? kArm7Scenarios : std::vector<std::string>{}) {
+    for (const std::string& p : models::ScenarioPlacements(name)) {
+      benchmark::RegisterBenchmark(("BM_Ours/" + name + "/" + p).c_str(), BM_Ours, name, p, OursVariant{})
+          ->Iterations(arm7_runs)
+          ->Unit(benchmark::kMillisecond)
+          ->UseRealTime();
+      benchmark::RegisterBenchmark(("BM_Baseline/" + name + "/" + p + "/body").c_str(), BM_Baseline, name, p,
+                                   Group::kBody)
+          ->Iterations(arm7_runs)
           ->Unit(benchmark::kMillisecond)
           ->UseRealTime();
     }

@@ -227,7 +227,8 @@ def results_table(results):
         for method, group in [("ours", "body")] + [(m, "body") for m in methods] + [("baseline", "arm"),
                                                                                    ("baseline", "body")]:
             runs = [r for r in results["runs"]
-                    if r["placement"] == placement and r["method"] == method and r["group"] == group]
+                    if r.get("scenario", "paper-basket") == "paper-basket" and r["placement"] == placement
+                    and r["method"] == method and r["group"] == group]
             if not runs:
                 continue
             ok = [r for r in runs if r["success"]]
@@ -249,6 +250,50 @@ def results_table(results):
             cells.append(" / ".join(f"{quantile([r[k] for r in runs], 0.5):.0f}" for k in ("ik_ms", "rrt_ms", "simplify_ms"))
                          if method == "baseline" else f"{quantile([r['ik_ms'] for r in runs], 0.5):.0f} (comfort)")
             rows.append("| " + " | ".join(cells) + " |")
+    return "\n".join(rows) + "\n"
+
+
+def arm7_table(results):
+    """Ours against the baseline on the arm7 scenes, as a Markdown table, with the totals of
+    each pipeline over all scenes at the end."""
+    rows = ["| scene | pipeline | success | median ms | p95 ms | path length | peak jerk | "
+            "min clearance mm | grasp quality | force closure |",
+            "|---|---|---|---|---|---|---|---|---|---|"]
+    arm7 = [r for r in results["runs"] if r.get("scenario", "").startswith("arm7-")]
+    scenes = []
+    for r in arm7:
+        if (r["scenario"], r["placement"]) not in scenes:
+            scenes.append((r["scenario"], r["placement"]))
+    totals = {}
+    for scenario, placement in scenes:
+        for method in ("ours", "baseline"):
+            runs = [r for r in arm7 if r["scenario"] == scenario and r["placement"] == placement and r["method"] == method]
+            if not runs:
+                continue
+            ok = [r for r in runs if r["success"]]
+            t = totals.setdefault(method, {"runs": 0, "ok": 0, "times": [], "fc": 0})
+            t["runs"] += len(runs)
+            t["ok"] += len(ok)
+            t["times"] += [r["time_ms"] for r in runs]
+            t["fc"] += sum(1 for r in ok if r["force_closure"])
+            times = [r["time_ms"] for r in runs]
+
+            def med(key, scale=1.0):
+                return quantile([scale * r[key] for r in ok], 0.5)
+
+            cells = [f"{scenario[5:]} {placement}", "RRTConnect" if method == "baseline" else "ours",
+                     f"{len(ok)}/{len(runs)}", f"{quantile(times, 0.5):.0f}", f"{quantile(times, 0.95):.0f}"]
+            if ok:
+                fc = sum(1 for r in ok if r["force_closure"])
+                cells += [f"{med('path_length'):.2f}", f"{med('peak_jerk'):.0f}", f"{med('min_clearance_m', 1e3):.2f}",
+                          f"{med('quality'):.4f}", f"{fc}/{len(ok)}"]
+            else:
+                cells += ["–"] * 5
+            rows.append("| " + " | ".join(cells) + " |")
+    for method, t in totals.items():
+        rows.append(f"| all {len(scenes)} scenes | {'RRTConnect' if method == 'baseline' else 'ours'} | "
+                    f"{t['ok']}/{t['runs']} | {quantile(t['times'], 0.5):.0f} | {quantile(t['times'], 0.95):.0f} | "
+                    f"| | | | {t['fc']}/{t['ok']} |")
     return "\n".join(rows) + "\n"
 
 
@@ -276,6 +321,12 @@ def main():
         f.write(results_table(results))
     print(results_table(results))
     made = [table]
+    if any(r.get("scenario", "").startswith("arm7-") for r in results["runs"]):
+        arm7 = os.path.join(args.out, "results_table_arm7.md")
+        with open(arm7, "w") as f:
+            f.write(arm7_table(results))
+        print(arm7_table(results))
+        made.append(arm7)
     for name, fn, data in [("fig6_costs", fig6_costs, plans), ("fig2_clusters", fig2_clusters, taskmap),
                            ("fig4_rotation", fig4_rotation, results), ("fig5_along", fig5_along, results),
                            ("fig7_top", fig7_top, results)]:
