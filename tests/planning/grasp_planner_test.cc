@@ -300,9 +300,62 @@ TEST(GraspPlannerTest, CandidatesWhoseGoalMakesNoGraspArePlannedLast) {
   EXPECT_EQ(r.motions_planned, 1);
 }
 
-// The roll checks are kept with the map: a second plan on it finds them and plans the same.
-TEST(GraspPlannerTest, RollChecksAreKeptWithTheMap) {
+// The map without its stored roll checks (as a map from before they were stored).
+std::shared_ptr<const TaskMap> WithoutRollChecks(const TaskMap& map) {
+  TaskMapHeader header = map.header();
+  header.parameters.roll_check = TaskMapRollCheck{};
+  std::vector<TaskMapSample> samples = map.samples();
+  for (TaskMapSample& s : samples) s.holds_at_roll = -1;
+  return std::make_shared<const TaskMap>(TaskMap::Create(header, samples, map.clusters()));
+}
+
+// The builder stores the roll checks with the map; the planner takes them instead of checking
+// again. Its own check agrees but for grasps at a step boundary: the builder closes the hand on
+// the object's URDF shapes, the planner on the scenario's, whose poses differ by rounding
+// (5.6e-17 here), and a palm placed on an exact step of the sampler's 2 mm retraction may then
+// end a step apart (measured: 10 of the 1000 samples' checks at +0.35 rad differ, 1 of the 48
+// force-closure grasps' roll checks).
+TEST(GraspPlannerTest, RollChecksStoredWithTheMapAreThePlannersCheck) {
   auto map = std::make_shared<const TaskMap>(BasketMap());
+  const TaskMapRollCheck& stored = map->parameters().roll_check;
+  EXPECT_EQ(stored.roll_rad, TaskMapPlanOptions{}.roll_robustness_rad);
+  int checked = 0, holding = 0;
+  for (const TaskMapSample& s : map->samples()) {
+    checked += s.holds_at_roll >= 0;
+    holding += s.holds_at_roll == 1;
+    if (s.holds_at_roll >= 0) {
+      EXPECT_LT(s.quality, 0.0) << "only force-closure grasps are checked";
+    }
+  }
+  std::cout << checked << " grasps checked at build, " << holding << " hold at ±" << stored.roll_rad << " rad\n";
+  EXPECT_GT(holding, 0);
+  PlannerOptions options;
+  options.max_iterations = 1;  // the candidates are chosen before the optimization
+  TaskMapPlanOptions map_options;
+  map_options.check_cache = std::make_shared<GraspCheckCache>();
+  const GraspPlanResult from_map = PlanGrasp(MakeTaskMapProblem(Basket("far")), map, map_options, options);
+  EXPECT_TRUE(from_map.roll_checks_from_map);
+  EXPECT_EQ(from_map.roll_check_ms, 0.0);
+  EXPECT_EQ(map_options.check_cache->Find(map, map_options.roll_robustness_rad), nullptr) << "nothing to keep";
+  // The planner's own check of the same map without them.
+  const auto bare = WithoutRollChecks(*map);
+  const GraspPlanResult checked_now = PlanGrasp(MakeTaskMapProblem(Basket("far")), bare, map_options, options);
+  EXPECT_FALSE(checked_now.roll_checks_from_map);
+  EXPECT_GT(checked_now.roll_check_ms, 0.0);
+  const auto flags = map_options.check_cache->Find(bare, map_options.roll_robustness_rad);
+  ASSERT_NE(flags, nullptr);
+  int differ = 0;
+  for (int i = 0; i < map->num_samples(); ++i) {
+    differ += ((*flags)[static_cast<size_t>(i)] != 0) != (map->samples()[static_cast<size_t>(i)].holds_at_roll == 1);
+  }
+  EXPECT_LE(differ, std::max(1, checked / 20)) << differ << " of " << checked << " checks differ";
+  EXPECT_EQ(from_map.comfort_cluster, checked_now.comfort_cluster);
+}
+
+// Without stored roll checks they are kept in the cache: a second plan on the map finds them
+// and plans the same.
+TEST(GraspPlannerTest, RollChecksAreKeptWithTheMap) {
+  auto map = WithoutRollChecks(BasketMap());
   TaskMapPlanOptions map_options;
   map_options.check_cache = std::make_shared<GraspCheckCache>();
   PlannerOptions options;

@@ -71,6 +71,10 @@ TaskMap MakeMap(const std::string& signature, int n, unsigned seed) {
   header.parameters.clustering.min_cluster_size = 3;
   header.parameters.clustering.weights = (Eigen::VectorXd(6) << 1, 1, 1, 0.1, 0.1, 0.1).finished();
   header.parameters.counters = {{"collision_at_placement", 41}, {"no_contact", 17}};
+  header.parameters.roll_check.roll_rad = 0.35;
+  header.parameters.roll_check.point_H = Eigen::Vector3d(0.0, 0.001, 0.035);
+  header.parameters.roll_check.axis_H = Eigen::Vector3d(0.0, 1.0, 0.0);
+  header.parameters.roll_check.torsional_friction_m = 0.005;
   std::vector<TaskMapSample> samples(n);
   std::vector<TaskMapCluster> clusters(2);
   for (int i = 0; i < n; ++i) {
@@ -79,6 +83,7 @@ TaskMap MakeMap(const std::string& signature, int n, unsigned seed) {
     s.q_OH = Eigen::Quaterniond(u(rng), u(rng), u(rng), u(rng)).normalized();
     s.quality = i == 0 ? -0.0 : u(rng) * 0.3;  // a negative zero must survive too
     s.cluster = i % 5 == 4 ? -1 : i % 2;
+    s.holds_at_roll = i % 3 - 1;  // unchecked, no, yes
     const int num_contacts = i % 5;
     for (int k = 0; k < num_contacts; ++k) {
       GraspContact c;
@@ -149,6 +154,13 @@ TEST(TaskMapTest, CreateValidates) {
   EXPECT_THROW(
       rebuild([](auto*, std::vector<TaskMapSample>* s, auto*) { (*s)[3].contacts[0].n_O *= 2.0; }),
       InputError);
+  EXPECT_THROW(rebuild([](auto*, std::vector<TaskMapSample>* s, auto*) { (*s)[2].holds_at_roll = 2; }),
+               InputError);
+  EXPECT_THROW(rebuild([](TaskMapHeader* h, auto*, auto*) { h->parameters.roll_check.roll_rad = 0.0; }),
+               InputError)
+      << "roll-checked samples need the check that made them";
+  EXPECT_THROW(rebuild([](TaskMapHeader* h, auto*, auto*) { h->parameters.roll_check.axis_H.setZero(); }),
+               InputError);
   // Cluster sizes must match the labels.
   EXPECT_THROW(rebuild([](auto*, std::vector<TaskMapSample>* s, auto*) { (*s)[0].cluster = -1; }),
                InputError);
@@ -381,7 +393,8 @@ TEST_F(TaskMapStoreTest, OtherVersionIsDetected) {
   WriteBytes(path, bytes);
   const TaskMapLoadResult r = store.Load("versioned");
   EXPECT_EQ(r.status.code, TaskMapStoreCode::kUnsupportedVersion) << r.status.message;
-  EXPECT_NE(r.status.message.find("version 2"), std::string::npos) << r.status.message;
+  EXPECT_NE(r.status.message.find("reads version " + std::to_string(kTaskMapFormatVersion)), std::string::npos)
+      << r.status.message;
   EXPECT_NE(r.status.message.find(path.string()), std::string::npos);
   EXPECT_FALSE(store.Find("versioned").has_value());
 }

@@ -318,9 +318,23 @@ GraspPlanResult PlanGrasp(const PlanningProblem& problem, std::shared_ptr<const 
     }
     // The roll check of each cluster's best force-closure members (up to twice the candidates
     // wanted), on every core: the same flags whatever the order.
-    std::shared_ptr<const std::vector<char>> cached =
-        check_roll && map_options.check_cache ? map_options.check_cache->Find(map, map_options.roll_robustness_rad)
-                                              : nullptr;
+    // The map's own roll checks where the builder made them as this check would (the same
+    // members, angle, axis, point and pads), else the cache's.
+    std::shared_ptr<const std::vector<char>> cached;
+    const TaskMapRollCheck& stored = map->parameters().roll_check;
+    if (check_roll && stored.roll_rad == map_options.roll_robustness_rad &&
+        stored.torsional_friction_m == map_options.grasp_check.quality.torsional_friction_m &&
+        (stored.point_H - hand.point_H).norm() < 1e-9 && (stored.axis_H - hand.axis_H).norm() < 1e-9) {
+      auto flags = std::make_shared<std::vector<char>>(static_cast<size_t>(map->num_samples()), 0);
+      for (int i = 0; i < map->num_samples(); ++i) {
+        (*flags)[static_cast<size_t>(i)] = map->samples()[static_cast<size_t>(i)].holds_at_roll == 1;
+      }
+      cached = std::move(flags);
+      out.roll_checks_from_map = true;
+    }
+    if (check_roll && !cached && map_options.check_cache) {
+      cached = map_options.check_cache->Find(map, map_options.roll_robustness_rad);
+    }
     std::vector<char> robust_flag = cached ? *cached : std::vector<char>(static_cast<size_t>(map->num_samples()), 0);
     if (check_roll && !cached) {
       const auto roll_start = std::chrono::steady_clock::now();

@@ -176,7 +176,7 @@ class Reader {
 };
 
 constexpr size_t kContactBytes = 7 * 8;
-constexpr size_t kSampleMinBytes = 8 * 8 + 4 + 4;
+constexpr size_t kSampleMinBytes = 8 * 8 + 4 + 4 + 4;
 constexpr size_t kClusterBytes = 4 + 7 * 8 + 4 + 4;
 
 void WritePayload(const TaskMap& map, Writer* w) {
@@ -207,12 +207,17 @@ void WritePayload(const TaskMap& map, Writer* w) {
     w->Str(name);
     w->I64(value);
   }
+  w->F64(p.roll_check.roll_rad);
+  w->Vec3(p.roll_check.point_H);
+  w->Vec3(p.roll_check.axis_H);
+  w->F64(p.roll_check.torsional_friction_m);
   w->U64(map.samples().size());
   for (const TaskMapSample& s : map.samples()) {
     w->Vec3(s.p_OH);
     w->Quat(s.q_OH);
     w->F64(s.quality);
     w->I32(s.cluster);
+    w->I32(s.holds_at_roll);
     w->U32(static_cast<std::uint32_t>(s.contacts.size()));
     for (const GraspContact& k : s.contacts) {
       w->Vec3(k.p_OC);
@@ -269,6 +274,10 @@ TaskMap ReadPayload(Reader* r) {
     const std::int64_t value = r->I64();
     p.counters.emplace_back(std::move(name), value);
   }
+  p.roll_check.roll_rad = r->F64();
+  p.roll_check.point_H = r->Vec3();
+  p.roll_check.axis_H = r->Vec3();
+  p.roll_check.torsional_friction_m = r->F64();
   const size_t num_samples = r->Count(r->U64(), kSampleMinBytes, "sample");
   std::vector<TaskMapSample> samples(num_samples);
   for (TaskMapSample& s : samples) {
@@ -276,6 +285,7 @@ TaskMap ReadPayload(Reader* r) {
     s.q_OH = r->Quat();
     s.quality = r->F64();
     s.cluster = r->I32();
+    s.holds_at_roll = r->I32();
     const size_t num_contacts = r->Count(r->U32(), kContactBytes, "contact");
     s.contacts.resize(num_contacts);
     for (GraspContact& k : s.contacts) {
@@ -428,7 +438,12 @@ Eigen::Matrix<double, 5, 1> TaskMapSample::TaskFeature(const Eigen::Vector3d& ax
 
 bool TaskMapSample::operator==(const TaskMapSample& other) const {
   return p_OH == other.p_OH && q_OH.coeffs() == other.q_OH.coeffs() && quality == other.quality &&
-         cluster == other.cluster && contacts == other.contacts;
+         cluster == other.cluster && contacts == other.contacts && holds_at_roll == other.holds_at_roll;
+}
+
+bool TaskMapRollCheck::operator==(const TaskMapRollCheck& other) const {
+  return roll_rad == other.roll_rad && point_H == other.point_H && axis_H == other.axis_H &&
+         torsional_friction_m == other.torsional_friction_m;
 }
 
 Eigen::Isometry3d TaskMapCluster::X_OH() const {
@@ -447,7 +462,8 @@ bool TaskMapCluster::operator==(const TaskMapCluster& other) const {
 bool TaskMapParameters::operator==(const TaskMapParameters& other) const {
   return seed == other.seed && num_requested == other.num_requested &&
          num_attempts == other.num_attempts && SameOptions(quality, other.quality) &&
-         SameOptions(clustering, other.clustering) && counters == other.counters;
+         SameOptions(clustering, other.clustering) && counters == other.counters &&
+         roll_check == other.roll_check;
 }
 
 // -------------------------------------------------------------------------------------------
@@ -478,6 +494,12 @@ TaskMap TaskMap::Create(TaskMapHeader header, std::vector<TaskMapSample> samples
                     "TaskMap: counter '", name, "' = ", value,
                     " needs a name of 1–1024 bytes and a value ≥ 0");
   }
+  const TaskMapRollCheck& roll = p.roll_check;
+  FG_THROW_UNLESS(roll.roll_rad >= 0.0 && roll.roll_rad <= M_PI && roll.point_H.allFinite() &&
+                      roll.axis_H.allFinite() && roll.axis_H.norm() > 0.0 &&
+                      roll.torsional_friction_m >= 0.0 && std::isfinite(roll.torsional_friction_m),
+                  "TaskMap: the roll check needs an angle in [0, π], a finite point, a non-zero axis and a "
+                  "torsional friction ≥ 0");
 
   const int num_clusters = static_cast<int>(clusters.size());
   std::vector<int> members(clusters.size(), 0);
@@ -490,6 +512,10 @@ TaskMap TaskMap::Create(TaskMapHeader header, std::vector<TaskMapSample> samples
     FG_THROW_UNLESS(s.cluster >= -1 && s.cluster < num_clusters, "TaskMap: sample ", i,
                     " has cluster ", s.cluster, ", expected −1 … ", num_clusters - 1);
     if (s.cluster >= 0) ++members[s.cluster];
+    FG_THROW_UNLESS(s.holds_at_roll >= -1 && s.holds_at_roll <= 1, "TaskMap: sample ", i,
+                    " has holds_at_roll ", s.holds_at_roll, ", expected −1, 0 or 1");
+    FG_THROW_UNLESS(s.holds_at_roll == -1 || roll.roll_rad > 0.0, "TaskMap: sample ", i,
+                    " was roll-checked, but the map names no roll check");
     for (size_t j = 0; j < s.contacts.size(); ++j) {
       const GraspContact& c = s.contacts[j];
       FG_THROW_UNLESS(c.p_OC.allFinite() && c.n_O.allFinite() && std::isfinite(c.penetration_m),

@@ -1,9 +1,14 @@
 #include "fg/planning/task_map_builder.h"
 
+#include <algorithm>
+#include <atomic>
 #include <chrono>
 #include <cstdlib>
+#include <memory>
+#include <thread>
 
 #include "fg/models/error.h"
+#include "fg/models/kinematics.h"
 #include "fg/models/urdf_loader.h"
 
 namespace fg::planning {
@@ -57,8 +62,93 @@ bool TaskMapFits(const TaskMap& map, const TaskMapBuildOptions& options, std::st
   if (Counter(map, "cluster_feature") != static_cast<std::int64_t>(options.cluster_feature)) {
     return fail("clustered on another feature");
   }
+  if (p.roll_check.roll_rad != options.roll_check_rad) return fail("with other roll checks");
   return true;
 }
+
+namespace {
+
+// An object URDF's rigid parts for the GraspEvaluator: every body's collision shapes in the
+// frame of its root link (the object frame O of the map), at the neutral configuration.
+std::vector<GraspEvaluator::Part> UrdfParts(const std::string& urdf) {
+  models::ModelBuilder builder;
+  models::AddUrdf(urdf, models::UrdfOptions{}, &builder);
+  const models::KinematicModel m = std::move(builder).Build();
+  FG_THROW_UNLESS(m.num_bodies() > 1, "the object URDF ", urdf, " has no link");
+  models::KinematicState state(m);
+  state.Update(m.NeutralConfiguration());
+  const Eigen::Isometry3d X_OW = state.X_WB(1).inverse();
+  std::vector<GraspEvaluator::Part> parts;
+  for (int b = 1; b < m.num_bodies(); ++b) {
+    GraspEvaluator::Part part{m.body(b).name, {}};
+    for (models::Shape s : m.body(b).collision) {
+      s.X_BS = X_OW * state.X_WB(b) * s.X_BS;
+      part.shapes.push_back(std::move(s));
+    }
+    parts.push_back(std::move(part));
+  }
+  return parts;
+}
+
+// The map with its roll checks (TaskMapBuildOptions::roll_check_rad), on every core.
+TaskMap WithRollChecks(const TaskMap& map, const HandSpec& hand, const std::vector<GraspEvaluator::Part>& parts,
+                       const TaskMapBuildOptions& o) {
+  if (!(o.roll_check_rad > 0.0) || o.roll_checks_per_cluster <= 0) return map;
+  GraspSamplerOptions check;
+  check.quality.torsional_friction_m = o.roll_check_torsional_friction_m;
+  std::unique_ptr<GraspEvaluator> evaluator;
+  try {
+    evaluator = std::make_unique<GraspEvaluator>(hand, parts, check);
+  } catch (const InputError&) {
+    return map;  // e.g. an object of meshes only, without a volume: not checked
+  }
+  // Each cluster's best force-closure members, as the grasp planner takes its candidates.
+  std::vector<std::vector<int>> members(static_cast<size_t>(map.num_clusters()));
+  for (int i = 0; i < map.num_samples(); ++i) {
+    const TaskMapSample& s = map.samples()[static_cast<size_t>(i)];
+    if (s.cluster >= 0 && s.quality < 0.0) members[static_cast<size_t>(s.cluster)].push_back(i);
+  }
+  std::vector<int> todo;
+  for (auto& m : members) {
+    std::stable_sort(m.begin(), m.end(), [&](int a, int b) {
+      return map.samples()[static_cast<size_t>(a)].quality < map.samples()[static_cast<size_t>(b)].quality;
+    });
+    for (size_t k = 0; k < m.size() && static_cast<int>(k) < o.roll_checks_per_cluster; ++k) todo.push_back(m[k]);
+  }
+  std::vector<TaskMapSample> samples = map.samples();
+  const Eigen::Vector3d axis_H = o.grasp_axis_H.normalized();
+  std::atomic<size_t> next{0};
+  auto work = [&] {
+    for (size_t k = next.fetch_add(1); k < todo.size(); k = next.fetch_add(1)) {
+      TaskMapSample& s = samples[static_cast<size_t>(todo[k])];
+      bool holds = true;
+      for (const double roll : {o.roll_check_rad, -o.roll_check_rad}) {
+        const Eigen::Isometry3d X_OP = s.X_OH() * Eigen::Translation3d(o.grasp_point_H) *
+                                       Eigen::AngleAxisd(roll, axis_H) * Eigen::Translation3d(-o.grasp_point_H);
+        GraspSample grasp;
+        if (!evaluator->Evaluate(X_OP, &grasp).empty() || !grasp.quality.force_closure()) {
+          holds = false;
+          break;
+        }
+      }
+      s.holds_at_roll = holds ? 1 : 0;
+    }
+  };
+  const int threads = std::max(1, o.sampler.threads > 0 ? o.sampler.threads
+                                                        : static_cast<int>(std::thread::hardware_concurrency()));
+  std::vector<std::thread> pool;
+  for (int t = 1; t < threads; ++t) pool.emplace_back(work);
+  work();
+  for (std::thread& t : pool) t.join();
+  TaskMapHeader header = map.header();
+  header.parameters.roll_check.roll_rad = o.roll_check_rad;
+  header.parameters.roll_check.point_H = o.grasp_point_H;
+  header.parameters.roll_check.axis_H = axis_H;
+  header.parameters.roll_check.torsional_friction_m = o.roll_check_torsional_friction_m;
+  return TaskMap::Create(std::move(header), std::move(samples), map.clusters());
+}
+
+}  // namespace
 
 ClusteringOptions DefaultTaskMapClustering() {
   ClusteringOptions o;
@@ -124,7 +214,7 @@ TaskMap BuildTaskMap(const HandSpec& hand, const ObjectTaskMapSpec& object,
   const GraspSamplingResult sampling = SampleGrasps(hand, object.urdf, o.sampler, progress, cancel);
   FG_THROW_UNLESS(!sampling.cancelled, "building the task map of \"", object.signature,
                   "\" was cancelled");
-  return MakeTaskMap(hand, object.signature, sampling, o);
+  return WithRollChecks(MakeTaskMap(hand, object.signature, sampling, o), hand, UrdfParts(object.urdf), o);
 }
 
 TaskMap BuildTaskMap(const HandSpec& hand, const std::vector<models::Shape>& object_shapes,
@@ -134,7 +224,8 @@ TaskMap BuildTaskMap(const HandSpec& hand, const std::vector<models::Shape>& obj
   const GraspSamplingResult sampling =
       SampleGrasps(hand, object_shapes, signature, options.sampler, progress, cancel);
   FG_THROW_UNLESS(!sampling.cancelled, "building the task map of \"", signature, "\" was cancelled");
-  return MakeTaskMap(hand, signature, sampling, options);
+  return WithRollChecks(MakeTaskMap(hand, signature, sampling, options), hand,
+                        {GraspEvaluator::Part{signature, object_shapes}}, options);
 }
 
 std::filesystem::path DefaultTaskMapDirectory() {

@@ -170,7 +170,8 @@ struct GraspPlanResult {
   FinalGrasp final_grasp;  ///< what the chosen motion's final posture grasps
   bool all_clusters_planned = false;
   double comfort_ms = 0.0;  ///< the end-state comfort evaluation (all IK solutions)
-  double roll_check_ms = 0.0;  ///< the candidates' roll checks (0: found in check_cache)
+  double roll_check_ms = 0.0;  ///< the candidates' roll checks (0: kept with the map or in check_cache)
+  bool roll_checks_from_map = false;  ///< the map's own (TaskMapParameters::roll_check) were used
   /// Candidates whose goal posture was checked for a grasp before their motion was planned.
   int goal_checks = 0;
   int motions_planned = 0;  ///< optimizations run (fallbacks and plan_all_clusters included)

@@ -32,8 +32,9 @@
 namespace fg::planning {
 
 /// The binary format this build writes and reads.
-/// Version 2 stores the clustering's cut rule (ClusteringOptions::cut_at_largest_gap).
-inline constexpr std::uint32_t kTaskMapFormatVersion = 2;
+/// Version 2 stores the clustering's cut rule (ClusteringOptions::cut_at_largest_gap);
+/// version 3 the roll checks (TaskMapRollCheck, TaskMapSample::holds_at_roll).
+inline constexpr std::uint32_t kTaskMapFormatVersion = 3;
 
 /// One sampled pregrasp: the hand pose H in the object frame O, its quality and contacts.
 struct TaskMapSample {
@@ -43,6 +44,10 @@ struct TaskMapSample {
   double quality = 0.0;
   int cluster = -1;  ///< index into TaskMap::clusters(), −1 = outlier or not clustered
   std::vector<GraspContact> contacts;  ///< in O
+  /// The map's roll check (TaskMapParameters::roll_check) of this grasp: 1 if the hand,
+  /// closed again turned by ± the check's angle about the grasp axis, still makes force
+  /// closure; 0 if not; −1 if not checked.
+  int holds_at_roll = -1;
 
   /// X_OH: the hand in the object frame.
   Eigen::Isometry3d X_OH() const;
@@ -73,6 +78,18 @@ struct TaskMapCluster {
   bool operator!=(const TaskMapCluster& other) const { return !(*this == other); }
 };
 
+/// How a map's grasps were checked for the free roll of the 5-D hand task (the planner's
+/// TaskMapPlanOptions::roll_robustness_rad): each closed again from the palm pose turned by
+/// ±roll_rad about axis_H through point_H (palm frame), with soft pads of torsional_friction_m.
+struct TaskMapRollCheck {
+  double roll_rad = 0.0;  ///< 0: no grasp was checked
+  Eigen::Vector3d point_H = Eigen::Vector3d::Zero();
+  Eigen::Vector3d axis_H = Eigen::Vector3d::UnitY();
+  double torsional_friction_m = 0.0;
+  bool operator==(const TaskMapRollCheck& other) const;
+  bool operator!=(const TaskMapRollCheck& other) const { return !(*this == other); }
+};
+
 /// How a map was made: enough to rebuild it and to judge whether a cached one still fits.
 struct TaskMapParameters {
   std::uint64_t seed = 0;          ///< sampler seed
@@ -82,6 +99,7 @@ struct TaskMapParameters {
   ClusteringOptions clustering;    ///< how `clusters` were formed
   /// Named counters, e.g. rejections by reason ("collision_at_placement", "no_contact", …).
   std::vector<std::pair<std::string, std::int64_t>> counters;
+  TaskMapRollCheck roll_check;  ///< how TaskMapSample::holds_at_roll was found
 
   bool operator==(const TaskMapParameters& other) const;
   bool operator!=(const TaskMapParameters& other) const { return !(*this == other); }

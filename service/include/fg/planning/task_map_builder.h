@@ -48,6 +48,14 @@ struct TaskMapBuildOptions {
   /// The grasp axis in the palm frame: the line a held bar lies along (+y, the axis the
   /// fingers curl around).
   Eigen::Vector3d grasp_axis_H = Eigen::Vector3d::UnitY();
+  /// The roll checks kept with the map (TaskMapRollCheck, read by the grasp planner instead of
+  /// checking them at its first request): each cluster's best roll_checks_per_cluster
+  /// force-closure grasps, closed again by the sampler's model turned by ±roll_check_rad about
+  /// grasp_axis_H through grasp_point_H, with soft pads (torsion over
+  /// roll_check_torsional_friction_m). The defaults are the grasp planner's. 0 rad: none.
+  double roll_check_rad = 0.35;
+  int roll_checks_per_cluster = 24;
+  double roll_check_torsional_friction_m = 0.005;
 };
 
 /// A known object's map recipe: its URDF, the bodies the hand starts in, and its signature
