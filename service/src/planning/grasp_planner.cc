@@ -233,21 +233,9 @@ GraspPlanResult PlanGrasp(const PlanningProblem& problem, std::shared_ptr<const 
     if (map_options.verify_grasp) {
       models::KinematicState at_start(scenario.model);
       at_start.Update(problem.q_start);
-      const Eigen::Isometry3d X_OW = at_start.X_WB(scenario.object).inverse();
-      std::vector<GraspEvaluator::Part> parts;
+      const std::vector<GraspEvaluator::Part> parts = GraspEvaluator::ObjectParts(at_start, scenario.object);
       bool any = false;
-      for (int b = scenario.object; b < scenario.model.num_bodies(); ++b) {
-        int a = b;
-        while (a > 0 && a != scenario.object) a = scenario.model.body(a).parent;
-        if (a != scenario.object) continue;
-        GraspEvaluator::Part part{scenario.model.body(b).name, {}};
-        for (models::Shape s : scenario.model.body(b).collision) {
-          s.X_BS = X_OW * at_start.X_WB(b) * s.X_BS;
-          part.shapes.push_back(std::move(s));
-        }
-        any |= !part.shapes.empty();
-        parts.push_back(std::move(part));
-      }
+      for (const GraspEvaluator::Part& part : parts) any |= !part.shapes.empty();
       if (any) {
         try {
           const HandSpec hand = map_options.hand ? *map_options.hand : ScenarioHandSpec(scenario);

@@ -446,6 +446,26 @@ GraspEvaluator::GraspEvaluator(const HandSpec& hand, const std::vector<Part>& pa
 
 GraspEvaluator::~GraspEvaluator() = default;
 
+std::vector<GraspEvaluator::Part> GraspEvaluator::ObjectParts(const models::KinematicState& state, int object) {
+  const models::KinematicModel& m = state.model();
+  FG_THROW_UNLESS(object > 0 && object < m.num_bodies(), "object body ", object, " is outside [1, ",
+                  m.num_bodies(), ")");
+  const Eigen::Isometry3d X_OW = state.X_WB(object).inverse();
+  std::vector<Part> parts;
+  for (int b = object; b < m.num_bodies(); ++b) {
+    int a = b;
+    while (a > 0 && a != object) a = m.body(a).parent;
+    if (a != object) continue;
+    Part part{m.body(b).name, {}};
+    for (models::Shape s : m.body(b).collision) {
+      s.X_BS = X_OW * state.X_WB(b) * s.X_BS;
+      part.shapes.push_back(std::move(s));
+    }
+    parts.push_back(std::move(part));
+  }
+  return parts;
+}
+
 std::string GraspEvaluator::Evaluate(const Eigen::Isometry3d& X_OP, GraspSample* out) const {
   FG_DEMAND(out != nullptr);
   FG_THROW_UNLESS(X_OP.matrix().allFinite(), "the palm pose to grasp from is not finite");

@@ -68,8 +68,8 @@ bool TaskMapFits(const TaskMap& map, const TaskMapBuildOptions& options, std::st
 
 namespace {
 
-// An object URDF's rigid parts for the GraspEvaluator: every body's collision shapes in the
-// frame of its root link (the object frame O of the map), at the neutral configuration.
+// An object URDF's rigid parts for the GraspEvaluator, in the frame of its root link (the
+// object frame O of the map), at the neutral configuration.
 std::vector<GraspEvaluator::Part> UrdfParts(const std::string& urdf) {
   models::ModelBuilder builder;
   models::AddUrdf(urdf, models::UrdfOptions{}, &builder);
@@ -77,17 +77,7 @@ std::vector<GraspEvaluator::Part> UrdfParts(const std::string& urdf) {
   FG_THROW_UNLESS(m.num_bodies() > 1, "the object URDF ", urdf, " has no link");
   models::KinematicState state(m);
   state.Update(m.NeutralConfiguration());
-  const Eigen::Isometry3d X_OW = state.X_WB(1).inverse();
-  std::vector<GraspEvaluator::Part> parts;
-  for (int b = 1; b < m.num_bodies(); ++b) {
-    GraspEvaluator::Part part{m.body(b).name, {}};
-    for (models::Shape s : m.body(b).collision) {
-      s.X_BS = X_OW * state.X_WB(b) * s.X_BS;
-      part.shapes.push_back(std::move(s));
-    }
-    parts.push_back(std::move(part));
-  }
-  return parts;
+  return GraspEvaluator::ObjectParts(state, 1);
 }
 
 // The map with its roll checks (TaskMapBuildOptions::roll_check_rad), on every core.

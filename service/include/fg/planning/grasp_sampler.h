@@ -16,6 +16,7 @@
 #include <vector>
 
 #include "fg/models/kinematic_model.h"
+#include "fg/models/kinematics.h"
 #include "fg/models/scenario.h"
 #include "fg/planning/grasp_quality.h"
 
@@ -90,6 +91,9 @@ class GraspEvaluator {
     std::string name;
     std::vector<models::Shape> shapes;
   };
+  /// The parts of the object rooted at body `object` of a model: that body and every body
+  /// below it, each with its shapes in the object's frame, at the configuration of `state`.
+  static std::vector<Part> ObjectParts(const models::KinematicState& state, int object);
   /// @throws InputError for invalid options or no shape.
   GraspEvaluator(const HandSpec& hand, const std::vector<Part>& parts,
                  const GraspSamplerOptions& options = {});
