@@ -95,6 +95,22 @@ std::string RunCommand(const std::string& command, int* status) {
   return out;
 }
 
+// What `fluentgrasp execute ... --json` printed: stdout, exit status and the parsed object.
+struct ExecuteOutput {
+  std::string out;
+  int status = 0;
+  nlohmann::json json;
+};
+
+// Runs it; fails the test unless it printed one JSON object with an "execution" part.
+void RunExecute(const std::string& command, ExecuteOutput* run) {
+  run->out = RunCommand(command, &run->status);
+  ASSERT_FALSE(run->out.empty()) << command;
+  run->json = nlohmann::json::parse(run->out, nullptr, false);
+  ASSERT_FALSE(run->json.is_discarded()) << run->out;
+  ASSERT_TRUE(run->json.contains("execution")) << run->out;
+}
+
 class RobotSimTest : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {
@@ -158,12 +174,11 @@ TEST_F(RobotSimTest, BasketGraspExecutedSuccessfully) {
                               std::string(" execute --placement ") + placement +
                               std::string(" --use-cloud --json --wait 30 --domain ") +
                               std::to_string(domain);
-  int status = 0;
-  const std::string out = RunCommand(command, &status);
-  ASSERT_FALSE(out.empty()) << command;
-  const nlohmann::json j = nlohmann::json::parse(out, nullptr, false);
-  ASSERT_FALSE(j.is_discarded()) << out;
-  ASSERT_TRUE(j.contains("execution")) << out;
+  ExecuteOutput run;
+  ASSERT_NO_FATAL_FAILURE(RunExecute(command, &run));
+  const std::string& out = run.out;
+  const nlohmann::json& j = run.json;
+  const int status = run.status;
   EXPECT_EQ(j["plan"]["status"], "success") << out;
   EXPECT_GE(j["plan"]["cluster"].get<int>(), 0) << out;
   // The service perceived the camera cloud: the table top and the basket where the model has it.
@@ -306,12 +321,11 @@ TEST_F(RobotSimTest, Arm7MugGraspExecutedSuccessfully) {
                               // The budget includes building the map (10 s on one core).
                               std::string(" --use-cloud --json --wait 30 --time-budget 60 --domain ") +
                               std::to_string(domain);
-  int status = 0;
-  const std::string out = RunCommand(command, &status);
-  ASSERT_FALSE(out.empty()) << command;
-  const nlohmann::json j = nlohmann::json::parse(out, nullptr, false);
-  ASSERT_FALSE(j.is_discarded()) << out;
-  ASSERT_TRUE(j.contains("execution")) << out;
+  ExecuteOutput run;
+  ASSERT_NO_FATAL_FAILURE(RunExecute(command, &run));
+  const std::string& out = run.out;
+  const nlohmann::json& j = run.json;
+  const int status = run.status;
   EXPECT_EQ(j["plan"]["status"], "success") << out;
   EXPECT_GT(j["cloud"]["finite_points"].get<int>(), 10000) << "the camera does not see the table and the mug";
   // The service perceived the mug where the scene model has it, on the table top.
