@@ -27,6 +27,7 @@ void BM_PlanPaperBasket(benchmark::State& bench) {
   options.optimizer = static_cast<planning::OptimizerType>(bench.range(0));
   options.gradient = static_cast<planning::GradientMode>(bench.range(1));
   options.coarse_factor = static_cast<int>(bench.range(2));
+  if (bench.range(3) >= 0) options.polish_gradient = static_cast<planning::GradientMode>(bench.range(3));
   planning::PlanResult result;
   for (auto _ : bench) {
     result = planning::Plan(problem, options);
@@ -40,21 +41,30 @@ void BM_PlanPaperBasket(benchmark::State& bench) {
   bench.counters["coarse_iterations"] = result.coarse_iterations;
   bench.counters["coarse_forward_ms"] = result.coarse_forward_ms;
   bench.counters["coarse_backward_ms"] = result.coarse_backward_ms;
+  // The passes each stage ran (line-search trials included): the work, independent of the
+  // machine's speed.
+  bench.counters["forward_passes"] = result.forward_passes;
+  bench.counters["backward_passes"] = result.backward_passes;
+  bench.counters["coarse_forward_passes"] = result.coarse_forward_passes;
+  bench.counters["coarse_backward_passes"] = result.coarse_backward_passes;
   bench.counters["min_clearance_mm"] = result.min_clearance_m * 1e3;
   // Set-up: checks, rollouts built, the initial attractors' cost and gradient (record 0).
   bench.counters["setup_ms"] = result.history.empty() ? 0.0 : result.history.front().time_ms;
   bench.SetLabel(std::string(planning::ToString(options.optimizer)) + "/" +
-                 planning::ToString(options.gradient) + "/coarse " + std::to_string(options.coarse_factor));
+                 planning::ToString(options.gradient) + "/coarse " + std::to_string(options.coarse_factor) +
+                 (options.coarse_factor > 1 ? std::string("/polish ") + planning::ToString(options.polish_gradient) : ""));
 }
-// Arguments: optimizer (0 RPROP, 1 L-BFGS), gradient (0 exact, 1 first order), coarse factor.
+// Arguments: optimizer (0 RPROP, 1 L-BFGS), gradient (0 exact, 1 first order), coarse factor,
+// the polish's gradient (0 exact, 1 first order, −1 the default).
 BENCHMARK(BM_PlanPaperBasket)
-    ->Args({0, 0, 1})
-    ->Args({0, 0, 2})
-    ->Args({0, 0, 4})
-    ->Args({0, 1, 1})
-    ->Args({1, 0, 1})
-    ->Args({1, 0, 4})
-    ->Args({1, 1, 1})
+    ->Args({0, 0, 1, -1})
+    ->Args({0, 0, 2, -1})
+    ->Args({0, 0, 4, -1})
+    ->Args({0, 1, 1, -1})
+    ->Args({1, 0, 1, -1})
+    ->Args({1, 0, 4, 0})
+    ->Args({1, 0, 4, -1})
+    ->Args({1, 1, 1, -1})
     ->Unit(benchmark::kMillisecond);
 
 // The trivial plan of dds_bench (one attractor, two control steps, one iteration): what
@@ -107,16 +117,31 @@ struct Passes {
     for (size_t i = 0; i < problem.target_rows.size(); ++i) goal[problem.target_rows[i]] = problem.target[i];
     attractors = planning::LinearAttractors(x0, goal, o.attractor.num_attractors);
   }
+  // The attractors the default planner converges to (x*_0 stays the start task state).
+  void AtOptimum() {
+    const planning::PlanResult r = planning::Plan(problem, planning::PlannerOptions{});
+    attractors.rightCols(r.attractors.cols()) = r.attractors;
+  }
 };
 
+// Arguments: gradient bookkeeping, collision term, at the optimum (else the linear
+// initialization, which collides).
 void BM_ForwardPass(benchmark::State& bench) {
   Passes p(bench.range(1) != 0);
+  if (bench.range(2) != 0) p.AtOptimum();
   const bool gradient = bench.range(0) != 0;
   for (auto _ : bench) benchmark::DoNotOptimize(p.rollout->Forward(p.problem.q_start, p.attractors, gradient));
   bench.SetLabel(std::string(gradient ? "with" : "without") + " gradient bookkeeping, " +
-                 (bench.range(1) ? "with" : "without") + " collision term");
+                 (bench.range(1) ? "with" : "without") + " collision term, " +
+                 (bench.range(2) ? "at the optimum" : "at the linear initialization"));
 }
-BENCHMARK(BM_ForwardPass)->Args({0, 1})->Args({1, 1})->Args({1, 0})->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_ForwardPass)
+    ->Args({0, 1, 0})
+    ->Args({1, 1, 0})
+    ->Args({1, 0, 0})
+    ->Args({1, 1, 1})
+    ->Args({1, 0, 1})
+    ->Unit(benchmark::kMillisecond);
 
 void BM_BackwardPass(benchmark::State& bench) {
   Passes p;

@@ -74,6 +74,7 @@ struct Geometry {
   double half_length = 0.0;                      // capsule segment, cylinder height, halved [m]
   Vector3d half_size = Vector3d::Zero();         // box [m]
   Vector3d center_G = Vector3d::Zero();          // bounding sphere centre, in G [m]
+  Vector3d center_B = Vector3d::Zero();          // the same centre in B: X_BG center_G [m]
   double bound_radius = 0.0;                     // bounding sphere radius [m]
   bool empty = false;                            // an octree without occupied cells
   std::shared_ptr<fcl::CollisionGeometryd> fcl;  // shape, BVHModel<OBBRSS> or OcTree
@@ -1855,12 +1856,46 @@ double DistanceLowerBound(const Geometry& A, const Isometry3d& X_WA, const Geome
   return lower;
 }
 
+// The geometries of a pair's second body whose world poses Compute keeps while it loops over
+// the first body's (more are formed again for each).
+constexpr std::size_t kMaxLazyPoses = 16;
+
+// A sphere in a body's frame holding every (non-empty) geometry of the body's.
+struct BodyBound {
+  Vector3d center_B = Vector3d::Zero();
+  double radius = -1.0;  // < 0: the body has no geometry to bound
+};
+
 struct CollisionModel::Impl {
   int num_dofs = 0;
   std::vector<std::string> body_names;
   std::vector<Geometry> geometries;
   std::vector<std::vector<int>> body_geometries;  // per body, indices into geometries
+  std::vector<BodyBound> body_bounds;              // per body
   std::vector<CollisionPair> pairs;
+
+  // After a body's geometries changed: their centres in the body's frame and its bound.
+  void UpdateBodyBound(int body) {
+    BodyBound bound;
+    Vector3d sum = Vector3d::Zero();
+    int count = 0;
+    for (const int g : body_geometries[body]) {
+      Geometry& G = geometries[g];
+      G.center_B = G.X_BG * G.center_G;
+      if (G.empty) continue;
+      sum += G.center_B;
+      ++count;
+    }
+    if (count > 0) {
+      bound.center_B = sum / count;
+      bound.radius = 0.0;
+      for (const int g : body_geometries[body]) {
+        const Geometry& G = geometries[g];
+        if (!G.empty) bound.radius = std::max(bound.radius, (G.center_B - bound.center_B).norm() + G.bound_radius);
+      }
+    }
+    body_bounds[body] = bound;
+  }
 
   void CheckState(const KinematicState& kin) const {
     const KinematicModel& model = kin.model();
@@ -1882,14 +1917,49 @@ struct CollisionModel::Impl {
     PairDistance best;
     best.pair = pair_index;
     best.distance_m = cutoff;
+    const BodyBound& bound_a = body_bounds[pair.body_a];
+    const BodyBound& bound_b = body_bounds[pair.body_b];
+    if (bound_a.radius < 0.0 || bound_b.radius < 0.0) {
+      best.distance_m = kInf;  // an octree without occupied cells
+      best.method = DistanceMethod::kNone;
+      return best;
+    }
+    // The bodies' bounding spheres apart by the cutoff: no geometry pair comes closer.
+    if (cutoff < kInf && (X_WBa * bound_a.center_B - X_WBb * bound_b.center_B).norm() - bound_a.radius -
+                                 bound_b.radius >= cutoff) {
+      best.distance_m = kInf;
+      best.method = DistanceMethod::kNone;
+      return best;
+    }
+    // Geometry poses in the world are formed only for the geometry pairs whose bounding spheres
+    // (centres moved by the body pose alone) may beat the best so far.
+    Isometry3d X_WB_b[kMaxLazyPoses];
+    bool have_b[kMaxLazyPoses] = {};
     for (std::size_t ia = 0; ia < list_a.size(); ++ia) {
       const Geometry& A = geometries[list_a[ia]];
       if (A.empty) continue;
-      const Isometry3d X_WA = X_WBa * A.X_BG;
+      const Vector3d c_A = X_WBa * A.center_B;
+      bool have_a = false;
+      Isometry3d X_WA;
       for (std::size_t ib = 0; ib < list_b.size(); ++ib) {
         const Geometry& B = geometries[list_b[ib]];
         if (B.empty) continue;
-        const Isometry3d X_WB = X_WBb * B.X_BG;
+        if (prune && (c_A - X_WBb * B.center_B).norm() - A.bound_radius - B.bound_radius >= best.distance_m) {
+          continue;
+        }
+        if (!have_a) {
+          X_WA = X_WBa * A.X_BG;
+          have_a = true;
+        }
+        Isometry3d X_WB_local;
+        const bool cache = ib < kMaxLazyPoses;
+        if (cache && !have_b[ib]) {
+          X_WB_b[ib] = X_WBb * B.X_BG;
+          have_b[ib] = true;
+        } else if (!cache) {
+          X_WB_local = X_WBb * B.X_BG;
+        }
+        const Isometry3d& X_WB = cache ? X_WB_b[ib] : X_WB_local;
         if (prune) {
           // Skip what cannot beat the best so far.
           if (DistanceLowerBound(A, X_WA, B, X_WB) >= best.distance_m) continue;
@@ -1929,6 +1999,8 @@ CollisionModel::CollisionModel(const KinematicModel& model, std::vector<Collisio
       impl.geometries.push_back(std::move(g));
     }
   }
+  impl.body_bounds.resize(model.num_bodies());
+  for (int b = 0; b < model.num_bodies(); ++b) impl.UpdateBodyBound(b);
   AddPairs(pairs);
 }
 
@@ -1975,6 +2047,7 @@ int CollisionModel::AddOctree(const OctreeObstacle& obstacle) {
   std::vector<int>& list = impl.body_geometries[obstacle.body];
   list.push_back(static_cast<int>(impl.geometries.size()));
   impl.geometries.push_back(std::move(g));
+  impl.UpdateBodyBound(obstacle.body);
   return static_cast<int>(list.size()) - 1;
 }
 

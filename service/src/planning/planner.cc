@@ -477,7 +477,9 @@ PlanResult Plan(const PlanningProblem& problem, const PlannerOptions& options_in
       initial.leftCols(k_pre + 1) = LinearAttractors(x_start, x_pre, k_pre);
       initial.rightCols(K - k_pre + 1) = LinearAttractors(x_pre, x_pre + scenario.task.Difference(x_goal, x_pre), K - k_pre);
     }
-    Objective fine{&rollout, &problem.q_start, initial, options.gradient, rows};
+    // The polish after a coarse stage starts near the optimum, where the first-order gradient
+    // was measured to converge alike (PlannerOptions::polish_gradient).
+    Objective fine{&rollout, &problem.q_start, initial, coarse ? options.polish_gradient : options.gradient, rows};
     Objective rough{coarse ? coarse.get() : &rollout, &problem.q_start, initial, options.gradient, rows};
     Objective* objective = coarse ? &rough : &fine;
 
@@ -598,6 +600,8 @@ PlanResult Plan(const PlanningProblem& problem, const PlannerOptions& options_in
     if (coarse) {
       result.coarse_forward_ms = rough.forward_ms / std::max(1, rough.forwards);
       result.coarse_backward_ms = rough.backward_ms / std::max(1, rough.backwards);
+      result.coarse_forward_passes = rough.forwards;
+      result.coarse_backward_passes = rough.backwards;
     }
     // Joint limits along the motion.
     int worst = -1;

@@ -44,6 +44,11 @@ struct PlannerOptions {
   int window = 10;  ///< ≥ 1
   /// The window of the fine stage after a coarse one, which starts near the optimum, ≥ 1.
   int polish_window = 10;
+  /// The gradient of that fine stage. First order makes the paper plan 12 % cheaper (a backward
+  /// pass a fifth as long) and ends at the exact gradient's cost within 0.2 % in as many
+  /// iterations, but moved the final roll of the perceived left-placement task-map plan enough
+  /// to lose its force closure; so exact by default (planning_bench BM_PlanPaperBasket/1/0/4/*).
+  GradientMode polish_gradient = GradientMode::kExact;
   double time_budget_s = 10.0;     ///< wall-clock limit; the best so far is returned, > 0
   /// The final weighted target residual that counts as reached [m; 0.1 rad weighs as 1 cm], > 0.
   double target_tolerance = 0.01;
@@ -143,6 +148,8 @@ struct PlanResult {
   int coarse_iterations = 0;
   double coarse_forward_ms = 0.0;
   double coarse_backward_ms = 0.0;
+  int coarse_forward_passes = 0;
+  int coarse_backward_passes = 0;
 };
 
 /// Cancellation: return true to stop (checked once per iteration).
