@@ -105,18 +105,16 @@ int Build(const TaskMapCommand& o) {
   options.clustering.weights.setConstant(3 + num_line, o.axis_weight);
   options.clustering.weights.head<3>().setOnes();
   if (!o.force) {
-    const auto found = store.Find(spec.signature);
+    const auto found = store.Find(spec.signature, hand.name);
     std::string stale;
-    if (found && found->hand_name() != hand.name) {
-      stale = "the stored map of \"" + spec.signature + "\" is of hand \"" + found->hand_name() + "\"; rebuilt";
-    } else if (found && planning::TaskMapFits(*found, options, &stale)) {
+    if (found && planning::TaskMapFits(*found, options, &stale)) {
       const nlohmann::json d = Describe(*found, false);
       if (o.json) {
-        nlohmann::json out = {{"status", "success"}, {"cache_hit", true}, {"path", store.PathFor(spec.signature).string()},
+        nlohmann::json out = {{"status", "success"}, {"cache_hit", true}, {"path", store.PathFor(spec.signature, hand.name).string()},
                               {"build_time_ms", 0.0}, {"map", d}};
         std::cout << out.dump() << "\n";
       } else {
-        std::cout << "in the store already (use --force to rebuild): " << store.PathFor(spec.signature).string() << "\n";
+        std::cout << "in the store already (use --force to rebuild): " << store.PathFor(spec.signature, hand.name).string() << "\n";
         PrintSummary(d);
       }
       return 0;
@@ -187,7 +185,8 @@ int Show(const TaskMapCommand& o) {
   const planning::TaskMapStore store(StoreDirectory(o));
   const std::string signature =
       o.signature.empty() ? planning::ModelObjectTaskMapSpec(o.object).signature : o.signature;
-  const planning::TaskMapLoadResult loaded = store.Load(signature);
+  const planning::HandSpec hand = o.hand == "arm7" ? planning::Arm7Hand() : planning::HumanoidRightHand();
+  const planning::TaskMapLoadResult loaded = store.Load(signature, hand.name);
   if (!loaded.status.ok()) {
     if (o.json) {
       std::cout << nlohmann::json{{"status", planning::ToString(loaded.status.code)},
@@ -216,7 +215,7 @@ void AddTaskMapCommand(CLI::App* app, TaskMapCommand* o) {
   CLI::App* cmd = app->add_subcommand("taskmap", "Build, list or show task maps (sampled, clustered grasps)");
   cmd->add_option("action", o->action, "build | list | show")->required()->check(CLI::IsMember({"build", "list", "show"}));
   cmd->add_option("--object", o->object, "model object: basket, mug, box, cylinder")->capture_default_str();
-  cmd->add_option("--hand", o->hand, "build: the hand that grasps: humanoid (right hand) or arm7")
+  cmd->add_option("--hand", o->hand, "the hand that grasps: humanoid (right hand) or arm7 (maps of one object are kept per hand)")
       ->capture_default_str()
       ->check(CLI::IsMember({"humanoid", "arm7"}));
   cmd->add_option("--signature", o->signature, "show: the map of this object signature");

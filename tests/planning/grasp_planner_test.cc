@@ -158,10 +158,25 @@ TEST(TaskMapBuilderTest, FindOrBuildCachesBySignatureAndRebuildsCorruptFiles) {
   EXPECT_TRUE(lookup.cache_hit);
   EXPECT_EQ(builds, 1);
   EXPECT_EQ(first, second);
-  // Another hand's name: not trusted for this hand, rebuilt.
-  FindOrBuildTaskMap(store, "model:basket", "another_hand", build, &lookup);
+  // Another hand's map of the same object is a map of its own: a miss for that hand, built and
+  // stored beside the first, which stays (the two used to share one file and replace each other).
+  auto build_arm7 = [&] {
+    ++builds;
+    TaskMapBuildOptions options;
+    options.sampler.num_samples = 60;
+    options.clustering.min_cluster_size = 2;
+    return BuildTaskMap(Arm7Hand(), ModelObjectTaskMapSpec("basket"), options);
+  };
+  const TaskMap arm7 = FindOrBuildTaskMap(store, "model:basket", Arm7Hand().name, build_arm7, &lookup);
   EXPECT_FALSE(lookup.cache_hit);
-  EXPECT_NE(lookup.load.message.find("another_hand"), std::string::npos) << lookup.load.message;
+  EXPECT_EQ(lookup.load.code, TaskMapStoreCode::kNotFound) << lookup.load.message;
+  EXPECT_TRUE(lookup.save.ok()) << lookup.save.message;
+  EXPECT_NE(lookup.save.path, store.PathFor("model:basket", HumanoidRightHand().name));
+  EXPECT_EQ(builds, 2);
+  EXPECT_EQ(FindOrBuildTaskMap(store, "model:basket", HumanoidRightHand().name, build, &lookup), first);
+  EXPECT_TRUE(lookup.cache_hit);
+  EXPECT_EQ(FindOrBuildTaskMap(store, "model:basket", Arm7Hand().name, build_arm7, &lookup), arm7);
+  EXPECT_TRUE(lookup.cache_hit);
   EXPECT_EQ(builds, 2);
   // A map built otherwise than asked for (another seed, here) is stale: rebuilt.
   TaskMapBuildOptions other;
@@ -173,7 +188,7 @@ TEST(TaskMapBuilderTest, FindOrBuildCachesBySignatureAndRebuildsCorruptFiles) {
   EXPECT_NE(lookup.load.message.find("seed"), std::string::npos) << lookup.load.message;
   EXPECT_EQ(builds, 3);
   // A flipped byte in the payload: reported, rebuilt, replaced.
-  const std::filesystem::path path = store.PathFor("model:basket");
+  const std::filesystem::path path = store.PathFor("model:basket", HumanoidRightHand().name);
   {
     std::fstream f(path, std::ios::in | std::ios::out | std::ios::binary);
     f.seekp(100);
@@ -183,7 +198,9 @@ TEST(TaskMapBuilderTest, FindOrBuildCachesBySignatureAndRebuildsCorruptFiles) {
   EXPECT_FALSE(lookup.cache_hit);
   EXPECT_EQ(lookup.load.code, TaskMapStoreCode::kChecksumMismatch) << lookup.load.message;
   EXPECT_EQ(builds, 4);
-  EXPECT_TRUE(store.Load("model:basket").status.ok());
+  EXPECT_TRUE(store.Load("model:basket", HumanoidRightHand().name).status.ok());
+  // A build that returns another hand's (or object's) map is a caller's error, not stored.
+  EXPECT_THROW(FindOrBuildTaskMap(store, "model:basket", "another_hand", build, &lookup), InputError);
   std::filesystem::remove_all(dir);
 }
 

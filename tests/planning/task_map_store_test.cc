@@ -50,6 +50,8 @@ void Reseal(std::string* bytes) {
   PutU32(bytes, 28, Crc32(std::string_view(*bytes).substr(0, 28)));
 }
 
+constexpr std::string_view kHand = "asimo_right_hand";
+
 // A random but valid map: n samples with 0–4 contacts each, labelled into two clusters and
 // some outliers.
 TaskMap MakeMap(const std::string& signature, int n, unsigned seed) {
@@ -57,7 +59,7 @@ TaskMap MakeMap(const std::string& signature, int n, unsigned seed) {
   std::uniform_real_distribution<double> u(-1.0, 1.0);
   TaskMapHeader header;
   header.object_signature = signature;
-  header.hand_name = "asimo_right_hand";
+  header.hand_name = std::string(kHand);
   header.parameters.seed = 0xDEADBEEFCAFEull + seed;
   header.parameters.num_requested = n;
   header.parameters.num_attempts = 7 * n + 3;
@@ -265,9 +267,9 @@ TEST_F(TaskMapStoreTest, SaveLoadRoundTrip) {
   const TaskMap map = MakeMap("basket-v1", 200, 3);
   const TaskMapStoreStatus saved = store.Save(map);
   ASSERT_TRUE(saved.ok()) << saved.message;
-  EXPECT_EQ(saved.path, store.PathFor("basket-v1"));
+  EXPECT_EQ(saved.path, store.PathFor("basket-v1", kHand));
   EXPECT_TRUE(fs::is_regular_file(saved.path));
-  const TaskMapLoadResult loaded = store.Load("basket-v1");
+  const TaskMapLoadResult loaded = store.Load("basket-v1", kHand);
   ASSERT_TRUE(loaded.status.ok()) << loaded.status.message;
   EXPECT_TRUE(*loaded.map == map);
   EXPECT_EQ(loaded.map->format_version(), kTaskMapFormatVersion);
@@ -283,47 +285,47 @@ TEST_F(TaskMapStoreTest, SaveLoadRoundTrip) {
 
 TEST_F(TaskMapStoreTest, LookupBySignatureAndCacheMiss) {
   const TaskMapStore store(dir_);
-  EXPECT_EQ(store.Load("basket").status.code, TaskMapStoreCode::kNotFound);  // no directory yet
+  EXPECT_EQ(store.Load("basket", kHand).status.code, TaskMapStoreCode::kNotFound);  // no directory yet
   EXPECT_TRUE(store.List().empty());
   const TaskMap basket = MakeMap("basket", 30, 4);
   const TaskMap mug = MakeMap("mug", 20, 5);
   ASSERT_TRUE(store.Save(basket).ok());
   ASSERT_TRUE(store.Save(mug).ok());
-  const std::optional<TaskMap> b = store.Find("basket");
-  const std::optional<TaskMap> m = store.Find("mug");
+  const std::optional<TaskMap> b = store.Find("basket", kHand);
+  const std::optional<TaskMap> m = store.Find("mug", kHand);
   ASSERT_TRUE(b && m);
   EXPECT_TRUE(*b == basket);
   EXPECT_TRUE(*m == mug);
   EXPECT_FALSE(*b == mug);
-  EXPECT_FALSE(store.Find("teapot").has_value());
-  const TaskMapLoadResult miss = store.Load("teapot");
+  EXPECT_FALSE(store.Find("teapot", kHand).has_value());
+  const TaskMapLoadResult miss = store.Load("teapot", kHand);
   EXPECT_EQ(miss.status.code, TaskMapStoreCode::kNotFound);
   EXPECT_FALSE(miss.map.has_value());
-  EXPECT_NE(miss.status.message.find(store.PathFor("teapot").string()), std::string::npos);
+  EXPECT_NE(miss.status.message.find(store.PathFor("teapot", kHand).string()), std::string::npos);
   EXPECT_EQ(store.List().size(), 2u);
   // Saving again replaces the map of that signature only.
   const TaskMap basket2 = MakeMap("basket", 35, 6);
   ASSERT_TRUE(store.Save(basket2).ok());
-  EXPECT_TRUE(*store.Find("basket") == basket2);
-  EXPECT_TRUE(*store.Find("mug") == mug);
+  EXPECT_TRUE(*store.Find("basket", kHand) == basket2);
+  EXPECT_TRUE(*store.Find("mug", kHand) == mug);
 }
 
 TEST_F(TaskMapStoreTest, EveryCorruptByteIsDetected) {
   const TaskMapStore store(dir_);
   const TaskMap map = MakeMap("small", 6, 7);
   ASSERT_TRUE(store.Save(map).ok());
-  const fs::path path = store.PathFor("small");
+  const fs::path path = store.PathFor("small", kHand);
   const std::string good = ReadBytes(path);
   // Through the file: one flipped payload byte.
   std::string bad = good;
   bad[bad.size() / 2] ^= 0x10;
   WriteBytes(path, bad);
-  const TaskMapLoadResult loaded = store.Load("small");
+  const TaskMapLoadResult loaded = store.Load("small", kHand);
   EXPECT_EQ(loaded.status.code, TaskMapStoreCode::kChecksumMismatch) << loaded.status.message;
   EXPECT_FALSE(loaded.map.has_value());
   EXPECT_NE(loaded.status.message.find(path.string()), std::string::npos) << loaded.status.message;
   EXPECT_NE(loaded.status.message.find("checksum"), std::string::npos) << loaded.status.message;
-  EXPECT_FALSE(store.Find("small").has_value());
+  EXPECT_FALSE(store.Find("small", kHand).has_value());
   // List reports it too.
   const auto entries = store.List();
   ASSERT_EQ(entries.size(), 1u);
@@ -341,13 +343,13 @@ TEST_F(TaskMapStoreTest, EveryCorruptByteIsDetected) {
   }
   // The cure is a rebuild: saving replaces the corrupt file.
   ASSERT_TRUE(store.Save(map).ok());
-  EXPECT_TRUE(*store.Find("small") == map);
+  EXPECT_TRUE(*store.Find("small", kHand) == map);
 }
 
 TEST_F(TaskMapStoreTest, TruncatedFileIsDetected) {
   const TaskMapStore store(dir_);
   ASSERT_TRUE(store.Save(MakeMap("cut", 10, 8)).ok());
-  const fs::path path = store.PathFor("cut");
+  const fs::path path = store.PathFor("cut", kHand);
   const std::string good = ReadBytes(path);
   for (size_t length = 0; length < good.size(); ++length) {
     const TaskMapLoadResult r = DecodeTaskMap(std::string_view(good).substr(0, length), "cut");
@@ -355,48 +357,48 @@ TEST_F(TaskMapStoreTest, TruncatedFileIsDetected) {
         << "length " << length << ": " << r.status.message;
   }
   fs::resize_file(path, good.size() - 9);
-  const TaskMapLoadResult r = store.Load("cut");
+  const TaskMapLoadResult r = store.Load("cut", kHand);
   EXPECT_EQ(r.status.code, TaskMapStoreCode::kTruncated) << r.status.message;
   EXPECT_NE(r.status.message.find(path.string()), std::string::npos) << r.status.message;
   EXPECT_NE(r.status.message.find("truncated"), std::string::npos) << r.status.message;
   // Extra bytes after the payload are not trusted either.
   WriteBytes(path, good + "x");
-  EXPECT_EQ(store.Load("cut").status.code, TaskMapStoreCode::kMalformed);
+  EXPECT_EQ(store.Load("cut", kHand).status.code, TaskMapStoreCode::kMalformed);
 }
 
 TEST_F(TaskMapStoreTest, ForeignFileIsDetected) {
   const TaskMapStore store(dir_);
   fs::create_directories(dir_);
-  const fs::path path = store.PathFor("foreign");
+  const fs::path path = store.PathFor("foreign", kHand);
   WriteBytes(path, "solid basket\n  facet normal 0 0 1\nendsolid\n");
-  TaskMapLoadResult r = store.Load("foreign");
+  TaskMapLoadResult r = store.Load("foreign", kHand);
   EXPECT_EQ(r.status.code, TaskMapStoreCode::kForeign) << r.status.message;
   EXPECT_NE(r.status.message.find(path.string()), std::string::npos);
   EXPECT_NE(r.status.message.find("magic"), std::string::npos) << r.status.message;
   WriteBytes(path, "\x89PNG\r\n\x1a\n0000000000000000000000000000000000000");
-  EXPECT_EQ(store.Load("foreign").status.code, TaskMapStoreCode::kForeign);
+  EXPECT_EQ(store.Load("foreign", kHand).status.code, TaskMapStoreCode::kForeign);
   WriteBytes(path, "abc");
-  EXPECT_EQ(store.Load("foreign").status.code, TaskMapStoreCode::kForeign);
+  EXPECT_EQ(store.Load("foreign", kHand).status.code, TaskMapStoreCode::kForeign);
   // A directory where the file should be is an I/O problem, not a crash.
   fs::remove(path);
   fs::create_directories(path);
-  EXPECT_EQ(store.Load("foreign").status.code, TaskMapStoreCode::kIoError);
+  EXPECT_EQ(store.Load("foreign", kHand).status.code, TaskMapStoreCode::kIoError);
 }
 
 TEST_F(TaskMapStoreTest, OtherVersionIsDetected) {
   const TaskMapStore store(dir_);
   ASSERT_TRUE(store.Save(MakeMap("versioned", 5, 9)).ok());
-  const fs::path path = store.PathFor("versioned");
+  const fs::path path = store.PathFor("versioned", kHand);
   std::string bytes = ReadBytes(path);
   PutU32(&bytes, 8, kTaskMapFormatVersion + 1);
   Reseal(&bytes);  // a well-formed file of a future version
   WriteBytes(path, bytes);
-  const TaskMapLoadResult r = store.Load("versioned");
+  const TaskMapLoadResult r = store.Load("versioned", kHand);
   EXPECT_EQ(r.status.code, TaskMapStoreCode::kUnsupportedVersion) << r.status.message;
   EXPECT_NE(r.status.message.find("reads version " + std::to_string(kTaskMapFormatVersion)), std::string::npos)
       << r.status.message;
   EXPECT_NE(r.status.message.find(path.string()), std::string::npos);
-  EXPECT_FALSE(store.Find("versioned").has_value());
+  EXPECT_FALSE(store.Find("versioned", kHand).has_value());
 }
 
 // Checksums intact but the content breaks an invariant: validation still runs.
@@ -441,7 +443,7 @@ TEST_F(TaskMapStoreTest, ConcurrentSavesLeaveAValidFile) {
   std::atomic<int> reads{0};
   std::thread reader([&] {
     while (!stop) {
-      const TaskMapLoadResult r = store.Load("contested");
+      const TaskMapLoadResult r = store.Load("contested", kHand);
       if (!r.status.ok() || !(*r.map == a || *r.map == b)) ++failures;
       ++reads;
     }
@@ -459,7 +461,7 @@ TEST_F(TaskMapStoreTest, ConcurrentSavesLeaveAValidFile) {
   reader.join();
   EXPECT_EQ(failures.load(), 0);
   EXPECT_GT(reads.load(), 0);
-  const std::optional<TaskMap> last = store.Find("contested");
+  const std::optional<TaskMap> last = store.Find("contested", kHand);
   ASSERT_TRUE(last.has_value());
   EXPECT_TRUE(*last == a || *last == b);
   // One file, no leftover temp files.
@@ -473,7 +475,7 @@ TEST_F(TaskMapStoreTest, HostileSignaturesStayInTheDirectory) {
       "a\\b", std::string("nul\0byte", 8), std::string(600, '/')};
   std::set<fs::path> paths;
   for (const std::string& s : signatures) {
-    const fs::path p = store.PathFor(s);
+    const fs::path p = store.PathFor(s, kHand);
     EXPECT_EQ(p.parent_path(), dir_) << s;
     const std::string name = p.filename().string();
     EXPECT_EQ(name.find('/'), std::string::npos) << name;
@@ -487,7 +489,7 @@ TEST_F(TaskMapStoreTest, HostileSignaturesStayInTheDirectory) {
     ASSERT_TRUE(store.Save(MakeMap(s, 3, 14)).ok()) << s;
   }
   for (const std::string& s : signatures) {
-    const std::optional<TaskMap> m = store.Find(s);
+    const std::optional<TaskMap> m = store.Find(s, kHand);
     ASSERT_TRUE(m.has_value()) << s;
     EXPECT_EQ(m->object_signature(), s);
   }
@@ -503,8 +505,8 @@ TEST_F(TaskMapStoreTest, HostileSignaturesStayInTheDirectory) {
 TEST_F(TaskMapStoreTest, FileOfAnotherSignatureIsNotServed) {
   const TaskMapStore store(dir_);
   ASSERT_TRUE(store.Save(MakeMap("left", 5, 15)).ok());
-  fs::copy_file(store.PathFor("left"), store.PathFor("right"));
-  const TaskMapLoadResult r = store.Load("right");
+  fs::copy_file(store.PathFor("left", kHand), store.PathFor("right", kHand));
+  const TaskMapLoadResult r = store.Load("right", kHand);
   EXPECT_EQ(r.status.code, TaskMapStoreCode::kSignatureMismatch) << r.status.message;
   EXPECT_FALSE(r.map.has_value());
   int mismatched = 0;

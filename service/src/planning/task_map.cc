@@ -28,6 +28,7 @@ constexpr size_t kMaxHandNameBytes = 256;
 constexpr double kUnitTolerance = 1e-6;
 constexpr char kFileExtension[] = ".fgtm";
 constexpr size_t kMaxPrefixChars = 40;
+constexpr size_t kMaxHandPrefixChars = 24;
 // Refuse to read files beyond this size: no task map comes near it, and a corrupt length must
 // not make us allocate gigabytes.
 constexpr std::int64_t kMaxFileBytes = std::int64_t{1} << 31;
@@ -796,22 +797,30 @@ TaskMapStore::TaskMapStore(std::filesystem::path directory) : directory_(std::mo
   FG_THROW_UNLESS(!directory_.empty(), "TaskMapStore: the directory path is empty");
 }
 
-std::filesystem::path TaskMapStore::PathFor(std::string_view signature) const {
-  std::string name;
-  for (const char c : signature) {
-    if (name.size() == kMaxPrefixChars) break;
-    const bool keep = (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') || (c >= '0' && c <= '9') ||
-                      c == '_' || c == '-';
-    name.push_back(keep ? c : '_');
-  }
+std::filesystem::path TaskMapStore::PathFor(std::string_view signature, std::string_view hand_name) const {
+  auto escaped = [](std::string_view text, size_t max_chars) {
+    std::string name;
+    for (const char c : text) {
+      if (name.size() == max_chars) break;
+      const bool keep = (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') || (c >= '0' && c <= '9') ||
+                        c == '_' || c == '-';
+      name.push_back(keep ? c : '_');
+    }
+    return name;
+  };
+  std::string name = escaped(signature, kMaxPrefixChars);
   if (name.empty()) name = "map";
+  const std::string hand = escaped(hand_name, kMaxHandPrefixChars);
+  if (!hand.empty()) name += "-" + hand;
+  // The pair hashed with its length, so ("ab", "c") and ("a", "bc") differ.
+  const std::string key = std::to_string(signature.size()) + ":" + std::string(signature) + std::string(hand_name);
   char hash[17];
-  std::snprintf(hash, sizeof(hash), "%016llx", static_cast<unsigned long long>(Fnv1a64(signature)));
+  std::snprintf(hash, sizeof(hash), "%016llx", static_cast<unsigned long long>(Fnv1a64(key)));
   return directory_ / (name + "-" + hash + kFileExtension);
 }
 
 TaskMapStoreStatus TaskMapStore::Save(const TaskMap& map) const {
-  const std::filesystem::path path = PathFor(map.object_signature());
+  const std::filesystem::path path = PathFor(map.object_signature(), map.hand_name());
   std::error_code ec;
   std::filesystem::create_directories(directory_, ec);
   if (ec) {
@@ -860,26 +869,28 @@ TaskMapStoreStatus TaskMapStore::Save(const TaskMap& map) const {
   return MakeStatus(TaskMapStoreCode::kOk, path, "");
 }
 
-TaskMapLoadResult TaskMapStore::Load(std::string_view signature) const {
-  const std::filesystem::path path = PathFor(signature);
+TaskMapLoadResult TaskMapStore::Load(std::string_view signature, std::string_view hand_name) const {
+  const std::filesystem::path path = PathFor(signature, hand_name);
   TaskMapLoadResult result;
   std::string bytes;
   result.status = ReadFile(path, &bytes);
   if (!result.status.ok()) return result;
   result = DecodeTaskMap(bytes, path.string());
   result.status.path = path;
-  if (result.status.ok() && result.map->object_signature() != signature) {
+  if (result.status.ok() &&
+      (result.map->object_signature() != signature || result.map->hand_name() != hand_name)) {
+    const std::string held = "'" + result.map->object_signature() + "' for hand '" + result.map->hand_name() + "'";
     result.map.reset();
     result.status = MakeStatus(TaskMapStoreCode::kSignatureMismatch, path,
-                               internal::Concat(path.string(),
-                                                ": holds the map of another "
-                                                "object signature (a file-name collision)"));
+                               internal::Concat(path.string(), ": holds the map of ", held,
+                                                ", not of '", signature, "' for hand '", hand_name,
+                                                "' (a file-name collision)"));
   }
   return result;
 }
 
-std::optional<TaskMap> TaskMapStore::Find(std::string_view signature) const {
-  TaskMapLoadResult result = Load(signature);
+std::optional<TaskMap> TaskMapStore::Find(std::string_view signature, std::string_view hand_name) const {
+  TaskMapLoadResult result = Load(signature, hand_name);
   return std::move(result.map);
 }
 
@@ -901,11 +912,13 @@ std::vector<TaskMapStoreEntry> TaskMapStore::List() const {
       TaskMapLoadResult loaded = DecodeTaskMap(bytes, p.string());
       entry.status = loaded.status;
       entry.status.path = p;
-      if (loaded.map && PathFor(loaded.map->object_signature()).filename() != p.filename()) {
+      if (loaded.map &&
+          PathFor(loaded.map->object_signature(), loaded.map->hand_name()).filename() != p.filename()) {
         entry.status = MakeStatus(
             TaskMapStoreCode::kSignatureMismatch, p,
-            internal::Concat(p.string(), ": holds the map of signature '",
-                             loaded.map->object_signature(), "', which belongs in another file"));
+            internal::Concat(p.string(), ": holds the map of signature '", loaded.map->object_signature(),
+                             "' for hand '", loaded.map->hand_name(),
+                             "', which belongs in another file (rebuild it to store it there)"));
       } else if (loaded.map) {
         entry.object_signature = loaded.map->object_signature();
         entry.hand_name = loaded.map->hand_name();

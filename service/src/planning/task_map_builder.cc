@@ -236,22 +236,20 @@ TaskMap FindOrBuildTaskMap(const TaskMapStore& store, const std::string& signatu
   TaskMapLookup local;
   TaskMapLookup& out = lookup != nullptr ? *lookup : local;
   out = TaskMapLookup{};
-  TaskMapLoadResult loaded = store.Load(signature);
+  TaskMapLoadResult loaded = store.Load(signature, hand_name);
   out.load = loaded.status;
   std::string stale;
   const bool fits = !loaded.status.ok() || expected == nullptr || TaskMapFits(*loaded.map, *expected, &stale);
-  if (loaded.status.ok() && loaded.map->hand_name() == hand_name && fits) {
+  if (loaded.status.ok() && fits) {
     out.cache_hit = true;
     return std::move(*loaded.map);
   }
-  if (loaded.status.ok() && !fits) {
-    out.load.message = stale;
-  } else if (loaded.status.ok()) {
-    out.load.message = "the stored map of \"" + signature + "\" is for hand \"" +
-                       loaded.map->hand_name() + "\", not \"" + hand_name + "\"";
-  }
+  if (loaded.status.ok()) out.load.message = stale;
   const auto start = std::chrono::steady_clock::now();
   TaskMap map = build();
+  FG_THROW_UNLESS(map.object_signature() == signature && map.hand_name() == hand_name,
+                  "the build for the map of \"", signature, "\" for hand \"", hand_name,
+                  "\" returned the map of \"", map.object_signature(), "\" for hand \"", map.hand_name(), "\"");
   out.build_time_ms =
       std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
   out.rebuilt = true;

@@ -2,7 +2,7 @@
 /// @file
 /// Task maps (paper §II): a set of feasible pregrasp hand poses in the object frame, each with
 /// its force-closure quality and contacts, clustered into qualitatively different regions; and
-/// the on-disk store that caches them by object signature.
+/// the on-disk store that caches them by object signature and hand.
 ///
 /// A TaskMap is a copyable value with a validating factory. TaskMapStore saves it as one file
 /// per object signature in a versioned binary format (magic, version, lengths, CRC-32 over the
@@ -192,7 +192,7 @@ enum class TaskMapStoreCode {
   kTruncated,           ///< shorter than its header or its length fields say
   kChecksumMismatch,    ///< header or payload CRC-32 wrong: corrupt
   kMalformed,           ///< checksums fine but the content does not parse or validate
-  kSignatureMismatch,   ///< a valid map, but of another signature (a file-name collision)
+  kSignatureMismatch,   ///< a valid map, but of another signature or hand (a file-name collision)
 };
 const char* ToString(TaskMapStoreCode code);
 
@@ -223,11 +223,12 @@ std::string EncodeTaskMap(const TaskMap& map);
 /// Never throws for bad bytes: every problem is a status.
 TaskMapLoadResult DecodeTaskMap(std::string_view bytes, const std::string& source);
 
-/// A directory of task maps, one file per object signature. File names are derived from the
-/// signature by escaping (only [A-Za-z0-9_-] kept, at most 40 of them) plus its 64-bit FNV-1a
-/// hash, so no signature can name a path outside the directory; the file stores the full
-/// signature, and a load checks it. Const methods are thread-safe; concurrent saves of one
-/// signature (threads or processes) leave one complete file (the last rename wins).
+/// A directory of task maps, one file per object signature and hand (the maps of two hands for
+/// one object are different maps). File names are derived from both by escaping (only
+/// [A-Za-z0-9_-] kept, at most 40 characters of the signature and 24 of the hand) plus the
+/// 64-bit FNV-1a hash of the pair, so no signature can name a path outside the directory; the
+/// file stores both in full, and a load checks them. Const methods are thread-safe; concurrent
+/// saves of one map (threads or processes) leave one complete file (the last rename wins).
 class TaskMapStore {
  public:
   /// Does not touch the disk; Save creates the directory when needed.
@@ -235,15 +236,16 @@ class TaskMapStore {
   explicit TaskMapStore(std::filesystem::path directory);
 
   const std::filesystem::path& directory() const { return directory_; }
-  /// The file that holds (or would hold) the map of `signature`.
-  std::filesystem::path PathFor(std::string_view signature) const;
+  /// The file that holds (or would hold) the map of object `signature` for hand `hand_name`.
+  std::filesystem::path PathFor(std::string_view signature, std::string_view hand_name) const;
 
-  /// Writes the map atomically, replacing any file for its signature (valid or not).
+  /// Writes the map atomically, replacing any file for its signature and hand (valid or not).
   TaskMapStoreStatus Save(const TaskMap& map) const;
-  /// The map of `signature`: kNotFound on a miss, another code if the file is not trustworthy.
-  TaskMapLoadResult Load(std::string_view signature) const;
-  /// The map of `signature` if the store has a trustworthy one, else nullopt (use Load for why).
-  std::optional<TaskMap> Find(std::string_view signature) const;
+  /// The map of `signature` for `hand_name`: kNotFound on a miss, another code if the file is
+  /// not trustworthy.
+  TaskMapLoadResult Load(std::string_view signature, std::string_view hand_name) const;
+  /// That map if the store has a trustworthy one, else nullopt (use Load for why).
+  std::optional<TaskMap> Find(std::string_view signature, std::string_view hand_name) const;
   /// Every task-map file of the directory (by file name), each checked as Load does; temp
   /// files of unfinished saves are skipped. A missing directory lists nothing.
   std::vector<TaskMapStoreEntry> List() const;

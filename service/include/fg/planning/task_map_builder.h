@@ -112,7 +112,7 @@ bool TaskMapFits(const TaskMap& map, const TaskMapBuildOptions& options, std::st
 /// The store's map of `signature` if it has a trustworthy one of `hand` (and, with `expected`,
 /// one built as those options would build it); otherwise `build()`, saved to the store (a save
 /// failure is reported in lookup->save, the map still returned).
-/// @throws what `build` throws.
+/// @throws what `build` throws; InputError if it returns the map of another signature or hand.
 TaskMap FindOrBuildTaskMap(const TaskMapStore& store, const std::string& signature,
                            const std::string& hand_name, const std::function<TaskMap()>& build,
                            TaskMapLookup* lookup, const TaskMapBuildOptions* expected = nullptr);
