@@ -126,9 +126,10 @@ std::shared_ptr<const planning::TaskMap> ObjectMap(const models::Scenario& s,
     const planning::TaskMapStore store(planning::DefaultTaskMapDirectory());
     const planning::ObjectTaskMapSpec spec = planning::ModelObjectTaskMapSpec(object);
     Entry e;
+    const planning::TaskMapBuildOptions options = planning::TaskMapBuildOptionsFor(hand);
     e.map = std::make_shared<const planning::TaskMap>(planning::FindOrBuildTaskMap(
-        store, spec.signature, hand.name,
-        [&] { return planning::BuildTaskMap(hand, spec, planning::TaskMapBuildOptions{}); }, &e.lookup));
+        store, spec.signature, hand.name, [&] { return planning::BuildTaskMap(hand, spec, options); }, &e.lookup,
+        &options));
     it = maps.emplace(key, std::move(e)).first;
   }
   if (lookup_out != nullptr) *lookup_out = it->second.lookup;

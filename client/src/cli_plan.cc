@@ -248,7 +248,7 @@ client::ClientPlanReply PlanLocal(const PlanCommand& o) {
         planning::ModelObjectTaskMapSpec(scenario->model.body(scenario->object).name);
     const planning::HandSpec hand = planning::ScenarioHandSpec(*scenario);
     planning::TaskMapLookup lookup;
-    const planning::TaskMapBuildOptions build_options;
+    const planning::TaskMapBuildOptions build_options = planning::TaskMapBuildOptionsFor(hand);
     auto map = std::make_shared<const planning::TaskMap>(planning::FindOrBuildTaskMap(
         store, spec.signature, hand.name,
         [&] {

@@ -85,7 +85,7 @@ int Build(const TaskMapCommand& o) {
   const planning::TaskMapStore store(StoreDirectory(o));
   const planning::ObjectTaskMapSpec spec = planning::ModelObjectTaskMapSpec(o.object);
   const planning::HandSpec hand = o.hand == "arm7" ? planning::Arm7Hand() : planning::HumanoidRightHand();
-  planning::TaskMapBuildOptions options;
+  planning::TaskMapBuildOptions options = planning::TaskMapBuildOptionsFor(hand);
   options.sampler.num_samples = o.samples;
   options.sampler.max_attempts = std::max(100000, 100 * o.samples);
   options.sampler.seed = o.seed;

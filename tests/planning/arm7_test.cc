@@ -10,6 +10,7 @@
 #include "fg/models/kinematics.h"
 #include "fg/models/scenario.h"
 #include "fg/models/urdf_loader.h"
+#include "fg/planning/grasp_planner.h"
 #include "fg/planning/grasp_sampler.h"
 #include "fg/planning/planner.h"
 #include "fg/planning/task_map_builder.h"
@@ -30,7 +31,36 @@ TEST(Arm7Test, ScenarioNamesTheArm7Hand) {
   EXPECT_EQ(hand.palm_link, arm7.palm_link);
   EXPECT_EQ(hand.finger_dof, arm7.finger_dof);
   EXPECT_EQ(hand.palm_body, arm7.palm_body);
-  EXPECT_EQ(ScenarioHandSpec(models::MakePaperBasketScenario("near")).name, HumanoidRightHand().name);
+  EXPECT_EQ(hand.grasp_point_H, arm7.grasp_point_H);  // the point of the scenario's hand task
+  EXPECT_NE(arm7.grasp_point_H, HumanoidRightHand().grasp_point_H);
+  const HandSpec humanoid = ScenarioHandSpec(models::MakePaperBasketScenario("near"));
+  EXPECT_EQ(humanoid.name, HumanoidRightHand().name);
+  EXPECT_EQ(humanoid.grasp_point_H, HumanoidRightHand().grasp_point_H);
+}
+
+// A map built for the arm7 hand keeps roll checks about the arm7's grasp centre, so the grasp
+// planner reads them instead of checking at its first request (they were about the humanoid's).
+TEST(Arm7Test, TaskMapRollChecksAreTheArm7PlannersOwn) {
+  TaskMapBuildOptions build = TaskMapBuildOptionsFor(Arm7Hand());
+  build.sampler.num_samples = 200;
+  build.clustering.min_cluster_size = 5;
+  auto map = std::make_shared<const TaskMap>(BuildTaskMap(Arm7Hand(), ModelObjectTaskMapSpec("mug"), build));
+  EXPECT_EQ(map->parameters().roll_check.point_H, Arm7Hand().grasp_point_H);
+  int checked = 0;
+  for (const TaskMapSample& sample : map->samples()) checked += sample.holds_at_roll >= 0;
+  EXPECT_GT(checked, 0);
+  PlannerOptions options;
+  options.max_iterations = 1;  // the candidates are chosen before the optimization
+  const GraspPlanResult r = PlanGrasp(MakeTaskMapProblem(Arm7("mug", "near")), map, TaskMapPlanOptions{}, options);
+  EXPECT_TRUE(r.roll_checks_from_map) << r.plan.message;
+  EXPECT_EQ(r.roll_check_ms, 0.0);
+  // A stored map checked about another centre does not fit these options: rebuilt.
+  TaskMapBuildOptions humanoid_centre = build;
+  humanoid_centre.grasp_point_H = HumanoidRightHand().grasp_point_H;
+  std::string why;
+  EXPECT_FALSE(TaskMapFits(*map, humanoid_centre, &why));
+  EXPECT_NE(why.find("grasp centre"), std::string::npos) << why;
+  EXPECT_TRUE(TaskMapFits(*map, build, &why)) << why;
 }
 
 // Sampling the mug with the arm7 hand (seed 1, 200 grasps): most attempts give a grasp (the

@@ -382,6 +382,7 @@ HandSpec Arm7Hand() {
   hand.palm_link = "palm";
   hand.finger_dof = "finger_1_proximal_joint";
   hand.palm_body = "hand";
+  hand.grasp_point_H = Eigen::Vector3d(0.0, 0.0, 0.04);
   return hand;
 }
 
@@ -395,6 +396,12 @@ HandSpec ScenarioHandSpec(const models::Scenario& scenario) {
   hand.palm_link = h.palm_link;
   hand.finger_dof = h.finger_dof;
   hand.palm_body = h.palm_body;
+  for (const models::TaskElement& e : scenario.task.elements()) {
+    if (e.type == models::TaskType::kPosition && e.effector == scenario.hand && e.reference == scenario.object) {
+      hand.grasp_point_H = e.point_E;
+      break;
+    }
+  }
   return hand;
 }
 

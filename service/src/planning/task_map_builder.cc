@@ -63,7 +63,16 @@ bool TaskMapFits(const TaskMap& map, const TaskMapBuildOptions& options, std::st
     return fail("clustered on another feature");
   }
   if (p.roll_check.roll_rad != options.roll_check_rad) return fail("with other roll checks");
+  if (options.roll_check_rad > 0.0 && (p.roll_check.point_H - options.grasp_point_H).norm() > 1e-9) {
+    return fail("with roll checks about another grasp centre");
+  }
   return true;
+}
+
+TaskMapBuildOptions TaskMapBuildOptionsFor(const HandSpec& hand) {
+  TaskMapBuildOptions options;
+  options.grasp_point_H = hand.grasp_point_H;
+  return options;
 }
 
 namespace {

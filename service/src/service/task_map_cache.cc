@@ -32,7 +32,7 @@ TaskMapCache::Entry TaskMapCache::Get(const planning::ObjectTaskMapSpec& object,
   }
   try {
     planning::TaskMapLookup lookup;
-    const planning::TaskMapBuildOptions options;
+    const planning::TaskMapBuildOptions options = planning::TaskMapBuildOptionsFor(hand);
     auto map = std::make_shared<const planning::TaskMap>(planning::FindOrBuildTaskMap(
         store_, object.signature, hand.name, [&] { return planning::BuildTaskMap(hand, object, options); },
         &lookup, &options));

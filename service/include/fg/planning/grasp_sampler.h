@@ -30,6 +30,9 @@ struct HandSpec {
   std::string palm_link = "r_palm";  ///< +z is the approach axis
   std::string finger_dof = "r_index_proximal_joint";
   std::string palm_body = "r_hand";  ///< the body that makes palm contact
+  /// The grasp centre in the palm frame, where the closed hand holds a bar (the point of the
+  /// scenario's hand task): 3.5 cm ahead of the humanoid's palm, 4 cm ahead of the arm7's.
+  Eigen::Vector3d grasp_point_H = Eigen::Vector3d(0.0, 0.0, 0.035);
 };
 
 /// The paper's humanoid hand (right).
@@ -37,7 +40,8 @@ HandSpec HumanoidRightHand();
 /// The arm7's three-finger hand (models/urdf/arm7.urdf: palm "palm", master finger DoF
 /// finger_1_proximal_joint).
 HandSpec Arm7Hand();
-/// The hand a scenario grasps with (models::Scenario::grasp_hand).
+/// The hand a scenario grasps with (models::Scenario::grasp_hand), its grasp centre the point
+/// of the scenario's hand-position task.
 /// @throws InputError if the scenario names no hand.
 HandSpec ScenarioHandSpec(const models::Scenario& scenario);
 

@@ -42,8 +42,8 @@ struct TaskMapBuildOptions {
   ClusteringOptions clustering = DefaultTaskMapClustering();
   /// kContacts: clustering.weights has 9 entries (or none); kHandPose: 6 (or none).
   GraspClusterFeature cluster_feature = GraspClusterFeature::kContacts;
-  /// The grasp centre in the palm frame, where a closed hand holds a bar: 3.5 cm ahead of the
-  /// palm along its approach axis (+z) for the humanoid hand.
+  /// The grasp centre in the palm frame, where a closed hand holds a bar: the hand's
+  /// (HandSpec::grasp_point_H; TaskMapBuildOptionsFor sets it), by default the humanoid's.
   Eigen::Vector3d grasp_point_H = Eigen::Vector3d(0.0, 0.0, 0.035);
   /// The grasp axis in the palm frame: the line a held bar lies along (+y, the axis the
   /// fingers curl around).
@@ -104,6 +104,10 @@ struct TaskMapLookup {
   TaskMapStoreStatus save;     ///< the save of a rebuilt map (kOk if none was needed)
   double build_time_ms = 0.0;
 };
+
+/// The default build options for `hand`: its grasp centre for the roll checks and the
+/// hand-pose feature.
+TaskMapBuildOptions TaskMapBuildOptionsFor(const HandSpec& hand);
 
 /// Whether a stored map was built as `options` would build it (seed, sample count, quality and
 /// clustering options, the clustering feature, the sampler's hand model); `why` says what differs.
