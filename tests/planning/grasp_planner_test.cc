@@ -365,7 +365,9 @@ TEST(GraspPlannerTest, RollChecksStoredWithTheMapAreThePlannersCheck) {
   for (int i = 0; i < map->num_samples(); ++i) {
     differ += ((*flags)[static_cast<size_t>(i)] != 0) != (map->samples()[static_cast<size_t>(i)].holds_at_roll == 1);
   }
-  EXPECT_LE(differ, std::max(1, checked / 20)) << differ << " of " << checked << " checks differ";
+  // The map's checks were made on the object's URDF shapes, the planner's on the scenario's
+  // (the same shapes moved through the world frame, 1e-17 m apart): rounding decides none.
+  EXPECT_EQ(differ, 0) << differ << " of " << checked << " checks differ";
   EXPECT_EQ(from_map.comfort_cluster, checked_now.comfort_cluster);
 }
 

@@ -201,6 +201,12 @@ std::string CloseAt(const Scene& scene, const GraspSamplerOptions& o, const Eige
                     models::KinematicState* state, std::vector<models::PairDistance>* distances,
                     GraspSample* out);
 
+// [m] A signed distance this far below zero still counts as touching, not penetrating. A palm
+// pose the sampler returns can touch the object exactly (distance 0 to rounding); checked again
+// with the object's shapes moved to another frame (1e-17 m apart), rounding alone must not
+// decide whether the hand retracts another step. Far below any physical penetration.
+constexpr double kTouchSlack_m = 1e-9;
+
 // One attempt; returns an empty reason and fills *out for a valid grasp.
 std::string Attempt(const Scene& scene, const GraspSamplerOptions& o, int attempt,
                     models::KinematicState* state, std::vector<models::PairDistance>* distances,
@@ -260,7 +266,7 @@ std::string CloseAt(const Scene& scene, const GraspSamplerOptions& o, const Eige
   double retract = 0.0;
   for (place(retract, 0.0);;) {
     const double d = deepest(false);
-    if (d >= 0.0) break;
+    if (d >= -kTouchSlack_m) break;
     retract += o.retract_step_m * std::max(1.0, std::floor(-d / o.retract_step_m));
     if (retract > o.max_retract_m) return "no way out along the approach axis";
     place(retract, 0.0);
