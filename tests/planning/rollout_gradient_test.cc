@@ -3,7 +3,9 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <iostream>
+#include <random>
 
 #include "fg/models/scenario.h"
 #include "fg/planning/planner.h"
@@ -98,6 +100,51 @@ TEST(RolloutGradientTest, FirstOrderModeErrorIsMeasured) {
   const double cosine = (analytic.array() * numeric.array()).sum() / (analytic.norm() * numeric.norm());
   std::cout << "cosine to the true gradient " << cosine << "\n";
   EXPECT_GT(cosine, 0.5);
+}
+
+// A forward pass told to abort above a cost stops early only where the whole pass would have
+// ended above it, and otherwise returns the same cost: a line search accepts and rejects the
+// same trials with it.
+TEST(RolloutAbortTest, StopsOnlyWhereTheTotalWouldBeAbove) {
+  GradientSetup s = MakeSetup(1.0, 6);
+  std::mt19937 rng(3);
+  std::normal_distribution<double> noise(0.0, 0.02);
+  int aborted = 0, completed = 0;
+  for (int trial = 0; trial < 40; ++trial) {
+    Eigen::MatrixXd x = s.attractors;
+    for (int k = 1; k < x.cols(); ++k) {
+      for (int i = 0; i < x.rows(); ++i) x(i, k) += noise(rng);
+    }
+    const double total = s.rollout->Forward(s.problem.q_start, x, true);
+    ASSERT_FALSE(s.rollout->aborted());
+    // Thresholds from far below the total to just above it.
+    for (const double f : {0.01, 0.5, 0.9, 0.999999, 1.000001}) {
+      const double above = f * total;
+      const double c = s.rollout->Forward(s.problem.q_start, x, true, above);
+      if (s.rollout->aborted()) {
+        ++aborted;
+        EXPECT_TRUE(std::isinf(c));
+        EXPECT_GT(total, above) << "aborted although the total " << total << " is not above " << above;
+      } else {
+        ++completed;
+        EXPECT_EQ(c, total);
+      }
+    }
+  }
+  std::cout << aborted << " passes stopped early, " << completed << " ran to the end\n";
+  EXPECT_GT(aborted, 40);
+  // A term that cannot bound what it still adds (the default) never lets a pass stop.
+  struct Unbounded : CostTerm {
+    std::string name() const override { return "unbounded"; }
+    std::unique_ptr<CostTerm> Clone() const override { return std::make_unique<Unbounded>(); }
+  };
+  std::vector<std::unique_ptr<CostTerm>> terms;
+  terms.push_back(std::make_unique<TrajectoryLengthCost>(1.0));
+  terms.push_back(std::make_unique<Unbounded>());
+  Rollout unbounded(s.scenario->model, s.rollout->controller(), s.rollout->attractor_options(), std::move(terms));
+  const double total = unbounded.Forward(s.problem.q_start, s.attractors, false);
+  EXPECT_EQ(unbounded.Forward(s.problem.q_start, s.attractors, false, 0.0), total);
+  EXPECT_FALSE(unbounded.aborted());
 }
 
 }  // namespace

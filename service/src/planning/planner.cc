@@ -39,7 +39,7 @@ struct Objective {
   GradientMode mode;
   std::vector<int> rows;       // optimized task rows
   double forward_ms = 0.0, backward_ms = 0.0;
-  int forwards = 0, backwards = 0;
+  int forwards = 0, backwards = 0, aborted = 0;
 
   int size() const { return static_cast<int>(rows.size()) * (static_cast<int>(attractors.cols()) - 1); }
   Eigen::VectorXd Variables() const {
@@ -50,15 +50,18 @@ struct Objective {
     }
     return v;
   }
-  double Value(const Eigen::VectorXd& v, bool gradient) {
+  // The cost at v; +∞ as soon as it is sure to be above abort_above (Rollout::Forward).
+  double Value(const Eigen::VectorXd& v, bool gradient,
+               double abort_above = std::numeric_limits<double>::infinity()) {
     const int r = static_cast<int>(rows.size());
     for (int k = 1; k < attractors.cols(); ++k) {
       for (int i = 0; i < r; ++i) attractors(rows[i], k) = v[(k - 1) * r + i];
     }
     const auto t0 = Clock::now();
-    const double c = rollout->Forward(*q_start, attractors, gradient);
+    const double c = rollout->Forward(*q_start, attractors, gradient, abort_above);
     forward_ms += Ms(Clock::now() - t0);
     ++forwards;
+    aborted += rollout->aborted();
     return c;
   }
   void Gradient(Eigen::VectorXd* g) {
@@ -157,8 +160,11 @@ struct Descent {
     bool accepted = false;
     for (int ls = 0; ls < 20 && !accepted; ++ls) {
       v_new = v + t * dir;
-      c_new = f.Value(v_new, true);
-      accepted = c_new <= cost + 1e-4 * t * slope;
+      // A trial's rollout stops once it is sure to miss the sufficient decrease (the same
+      // trials are accepted; rejected ones cost less).
+      const double armijo = cost + 1e-4 * t * slope;
+      c_new = f.Value(v_new, true, armijo);
+      accepted = c_new <= armijo;
       if (!accepted) t *= 0.5;
     }
     if (!accepted) return false;

@@ -1,5 +1,8 @@
 #include "fg/planning/rollout.h"
 
+#include <algorithm>
+#include <cmath>
+
 #include "fg/models/error.h"
 #include "fg/models/task_derivatives.h"
 
@@ -43,7 +46,8 @@ Eigen::VectorXd Rollout::TaskState(const Eigen::Ref<const Eigen::VectorXd>& q) {
 }
 
 double Rollout::Forward(const Eigen::Ref<const Eigen::VectorXd>& q_start,
-                        const Eigen::Ref<const Eigen::MatrixXd>& attractors, bool need_gradient) {
+                        const Eigen::Ref<const Eigen::MatrixXd>& attractors, bool need_gradient,
+                        double abort_above) {
   FG_THROW_UNLESS(q_start.size() == num_dofs(), "start configuration has ", q_start.size(),
                   " entries for ", num_dofs(), " DoF");
   FG_THROW_UNLESS(attractors.rows() == task_dim() &&
@@ -54,6 +58,13 @@ double Rollout::Forward(const Eigen::Ref<const Eigen::VectorXd>& q_start,
   const double a = attractor_.a, b = attractor_.b, dt = attractor_.dt_s;
   for (auto& term : terms_) term->BeginRollout();
   std::fill(term_values_.begin(), term_values_.end(), 0.0);
+  aborted_ = false;
+  // The most the terms' running sums can still fall by; −∞ if a term cannot say (no abort).
+  double remaining = 0.0;
+  if (abort_above < std::numeric_limits<double>::infinity()) {
+    for (const auto& term : terms_) remaining += std::min(0.0, term->MinimumRemaining());
+  }
+  const bool may_abort = std::isfinite(remaining) && abort_above < std::numeric_limits<double>::infinity();
   dCdq_.setZero();
 
   q_.col(0) = q_start;
@@ -84,6 +95,15 @@ double Rollout::Forward(const Eigen::Ref<const Eigen::VectorXd>& q_start,
                                                    need_gradient, dCdq_.col(t), dCdq_.col(t + 1));
     }
     FG_THROW_UNLESS(q_.col(t + 1).allFinite(), "the rollout diverged at step ", t + 1);
+    if (may_abort) {
+      // Sums of costs ≥ 0 only grow (rounding too), so the total cannot come back below.
+      double so_far = remaining;
+      for (const double v : term_values_) so_far += v;
+      if (so_far > abort_above) {
+        aborted_ = true;
+        return std::numeric_limits<double>::infinity();
+      }
+    }
     models::KinematicState& next = states_[static_cast<size_t>(t + 1)];
     next.Update(q_.col(t + 1));
     controller_.Linearize(next, &steps_[t + 1]);

@@ -116,6 +116,12 @@ TaskMapQualityCost::TaskMapQualityCost(std::shared_ptr<const TaskMapIndex> index
                   kernel_width, " must be > 0");
 }
 
+double TaskMapQualityCost::MinimumRemaining() const {
+  const Eigen::VectorXd& q = index_->features().quality;
+  if (q.size() == 0) return 0.0;
+  return std::min({0.0, weight_ * q.minCoeff(), weight_ * q.maxCoeff()});
+}
+
 double TaskMapQualityCost::StepCost(const StepContext& ctx, Eigen::Ref<Eigen::VectorXd> grad) {
   if (ctx.t != ctx.num_steps) return 0.0;
   Feature(*index_, ctx, &x_);

@@ -51,6 +51,11 @@ class CostTerm {
   }
   /// A copy for another worker thread (terms keep per-rollout scratch).
   virtual std::unique_ptr<CostTerm> Clone() const = 0;
+  /// A bound on how far the term's running sum can still fall over the rest of a rollout (0 for a
+  /// term whose every step and transition adds ≥ 0; −∞, the default, if unknown): with every
+  /// term's, a partial rollout's cost so far bounds its total from below (Rollout::Forward's
+  /// abort_above).
+  virtual double MinimumRemaining() const { return -std::numeric_limits<double>::infinity(); }
 };
 
 /// g at the final step: weight · ‖(x_sel(q_T) − target)‖² over chosen rows of the controlled
@@ -63,6 +68,7 @@ class TargetCost : public CostTerm {
   std::string name() const override { return "target"; }
   double StepCost(const StepContext& ctx, Eigen::Ref<Eigen::VectorXd> grad) override;
   std::unique_ptr<CostTerm> Clone() const override;
+  double MinimumRemaining() const override { return weight_ >= 0.0 ? 0.0 : -std::numeric_limits<double>::infinity(); }
   /// The unweighted residual per row at the last evaluated final step.
   const Eigen::VectorXd& residual() const { return residual_; }
 
@@ -87,6 +93,7 @@ class CollisionCost : public CostTerm {
   void BeginRollout() override;
   double StepCost(const StepContext& ctx, Eigen::Ref<Eigen::VectorXd> grad) override;
   std::unique_ptr<CostTerm> Clone() const override;
+  double MinimumRemaining() const override { return weight_ >= 0.0 ? 0.0 : -std::numeric_limits<double>::infinity(); }
   void set_exact_clearance(bool exact) { exact_clearance_ = exact; }
   double min_distance() const { return min_distance_; }
   const std::string& min_pair() const { return min_pair_; }
@@ -120,6 +127,7 @@ class JointLimitCost : public CostTerm {
   std::string name() const override { return "joint_limits"; }
   double StepCost(const StepContext& ctx, Eigen::Ref<Eigen::VectorXd> grad) override;
   std::unique_ptr<CostTerm> Clone() const override;
+  double MinimumRemaining() const override { return weight_ >= 0.0 ? 0.0 : -std::numeric_limits<double>::infinity(); }
 
  private:
   Eigen::VectorXd lower_, upper_, margin_;
@@ -135,6 +143,7 @@ class TrajectoryLengthCost : public CostTerm {
                         const Eigen::Ref<const Eigen::VectorXd>& q_next, bool need_gradient,
                         Eigen::Ref<Eigen::VectorXd> grad, Eigen::Ref<Eigen::VectorXd> grad_next) override;
   std::unique_ptr<CostTerm> Clone() const override;
+  double MinimumRemaining() const override { return weight_ >= 0.0 ? 0.0 : -std::numeric_limits<double>::infinity(); }
 
  private:
   double weight_;
@@ -150,6 +159,7 @@ class FinalVelocityCost : public CostTerm {
                         const Eigen::Ref<const Eigen::VectorXd>& q_next, bool need_gradient,
                         Eigen::Ref<Eigen::VectorXd> grad, Eigen::Ref<Eigen::VectorXd> grad_next) override;
   std::unique_ptr<CostTerm> Clone() const override;
+  double MinimumRemaining() const override { return weight_ >= 0.0 ? 0.0 : -std::numeric_limits<double>::infinity(); }
 
  private:
   double weight_;

@@ -6,6 +6,7 @@
 /// every buffer, sized once.
 
 #include <Eigen/Core>
+#include <limits>
 #include <memory>
 #include <string>
 #include <vector>
@@ -43,8 +44,14 @@ class Rollout {
 
   /// Runs the rollout from q_start for attractors (d × (K+1), column 0 = φ(q_start)) and
   /// returns the total cost. With need_gradient, keeps what Backward() needs.
+  /// abort_above: stop as soon as the cost so far, with every term's MinimumRemaining(), is
+  /// above it (the total would be too) and return +∞; the trajectories and term values are then
+  /// partial, and Backward() must not follow. A line search's rejected trials end early so.
   double Forward(const Eigen::Ref<const Eigen::VectorXd>& q_start,
-                 const Eigen::Ref<const Eigen::MatrixXd>& attractors, bool need_gradient);
+                 const Eigen::Ref<const Eigen::MatrixXd>& attractors, bool need_gradient,
+                 double abort_above = std::numeric_limits<double>::infinity());
+  /// Whether the last Forward() stopped early (abort_above).
+  bool aborted() const { return aborted_; }
   /// dC/dx*_1..K (d × K) of the last Forward(need_gradient = true).
   void Backward(GradientMode mode, Eigen::MatrixXd* grad);
 
@@ -68,6 +75,7 @@ class Rollout {
   Eigen::MatrixXd dCdq_;                        // ∂C/∂q_t, n × (T+1)
   std::vector<double> term_values_;
   Eigen::VectorXd r_;
+  bool aborted_ = false;
 };
 
 }  // namespace fg::planning

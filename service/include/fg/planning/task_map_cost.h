@@ -55,6 +55,7 @@ class TaskMapProximityCost : public CostTerm {
   std::string name() const override { return "proximity"; }
   double StepCost(const StepContext& ctx, Eigen::Ref<Eigen::VectorXd> grad) override;
   std::unique_ptr<CostTerm> Clone() const override;
+  double MinimumRemaining() const override { return weight_ >= 0.0 ? 0.0 : -std::numeric_limits<double>::infinity(); }
   /// The nearest sample of the last rollout's final state, -1 before any.
   int nearest() const { return nearest_; }
 
@@ -75,6 +76,8 @@ class TaskMapQualityCost : public CostTerm {
   std::string name() const override { return "quality"; }
   double StepCost(const StepContext& ctx, Eigen::Ref<Eigen::VectorXd> grad) override;
   std::unique_ptr<CostTerm> Clone() const override;
+  /// The final step's weighted mean of sample qualities: no lower than the extreme sample's.
+  double MinimumRemaining() const override;
   /// The smoothed quality at the last rollout's final state (unweighted).
   double value() const { return value_; }
 
@@ -101,6 +104,7 @@ class TaskMapOrientationCost : public CostTerm {
   std::string name() const override { return "orientation"; }
   double StepCost(const StepContext& ctx, Eigen::Ref<Eigen::VectorXd> grad) override;
   std::unique_ptr<CostTerm> Clone() const override;
+  double MinimumRemaining() const override { return weight_ >= 0.0 ? 0.0 : -std::numeric_limits<double>::infinity(); }
   /// The angle to the nearest sample's orientation at the last rollout's end [rad].
   double angle() const { return angle_; }
 
