@@ -124,5 +124,24 @@ TEST(Arm7Test, FixedTargetPlanComesOverTheObstacle) {
   EXPECT_LT(approach_W.z(), -0.25) << "the palm should come down onto the mug over the wall";
 }
 
+// Box, left, behind the wall: the motion from the most comfortable cluster ends 1.3 cm from the
+// map's nearest sample (beyond the manifold tolerance), where the hand holds the box with force
+// closure by the grasp check; the check decides, so the plan succeeds (it used to fail as "off
+// the map" in every run of the evaluation).
+TEST(Arm7Test, GraspThatHoldsOffTheMapSucceeds) {
+  auto map = std::make_shared<const TaskMap>(
+      BuildTaskMap(Arm7Hand(), ModelObjectTaskMapSpec("box"), TaskMapBuildOptionsFor(Arm7Hand())));
+  const GraspPlanResult r = PlanGrasp(MakeTaskMapProblem(Arm7("box", "left-obstacle")), map, TaskMapPlanOptions{},
+                                      PlannerOptions{});
+  std::cout << ToString(r.plan.status) << ": " << r.plan.message << "\n";
+  EXPECT_EQ(r.plan.status, PlanStatus::kSuccess) << r.plan.message;
+  ASSERT_TRUE(r.final_grasp.checked);
+  EXPECT_TRUE(r.final_grasp.force_closure) << r.final_grasp.message;
+  EXPECT_GT(r.plan.min_clearance_m, 0.0) << r.plan.min_clearance_pair;
+  if (r.map_distance > TaskMapPlanOptions{}.manifold_tolerance) {
+    EXPECT_NE(r.plan.message.find("off the map"), std::string::npos) << r.plan.message;
+  }
+}
+
 }  // namespace
 }  // namespace fg::planning

@@ -441,11 +441,14 @@ GraspPlanResult PlanGrasp(const PlanningProblem& problem, std::shared_ptr<const 
       ++motions_planned;  // plan_all_clusters plans on several threads
       return Plan(p, options, cancel, cb);
     };
-    // A motion that succeeded, ends on the map and (checked) grasps with force closure; the
-    // better of two: that over not, then the lower cost.
+    // A motion that succeeded and grasps: its final posture checked to grasp with force
+    // closure, or (unchecked) it ends on the map. A checked grasp that holds counts however far
+    // from the map's samples it ends (the check is what the hand does there; the map's samples
+    // are where it was found to hold before). The better of two: that over not, then the lower cost.
     auto on_map = [&](const ClusterOutcome& co) {
-      return co.status == PlanStatus::kSuccess && co.map_distance <= map_options.manifold_tolerance &&
-             (!co.final_grasp.checked || co.final_grasp.force_closure);
+      if (co.status != PlanStatus::kSuccess) return false;
+      return co.final_grasp.checked ? co.final_grasp.force_closure
+                                    : co.map_distance <= map_options.manifold_tolerance;
     };
     auto better = [&](const ClusterOutcome& a, const ClusterOutcome& b) {
       return (on_map(a) && !on_map(b)) || (on_map(a) == on_map(b) && a.cost < b.cost);
@@ -603,12 +606,16 @@ GraspPlanResult PlanGrasp(const PlanningProblem& problem, std::shared_ptr<const 
                               " at " + Fmt(out.map_distance * 1000.0) + " mm from the map, quality " +
                               Fmt(out.grasp_quality) + (out.force_closure ? " (force closure)" : " (no force closure)") +
                               (out.final_grasp.checked ? "; the final posture grasps: " + out.final_grasp.message : "");
-    if (out.plan.status == PlanStatus::kSuccess && out.map_distance > map_options.manifold_tolerance) {
-      out.plan.status = PlanStatus::kTargetNotReached;
-      out.plan.message = "the motion ends off the task map: " + where + "; " + out.plan.message;
-    } else if (out.plan.status == PlanStatus::kSuccess && out.final_grasp.checked && !out.final_grasp.force_closure) {
+    const bool off_map = out.map_distance > map_options.manifold_tolerance;
+    if (out.plan.status == PlanStatus::kSuccess && out.final_grasp.checked && !out.final_grasp.force_closure) {
       out.plan.status = PlanStatus::kTargetNotReached;
       out.plan.message = "no candidate's final posture grasps with force closure: " + where + "; " + out.plan.message;
+    } else if (out.plan.status == PlanStatus::kSuccess && off_map && !out.final_grasp.checked) {
+      out.plan.status = PlanStatus::kTargetNotReached;
+      out.plan.message = "the motion ends off the task map: " + where + "; " + out.plan.message;
+    } else if (out.plan.status == PlanStatus::kSuccess && off_map) {
+      out.plan.message += "; " + where + " (off the map by more than " + Fmt(map_options.manifold_tolerance * 1000.0) +
+                          " mm, but the grasp there holds)";
     } else {
       out.plan.message += "; " + where;
     }

@@ -55,7 +55,9 @@ struct TaskMapPlanOptions {
   /// 0.01, 0.01 (0.1 rad weighs as 1 cm).
   Eigen::VectorXd metric;
   /// The motion ends "on the map" if its final hand pose is within this W_map distance of a
-  /// sample of the proximity map, > 0.
+  /// sample of the proximity map, > 0. Where the final grasp is checked (the scenario has the
+  /// object's shapes), the check decides instead: a final posture that grasps with force
+  /// closure succeeds however far from the map it ends.
   double manifold_tolerance = 0.01;
   /// The proximity cost pulls toward the force-closure grasps only (the map's stable part),
   /// when the map has at least `min_closure_samples` of them; else toward every grasp.
