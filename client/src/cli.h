@@ -50,6 +50,10 @@ struct PlanCommand {
   std::string goal = "taskmap";  // "taskmap" or "fixed"
   bool all_clusters = false;
   std::string taskmap_dir;     // --local: the task-map store; empty = the default
+  std::string cloud;           // a PCD or PLY file of the scene, perceived by the service
+  std::string cloud_frame = "camera";  // the scenario body whose frame the cloud's points are in
+  std::vector<double> hint;    // X,Y,Z [m] in the world, near the object to grasp
+  std::vector<std::string> start;  // NAME=VALUE [rad or m]: start coordinates (the rest: the scenario's)
 };
 void AddPlanCommand(CLI::App* app, PlanCommand* options);
 int RunPlan(const PlanCommand& options);

@@ -13,6 +13,7 @@
 #include "fg/client/planning_client.h"
 #include "fg/models/error.h"
 #include "fg/models/scenario.h"
+#include "fg/perception/point_cloud.h"
 #include "fg/planning/grasp_planner.h"
 #include "fg/planning/planner.h"
 #include "fg/planning/task_map_builder.h"
@@ -78,6 +79,21 @@ nlohmann::json ToJson(const client::ClientPlanReply& r, const PlanCommand& o) {
   out["plan_time_ms"] = r.plan_time_ms;
   out["min_clearance_m"] = r.min_clearance_m;
   out["min_clearance_pair"] = r.min_clearance_pair;
+  if (r.perception.present) {
+    const client::PerceptionReport& p = r.perception;
+    out["perception"] = {{"status", p.status},
+                         {"message", p.message},
+                         {"table_height_m", p.table_height_m},
+                         {"num_objects", p.num_objects},
+                         {"target_found", p.target_found},
+                         {"target_primitive", p.target_primitive},
+                         {"target_center_m", {p.target_center_W.x(), p.target_center_W.y(), p.target_center_W.z()}},
+                         {"target_dims_m", {p.target_dims_m.x(), p.target_dims_m.y(), p.target_dims_m.z()}},
+                         {"target_signature", p.target_signature},
+                         {"obstacle_voxels", p.obstacle_voxels},
+                         {"unmodelled_voxels", p.unmodelled_voxels},
+                         {"time_ms", p.time_ms}};
+  }
   out["target_error"] = r.target_error;
   out["target_residual"] = std::vector<double>(r.target_residual.data(),
                                                r.target_residual.data() + r.target_residual.size());
@@ -219,9 +235,49 @@ client::GraspReport ToReport(const planning::GraspPlanResult& g, const std::shar
   return r;
 }
 
+// --start NAME=VALUE,...: the named coordinates and their values.
+void ParseStart(const std::vector<std::string>& start, std::vector<std::string>* names, Eigen::VectorXd* values) {
+  names->clear();
+  std::vector<double> v;
+  for (const std::string& item : start) {
+    const size_t eq = item.find('=');
+    FG_THROW_UNLESS(eq != std::string::npos && eq > 0 && eq + 1 < item.size(), "--start takes NAME=VALUE, got \"",
+                    item, "\"");
+    const std::string value = item.substr(eq + 1);
+    size_t used = 0;
+    double x = 0.0;
+    try {
+      x = std::stod(value, &used);
+    } catch (const std::exception&) {
+      used = 0;
+    }
+    FG_THROW_UNLESS(used == value.size() && std::isfinite(x), "--start ", item.substr(0, eq), ": \"", value,
+                    "\" is not a finite number");
+    names->push_back(item.substr(0, eq));
+    v.push_back(x);
+  }
+  *values = Eigen::Map<const Eigen::VectorXd>(v.data(), static_cast<Eigen::Index>(v.size()));
+}
+
+// The scenario's start posture with the --start coordinates set.
+Eigen::VectorXd StartPosture(const models::Scenario& s, const std::vector<std::string>& start) {
+  std::vector<std::string> names;
+  Eigen::VectorXd values;
+  ParseStart(start, &names, &values);
+  Eigen::VectorXd q = s.q_start;
+  for (size_t i = 0; i < names.size(); ++i) {
+    q[s.model.DofIndex(names[i])] = values[static_cast<Eigen::Index>(i)];  // throws for an unknown name
+  }
+  return q;
+}
+
 client::ClientPlanReply PlanLocal(const PlanCommand& o) {
   try {
+    FG_THROW_UNLESS(o.cloud.empty() && o.hint.empty(),
+                    "--cloud and --hint go to fluentgrasp-service, which perceives the cloud; without "
+                    "--local the request carries them (the in-process planner plans on the scenario's model)");
     auto scenario = std::make_shared<const models::Scenario>(models::MakeScenario(o.scenario, o.placement));
+    const Eigen::VectorXd q_start = StartPosture(*scenario, o.start);
     planning::PlannerOptions options;
     options.optimizer = o.optimizer == "lbfgs" ? planning::OptimizerType::kLbfgs : planning::OptimizerType::kRprop;
     options.gradient = o.gradient == "first_order" ? planning::GradientMode::kFirstOrder
@@ -236,8 +292,9 @@ client::ClientPlanReply PlanLocal(const PlanCommand& o) {
       if (bar) DrawProgress(rec.iteration, o.max_iterations, rec.total);
     };
     if (o.goal == "fixed") {
-      const planning::PlanResult result =
-          planning::Plan(planning::MakeHandleTargetProblem(scenario), options, nullptr, draw);
+      planning::PlanningProblem problem = planning::MakeHandleTargetProblem(scenario);
+      problem.q_start = q_start;
+      const planning::PlanResult result = planning::Plan(problem, options, nullptr, draw);
       if (bar) std::cerr << "\n";
       return FromLocal(result, scenario.get());
     }
@@ -259,8 +316,9 @@ client::ClientPlanReply PlanLocal(const PlanCommand& o) {
     if (!lookup.save.ok() && bar) std::cerr << "  warning: " << lookup.save.message << "\n";
     planning::TaskMapPlanOptions map_options;
     map_options.plan_all_clusters = o.all_clusters;
-    const planning::GraspPlanResult result =
-        planning::PlanGrasp(planning::MakeTaskMapProblem(scenario), map, map_options, options, nullptr, draw);
+    planning::PlanningProblem problem = planning::MakeTaskMapProblem(scenario);
+    problem.q_start = q_start;
+    const planning::GraspPlanResult result = planning::PlanGrasp(problem, map, map_options, options, nullptr, draw);
     if (bar) std::cerr << "\n";
     client::ClientPlanReply reply = FromLocal(result.plan, scenario.get());
     reply.grasp = ToReport(result, map, lookup);
@@ -291,6 +349,32 @@ client::ClientPlanReply PlanRemote(const PlanCommand& o) {
   client::ClientPlanRequest request;
   request.scenario = o.scenario;
   request.placement = o.placement;
+  try {
+    ParseStart(o.start, &request.start_dof_names, &request.q_start);
+    FG_THROW_UNLESS(o.hint.empty() || o.hint.size() == 3, "--hint needs X,Y,Z, got ", o.hint.size(), " values");
+    if (!o.hint.empty()) request.target_hint_W = Eigen::Vector3d(o.hint[0], o.hint[1], o.hint[2]);
+    if (!o.cloud.empty()) {
+      // The file's points as the sensor_msgs/PointCloud2 a camera driver would send (its
+      // invalid points left out), in the frame of the scenario body --cloud-frame names.
+      const perception::PointCloud cloud = perception::LoadPointCloud(o.cloud);
+      std::vector<int> finite;
+      for (int i = 0; i < cloud.size(); ++i) {
+        if (cloud.points[static_cast<size_t>(i)].allFinite()) finite.push_back(i);
+      }
+      FG_THROW_UNLESS(!finite.empty(), "the cloud ", o.cloud, " has no finite point (", cloud.size(), " points)");
+      Eigen::Matrix3Xf p_C(3, static_cast<Eigen::Index>(finite.size()));
+      for (size_t k = 0; k < finite.size(); ++k) {
+        p_C.col(static_cast<Eigen::Index>(k)) = cloud.points[static_cast<size_t>(finite[k])];
+      }
+      request.cloud = client::MakeXyzCloud(p_C, o.cloud_frame);
+    }
+  } catch (const InputError& e) {
+    client::ClientPlanReply failed;
+    failed.status = client::ReplyStatus::kInvalidInput;
+    failed.status_name = client::ToString(failed.status);
+    failed.message = e.what();
+    return failed;
+  }
   request.options.optimizer = o.optimizer;
   request.options.gradient = o.gradient;
   request.options.max_iterations = o.max_iterations;
@@ -346,6 +430,16 @@ void AddPlanCommand(CLI::App* app, PlanCommand* o) {
       ->capture_default_str();
   cmd->add_flag("--all-clusters", o->all_clusters, "Optimize from every reachable cluster and keep the best");
   cmd->add_option("--taskmap-dir", o->taskmap_dir, "--local: task-map store (default $FLUENTGRASP_TASKMAP_DIR or ~/.cache/fluentgrasp/taskmaps)");
+  cmd->add_option("--cloud", o->cloud,
+                  "PCD or PLY file of the scene (points in the frame of --cloud-frame): sent with the request, the "
+                  "service perceives the object and the obstacles around it in it");
+  cmd->add_option("--cloud-frame", o->cloud_frame, "The scenario body the cloud's points are in")->capture_default_str();
+  cmd->add_option("--hint", o->hint, "X,Y,Z [m] in the world: a point near the object to grasp")
+      ->delimiter(',')
+      ->expected(3);
+  cmd->add_option("--start", o->start, "NAME=VALUE[,...]: start coordinates [rad or m] (e.g. head_tilt=0.7 for "
+                                        "the camera to see the table); the rest as the scenario has them")
+      ->delimiter(',');
   cmd->add_flag("--json", o->json, "Print one JSON object instead of a summary");
 }
 
@@ -372,6 +466,11 @@ int RunPlan(const PlanCommand& o) {
       }
       std::cout << "\n  " << reply.iterations << " iterations, plan time " << reply.plan_time_ms
                 << " ms, minimum clearance " << reply.min_clearance_m * 1000.0 << " mm\n";
+    }
+    if (reply.perception.present) {
+      const client::PerceptionReport& p = reply.perception;
+      std::cout << "  perception: " << p.status << " — " << p.message << "; " << p.obstacle_voxels
+                << " obstacle cells (" << p.unmodelled_voxels << " the scene model lacks)\n";
     }
     if (reply.grasp.used_task_map) {
       const client::GraspReport& g = reply.grasp;

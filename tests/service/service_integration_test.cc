@@ -4,7 +4,7 @@
 // fg::client, counts what was sent and received, and kills the child at the end.
 //
 // Environment: FG_TEST_DOMAIN_ID (first domain id; each test adds its index; default from
-// the PID), FG_SERVICE_BINARY and FG_LOCALHOST_PROFILE override the compiled-in paths.
+// the PID), FG_SERVICE_BINARY, FG_CLI_BINARY and FG_LOCALHOST_PROFILE override the compiled-in paths.
 
 #include <fcntl.h>
 #include <gtest/gtest.h>
@@ -26,11 +26,14 @@
 #include <thread>
 #include <vector>
 
+#include <nlohmann/json.hpp>
+
 #include "child_process.h"
 #include "fg/client/planning_client.h"
 #include "fg/models/kinematics.h"
 #include "fg/models/scenario.h"
 #include "fg/perception/depth_camera.h"
+#include "fg/perception/point_cloud.h"
 
 namespace fg::client {
 namespace {
@@ -464,6 +467,75 @@ TEST_F(ServiceTest, UnmodelledObstacleInTheCloudIsPlannedAround) {
   plain.q_start = r.q_start;
   const ClientPlanReply without = client.Plan(plain, seconds(120)).get();
   EXPECT_EQ(without.perception.unmodelled_voxels, 0) << without.perception.message;
+}
+
+// Runs a command; its stdout, and *status its exit status.
+std::string RunCommand(const std::string& command, int* status) {
+  std::string out;
+  FILE* pipe = popen(command.c_str(), "r");
+  if (pipe == nullptr) {
+    *status = -1;
+    return out;
+  }
+  char buffer[4096];
+  while (std::fgets(buffer, sizeof(buffer), pipe) != nullptr) out += buffer;
+  *status = pclose(pipe);
+  return out;
+}
+
+// `fluentgrasp plan --cloud FILE`: a point cloud file of the scene (the head camera's view,
+// written as PCD) goes with the request; the service perceives the table and the basket in it
+// and plans. A missing file and a file without a finite point are refused by the CLI, naming
+// the problem.
+TEST_F(ServiceTest, CliPlansFromACloudFile) {
+  const models::Scenario scene = models::MakePaperBasketScenario("near");
+  Eigen::VectorXd q = scene.q_start;
+  const int tilt = scene.model.DofIndex("head_tilt");
+  q[tilt] = std::min(0.7, scene.model.dof(tilt).upper);
+  models::KinematicState state(scene.model);
+  state.Update(q);
+  const perception::DepthCamera camera(scene.model);
+  const perception::PointCloud seen = camera.Render(state, state.X_WB(scene.model.BodyIndex("camera")));
+  const std::filesystem::path dir = std::filesystem::temp_directory_path() / ("fg_cli_cloud_" + std::to_string(getpid()));
+  std::filesystem::create_directories(dir);
+  const std::string file = (dir / "head_camera.pcd").string();
+  perception::SavePcd(file, seen);
+  perception::PointCloud nothing = seen;
+  for (Eigen::Vector3f& p : nothing.points) p.setConstant(std::nanf(""));
+  const std::string empty_file = (dir / "no_points.pcd").string();
+  perception::SavePcd(empty_file, nothing);
+
+  const int domain = DomainFor(9);
+  ServiceProcess service(domain, 1, 4);
+  ASSERT_TRUE(service.started());
+  const std::string cli = Env("FG_CLI_BINARY", FG_CLI_BINARY) + " plan --goal fixed --max-iterations 20 --json " +
+                          "--no-progress --wait 30 --domain " + std::to_string(domain) + " --profile " +
+                          LocalhostProfile() + " --start head_tilt=" + std::to_string(q[tilt]);
+  int status = 0;
+  const std::string out = RunCommand(cli + " --cloud " + file, &status);
+  const nlohmann::json j = nlohmann::json::parse(out, nullptr, false);
+  ASSERT_FALSE(j.is_discarded()) << out;
+  std::printf("[ result ] %s; perception %s\n", j.value("status", "?").c_str(),
+              j.contains("perception") ? j["perception"].value("message", "").c_str() : "absent");
+  // The planner ran (20 iterations from the tilted head need not reach a collision-free grasp).
+  const std::set<std::string> planned = {"success", "not_converged", "target_not_reached", "in_collision", "timeout"};
+  EXPECT_EQ(planned.count(j.value("status", "")), 1u) << out;
+  EXPECT_EQ(j["iterations"], 20) << out;
+  ASSERT_TRUE(j.contains("perception")) << out;
+  EXPECT_EQ(j["perception"]["status"], "success") << out;
+  EXPECT_NEAR(j["perception"]["table_height_m"].get<double>(), 0.60, 0.01) << out;
+  EXPECT_TRUE(j["perception"]["target_found"].get<bool>()) << out;
+
+  for (const auto& [bad, why] : {std::pair{std::string("/nonexistent/scene.pcd"), std::string("/nonexistent/scene.pcd")},
+                                 std::pair{empty_file, std::string("no finite point")}}) {
+    const std::string refused = RunCommand(cli + " --cloud " + bad, &status);
+    const nlohmann::json r = nlohmann::json::parse(refused, nullptr, false);
+    ASSERT_FALSE(r.is_discarded()) << refused;
+    EXPECT_NE(status, 0) << refused;
+    EXPECT_EQ(r["status"], "invalid_input") << refused;
+    EXPECT_NE(r["message"].get<std::string>().find(why), std::string::npos) << refused;
+  }
+  std::filesystem::remove_all(dir);
 }
 
 TEST_F(ServiceTest, TimeBudgetHonoured) {

@@ -4,13 +4,15 @@ find_package(Threads REQUIRED)
 
 add_executable(service_integration_test ${CMAKE_CURRENT_LIST_DIR}/service_integration_test.cc)
 # Its own main(): registers the SHM clean-up environment, so no gtest_main.
+find_package(nlohmann_json 3 REQUIRED)
 target_link_libraries(service_integration_test PRIVATE fg::client fg::perception fg::models GTest::gtest
-                      Threads::Threads)
+                      nlohmann_json::nlohmann_json Threads::Threads)
 target_compile_features(service_integration_test PRIVATE cxx_std_17)
 target_compile_definitions(service_integration_test PRIVATE
   FG_SERVICE_BINARY="$<TARGET_FILE:fluentgrasp-service>"
+  FG_CLI_BINARY="$<TARGET_FILE:fluentgrasp>"
   FG_LOCALHOST_PROFILE="${CMAKE_CURRENT_LIST_DIR}/../../deploy/profiles/localhost.xml")
-add_dependencies(service_integration_test fluentgrasp-service)
+add_dependencies(service_integration_test fluentgrasp-service fluentgrasp)
 set_target_properties(service_integration_test PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/tests)
 add_test(NAME service_integration_test COMMAND service_integration_test)
 # Each run takes its DDS domain ids from its PID (FG_TEST_DOMAIN_ID overrides); RUN_SERIAL
@@ -25,7 +27,6 @@ target_sources(executor_test PRIVATE ${CMAKE_CURRENT_LIST_DIR}/../../client/src/
 target_include_directories(executor_test PRIVATE ${CMAKE_CURRENT_LIST_DIR}/../../client/src/robot_sim)
 
 # fluentgrasp-robot-sim with the service, fg::client's RobotClient and `fluentgrasp execute`.
-find_package(nlohmann_json 3 REQUIRED)
 add_executable(robot_sim_test ${CMAKE_CURRENT_LIST_DIR}/robot_sim_test.cc)
 target_link_libraries(robot_sim_test PRIVATE fg::client GTest::gtest GTest::gtest_main
   nlohmann_json::nlohmann_json Threads::Threads)
