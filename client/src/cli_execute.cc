@@ -6,6 +6,7 @@
 #include "cli_execute.h"
 
 #include "cli.h"
+#include "cli_json.h"
 
 #include <unistd.h>
 
@@ -55,22 +56,7 @@ nlohmann::json PlanJson(const client::ClientPlanReply& r) {
           {"min_clearance_m", r.min_clearance_m},
           {"min_clearance_pair", r.min_clearance_pair},
           {"target_error", r.target_error}};
-  if (r.perception.present) {
-    const client::PerceptionReport& p = r.perception;
-    out["perception"] = {{"status", p.status},
-                         {"message", p.message},
-                         {"table_height_m", p.table_height_m},
-                         {"num_objects", p.num_objects},
-                         {"target_found", p.target_found},
-                         {"target_primitive", p.target_primitive},
-                         {"target_center_m", {p.target_center_W.x(), p.target_center_W.y(), p.target_center_W.z()}},
-                         {"target_dims_m", {p.target_dims_m.x(), p.target_dims_m.y(), p.target_dims_m.z()}},
-                         {"target_signature", p.target_signature},
-                         {"target_offset_m", p.target_offset_m},
-                         {"obstacle_voxels", p.obstacle_voxels},
-                         {"unmodelled_voxels", p.unmodelled_voxels},
-                         {"time_ms", p.time_ms}};
-  }
+  if (r.perception.present) out["perception"] = PerceptionJson(r.perception);
   if (r.grasp.used_task_map) {
     out["cluster"] = r.grasp.cluster;
     out["grasp_quality"] = r.grasp.grasp_quality;

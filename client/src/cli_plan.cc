@@ -10,6 +10,7 @@
 #include <nlohmann/json.hpp>
 
 #include "cli.h"
+#include "cli_json.h"
 #include "fg/client/planning_client.h"
 #include "fg/models/error.h"
 #include "fg/models/scenario.h"
@@ -79,21 +80,7 @@ nlohmann::json ToJson(const client::ClientPlanReply& r, const PlanCommand& o) {
   out["plan_time_ms"] = r.plan_time_ms;
   out["min_clearance_m"] = r.min_clearance_m;
   out["min_clearance_pair"] = r.min_clearance_pair;
-  if (r.perception.present) {
-    const client::PerceptionReport& p = r.perception;
-    out["perception"] = {{"status", p.status},
-                         {"message", p.message},
-                         {"table_height_m", p.table_height_m},
-                         {"num_objects", p.num_objects},
-                         {"target_found", p.target_found},
-                         {"target_primitive", p.target_primitive},
-                         {"target_center_m", {p.target_center_W.x(), p.target_center_W.y(), p.target_center_W.z()}},
-                         {"target_dims_m", {p.target_dims_m.x(), p.target_dims_m.y(), p.target_dims_m.z()}},
-                         {"target_signature", p.target_signature},
-                         {"obstacle_voxels", p.obstacle_voxels},
-                         {"unmodelled_voxels", p.unmodelled_voxels},
-                         {"time_ms", p.time_ms}};
-  }
+  if (r.perception.present) out["perception"] = PerceptionJson(r.perception);
   out["target_error"] = r.target_error;
   out["target_residual"] = std::vector<double>(r.target_residual.data(),
                                                r.target_residual.data() + r.target_residual.size());

@@ -9,6 +9,7 @@
 
 #include <algorithm>
 #include <filesystem>
+#include <functional>
 #include <fstream>
 #include <iostream>
 #include <map>
@@ -141,13 +142,17 @@ TEST(TaskMapBuilderTest, FindOrBuildCachesBySignatureAndRebuildsCorruptFiles) {
   std::filesystem::remove_all(dir);
   const TaskMapStore store(dir);
   int builds = 0;
-  auto build = [&] {
-    ++builds;
-    TaskMapBuildOptions options;
-    options.sampler.num_samples = 60;
-    options.clustering.min_cluster_size = 2;
-    return BuildTaskMap(HumanoidRightHand(), ModelObjectTaskMapSpec("basket"), options);
+  // A small map of the basket for `hand`, counted.
+  auto build_for = [&](const HandSpec& hand) {
+    return [&builds, hand] {
+      ++builds;
+      TaskMapBuildOptions options;
+      options.sampler.num_samples = 60;
+      options.clustering.min_cluster_size = 2;
+      return BuildTaskMap(hand, ModelObjectTaskMapSpec("basket"), options);
+    };
   };
+  const std::function<TaskMap()> build = build_for(HumanoidRightHand());
   TaskMapLookup lookup;
   const TaskMap first = FindOrBuildTaskMap(store, "model:basket", HumanoidRightHand().name, build, &lookup);
   EXPECT_FALSE(lookup.cache_hit);
@@ -160,13 +165,7 @@ TEST(TaskMapBuilderTest, FindOrBuildCachesBySignatureAndRebuildsCorruptFiles) {
   EXPECT_EQ(first, second);
   // Another hand's map of the same object is a map of its own: a miss for that hand, built and
   // stored beside the first, which stays (the two used to share one file and replace each other).
-  auto build_arm7 = [&] {
-    ++builds;
-    TaskMapBuildOptions options;
-    options.sampler.num_samples = 60;
-    options.clustering.min_cluster_size = 2;
-    return BuildTaskMap(Arm7Hand(), ModelObjectTaskMapSpec("basket"), options);
-  };
+  const std::function<TaskMap()> build_arm7 = build_for(Arm7Hand());
   const TaskMap arm7 = FindOrBuildTaskMap(store, "model:basket", Arm7Hand().name, build_arm7, &lookup);
   EXPECT_FALSE(lookup.cache_hit);
   EXPECT_EQ(lookup.load.code, TaskMapStoreCode::kNotFound) << lookup.load.message;

@@ -1,6 +1,7 @@
 #pragma once
 // A child process for the multi-process tests: fork + execv of a built binary with its
 // arguments; killed (SIGKILL) on destruction if it still runs, so no test leaves one behind.
+// And RunCommand: a shell command run to its end, its stdout returned.
 
 #include <signal.h>
 #include <sys/types.h>
@@ -73,5 +74,20 @@ class ChildProcess {
   bool reaped_ = false;
   int status_ = 0;
 };
+
+/// Runs a shell command to its end; returns its stdout, *status gets its exit status (as
+/// pclose reports it; −1 if it could not start).
+inline std::string RunCommand(const std::string& command, int* status) {
+  std::string out;
+  FILE* pipe = popen(command.c_str(), "r");
+  if (pipe == nullptr) {
+    *status = -1;
+    return out;
+  }
+  char buffer[4096];
+  while (std::fgets(buffer, sizeof(buffer), pipe) != nullptr) out += buffer;
+  *status = pclose(pipe);
+  return out;
+}
 
 }  // namespace fg::testing

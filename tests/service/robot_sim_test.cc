@@ -31,6 +31,7 @@ using Clock = std::chrono::steady_clock;
 using std::chrono::milliseconds;
 using std::chrono::seconds;
 using fg::testing::ChildProcess;
+using fg::testing::RunCommand;
 
 std::string Env(const char* name, const char* fallback) {
   const char* v = std::getenv(name);
@@ -79,20 +80,6 @@ ClientPlanReply QuickPlanFrom(PlanningClient* planner, const RobotStateInfo& sta
   r.options.max_iterations = 3;
   r.options.time_budget_s = 60.0;
   return planner->Plan(r, seconds(90)).get();
-}
-
-// Runs a command, returns its stdout; *status gets its exit status.
-std::string RunCommand(const std::string& command, int* status) {
-  std::string out;
-  FILE* pipe = popen(command.c_str(), "r");
-  if (pipe == nullptr) {
-    *status = -1;
-    return out;
-  }
-  char buffer[4096];
-  while (std::fgets(buffer, sizeof(buffer), pipe) != nullptr) out += buffer;
-  *status = pclose(pipe);
-  return out;
 }
 
 // What `fluentgrasp execute ... --json` printed: stdout, exit status and the parsed object.

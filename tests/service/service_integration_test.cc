@@ -409,17 +409,23 @@ TEST_F(ServiceTest, ServiceKilledMidRequestReportedLostWithinTwoSeconds) {
 // The head camera's cloud of the scene with a box the scene model does not have (10 cm, on the
 // table beside the basket): the service perceives it, keeps it as an obstacle the plan watches,
 // and still plans.
-TEST_F(ServiceTest, UnmodelledObstacleInTheCloudIsPlannedAround) {
-  const models::Scenario scene = models::MakePaperBasketScenario("near");
-  // The head turned down toward the table (the start posture looks ahead, over it).
+// What the paper-basket humanoid's head camera sees with the head turned down toward the table
+// (the start posture looks ahead, over it): *tilt_rad the head's tilt, *X_WC the camera pose.
+perception::PointCloud HeadCameraView(const models::Scenario& scene, double* tilt_rad, Eigen::Isometry3d* X_WC) {
   Eigen::VectorXd q = scene.q_start;
   const int tilt = scene.model.DofIndex("head_tilt");
-  q[tilt] = std::min(0.7, scene.model.dof(tilt).upper);
+  q[tilt] = *tilt_rad = std::min(0.7, scene.model.dof(tilt).upper);
   models::KinematicState state(scene.model);
   state.Update(q);
-  const Eigen::Isometry3d X_WC = state.X_WB(scene.model.BodyIndex("camera"));
-  const perception::DepthCamera camera(scene.model);
-  const perception::PointCloud seen = camera.Render(state, X_WC);
+  *X_WC = state.X_WB(scene.model.BodyIndex("camera"));
+  return perception::DepthCamera(scene.model).Render(state, *X_WC);
+}
+
+TEST_F(ServiceTest, UnmodelledObstacleInTheCloudIsPlannedAround) {
+  const models::Scenario scene = models::MakePaperBasketScenario("near");
+  double tilt = 0.0;
+  Eigen::Isometry3d X_WC;
+  const perception::PointCloud seen = HeadCameraView(scene, &tilt, &X_WC);
   std::vector<Eigen::Vector3f> points;
   for (const Eigen::Vector3f& p : seen.points) {
     if (p.allFinite()) points.push_back(p);
@@ -450,7 +456,7 @@ TEST_F(ServiceTest, UnmodelledObstacleInTheCloudIsPlannedAround) {
   r.options.max_iterations = 20;
   r.cloud = MakeXyzCloud(p_C, "camera");
   r.start_dof_names = {"head_tilt"};
-  r.q_start = Eigen::VectorXd::Constant(1, q[tilt]);
+  r.q_start = Eigen::VectorXd::Constant(1, tilt);
   const ClientPlanReply reply = client.Plan(r, seconds(120)).get();
   std::printf("[ result ] %zu points (%d of the box): %s; perception %s, %d obstacle cells, %d unmodelled\n",
               points.size(), box_points, reply.status_name.c_str(), reply.perception.status.c_str(),
@@ -469,33 +475,15 @@ TEST_F(ServiceTest, UnmodelledObstacleInTheCloudIsPlannedAround) {
   EXPECT_EQ(without.perception.unmodelled_voxels, 0) << without.perception.message;
 }
 
-// Runs a command; its stdout, and *status its exit status.
-std::string RunCommand(const std::string& command, int* status) {
-  std::string out;
-  FILE* pipe = popen(command.c_str(), "r");
-  if (pipe == nullptr) {
-    *status = -1;
-    return out;
-  }
-  char buffer[4096];
-  while (std::fgets(buffer, sizeof(buffer), pipe) != nullptr) out += buffer;
-  *status = pclose(pipe);
-  return out;
-}
-
 // `fluentgrasp plan --cloud FILE`: a point cloud file of the scene (the head camera's view,
 // written as PCD) goes with the request; the service perceives the table and the basket in it
 // and plans. A missing file and a file without a finite point are refused by the CLI, naming
 // the problem.
 TEST_F(ServiceTest, CliPlansFromACloudFile) {
   const models::Scenario scene = models::MakePaperBasketScenario("near");
-  Eigen::VectorXd q = scene.q_start;
-  const int tilt = scene.model.DofIndex("head_tilt");
-  q[tilt] = std::min(0.7, scene.model.dof(tilt).upper);
-  models::KinematicState state(scene.model);
-  state.Update(q);
-  const perception::DepthCamera camera(scene.model);
-  const perception::PointCloud seen = camera.Render(state, state.X_WB(scene.model.BodyIndex("camera")));
+  double tilt = 0.0;
+  Eigen::Isometry3d X_WC;
+  const perception::PointCloud seen = HeadCameraView(scene, &tilt, &X_WC);
   const std::filesystem::path dir = std::filesystem::temp_directory_path() / ("fg_cli_cloud_" + std::to_string(getpid()));
   std::filesystem::create_directories(dir);
   const std::string file = (dir / "head_camera.pcd").string();
@@ -510,9 +498,9 @@ TEST_F(ServiceTest, CliPlansFromACloudFile) {
   ASSERT_TRUE(service.started());
   const std::string cli = Env("FG_CLI_BINARY", FG_CLI_BINARY) + " plan --goal fixed --max-iterations 20 --json " +
                           "--no-progress --wait 30 --domain " + std::to_string(domain) + " --profile " +
-                          LocalhostProfile() + " --start head_tilt=" + std::to_string(q[tilt]);
+                          LocalhostProfile() + " --start head_tilt=" + std::to_string(tilt);
   int status = 0;
-  const std::string out = RunCommand(cli + " --cloud " + file, &status);
+  const std::string out = fg::testing::RunCommand(cli + " --cloud " + file, &status);
   const nlohmann::json j = nlohmann::json::parse(out, nullptr, false);
   ASSERT_FALSE(j.is_discarded()) << out;
   std::printf("[ result ] %s; perception %s\n", j.value("status", "?").c_str(),
@@ -528,7 +516,7 @@ TEST_F(ServiceTest, CliPlansFromACloudFile) {
 
   for (const auto& [bad, why] : {std::pair{std::string("/nonexistent/scene.pcd"), std::string("/nonexistent/scene.pcd")},
                                  std::pair{empty_file, std::string("no finite point")}}) {
-    const std::string refused = RunCommand(cli + " --cloud " + bad, &status);
+    const std::string refused = fg::testing::RunCommand(cli + " --cloud " + bad, &status);
     const nlohmann::json r = nlohmann::json::parse(refused, nullptr, false);
     ASSERT_FALSE(r.is_discarded()) << refused;
     EXPECT_NE(status, 0) << refused;
