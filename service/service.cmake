@@ -7,6 +7,7 @@ find_package(Threads REQUIRED)
 set(FG_SERVICE_DIR ${CMAKE_CURRENT_LIST_DIR})
 
 add_library(fg_service
+  ${FG_SERVICE_DIR}/src/service/in_process.cc
   ${FG_SERVICE_DIR}/src/service/plan_job.cc
   ${FG_SERVICE_DIR}/src/service/planning_service.cc
   ${FG_SERVICE_DIR}/src/service/scene_cache.cc
@@ -20,10 +21,11 @@ target_compile_features(fg_service PUBLIC cxx_std_17)
 target_include_directories(fg_service PUBLIC
   $<BUILD_INTERFACE:${FG_SERVICE_DIR}/include>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
-# The public header holds no DDS, wire, planner or Eigen type: everything else is private.
+# planning_service.h holds no DDS, wire, planner or Eigen type; in_process.h takes the wire
+# types (fg::idl, public for it); everything else is private.
 find_package(octomap REQUIRED)
 target_include_directories(fg_service SYSTEM PRIVATE ${OCTOMAP_INCLUDE_DIRS})
-target_link_libraries(fg_service PRIVATE fg::planning fg::perception fg::models fg::idl Threads::Threads
+target_link_libraries(fg_service PUBLIC fg::idl PRIVATE fg::planning fg::perception fg::models Threads::Threads
                       ${OCTOMAP_LIBRARIES})
 
 add_executable(fluentgrasp-service ${FG_SERVICE_DIR}/src/service/service_main.cc)

@@ -11,6 +11,7 @@
 
 #include "cli.h"
 #include "cli_json.h"
+#include "cli_local.h"
 #include "fg/client/planning_client.h"
 #include "fg/models/error.h"
 #include "fg/models/scenario.h"
@@ -28,45 +29,6 @@ void DrawProgress(int iteration, int max_iterations, double total) {
   const int filled = max_iterations > 0 ? std::min(width, width * iteration / max_iterations) : 0;
   std::cerr << "\r  [" << std::string(filled, '#') << std::string(width - filled, ' ') << "] iteration "
             << iteration << "/" << max_iterations << ", cost " << total << "      " << std::flush;
-}
-
-// The in-process planner's result in the client's reply form, so both paths print alike.
-client::ClientPlanReply FromLocal(const planning::PlanResult& r, const models::Scenario* scenario) {
-  client::ClientPlanReply out;
-  const std::string status = planning::ToString(r.status);
-  out.status_name = status;
-  for (int s = 0; s <= static_cast<int>(client::ReplyStatus::kProtocolError); ++s) {
-    if (status == client::ToString(static_cast<client::ReplyStatus>(s))) {
-      out.status = static_cast<client::ReplyStatus>(s);
-    }
-  }
-  out.message = r.message;
-  out.service_id = "local";
-  out.iterations = r.iterations;
-  out.plan_time_ms = r.plan_time_ms;
-  out.cost = r.cost;
-  out.term_names = r.term_names;
-  out.term_values = r.term_values;
-  for (const auto& h : r.history) {
-    out.history.push_back({h.iteration, h.total, h.terms, h.time_ms, h.coarse, h.min_clearance_m,
-                           h.target_error, h.limit_excess, h.feasible});
-  }
-  out.task_layout = r.task_layout;
-  out.attractors = r.attractors;
-  out.dt_s = r.dt_s;
-  out.q_trajectory = r.q_trajectory;
-  out.duration_s = r.q_trajectory.cols() > 0 ? r.dt_s * (r.q_trajectory.cols() - 1) : 0.0;
-  if (scenario != nullptr) {
-    for (const auto& d : scenario->model.dofs()) out.dof_names.push_back(d.name);
-  }
-  out.min_clearance_m = r.min_clearance_m;
-  out.min_clearance_pair = r.min_clearance_pair;
-  out.target_error = r.target_error;
-  out.target_residual = r.target_residual;
-  out.timings_ms = {{"forward_mean", r.forward_ms}, {"backward_mean", r.backward_ms}};
-  out.forward_passes = r.forward_passes;
-  out.backward_passes = r.backward_passes;
-  return out;
 }
 
 nlohmann::json ToJson(const client::ClientPlanReply& r, const PlanCommand& o) {
@@ -176,52 +138,6 @@ nlohmann::json ToJson(const client::ClientPlanReply& r, const PlanCommand& o) {
   return out;
 }
 
-client::GraspReport ToReport(const planning::GraspPlanResult& g, const std::shared_ptr<const planning::TaskMap>& map,
-                             const planning::TaskMapLookup& lookup) {
-  client::GraspReport r;
-  r.used_task_map = true;
-  r.taskmap_signature = map->object_signature();
-  r.taskmap_cache_hit = lookup.cache_hit;
-  r.taskmap_build_ms = lookup.build_time_ms;
-  r.cluster = g.cluster;
-  r.comfort_cluster = g.comfort_cluster;
-  r.grasp_sample = g.grasp_sample;
-  r.grasp_quality = g.grasp_quality;
-  r.force_closure = g.force_closure;
-  r.smoothed_quality = g.smoothed_quality;
-  r.map_distance_m = g.map_distance;
-  r.palm_offset_m = g.palm_offset_m;
-  r.palm_rotation_rad = g.palm_rotation_rad;
-  r.final_grasp_checked = g.final_grasp.checked;
-  r.final_force_closure = g.final_grasp.force_closure;
-  r.final_quality = g.final_grasp.quality;
-  r.final_contacts = g.final_grasp.contacts;
-  r.final_grasp_message = g.final_grasp.message;
-  r.all_clusters = g.all_clusters_planned;
-  r.beat_comfort_choice = g.beat_comfort_choice;
-  r.comfort_ms = g.comfort_ms;
-  r.roll_check_ms = g.roll_check_ms;
-  r.goal_checks = g.goal_checks;
-  r.motions_planned = g.motions_planned;
-  r.total_ms = g.total_ms;
-  for (const planning::ClusterOutcome& c : g.clusters) {
-    client::ClusterReport cr;
-    cr.index = c.cluster;
-    cr.reachable = c.comfort.reachable;
-    cr.why = c.comfort.why;
-    cr.comfort = c.comfort.comfort;
-    cr.representative = c.representative;
-    cr.goal_clearance_m = std::isfinite(c.comfort.min_clearance_m) ? c.comfort.min_clearance_m : 0.0;
-    cr.planned = c.planned;
-    cr.status = c.planned ? planning::ToString(c.status) : "";
-    cr.cost = c.cost;
-    cr.iterations = c.iterations;
-    cr.map_distance_m = c.map_distance;
-    r.clusters.push_back(cr);
-  }
-  return r;
-}
-
 // --start NAME=VALUE,...: the named coordinates and their values.
 void ParseStart(const std::vector<std::string>& start, std::vector<std::string>* names, Eigen::VectorXd* values) {
   names->clear();
@@ -246,76 +162,59 @@ void ParseStart(const std::vector<std::string>& start, std::vector<std::string>*
   *values = Eigen::Map<const Eigen::VectorXd>(v.data(), static_cast<Eigen::Index>(v.size()));
 }
 
-// The scenario's start posture with the --start coordinates set.
-Eigen::VectorXd StartPosture(const models::Scenario& s, const std::vector<std::string>& start) {
-  std::vector<std::string> names;
-  Eigen::VectorXd values;
-  ParseStart(start, &names, &values);
-  Eigen::VectorXd q = s.q_start;
-  for (size_t i = 0; i < names.size(); ++i) {
-    q[s.model.DofIndex(names[i])] = values[static_cast<Eigen::Index>(i)];  // throws for an unknown name
+// The request the options describe, the same for the service and --local; an error reply
+// naming the option if one cannot be used.
+std::optional<client::ClientPlanReply> MakeRequest(const PlanCommand& o, client::ClientPlanRequest* request) {
+  request->scenario = o.scenario;
+  request->placement = o.placement;
+  try {
+    ParseStart(o.start, &request->start_dof_names, &request->q_start);
+    FG_THROW_UNLESS(o.hint.empty() || o.hint.size() == 3, "--hint needs X,Y,Z, got ", o.hint.size(), " values");
+    if (!o.hint.empty()) request->target_hint_W = Eigen::Vector3d(o.hint[0], o.hint[1], o.hint[2]);
+    if (!o.cloud.empty()) {
+      // The file's points as the sensor_msgs/PointCloud2 a camera driver would send (its
+      // invalid points left out), in the frame of the scenario body --cloud-frame names.
+      const perception::PointCloud cloud = perception::LoadPointCloud(o.cloud);
+      std::vector<int> finite;
+      for (int i = 0; i < cloud.size(); ++i) {
+        if (cloud.points[static_cast<size_t>(i)].allFinite()) finite.push_back(i);
+      }
+      FG_THROW_UNLESS(!finite.empty(), "the cloud ", o.cloud, " has no finite point (", cloud.size(), " points)");
+      Eigen::Matrix3Xf p_C(3, static_cast<Eigen::Index>(finite.size()));
+      for (size_t k = 0; k < finite.size(); ++k) {
+        p_C.col(static_cast<Eigen::Index>(k)) = cloud.points[static_cast<size_t>(finite[k])];
+      }
+      request->cloud = client::MakeXyzCloud(p_C, o.cloud_frame);
+    }
+  } catch (const InputError& e) {
+    client::ClientPlanReply failed;
+    failed.status = client::ReplyStatus::kInvalidInput;
+    failed.status_name = client::ToString(failed.status);
+    failed.message = e.what();
+    return failed;
   }
-  return q;
+  request->options.optimizer = o.optimizer;
+  request->options.gradient = o.gradient;
+  request->options.max_iterations = o.max_iterations;
+  request->options.time_budget_s = o.time_budget_s;
+  request->options.goal = o.goal;
+  request->options.all_clusters = o.all_clusters;
+  request->options.tolerance = std::max(0.0, o.tolerance);
+  request->options.absolute_tolerance = std::max(0.0, o.absolute_tolerance);
+  request->options.coarse_factor = std::max(0, o.coarse_factor);
+  return std::nullopt;
 }
 
+// In this process: the service's own pipeline (cli_local.h), so the JSON is the service's.
 client::ClientPlanReply PlanLocal(const PlanCommand& o) {
-  try {
-    FG_THROW_UNLESS(o.cloud.empty() && o.hint.empty(),
-                    "--cloud and --hint go to fluentgrasp-service, which perceives the cloud; without "
-                    "--local the request carries them (the in-process planner plans on the scenario's model)");
-    auto scenario = std::make_shared<const models::Scenario>(models::MakeScenario(o.scenario, o.placement));
-    const Eigen::VectorXd q_start = StartPosture(*scenario, o.start);
-    planning::PlannerOptions options;
-    options.optimizer = o.optimizer == "lbfgs" ? planning::OptimizerType::kLbfgs : planning::OptimizerType::kRprop;
-    options.gradient = o.gradient == "first_order" ? planning::GradientMode::kFirstOrder
-                                                   : planning::GradientMode::kExact;
-    options.max_iterations = o.max_iterations;
-    options.time_budget_s = o.time_budget_s;
-    if (o.tolerance >= 0.0) options.tolerance = o.tolerance;
-    if (o.absolute_tolerance >= 0.0) options.absolute_tolerance = o.absolute_tolerance;
-    if (o.coarse_factor > 0) options.coarse_factor = o.coarse_factor;
-    const bool bar = o.progress && !o.json;
-    auto draw = [&](const planning::IterationRecord& rec) {
-      if (bar) DrawProgress(rec.iteration, o.max_iterations, rec.total);
-    };
-    if (o.goal == "fixed") {
-      planning::PlanningProblem problem = planning::MakeHandleTargetProblem(scenario);
-      problem.q_start = q_start;
-      const planning::PlanResult result = planning::Plan(problem, options, nullptr, draw);
-      if (bar) std::cerr << "\n";
-      return FromLocal(result, scenario.get());
-    }
-    // The object's task map from the store, built and saved on a miss.
-    const planning::TaskMapStore store(o.taskmap_dir.empty() ? planning::DefaultTaskMapDirectory()
-                                                             : std::filesystem::path(o.taskmap_dir));
-    const planning::ObjectTaskMapSpec spec =
-        planning::ModelObjectTaskMapSpec(scenario->model.body(scenario->object).name);
-    const planning::HandSpec hand = planning::ScenarioHandSpec(*scenario);
-    planning::TaskMapLookup lookup;
-    const planning::TaskMapBuildOptions build_options = planning::TaskMapBuildOptionsFor(hand);
-    auto map = std::make_shared<const planning::TaskMap>(planning::FindOrBuildTaskMap(
-        store, spec.signature, hand.name,
-        [&] {
-          if (bar) std::cerr << "  building the task map of " << spec.signature << " (none fits in " << store.directory().string() << ")\n";
-          return planning::BuildTaskMap(hand, spec, build_options);
-        },
-        &lookup, &build_options));
-    if (!lookup.save.ok() && bar) std::cerr << "  warning: " << lookup.save.message << "\n";
-    planning::TaskMapPlanOptions map_options;
-    map_options.plan_all_clusters = o.all_clusters;
-    planning::PlanningProblem problem = planning::MakeTaskMapProblem(scenario);
-    problem.q_start = q_start;
-    const planning::GraspPlanResult result = planning::PlanGrasp(problem, map, map_options, options, nullptr, draw);
-    if (bar) std::cerr << "\n";
-    client::ClientPlanReply reply = FromLocal(result.plan, scenario.get());
-    reply.grasp = ToReport(result, map, lookup);
-    return reply;
-  } catch (const InputError& e) {
-    planning::PlanResult failed;
-    failed.status = planning::PlanStatus::kInvalidInput;
-    failed.message = e.what();
-    return FromLocal(failed, nullptr);
-  }
+  client::ClientPlanRequest request;
+  if (std::optional<client::ClientPlanReply> failed = MakeRequest(o, &request)) return *failed;
+  const bool bar = o.progress && !o.json;
+  client::ClientPlanReply reply = PlanInProcess(request, o.taskmap_dir, [&](int iteration, double total) {
+    if (bar) DrawProgress(iteration, o.max_iterations, total);
+  });
+  if (bar) std::cerr << "\n";
+  return reply;
 }
 
 client::ClientPlanReply PlanRemote(const PlanCommand& o) {
@@ -334,40 +233,7 @@ client::ClientPlanReply PlanRemote(const PlanCommand& o) {
     return reply;
   }
   client::ClientPlanRequest request;
-  request.scenario = o.scenario;
-  request.placement = o.placement;
-  try {
-    ParseStart(o.start, &request.start_dof_names, &request.q_start);
-    FG_THROW_UNLESS(o.hint.empty() || o.hint.size() == 3, "--hint needs X,Y,Z, got ", o.hint.size(), " values");
-    if (!o.hint.empty()) request.target_hint_W = Eigen::Vector3d(o.hint[0], o.hint[1], o.hint[2]);
-    if (!o.cloud.empty()) {
-      // The file's points as the sensor_msgs/PointCloud2 a camera driver would send (its
-      // invalid points left out), in the frame of the scenario body --cloud-frame names.
-      const perception::PointCloud cloud = perception::LoadPointCloud(o.cloud);
-      std::vector<int> finite;
-      for (int i = 0; i < cloud.size(); ++i) {
-        if (cloud.points[static_cast<size_t>(i)].allFinite()) finite.push_back(i);
-      }
-      FG_THROW_UNLESS(!finite.empty(), "the cloud ", o.cloud, " has no finite point (", cloud.size(), " points)");
-      Eigen::Matrix3Xf p_C(3, static_cast<Eigen::Index>(finite.size()));
-      for (size_t k = 0; k < finite.size(); ++k) {
-        p_C.col(static_cast<Eigen::Index>(k)) = cloud.points[static_cast<size_t>(finite[k])];
-      }
-      request.cloud = client::MakeXyzCloud(p_C, o.cloud_frame);
-    }
-  } catch (const InputError& e) {
-    client::ClientPlanReply failed;
-    failed.status = client::ReplyStatus::kInvalidInput;
-    failed.status_name = client::ToString(failed.status);
-    failed.message = e.what();
-    return failed;
-  }
-  request.options.optimizer = o.optimizer;
-  request.options.gradient = o.gradient;
-  request.options.max_iterations = o.max_iterations;
-  request.options.time_budget_s = o.time_budget_s;
-  request.options.goal = o.goal;
-  request.options.all_clusters = o.all_clusters;
+  if (std::optional<client::ClientPlanReply> failed = MakeRequest(o, &request)) return *failed;
   const bool bar = o.progress && !o.json;
   const auto timeout = std::chrono::milliseconds(static_cast<int>((o.time_budget_s + 30.0) * 1000));
   reply = planning_client
@@ -392,17 +258,17 @@ void AddPlanCommand(CLI::App* app, PlanCommand* o) {
       ->check(CLI::IsMember({"exact", "first_order"}));
   cmd->add_option("--max-iterations", o->max_iterations, "Iteration limit")->check(CLI::Range(1, 100000));
   cmd->add_option("--tolerance", o->tolerance,
-                  "--local: stop when the best cost fell by less than this fraction over 10 iterations")
+                  "Stop when the best cost fell by less than this fraction over 10 iterations (default 0.01)")
       ->check(CLI::Range(0.0, 1.0));
   cmd->add_option("--absolute-tolerance", o->absolute_tolerance,
-                  "--local: ... or when it fell by less than this (in cost units) over those iterations")
+                  "... or when it fell by less than this (in cost units) over those iterations (default 0.1)")
       ->check(CLI::Range(0.0, 1e9));
   cmd->add_option("--coarse-factor", o->coarse_factor,
-                  "--local: first optimize on a rollout at this many times the control step (1: off)")
+                  "First optimize on a rollout at this many times the control step (default 4; 1: off)")
       ->check(CLI::Range(1, 100));
   cmd->add_option("--time-budget", o->time_budget_s, "Wall-clock budget [s]; best so far at the end")
       ->check(CLI::Range(0.001, 600.0));
-  cmd->add_flag("--local", o->local, "Run the planner in this process instead of asking the service");
+  cmd->add_flag("--local", o->local, "Plan in this process (the service's own pipeline, no DDS) instead of asking the service");
   const char* domain = std::getenv("FG_DOMAIN_ID");
   if (domain != nullptr) o->domain = std::atoi(domain);
   cmd->add_option("--domain", o->domain, "DDS domain id (default $FG_DOMAIN_ID or 0)")->check(CLI::Range(0, 232));
@@ -416,7 +282,7 @@ void AddPlanCommand(CLI::App* app, PlanCommand* o) {
       ->check(CLI::IsMember({"taskmap", "fixed"}))
       ->capture_default_str();
   cmd->add_flag("--all-clusters", o->all_clusters, "Optimize from every reachable cluster and keep the best");
-  cmd->add_option("--taskmap-dir", o->taskmap_dir, "--local: task-map store (default $FLUENTGRASP_TASKMAP_DIR or ~/.cache/fluentgrasp/taskmaps)");
+  cmd->add_option("--taskmap-dir", o->taskmap_dir, "--local: task-map store (default $FLUENTGRASP_TASKMAP_DIR or ~/.cache/fluentgrasp/taskmaps; the service has its own)");
   cmd->add_option("--cloud", o->cloud,
                   "PCD or PLY file of the scene (points in the frame of --cloud-frame): sent with the request, the "
                   "service perceives the object and the obstacles around it in it");

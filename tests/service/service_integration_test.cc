@@ -323,6 +323,14 @@ TEST_F(ServiceTest, MalformedAndInvalidRequestsAnsweredWhileOthersSucceed) {
       [](ClientPlanRequest& r) { r.options.time_budget_s = -1.0; });
   add("malformed-nan-budget", ReplyStatus::kMalformedRequest, "time_budget_s",
       [](ClientPlanRequest& r) { r.options.time_budget_s = std::nan(""); });
+  add("invalid-tolerance", ReplyStatus::kInvalidOptions, "options.tolerance",
+      [](ClientPlanRequest& r) { r.options.tolerance = 2.0; });
+  add("invalid-coarse-factor", ReplyStatus::kInvalidOptions, "options.coarse_factor",
+      [](ClientPlanRequest& r) { r.options.coarse_factor = -3; });
+  add("good-fine-only", ReplyStatus::kSuccess, "", [](ClientPlanRequest& r) {
+    r.options.coarse_factor = 1;  // no coarse stage
+    r.options.absolute_tolerance = 0.5;
+  });
   add("good-cloud", ReplyStatus::kSuccess, "", [](ClientPlanRequest& r) {
     // A full 640 × 480 camera cloud (4.9 MB): fragmented, over SHM.
     Eigen::Matrix3Xf p_C(3, 640 * 480);
@@ -477,8 +485,8 @@ TEST_F(ServiceTest, UnmodelledObstacleInTheCloudIsPlannedAround) {
 
 // `fluentgrasp plan --cloud FILE`: a point cloud file of the scene (the head camera's view,
 // written as PCD) goes with the request; the service perceives the table and the basket in it
-// and plans. A missing file and a file without a finite point are refused by the CLI, naming
-// the problem.
+// and plans; with --local the same pipeline in the CLI's process gives the same plan. A missing
+// file and a file without a finite point are refused by the CLI, naming the problem.
 TEST_F(ServiceTest, CliPlansFromACloudFile) {
   const models::Scenario scene = models::MakePaperBasketScenario("near");
   double tilt = 0.0;
@@ -513,6 +521,17 @@ TEST_F(ServiceTest, CliPlansFromACloudFile) {
   EXPECT_EQ(j["perception"]["status"], "success") << out;
   EXPECT_NEAR(j["perception"]["table_height_m"].get<double>(), 0.60, 0.01) << out;
   EXPECT_TRUE(j["perception"]["target_found"].get<bool>()) << out;
+
+  // --local: the service's own pipeline in the CLI's process, the same plan and perception.
+  const std::string local_out = fg::testing::RunCommand(cli + " --local --cloud " + file, &status);
+  const nlohmann::json local = nlohmann::json::parse(local_out, nullptr, false);
+  ASSERT_FALSE(local.is_discarded()) << local_out;
+  EXPECT_EQ(local["status"], j["status"]) << local_out;
+  EXPECT_EQ(local["iterations"], j["iterations"]) << local_out;
+  EXPECT_EQ(local["cost"], j["cost"]) << local_out;
+  EXPECT_EQ(local["service_id"], "local") << local_out;
+  ASSERT_TRUE(local.contains("perception")) << local_out;
+  EXPECT_EQ(local["perception"]["message"], j["perception"]["message"]) << local_out;
 
   for (const auto& [bad, why] : {std::pair{std::string("/nonexistent/scene.pcd"), std::string("/nonexistent/scene.pcd")},
                                  std::pair{empty_file, std::string("no finite point")}}) {

@@ -119,6 +119,9 @@ void TranslateRequest(const ClientPlanRequest& r, const std::string& request_id,
   o.gradient(r.options.gradient);
   o.goal(r.options.goal);
   o.all_clusters(r.options.all_clusters);
+  o.tolerance(r.options.tolerance);
+  o.absolute_tolerance(r.options.absolute_tolerance);
+  o.coarse_factor(r.options.coarse_factor);
   o.num_attractors(r.options.num_attractors);
   o.duration_s(r.options.duration_s);
   o.progress(progress);

@@ -1,7 +1,7 @@
 #pragma once
 // The client's wire adapter: ClientPlanRequest → fg::idl::PlanRequest, fg::idl::PlanReply →
-// ClientPlanReply, fg::idl::ServiceStatus → ServiceInfo. With planning_client.cc the only
-// client code that sees generated types.
+// ClientPlanReply, fg::idl::ServiceStatus → ServiceInfo. With planning_client.cc and the CLI's
+// in-process path (cli_local.cc) the only client code that sees generated types.
 
 #include <string>
 

@@ -181,6 +181,17 @@ void TranslateOptions(const idl::PlanOptions& o, const RequestLimits& limits,
             "\" is neither taskmap nor fixed");
   job->use_task_map = o.goal() != "fixed";
   job->all_clusters = o.all_clusters();
+  Malformed(std::isfinite(o.tolerance()) && std::isfinite(o.absolute_tolerance()),
+            "options.tolerance or options.absolute_tolerance is not a finite number");
+  BadOption(o.tolerance() >= 0.0 && o.tolerance() <= 1.0, "options.tolerance is ", Fmt(o.tolerance()),
+            "; it must be in [0, 1] (0 = ", Fmt(p.tolerance), ")");
+  if (o.tolerance() != 0.0) p.tolerance = o.tolerance();
+  BadOption(o.absolute_tolerance() >= 0.0, "options.absolute_tolerance is ", Fmt(o.absolute_tolerance()),
+            "; it must be ≥ 0 (0 = ", Fmt(p.absolute_tolerance), ")");
+  if (o.absolute_tolerance() != 0.0) p.absolute_tolerance = o.absolute_tolerance();
+  BadOption(o.coarse_factor() >= 0 && o.coarse_factor() <= 100, "options.coarse_factor is ", o.coarse_factor(),
+            "; it must be in [0, 100] (0 = ", p.coarse_factor, ", 1 = no coarse stage)");
+  if (o.coarse_factor() != 0) p.coarse_factor = o.coarse_factor();
 }
 
 void Translate(idl::PlanRequest* request, const RequestLimits& limits,

@@ -1,0 +1,19 @@
+#include "cli_local.h"
+
+#include "client/translation.h"
+#include "fg/service/in_process.h"
+
+namespace fg::cli {
+
+client::ClientPlanReply PlanInProcess(const client::ClientPlanRequest& request, const std::string& taskmap_directory,
+                                      const std::function<void(int, double)>& progress) {
+  idl::PlanRequest wire;
+  const std::string id = request.request_id.empty() ? "local" : request.request_id;
+  client::TranslateRequest(request, id, "fluentgrasp-cli", "", static_cast<bool>(progress), &wire);
+  service::InProcessPlanner planner(taskmap_directory);
+  idl::PlanReply reply;
+  planner.Plan(&wire, &reply, "local", progress);
+  return client::TranslateReply(reply);
+}
+
+}  // namespace fg::cli

@@ -1,0 +1,18 @@
+#pragma once
+// `fluentgrasp plan --local`: a request planned in this process by fluentgrasp-service's own
+// pipeline (fg::service::InProcessPlanner): the client's wire adapter in, the service's checks,
+// scenes, perception, task maps and planner, its reply adapter out. No DDS.
+
+#include <functional>
+#include <string>
+
+#include "fg/client/planning_client.h"
+
+namespace fg::cli {
+
+/// The reply the service would give to `request`; `taskmap_directory` the store ("" = the
+/// default); `progress(iteration, total cost)` per iteration if set.
+client::ClientPlanReply PlanInProcess(const client::ClientPlanRequest& request, const std::string& taskmap_directory,
+                                      const std::function<void(int, double)>& progress);
+
+}  // namespace fg::cli
