@@ -7,6 +7,7 @@
 #include <cstdlib>
 #include <fstream>
 #include <iostream>
+#include <optional>
 #include <nlohmann/json.hpp>
 
 #include "cli.h"
@@ -14,11 +15,7 @@
 #include "cli_local.h"
 #include "fg/client/planning_client.h"
 #include "fg/models/error.h"
-#include "fg/models/scenario.h"
 #include "fg/perception/point_cloud.h"
-#include "fg/planning/grasp_planner.h"
-#include "fg/planning/planner.h"
-#include "fg/planning/task_map_builder.h"
 
 namespace fg::cli {
 namespace {
