@@ -335,4 +335,36 @@ TEST_F(RobotSimTest, Arm7MugGraspExecutedSuccessfully) {
 }
 
 }  // namespace
+// `fluentgrasp-robot-sim --save-cloud FILE` writes the camera's view from the start posture and
+// prints the plan command for it; `fluentgrasp plan --local --cloud FILE --start ...` perceives
+// the table and the basket in that file.
+TEST_F(RobotSimTest, SavedCameraCloudFeedsThePlanner) {
+  const std::string file = (std::filesystem::temp_directory_path() /
+                            ("fg_robot_sim_view_" + std::to_string(getpid()) + ".pcd")).string();
+  int status = 0;
+  const std::string saved = RunCommand(Env("FG_ROBOT_SIM_BINARY", FG_ROBOT_SIM_BINARY) +
+                                           " --placement far --save-cloud " + file, &status);
+  ASSERT_EQ(status, 0) << saved;
+  ASSERT_TRUE(std::filesystem::exists(file)) << saved;
+  const size_t start = saved.find("--start ");
+  ASSERT_NE(start, std::string::npos) << saved;
+  const std::string start_option = saved.substr(start, saved.find_first_of(" \n", start + 8) - start);
+  const std::string out = RunCommand(Env("FG_CLI_BINARY", FG_CLI_BINARY) +
+                                         " plan --local --placement far --goal fixed --max-iterations 5 --json --cloud " +
+                                         file + " " + start_option, &status);
+  const nlohmann::json j = nlohmann::json::parse(out, nullptr, false);
+  ASSERT_FALSE(j.is_discarded()) << out;
+  ASSERT_TRUE(j.contains("perception")) << out;
+  EXPECT_EQ(j["perception"]["status"], "success") << out;
+  EXPECT_NEAR(j["perception"]["table_height_m"].get<double>(), 0.60, 0.01) << out;
+  EXPECT_TRUE(j["perception"]["target_found"].get<bool>()) << out;
+  EXPECT_EQ(j["iterations"], 5) << out;
+  std::filesystem::remove(file);
+  // A file that cannot be written: an error naming it, a non-zero exit.
+  const std::string refused = RunCommand(Env("FG_ROBOT_SIM_BINARY", FG_ROBOT_SIM_BINARY) +
+                                             " --save-cloud /nonexistent/view.pcd 2>&1", &status);
+  EXPECT_NE(status, 0) << refused;
+  EXPECT_NE(refused.find("/nonexistent/view.pcd"), std::string::npos) << refused;
+}
+
 }  // namespace fg::client

@@ -88,7 +88,41 @@ Eigen::VectorXd LookingAt(const models::Scenario& s, int camera, const Eigen::Ve
   return q;
 }
 
+// The start posture looking at the scenario's object (what the robot-sim starts in).
+Eigen::VectorXd HomePosture(const models::Scenario& s, int camera) {
+  models::KinematicState state(s.model);
+  state.Update(s.q_start);
+  Eigen::Vector3d p_W = Eigen::Vector3d::Zero();
+  for (const int b : s.object_bodies) p_W += state.X_WB(b).translation();
+  return LookingAt(s, camera, p_W / std::max<size_t>(1, s.object_bodies.size()));
+}
+
 }  // namespace
+
+CameraView SaveCameraView(const std::string& scenario, const std::string& placement, const std::string& path) {
+  const models::Scenario s = models::MakeScenario(scenario, placement);
+  const int camera = s.model.FindBody("camera");
+  FG_THROW_UNLESS(camera >= 0, "the robot of ", s.name, " has no body \"camera\"");
+  const Eigen::VectorXd q = HomePosture(s, camera);
+  models::KinematicState state(s.model);
+  state.Update(q);
+  const perception::PointCloud cloud = perception::DepthCamera(s.model).Render(state, state.X_WB(camera));
+  const bool ply = path.size() >= 4 && path.compare(path.size() - 4, 4, ".ply") == 0;
+  if (ply) {
+    perception::SavePly(path, cloud);
+  } else {
+    perception::SavePcd(path, cloud);
+  }
+  CameraView view;
+  for (const Eigen::Vector3f& p : cloud.points) view.points += p.allFinite();
+  for (const char* name : {"head_pan", "head_tilt"}) {
+    const int dof = s.model.FindDof(name);
+    if (dof < 0) continue;
+    view.dof_names.push_back(name);
+    view.q.push_back(q[dof]);
+  }
+  return view;
+}
 
 bool RobotSimOptions::IsValid(std::string* why) const {
   auto fail = [&](const std::string& m) {
@@ -171,13 +205,7 @@ RobotSim::Impl::Impl(RobotSimOptions options)
   FG_THROW_UNLESS(options_.IsValid(&why), "robot-sim options: ", why);
   dof_names_ = executor_.dof_names();
   camera_body_ = scenario_->model.FindBody("camera");
-  {
-    models::KinematicState state(scenario_->model);
-    state.Update(scenario_->q_start);
-    Eigen::Vector3d p_W = Eigen::Vector3d::Zero();
-    for (const int b : scenario_->object_bodies) p_W += state.X_WB(b).translation();
-    home_ = LookingAt(*scenario_, camera_body_, p_W / scenario_->object_bodies.size());
-  }
+  home_ = HomePosture(*scenario_, camera_body_);
   q_ = home_;
   FG_THROW_UNLESS(options_.camera_hz == 0.0 || camera_body_ >= 0, "the robot of ",
                   scenario_->name, " has no body \"camera\"; run with --camera-hz 0");

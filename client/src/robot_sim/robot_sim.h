@@ -29,6 +29,20 @@ struct RobotSimOptions {
   bool IsValid(std::string* why) const;
 };
 
+/// What SaveCameraView wrote.
+struct CameraView {
+  int points = 0;         ///< finite points in the file
+  std::vector<std::string> dof_names;  ///< the head coordinates the view was taken at
+  std::vector<double> q;               ///< and their values [rad]
+};
+
+/// One camera cloud of `scenario` at `placement` from the robot's start posture (the head turned
+/// to the object, as the robot-sim starts), written to `path` (PCD, or PLY if it ends in .ply)
+/// in the camera frame: the file `fluentgrasp plan --cloud` takes.
+/// @throws InputError for an unknown scenario or placement, a robot without a camera, or a file
+///         that cannot be written.
+CameraView SaveCameraView(const std::string& scenario, const std::string& placement, const std::string& path);
+
 class RobotSim {
  public:
   /// @throws InputError for invalid options, an unknown scenario or placement, or profiles

@@ -63,12 +63,33 @@ int main(int argc, char** argv) {
                  "Liveliness lease [s]: clients notice a dead robot after about this long")
       ->capture_default_str();
   app.add_flag("--json", o.json, "One JSON object per execution report on stdout");
+  std::string save_cloud;
+  app.add_option("--save-cloud", save_cloud,
+                 "Write one camera cloud from the start posture to this file (PCD, or PLY by its extension) and "
+                 "exit: the scene file for `fluentgrasp plan --cloud`");
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
     return app.exit(e);
   }
   if (centring) o.executor.centre_on_palm = true;
+  if (!save_cloud.empty()) {
+    try {
+      const fg::robot_sim::CameraView view = fg::robot_sim::SaveCameraView(o.scenario, o.placement, save_cloud);
+      std::string start;
+      for (size_t i = 0; i < view.dof_names.size(); ++i) {
+        start += (start.empty() ? "" : ",") + view.dof_names[i] + "=" + std::to_string(view.q[i]);
+      }
+      std::printf("wrote %s: %d points from the camera; plan from it with\n  fluentgrasp plan --scenario %s "
+                  "--placement %s --cloud %s%s\n",
+                  save_cloud.c_str(), view.points, o.scenario.c_str(), o.placement.c_str(), save_cloud.c_str(),
+                  start.empty() ? "" : (" --start " + start).c_str());
+      return 0;
+    } catch (const std::exception& e) {
+      std::fprintf(stderr, "fluentgrasp-robot-sim: %s\n", e.what());
+      return 1;
+    }
+  }
 
   struct sigaction action = {};
   action.sa_handler = OnSignal;
