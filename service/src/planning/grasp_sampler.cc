@@ -199,13 +199,16 @@ Scene MakeScene(const HandSpec& hand, const std::string& object_urdf, const Gras
 
 std::string CloseAt(const Scene& scene, const GraspSamplerOptions& o, const Eigen::Isometry3d& X_WP,
                     models::KinematicState* state, std::vector<models::PairDistance>* distances,
-                    GraspSample* out);
+                    GraspSample* out, bool bisect_stops = false);
 
 // [m] A signed distance this far below zero still counts as touching, not penetrating. A palm
 // pose the sampler returns can touch the object exactly (distance 0 to rounding); checked again
 // with the object's shapes moved to another frame (1e-17 m apart), rounding alone must not
 // decide whether the hand retracts another step. Far below any physical penetration.
 constexpr double kTouchSlack_m = 1e-9;
+// Bisections of a finger's stop within a closing step for the grasp check (0.02 rad / 2¹²:
+// 5e-6 rad, a micrometre at the fingertip).
+constexpr int kStopBisections = 12;
 
 // One attempt; returns an empty reason and fills *out for a valid grasp.
 std::string Attempt(const Scene& scene, const GraspSamplerOptions& o, int attempt,
@@ -239,7 +242,7 @@ std::string Attempt(const Scene& scene, const GraspSamplerOptions& o, int attemp
 // closed. Returns an empty reason and fills *out for a grasp.
 std::string CloseAt(const Scene& scene, const GraspSamplerOptions& o, const Eigen::Isometry3d& X_WP,
                     models::KinematicState* state, std::vector<models::PairDistance>* distances,
-                    GraspSample* out) {
+                    GraspSample* out, bool bisect_stops) {
   const models::KinematicModel& m = scene.model;
   Eigen::VectorXd q = Eigen::VectorXd::Zero(m.num_dofs());
   const Eigen::Vector3d approach = X_WP.linear().col(2);
@@ -333,9 +336,32 @@ std::string CloseAt(const Scene& scene, const GraspSamplerOptions& o, const Eige
       if (g >= 0) deepest_of[static_cast<size_t>(g)] = std::min(deepest_of[static_cast<size_t>(g)], pd.distance_m);
     }
     for (int g = 0; g < groups; ++g) {
-      if (closing[static_cast<size_t>(g)] && deepest_of[static_cast<size_t>(g)] < -o.max_penetration_m) {
+      if (!closing[static_cast<size_t>(g)] || deepest_of[static_cast<size_t>(g)] >= -o.max_penetration_m) continue;
+      if (!bisect_stops) {
         stop(g, previous, finger);
+        continue;
       }
+      // The finger touches within this step: bisected to the largest angle short of the
+      // penetration limit, as the executing robot closes (its contacts are those there).
+      const std::vector<models::PairDistance> at_next = *distances;
+      double lo = finger, hi = next;
+      std::vector<models::PairDistance> at_lo = previous;
+      for (int i = 0; i < kStopBisections; ++i) {
+        const double mid = 0.5 * (lo + hi);
+        place(retract, mid);
+        double deepest_g = std::numeric_limits<double>::infinity();
+        for (const auto& pd : *distances) {
+          if (group_of(pd.pair) == g) deepest_g = std::min(deepest_g, pd.distance_m);
+        }
+        if (deepest_g < -o.max_penetration_m) {
+          hi = mid;
+        } else {
+          lo = mid;
+          at_lo = *distances;
+        }
+      }
+      stop(g, at_lo, lo);
+      *distances = at_next;
     }
     previous = *distances;
     finger = next;
@@ -516,7 +542,7 @@ std::string GraspEvaluator::Evaluate(const Eigen::Isometry3d& X_OP, GraspSample*
     X_WP.translation() += d * X_WP.linear().col(2);
   }
   out->attempt = -1;
-  return CloseAt(scene, o, X_WP, &state, &distances, out);
+  return CloseAt(scene, o, X_WP, &state, &distances, out, /*bisect_stops=*/true);
 }
 
 GraspSamplingResult SampleGrasps(const HandSpec& hand, const std::string& object_urdf,
