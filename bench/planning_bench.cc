@@ -62,7 +62,7 @@ BENCHMARK(BM_PlanPaperBasket)
     ->Args({0, 0, 4, -1})
     ->Args({0, 1, 1, -1})
     ->Args({1, 0, 1, -1})
-    ->Args({1, 0, 4, 1})
+    ->Args({1, 0, 4, 0})
     ->Args({1, 0, 4, -1})
     ->Args({1, 1, 1, -1})
     ->Unit(benchmark::kMillisecond);

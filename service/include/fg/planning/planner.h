@@ -43,12 +43,13 @@ struct PlannerOptions {
   double absolute_tolerance = 0.1;
   int window = 10;  ///< ≥ 1
   /// The window of the fine stage after a coarse one, which starts near the optimum, ≥ 1.
-  int polish_window = 10;
-  /// The gradient of that fine stage. First order makes the paper plan 12 % cheaper (a backward
-  /// pass a fifth as long) and ends at the exact gradient's cost within 0.2 % in as many
-  /// iterations, but moved the final roll of the perceived left-placement task-map plan enough
-  /// to lose its force closure; so exact by default (planning_bench BM_PlanPaperBasket/1/0/4/*).
-  GradientMode polish_gradient = GradientMode::kExact;
+  /// 5: the paper plan ends at cost 0.488 after 67 iterations (10: 0.470 after 72), every
+  /// scene of the tests and the demo grasps as with 10.
+  int polish_window = 5;
+  /// The gradient of that fine stage: first order, a backward pass a fifth as long; from the
+  /// coarse optimum it ends where the exact one does (paper plan: cost 0.4880 vs 0.4881, the
+  /// same 67 iterations; planning_bench BM_PlanPaperBasket/1/0/4/0 is the exact polish).
+  GradientMode polish_gradient = GradientMode::kFirstOrder;
   double time_budget_s = 10.0;     ///< wall-clock limit; the best so far is returned, > 0
   /// The final weighted target residual that counts as reached [m; 0.1 rad weighs as 1 cm], > 0.
   double target_tolerance = 0.01;
