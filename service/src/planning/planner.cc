@@ -39,7 +39,7 @@ struct Objective {
   GradientMode mode;
   std::vector<int> rows;       // optimized task rows
   double forward_ms = 0.0, backward_ms = 0.0;
-  int forwards = 0, backwards = 0, aborted = 0;
+  int forwards = 0, backwards = 0;
 
   int size() const { return static_cast<int>(rows.size()) * (static_cast<int>(attractors.cols()) - 1); }
   Eigen::VectorXd Variables() const {
@@ -61,7 +61,6 @@ struct Objective {
     const double c = rollout->Forward(*q_start, attractors, gradient, abort_above);
     forward_ms += Ms(Clock::now() - t0);
     ++forwards;
-    aborted += rollout->aborted();
     return c;
   }
   void Gradient(Eigen::VectorXd* g) {
