@@ -316,6 +316,52 @@ TEST(GraspPlannerTest, CandidatesWhoseGoalMakesNoGraspArePlannedLast) {
   EXPECT_EQ(r.motions_planned, 1);
 }
 
+// A final posture that does not close in force closure is turned about the roll the 5-D hand
+// task leaves free, to where the check holds with a step's margin, and optimized again from its
+// own attractors: at near with a weak pull to the sampled roll (orientation weight 3 instead
+// of 10) the first motion's final posture does not hold; repaired, it does, where without the
+// repair a second candidate had to be planned.
+TEST(GraspPlannerTest, RollRepairTurnsAFailedFinalGraspToWhereItHolds) {
+  auto map = std::make_shared<const TaskMap>(BasketMap());
+  TaskMapPlanOptions o;
+  o.orientation_weight = 3.0;
+  const GraspPlanResult r = PlanGrasp(MakeTaskMapProblem(Basket("near")), map, o, PlannerOptions{});
+  std::cout << "repaired: " << r.motions_planned << " motions, " << r.roll_repairs << " repairs — " << r.plan.message << "\n";
+  EXPECT_EQ(r.plan.status, PlanStatus::kSuccess) << r.plan.message;
+  EXPECT_EQ(r.roll_repairs, 1);
+  EXPECT_TRUE(r.roll_repaired);
+  EXPECT_GT(std::abs(r.roll_repair_rad), 0.0);
+  EXPECT_LE(std::abs(r.roll_repair_rad), o.roll_robustness_rad + 1e-12);
+  EXPECT_TRUE(r.final_grasp.checked);
+  EXPECT_TRUE(r.final_grasp.holds) << r.final_grasp.message;
+  EXPECT_EQ(r.motions_planned, 1);
+  EXPECT_NE(r.plan.message.find("roll repair"), std::string::npos) << r.plan.message;
+
+  o.roll_repair_weight = 0.0;  // off
+  const GraspPlanResult plain = PlanGrasp(MakeTaskMapProblem(Basket("near")), map, o, PlannerOptions{});
+  std::cout << "not repaired: " << plain.motions_planned << " motions — " << plain.plan.message << "\n";
+  EXPECT_EQ(plain.roll_repairs, 0);
+  EXPECT_FALSE(plain.roll_repaired);
+  EXPECT_GT(plain.motions_planned, 1);  // the first motion's final posture did not hold
+}
+
+// A margin on ε: a force closure by less than TaskMapPlanOptions::min_grasp_epsilon does not
+// count as holding (near holds by about 0.036).
+TEST(GraspPlannerTest, FinalGraspsMustHoldByTheRequiredMargin) {
+  auto map = std::make_shared<const TaskMap>(BasketMap());
+  TaskMapPlanOptions o;
+  o.min_grasp_epsilon = 0.5;
+  o.max_fallbacks = 0;
+  const GraspPlanResult r = PlanGrasp(MakeTaskMapProblem(Basket("near")), map, o, PlannerOptions{});
+  EXPECT_EQ(r.plan.status, PlanStatus::kTargetNotReached) << r.plan.message;
+  EXPECT_TRUE(r.final_grasp.force_closure) << r.final_grasp.message;
+  EXPECT_FALSE(r.final_grasp.holds);
+  EXPECT_NE(r.final_grasp.message.find("below the ε 0.5"), std::string::npos) << r.final_grasp.message;
+  o.min_grasp_epsilon = -1.0;
+  EXPECT_EQ(PlanGrasp(MakeTaskMapProblem(Basket("near")), map, o, PlannerOptions{}).plan.status,
+            PlanStatus::kInvalidOptions);
+}
+
 // The map without its stored roll checks (as a map from before they were stored).
 std::shared_ptr<const TaskMap> WithoutRollChecks(const TaskMap& map) {
   TaskMapHeader header = map.header();
@@ -438,3 +484,4 @@ TEST(GraspPlannerTest, BadInputIsAStatusNotACrash) {
 
 }  // namespace
 }  // namespace fg::planning
+

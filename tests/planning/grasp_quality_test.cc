@@ -362,5 +362,47 @@ TEST(GraspQualityTest, FlatWrenchSetIsReportedNotThrown) {
   EXPECT_NEAR(c.epsilon, 1.0 / std::sqrt(6.0), 1e-12);  // cross-polytope inradius 1/√6
 }
 
+// Two contacts 1e-10 m apart (a finger's two segments touching at one point): qhull stops with
+// a precision error (QH6271) on the wrenches as given. The hull is then taken of the joggled
+// wrenches, and the origin's distance to it is that of the same hull without the duplicate
+// contact's wrenches (which qhull takes as given). The contacts are a grasp of the basket's
+// handle from the sampler.
+TEST(GraspQualityTest, NearDuplicateContactsAreJoggledNotFailed) {
+  const double c[5][6] = {
+      {-0.011379105324292735, 0.057706692153284438, 0.29619001829278729, 0.94825877702439454,
+       -1.0176157694274934e-09, 0.31749849101405136},
+      {-0.0093252213429439318, 0.092447500618662526, 0.14615152818919974, 0.77710177857866103,
+       0.62937494844478969, 0.0},
+      {0.0048059766398787767, 0.10122028739820578, 0.31092764783485993, -0.40049805332323141,
+       -0.10169061651714745, -0.91063731957166383},
+      {0.0048059766403580452, 0.10122028739647118, 0.31092764815535323, -0.4004980533631704,
+       -0.10169061637259764, -0.91063731957024063},
+      {-0.0043264260560692963, 0.11119294588485823, 0.27996708936786718, 0.36053550467244139,
+       -0.93274549040485211, 0.0}};
+  std::vector<GraspContact> contacts(5);
+  for (int i = 0; i < 5; ++i) {
+    contacts[i].p_OC = Vector3d(c[i][0], c[i][1], c[i][2]);
+    contacts[i].n_O = Vector3d(c[i][3], c[i][4], c[i][5]);
+  }
+  const GraspQualityOptions options;
+  const GraspQuality r = EvaluateGraspQuality(contacts, options);
+  ASSERT_NE(r.status, GraspQualityStatus::kHullFailed) << r.message;
+  EXPECT_TRUE(r.joggled) << r.message;
+  EXPECT_NE(r.message.find("joggled"), std::string::npos) << r.message;
+  // The same wrenches less the fourth contact's (its cone's edges are the first eight columns
+  // after the third contact's).
+  double lambda = 0.0;
+  const Matrix6X W = PrimitiveWrenches(contacts, options, &lambda);
+  const int per_contact = static_cast<int>(W.cols()) / 5;
+  Matrix6X without(6, W.cols() - per_contact);
+  without << W.leftCols(3 * per_contact), W.rightCols(per_contact);
+  const GraspQuality exact = EvaluateWrenchHull(without, options);
+  ASSERT_NE(exact.status, GraspQualityStatus::kHullFailed) << exact.message;
+  EXPECT_FALSE(exact.joggled);
+  EXPECT_EQ(r.status, exact.status) << r.message << " vs " << exact.message;
+  EXPECT_NEAR(r.quality, exact.quality, 1e-9);
+  EXPECT_GT(std::abs(r.quality), 1e-3);  // a verdict well clear of the joggle
+}
+
 }  // namespace
 }  // namespace fg::planning

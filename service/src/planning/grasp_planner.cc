@@ -7,6 +7,7 @@
 #include <chrono>
 #include <functional>
 #include <limits>
+#include <map>
 #include <optional>
 #include <thread>
 
@@ -131,6 +132,9 @@ bool TaskMapPlanOptions::IsValid(std::string* why) const {
   if (metric.size() != 0 && metric.size() != 5) return fail("metric must have 5 entries (or none)");
   if (metric.size() == 5 && !(metric.array() > 0.0).all()) return fail("metric entries must be > 0");
   if (!(manifold_tolerance > 0.0)) return fail("manifold_tolerance must be > 0");
+  if (!(min_grasp_epsilon >= 0.0) || !std::isfinite(min_grasp_epsilon)) return fail("min_grasp_epsilon must be ≥ 0");
+  if (!(roll_repair_weight >= 0.0) || !std::isfinite(roll_repair_weight)) return fail("roll_repair_weight must be ≥ 0");
+  if (!(roll_repair_step_rad > 0.0 && roll_repair_step_rad < 3.2)) return fail("roll_repair_step_rad must be in (0, π]");
   if (!(roll_robustness_rad >= 0.0 && roll_robustness_rad < 3.2)) return fail("roll_robustness_rad must be in [0, π]");
   if (min_closure_samples < 1) return fail("min_closure_samples must be ≥ 1");
   if (comfort_candidates < 1) return fail("comfort_candidates must be ≥ 1");
@@ -260,10 +264,12 @@ GraspPlanResult PlanGrasp(const PlanningProblem& problem, std::shared_ptr<const 
       }
       g.force_closure = grasp.quality.force_closure();
       g.quality = grasp.quality.force_closure() ? -grasp.quality.epsilon : 0.0;
+      g.holds = g.force_closure && grasp.quality.epsilon >= map_options.min_grasp_epsilon;
       g.contacts = static_cast<int>(grasp.contacts.size());
       g.message = std::to_string(g.contacts) + " contacts, " +
                   (g.force_closure ? "force closure, ε " + Fmt(grasp.quality.epsilon)
                                    : std::string("no force closure (") + ToString(grasp.quality.status) + ")");
+      if (g.force_closure && !g.holds) g.message += " (below the ε " + Fmt(map_options.min_grasp_epsilon) + " a grasp must hold by)";
       return g;
     };
     // Whether a map grasp holds however the free roll of the 5-D hand task turns it: force
@@ -418,7 +424,7 @@ GraspPlanResult PlanGrasp(const PlanningProblem& problem, std::shared_ptr<const 
         problem.x_goal.size() == scenario.task.dim() ? problem.x_goal : FinalTaskState(scenario, problem.q_start);
     // The optimization from one map grasp's goal (a comfort candidate), the map as the target.
     std::atomic<int> motions_planned{0};
-    auto plan_from = [&](int sample, const ProgressCallback& cb) {
+    auto problem_from = [&](int sample) {
       PlanningProblem p = problem;
       p.target_rows.clear();
       p.target.resize(0);
@@ -438,7 +444,69 @@ GraspPlanResult PlanGrasp(const PlanningProblem& problem, std::shared_ptr<const 
         p.extra_terms.push_back(std::make_shared<const TaskMapOrientationCost>(
             proximity_index, R_WS, scenario.hand, map_options.orientation_weight));
       }
+      return p;
+    };
+    auto plan_from = [&](int sample, const ProgressCallback& cb) {
       ++motions_planned;  // plan_all_clusters plans on several threads
+      return Plan(problem_from(sample), options, cancel, cb);
+    };
+    // The roll repair (TaskMapPlanOptions::roll_repair_weight): the turn about the grasp axis
+    // at which the failed motion's final palm pose holds with a step's margin to either side,
+    // then the motion again from its own attractors, its hand pulled to that turn. Empty if
+    // no turn holds so (or the repair is off).
+    auto repair_roll = [&](const PlanResult& failed, int sample, const ProgressCallback& cb,
+                           double* turned) -> std::optional<PlanResult> {
+      if (!evaluator || map_options.roll_repair_weight <= 0.0 || failed.q_trajectory.cols() == 0 ||
+          failed.attractors.cols() == 0) {
+        return std::nullopt;
+      }
+      models::KinematicState at(scenario.model);
+      at.Update(failed.q_trajectory.col(failed.q_trajectory.cols() - 1));
+      const Eigen::Isometry3d& X_WO = at.X_WB(scenario.object);
+      const Eigen::Isometry3d X_OP = X_WO.inverse() * at.X_WB(scenario.hand);
+      auto turn = [&](double roll) {
+        return X_OP * Eigen::Translation3d(hand.point_H) * Eigen::AngleAxisd(roll, hand.axis_H) *
+               Eigen::Translation3d(-hand.point_H);
+      };
+      const double step = map_options.roll_repair_step_rad;
+      const int steps = std::max(1, static_cast<int>(std::floor(map_options.roll_robustness_rad / step + 1e-9)));
+      std::map<int, bool> holds;  // by multiple of the step; 0, the failed pose, does not
+      holds[0] = false;
+      auto holds_at = [&](int i) {
+        auto it = holds.find(i);
+        if (it != holds.end()) return it->second;
+        GraspSample grasp;
+        const bool ok = evaluator->Evaluate(turn(i * step), &grasp).empty() && grasp.quality.force_closure() &&
+                        grasp.quality.epsilon >= map_options.min_grasp_epsilon;
+        holds[i] = ok;
+        return ok;
+      };
+      std::optional<int> found;
+      for (int k = 1; k <= steps && !found; ++k) {
+        for (const int i : {k, -k}) {
+          if (holds_at(i) && holds_at(i - 1) && holds_at(i + 1)) {
+            found = i;
+            break;
+          }
+        }
+      }
+      if (!found) return std::nullopt;
+      *turned = *found * step;
+      PlanningProblem p = problem_from(sample);
+      p.initial_attractors = failed.attractors;
+      // The hand's orientation toward the turned pose instead of the nearest sample's.
+      p.extra_terms.erase(std::remove_if(p.extra_terms.begin(), p.extra_terms.end(),
+                                         [](const std::shared_ptr<const CostTerm>& t) { return t->name() == "orientation"; }),
+                          p.extra_terms.end());
+      TaskMapFeatures one = proximity_index->features();
+      Eigen::VectorXd f(5);
+      for (int i = 0; i < 5; ++i) f[i] = FinalTaskState(scenario, at.q())[hand.rows[static_cast<size_t>(i)]];
+      one.samples = f;
+      one.quality = Eigen::VectorXd::Zero(1);
+      auto R_W = std::make_shared<const std::vector<Eigen::Matrix3d>>(1, X_WO.linear() * turn(*turned).linear());
+      p.extra_terms.push_back(std::make_shared<const TaskMapOrientationCost>(
+          std::make_shared<const TaskMapIndex>(std::move(one)), R_W, scenario.hand, map_options.roll_repair_weight));
+      ++out.roll_repairs;
       return Plan(p, options, cancel, cb);
     };
     // A motion that succeeded and grasps: its final posture checked to grasp with force
@@ -447,7 +515,7 @@ GraspPlanResult PlanGrasp(const PlanningProblem& problem, std::shared_ptr<const 
     // are where it was found to hold before). The better of two: that over not, then the lower cost.
     auto on_map = [&](const ClusterOutcome& co) {
       if (co.status != PlanStatus::kSuccess) return false;
-      return co.final_grasp.checked ? co.final_grasp.force_closure
+      return co.final_grasp.checked ? co.final_grasp.holds
                                     : co.map_distance <= map_options.manifold_tolerance;
     };
     auto better = [&](const ClusterOutcome& a, const ClusterOutcome& b) {
@@ -496,6 +564,8 @@ GraspPlanResult PlanGrasp(const PlanningProblem& problem, std::shared_ptr<const 
       }
       out.all_clusters_planned = true;
     }
+    // The turn of the roll repair behind each cluster's kept motion (NaN: not a repair).
+    std::vector<double> repaired_cluster, best_repair(out.clusters.size(), std::numeric_limits<double>::quiet_NaN());
     bool found = false, stopped = cancel && cancel();
     for (const ClusterOutcome& co : out.clusters) {
       found |= co.planned && on_map(co);
@@ -543,6 +613,7 @@ GraspPlanResult PlanGrasp(const PlanningProblem& problem, std::shared_ptr<const 
         return i;
       };
       size_t pos = 0;
+      repaired_cluster.assign(out.clusters.size(), std::numeric_limits<double>::quiet_NaN());
       for (int k = 0; k <= map_options.max_fallbacks; ++k) {
         const std::optional<size_t> next = next_candidate(&pos);
         if (!next) break;
@@ -550,11 +621,25 @@ GraspPlanResult PlanGrasp(const PlanningProblem& problem, std::shared_ptr<const 
         PlanResult plan = plan_from(sample, progress);
         ClusterOutcome trial = out.clusters[static_cast<size_t>(c)];
         judge(plan, sample, &trial);
+        if (trial.status == PlanStatus::kSuccess && trial.final_grasp.checked && !trial.final_grasp.holds) {
+          double turned = 0.0;
+          if (std::optional<PlanResult> repaired = repair_roll(plan, sample, progress, &turned)) {
+            ClusterOutcome again = out.clusters[static_cast<size_t>(c)];
+            judge(*repaired, sample, &again);
+            if (better(again, trial)) {
+              trial = again;
+              plan = std::move(*repaired);
+              repaired_cluster[static_cast<size_t>(c)] = turned;
+            }
+          }
+        }
         ClusterOutcome& co = out.clusters[static_cast<size_t>(c)];
         if (!co.planned || better(trial, co)) {
           co = trial;
           plans[static_cast<size_t>(c)] = std::move(plan);
+          best_repair[static_cast<size_t>(c)] = repaired_cluster[static_cast<size_t>(c)];
         }
+        repaired_cluster[static_cast<size_t>(c)] = std::numeric_limits<double>::quiet_NaN();
         if (on_map(trial)) break;
         if (trial.status == PlanStatus::kCancelled || trial.status == PlanStatus::kTimeout) break;
       }
@@ -569,6 +654,8 @@ GraspPlanResult PlanGrasp(const PlanningProblem& problem, std::shared_ptr<const 
     out.beat_comfort_choice = chosen != out.comfort_cluster;
     const ClusterOutcome& result = out.clusters[static_cast<size_t>(chosen)];
     out.final_grasp = result.final_grasp;
+    out.roll_repaired = !std::isnan(best_repair[static_cast<size_t>(chosen)]);
+    out.roll_repair_rad = out.roll_repaired ? best_repair[static_cast<size_t>(chosen)] : 0.0;
     out.plan = std::move(plans[static_cast<size_t>(chosen)]);
     out.grasp_sample = result.grasp_sample;
     out.map_distance = result.map_distance;
@@ -605,11 +692,14 @@ GraspPlanResult PlanGrasp(const PlanningProblem& problem, std::shared_ptr<const 
                               std::to_string(out.comfort_cluster) + "), grasp " + std::to_string(out.grasp_sample) +
                               " at " + Fmt(out.map_distance * 1000.0) + " mm from the map, quality " +
                               Fmt(out.grasp_quality) + (out.force_closure ? " (force closure)" : " (no force closure)") +
-                              (out.final_grasp.checked ? "; the final posture grasps: " + out.final_grasp.message : "");
+                              (out.final_grasp.checked ? "; the final posture grasps: " + out.final_grasp.message : "") +
+                              (out.roll_repaired ? " after the roll repair (turned " + Fmt(out.roll_repair_rad) +
+                                                       " rad about the grasp axis)"
+                                                 : "");
     const bool off_map = out.map_distance > map_options.manifold_tolerance;
-    if (out.plan.status == PlanStatus::kSuccess && out.final_grasp.checked && !out.final_grasp.force_closure) {
+    if (out.plan.status == PlanStatus::kSuccess && out.final_grasp.checked && !out.final_grasp.holds) {
       out.plan.status = PlanStatus::kTargetNotReached;
-      out.plan.message = "no candidate's final posture grasps with force closure: " + where + "; " + out.plan.message;
+      out.plan.message = "no candidate's final posture holds a grasp (force closure by ε ≥ " + Fmt(map_options.min_grasp_epsilon) + "): " + where + "; " + out.plan.message;
     } else if (out.plan.status == PlanStatus::kSuccess && off_map && !out.final_grasp.checked) {
       out.plan.status = PlanStatus::kTargetNotReached;
       out.plan.message = "the motion ends off the task map: " + where + "; " + out.plan.message;

@@ -203,41 +203,55 @@ GraspQuality EvaluateWrenchHull(const Eigen::Ref<const Matrix6X>& W,
   // qhull wants a contiguous row-major point array: the column-major 6 × N matrix is exactly
   // N points of 6 coordinates each.
   const Matrix6X points = W;
-  std::ostringstream qhull_output;
-  std::ostringstream qhull_errors;
   double q = -std::numeric_limits<double>::infinity();
-  try {
-    orgQhull::Qhull qhull;
-    qhull.setOutputStream(&qhull_output);
-    qhull.setErrorStream(&qhull_errors);
-    // Qs: search all points for the initial simplex (robust for near-degenerate sets).
-    qhull.runQhull("grasp wrenches", 6, static_cast<int>(points.cols()), points.data(), "Qs");
-    if (qhull.qhullStatus() != 0) {
+  // The hull's largest facet offset (the origin's signed distance to the nearest facet, < 0
+  // inside); an empty string, or qhull's complaint.
+  auto hull = [&](const char* qhull_options) -> std::string {
+    std::ostringstream qhull_output;
+    std::ostringstream qhull_errors;
+    q = -std::numeric_limits<double>::infinity();
+    result.num_facets = 0;
+    try {
+      orgQhull::Qhull qhull;
+      qhull.setOutputStream(&qhull_output);
+      qhull.setErrorStream(&qhull_errors);
+      qhull.runQhull("grasp wrenches", 6, static_cast<int>(points.cols()), points.data(), qhull_options);
+      if (qhull.qhullStatus() != 0) {
+        return internal::Concat("qhull status ", qhull.qhullStatus(), ": ", qhull.qhullMessage());
+      }
+      // Outward unit normals: a point x is at signed distance n·x + offset from the facet's
+      // hyperplane, negative inside. For the origin that is the offset.
+      for (const orgQhull::QhullFacet& facet : qhull.facetList()) {
+        const orgQhull::QhullHyperplane plane = facet.hyperplane();
+        if (!plane.isValid()) continue;
+        if (plane.offset() > q) {
+          q = plane.offset();
+          result.weakest_direction = Eigen::Map<const Eigen::Matrix<double, 6, 1>>(plane.coordinates());
+        }
+        ++result.num_facets;
+      }
+    } catch (const orgQhull::QhullError& e) {
+      return internal::Concat("qhull failed: ", e.what());
+    } catch (const std::exception& e) {
+      return internal::Concat("qhull failed: ", e.what());
+    }
+    return "";
+  };
+  // Qs: search all points for the initial simplex (robust for near-degenerate sets). Wrenches
+  // that are nearly degenerate (contacts almost coplanar, a wide merge) can still make qhull
+  // stop with a precision error (QH6347 was seen on a grasp of the basket's handle); then the
+  // input is joggled (QJ: each coordinate moved by ~1e-11 of its size, qhull's fixed default
+  // seed, so the result is reproducible), which qhull does not refuse, and decides the same
+  // wherever the origin is not within that of the boundary.
+  std::string failed = hull("Qs");
+  if (!failed.empty()) {
+    const std::string again = hull("Qs QJ");
+    if (!again.empty()) {
       result.status = GraspQualityStatus::kHullFailed;
-      result.message =
-          internal::Concat("qhull status ", qhull.qhullStatus(), ": ", qhull.qhullMessage());
+      result.message = failed + "; joggled: " + again;
       return result;
     }
-    // Outward unit normals: a point x is at signed distance n·x + offset from the facet's
-    // hyperplane, negative inside. For the origin that is the offset.
-    for (const orgQhull::QhullFacet& facet : qhull.facetList()) {
-      const orgQhull::QhullHyperplane plane = facet.hyperplane();
-      if (!plane.isValid()) continue;
-      if (plane.offset() > q) {
-        q = plane.offset();
-        result.weakest_direction =
-            Eigen::Map<const Eigen::Matrix<double, 6, 1>>(plane.coordinates());
-      }
-      ++result.num_facets;
-    }
-  } catch (const orgQhull::QhullError& e) {
-    result.status = GraspQualityStatus::kHullFailed;
-    result.message = internal::Concat("qhull failed: ", e.what());
-    return result;
-  } catch (const std::exception& e) {
-    result.status = GraspQualityStatus::kHullFailed;
-    result.message = internal::Concat("qhull failed: ", e.what());
-    return result;
+    result.joggled = true;
   }
   if (result.num_facets == 0) {
     result.status = GraspQualityStatus::kHullFailed;
@@ -261,6 +275,7 @@ GraspQuality EvaluateWrenchHull(const Eigen::Ref<const Matrix6X>& W,
     result.message =
         internal::Concat("the origin is outside the hull by at least ", q, ": no force closure");
   }
+  if (result.joggled) result.message += " (the hull of the joggled wrenches: " + failed + ")";
   return result;
 }
 

@@ -482,6 +482,16 @@ PlanResult Plan(const PlanningProblem& problem, const PlannerOptions& options_in
       initial.leftCols(k_pre + 1) = LinearAttractors(x_start, x_pre, k_pre);
       initial.rightCols(K - k_pre + 1) = LinearAttractors(x_pre, x_pre + scenario.task.Difference(x_goal, x_pre), K - k_pre);
     }
+    if (problem.initial_attractors.size() > 0) {
+      if (problem.initial_attractors.rows() != d || problem.initial_attractors.cols() != K ||
+          !problem.initial_attractors.allFinite()) {
+        return Fail(PlanStatus::kInvalidInput,
+                    "initial attractors are " + std::to_string(problem.initial_attractors.rows()) + " × " +
+                        std::to_string(problem.initial_attractors.cols()) + " (or not finite), expected " +
+                        std::to_string(d) + " × " + std::to_string(K));
+      }
+      initial.rightCols(K) = problem.initial_attractors;
+    }
     // The polish after a coarse stage starts near the optimum, where the first-order gradient
     // was measured to converge alike (PlannerOptions::polish_gradient).
     Objective fine{&rollout, &problem.q_start, initial, coarse ? options.polish_gradient : options.gradient, rows};

@@ -14,10 +14,11 @@
 namespace fg::planning {
 namespace {
 
-// The sampler's hand model, recorded in the map: 1 = rigidly coupled fingers, 2 = adaptive.
-// The grasp model's version (stored maps of another are rebuilt): 1 rigid fingers, 2 adaptive,
-// 3 adaptive with the roll checks' finger stops bisected to the touching angle.
-std::int64_t SamplerModel(const TaskMapBuildOptions& options) { return options.sampler.adaptive_fingers ? 3 : 1; }
+// The grasp model's version, recorded in the map (stored maps of another are rebuilt):
+// 1 rigid fingers, 2 adaptive, 3 adaptive with the roll checks' finger stops bisected to the
+// touching angle, 4 (and 5 for rigid fingers) with the wrench hulls qhull refuses for precision
+// taken of the joggled wrenches.
+std::int64_t SamplerModel(const TaskMapBuildOptions& options) { return options.sampler.adaptive_fingers ? 4 : 5; }
 
 TaskMapHeader MakeHeader(const HandSpec& hand, const std::string& signature,
                          const GraspSamplingResult& sampling, const TaskMapBuildOptions& options) {

@@ -99,6 +99,21 @@ struct TaskMapPlanOptions {
   /// comfort_candidates) the best-quality others, which may be the only reachable ones (left);
   /// ≥ 0; 0: off.
   double roll_robustness_rad = 0.35;
+  /// With verify_grasp: a motion whose final posture does not grasp with force closure is
+  /// repaired about the roll its 5-D hand task leaves free — its final palm pose is turned
+  /// about the grasp axis in steps of roll_repair_step_rad (smallest turn first, up to
+  /// roll_robustness_rad) until the check holds there and a step to either side, and the
+  /// motion is optimized again from its own attractors with the hand's orientation pulled to
+  /// that pose by roll_repair_weight (TaskMapOrientationCost) — before the next candidate is
+  /// planned from scratch. ≥ 0; 0: no repair.
+  double roll_repair_weight = 100.0;
+  /// The Ferrari–Canny ε a checked final grasp must reach to count as holding [wrench units],
+  /// ≥ 0; 0: any force closure. A margin asks for grasps that survive the executing hand
+  /// closing a little elsewhere, but is no predictor of it: at the left placement a final
+  /// posture checked at ε 0.0033 was lifted by the simulated robot at ε 0.23, one checked at
+  /// ε 0.0047 was not (the map's grasps and the final grasps at near and far hold by 0.03–0.2).
+  double min_grasp_epsilon = 0.0;
+  double roll_repair_step_rad = 0.05;  ///< > 0
   /// Where the roll checks are kept across calls; null: checked on every call.
   std::shared_ptr<GraspCheckCache> check_cache;
   bool IsValid(std::string* why) const;
@@ -130,6 +145,8 @@ PlanningProblem MakeTaskMapProblem(std::shared_ptr<const models::Scenario> scena
 struct FinalGrasp {
   bool checked = false;
   bool force_closure = false;
+  /// Force closure with ε ≥ TaskMapPlanOptions::min_grasp_epsilon: what counts as grasping.
+  bool holds = false;
   double quality = 0.0;     ///< −ε < 0 for force closure (as the map's qualities)
   int contacts = 0;
   std::string message;      ///< why no grasp is made, or its contacts
@@ -177,6 +194,11 @@ struct GraspPlanResult {
   /// Candidates whose goal posture was checked for a grasp before their motion was planned.
   int goal_checks = 0;
   int motions_planned = 0;  ///< optimizations run (fallbacks and plan_all_clusters included)
+  /// Motions optimized again about the free roll (TaskMapPlanOptions::roll_repair_weight),
+  /// not counted in motions_planned; roll_repaired: the chosen motion is such a repair.
+  int roll_repairs = 0;
+  bool roll_repaired = false;
+  double roll_repair_rad = 0.0;  ///< the turn its final palm pose was pulled to [rad]
   double total_ms = 0.0;    ///< PlanGrasp from call to return
   /// Whether another cluster's optimization beat the comfort choice (with plan_all_clusters,
   /// or a fallback after the comfort choice failed).

@@ -92,6 +92,9 @@ struct GraspQuality {
   /// origin (zero if no hull): for a force-closure grasp the wrench direction it resists least,
   /// with support value ε; otherwise the facet that separates the origin most.
   Eigen::Matrix<double, 6, 1> weakest_direction = Eigen::Matrix<double, 6, 1>::Zero();
+  /// qhull refused the wrenches as given (a precision error) and the hull is of the joggled
+  /// ones (EvaluateWrenchHull).
+  bool joggled = false;
   std::string message;
 
   bool force_closure() const { return status == GraspQualityStatus::kForceClosure; }

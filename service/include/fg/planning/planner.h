@@ -85,6 +85,9 @@ struct PlanningProblem {
   /// then on to x_goal. Empty: straight to x_goal.
   Eigen::VectorXd x_pregrasp;
   double pregrasp_fraction = 0.75;  ///< (0, 1)
+  /// A warm start: the attractors x*_1..x*_K (d × K) the optimization starts from, e.g. an
+  /// earlier plan's, instead of the linear initialization; empty: the linear one.
+  Eigen::MatrixXd initial_attractors;
   /// Task rows whose attractors the optimizer moves; the others keep their initialization
   /// (held rows such as the feet). Empty: every row.
   std::vector<int> optimized_rows;
