@@ -88,6 +88,36 @@ TEST(PlannerTest, FineOnlyPlanSucceeds) {
   EXPECT_GE(result.min_clearance_m, 0.0);
 }
 
+// A warm start (PlanningProblem::initial_attractors): from a plan's own optimized attractors the
+// optimization starts at that plan's motion, so it begins at (about) the plan's cost instead of
+// the linear initialization's and converges in a fraction of the iterations, to no worse.
+TEST(PlannerTest, WarmStartBeginsAtTheGivenAttractors) {
+  const PlanningProblem problem = MakeHandleTargetProblem(Basket());
+  const PlanResult cold = Plan(problem, PlannerOptions{});
+  ASSERT_EQ(cold.status, PlanStatus::kSuccess) << cold.message;
+  PlanningProblem warm_problem = problem;
+  warm_problem.initial_attractors = cold.attractors;
+  PlannerOptions fine_only;
+  fine_only.coarse_factor = 1;  // the start is the fine rollout's optimum already
+  const PlanResult warm = Plan(warm_problem, fine_only);
+  std::cout << "cold: " << cold.iterations << " iterations, cost " << cold.cost << "; warm: " << warm.iterations
+            << " iterations, cost " << warm.cost << " (from " << warm.history.front().total << ")\n";
+  ASSERT_EQ(warm.status, PlanStatus::kSuccess) << warm.message;
+  ASSERT_FALSE(warm.history.empty());
+  EXPECT_NEAR(warm.history.front().total, cold.cost, 1e-9 * std::max(1.0, std::abs(cold.cost)));
+  EXPECT_GT(cold.history.front().total, 10.0 * cold.cost);  // the linear start is far worse
+  EXPECT_LE(warm.cost, cold.cost + 1e-12);
+  EXPECT_LT(warm.iterations, cold.iterations / 2);
+  // Attractors of another shape, or not finite, are refused, naming them.
+  warm_problem.initial_attractors = cold.attractors.leftCols(cold.attractors.cols() - 1);
+  PlanResult bad = Plan(warm_problem, PlannerOptions{});
+  EXPECT_EQ(bad.status, PlanStatus::kInvalidInput);
+  EXPECT_NE(bad.message.find("initial attractors"), std::string::npos) << bad.message;
+  warm_problem.initial_attractors = cold.attractors;
+  warm_problem.initial_attractors(0, 0) = std::nan("");
+  EXPECT_EQ(Plan(warm_problem, PlannerOptions{}).status, PlanStatus::kInvalidInput);
+}
+
 TEST(PlannerTest, InvalidOptionsAreReported) {
   const PlanningProblem problem = MakeHandleTargetProblem(Basket());
   PlannerOptions options;
