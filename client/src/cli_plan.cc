@@ -108,6 +108,9 @@ nlohmann::json ToJson(const client::ClientPlanReply& r, const PlanCommand& o) {
                     {"roll_check_ms", g.roll_check_ms},
                     {"goal_checks", g.goal_checks},
                     {"motions_planned", g.motions_planned},
+                    {"roll_repairs", g.roll_repairs},
+                    {"roll_repaired", g.roll_repaired},
+                    {"roll_repair_rad", g.roll_repair_rad},
                     {"total_ms", g.total_ms},
                     {"clusters", clusters}};
     out["taskmap"] = {{"signature", g.taskmap_signature},

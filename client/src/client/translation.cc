@@ -212,6 +212,9 @@ ClientPlanReply TranslateReply(const idl::PlanReply& w) {
   r.grasp.roll_check_ms = g.roll_check_ms();
   r.grasp.goal_checks = g.goal_checks();
   r.grasp.motions_planned = g.motions_planned();
+  r.grasp.roll_repairs = g.roll_repairs();
+  r.grasp.roll_repaired = g.roll_repaired();
+  r.grasp.roll_repair_rad = g.roll_repair_rad();
   r.grasp.total_ms = g.total_ms();
   for (const idl::ClusterReport& c : g.clusters()) {
     client::ClusterReport cr;

@@ -388,6 +388,9 @@ void TranslateReply(const JobOutcome& o, const std::string& request_id,
     w.roll_check_ms(g.roll_check_ms);
     w.goal_checks(g.goal_checks);
     w.motions_planned(g.motions_planned);
+    w.roll_repairs(g.roll_repairs);
+    w.roll_repaired(g.roll_repaired);
+    w.roll_repair_rad(g.roll_repair_rad);
     w.total_ms(g.total_ms);
     std::vector<idl::ClusterReport> clusters;
     for (const planning::ClusterOutcome& c : g.clusters) {

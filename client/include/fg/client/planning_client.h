@@ -188,6 +188,11 @@ struct GraspReport {
   double roll_check_ms = 0.0;  ///< the candidates' roll checks (0: kept from earlier)
   int goal_checks = 0;      ///< candidates' goal postures checked for a grasp before planning
   int motions_planned = 0;  ///< optimizations run (fallbacks and all-clusters included)
+  /// Motions optimized again about the free roll of the hand task (not in motions_planned);
+  /// roll_repaired: the chosen one is such a repair, its final palm turned by roll_repair_rad.
+  int roll_repairs = 0;
+  bool roll_repaired = false;
+  double roll_repair_rad = 0.0;
   double total_ms = 0.0;    ///< comfort + every optimization run
   std::vector<ClusterReport> clusters;
 };
