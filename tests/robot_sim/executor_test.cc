@@ -1,6 +1,6 @@
 // The robot-sim's Executor without DDS: it runs a plan through the very rollout the planner
-// optimized (the same joint trajectory, step for step), counts collisions, and rejects bad
-// orders without moving.
+// optimized (the same joint trajectory, step for step), counts collisions, rejects bad orders
+// without moving, and grasps what the planner's check of the final posture predicts.
 
 #include "executor.h"
 
@@ -10,7 +10,9 @@
 #include <limits>
 #include <memory>
 
+#include "fg/planning/grasp_planner.h"
 #include "fg/planning/planner.h"
+#include "fg/planning/task_map_builder.h"
 
 namespace fg::robot_sim {
 namespace {
@@ -121,6 +123,52 @@ TEST(ExecutorTest, AbortingStopsTheExecution) {
   EXPECT_EQ(out.steps, 10);
   EXPECT_FALSE(out.success);
   EXPECT_NE(out.message.find("stopped"), std::string::npos) << out.message;
+}
+
+// The planner's check of a final posture's grasp predicts what the robot grasps when it executes
+// the plan (its sensor, final approach and adaptive closing, in the whole robot's collision
+// model): force closure or not alike, ε within 0.03, at the three placements, for motions whose
+// final roll is pulled to the map's (orientation weight 10, they hold) and hardly (3, they close
+// beside the bar at the corner without closure). Repairs and fallbacks off: one motion each.
+TEST(ExecutorTest, TheRobotGraspsWhatThePlannersCheckPredicts) {
+  planning::TaskMapBuildOptions build;
+  build.sampler.num_samples = 1000;
+  const auto map = std::make_shared<const planning::TaskMap>(
+      planning::BuildTaskMap(planning::HumanoidRightHand(), planning::ModelObjectTaskMapSpec("basket"), build));
+  int holding = 0, not_holding = 0;
+  for (const char* placement : {"near", "far", "left"}) {
+    const auto scenario = std::make_shared<const models::Scenario>(models::MakeScenario("paper-basket", placement));
+    for (const double weight : {3.0, 10.0}) {
+      SCOPED_TRACE(std::string(placement) + ", orientation weight " + std::to_string(weight));
+      planning::TaskMapPlanOptions o;
+      o.orientation_weight = weight;
+      o.roll_repair_weight = 0.0;
+      o.max_fallbacks = 0;
+      const planning::GraspPlanResult r =
+          planning::PlanGrasp(planning::MakeTaskMapProblem(scenario), map, o, planning::PlannerOptions{});
+      ASSERT_GT(r.plan.q_trajectory.cols(), 0) << r.plan.message;
+      ASSERT_TRUE(r.final_grasp.checked);
+      ExecuteOrder order;
+      order.request_id = "check";
+      order.task_layout = r.plan.task_layout;
+      order.num_attractors = static_cast<int>(r.plan.attractors.cols());
+      order.dt_s = r.plan.dt_s;
+      order.duration_s = r.plan.dt_s * (r.plan.q_trajectory.cols() - 1);
+      order.attractors.assign(r.plan.attractors.data(), r.plan.attractors.data() + r.plan.attractors.size());
+      Executor executor(scenario);
+      ASSERT_EQ(executor.Validate(order, scenario->q_start), "");
+      const ExecutionOutcome e =
+          executor.Execute(order, scenario->q_start, [](const Eigen::VectorXd&, const Eigen::VectorXd&) { return true; });
+      EXPECT_EQ(e.force_closure, r.final_grasp.force_closure)
+          << "check: " << r.final_grasp.message << "; robot: " << e.message;
+      EXPECT_NEAR(e.epsilon, -r.final_grasp.quality, 0.03) << "check: " << r.final_grasp.message << "; robot: " << e.message;
+      EXPECT_EQ(e.grasped, r.final_grasp.force_closure) << e.message;
+      (r.final_grasp.force_closure ? holding : not_holding) += 1;
+    }
+  }
+  // Both outcomes were compared.
+  EXPECT_GE(holding, 2);
+  EXPECT_GE(not_holding, 2);
 }
 
 }  // namespace
