@@ -345,6 +345,31 @@ TEST(GraspPlannerTest, RollRepairTurnsAFailedFinalGraspToWhereItHolds) {
   EXPECT_GT(plain.motions_planned, 1);  // the first motion's final posture did not hold
 }
 
+// A final grasp that holds by less than repair_below_epsilon is repaired too, and the repair is
+// kept only if it holds by more: near holds by 0.0362 at its first motion; asked for 0.037 the
+// planner turns it to where the check holds by that and optimizes again, and keeps the first
+// motion, since the repaired one holds by less (measured); whatever it keeps holds by no less.
+TEST(GraspPlannerTest, MarginalGraspsAreRepairedOnlyForTheBetter) {
+  auto map = std::make_shared<const TaskMap>(BasketMap());
+  TaskMapPlanOptions o;
+  const GraspPlanResult plain = PlanGrasp(MakeTaskMapProblem(Basket("near")), map, o, PlannerOptions{});
+  ASSERT_EQ(plain.plan.status, PlanStatus::kSuccess) << plain.plan.message;
+  ASSERT_TRUE(plain.final_grasp.holds);
+  EXPECT_EQ(plain.roll_repairs, 0);
+  o.repair_below_epsilon = 0.037;
+  ASSERT_LT(-plain.final_grasp.quality, o.repair_below_epsilon);
+  const GraspPlanResult r = PlanGrasp(MakeTaskMapProblem(Basket("near")), map, o, PlannerOptions{});
+  std::cout << "marginal: " << r.roll_repairs << " repairs, kept " << r.roll_repaired << " — " << r.final_grasp.message << "\n";
+  EXPECT_EQ(r.plan.status, PlanStatus::kSuccess) << r.plan.message;
+  EXPECT_EQ(r.roll_repairs, 1);
+  EXPECT_TRUE(r.final_grasp.holds);
+  EXPECT_LE(r.final_grasp.quality, plain.final_grasp.quality);  // −ε: no weaker
+  if (!r.roll_repaired) EXPECT_EQ(r.final_grasp.quality, plain.final_grasp.quality);
+  o.repair_below_epsilon = -1.0;
+  EXPECT_EQ(PlanGrasp(MakeTaskMapProblem(Basket("near")), map, o, PlannerOptions{}).plan.status,
+            PlanStatus::kInvalidOptions);
+}
+
 // A margin on ε: a force closure by less than TaskMapPlanOptions::min_grasp_epsilon does not
 // count as holding (near holds by about 0.036).
 TEST(GraspPlannerTest, FinalGraspsMustHoldByTheRequiredMargin) {

@@ -133,6 +133,7 @@ bool TaskMapPlanOptions::IsValid(std::string* why) const {
   if (metric.size() == 5 && !(metric.array() > 0.0).all()) return fail("metric entries must be > 0");
   if (!(manifold_tolerance > 0.0)) return fail("manifold_tolerance must be > 0");
   if (!(min_grasp_epsilon >= 0.0) || !std::isfinite(min_grasp_epsilon)) return fail("min_grasp_epsilon must be ≥ 0");
+  if (!(repair_below_epsilon >= 0.0) || !std::isfinite(repair_below_epsilon)) return fail("repair_below_epsilon must be ≥ 0");
   if (!(roll_repair_weight >= 0.0) || !std::isfinite(roll_repair_weight)) return fail("roll_repair_weight must be ≥ 0");
   if (!(roll_repair_step_rad > 0.0 && roll_repair_step_rad < 3.2)) return fail("roll_repair_step_rad must be in (0, π]");
   if (!(roll_robustness_rad >= 0.0 && roll_robustness_rad < 3.2)) return fail("roll_robustness_rad must be in [0, π]");
@@ -477,21 +478,31 @@ GraspPlanResult PlanGrasp(const PlanningProblem& problem, std::shared_ptr<const 
         if (it != holds.end()) return it->second;
         GraspSample grasp;
         const bool ok = evaluator->Evaluate(turn(i * step), &grasp).empty() && grasp.quality.force_closure() &&
-                        grasp.quality.epsilon >= map_options.min_grasp_epsilon;
+                        grasp.quality.epsilon >= std::max(map_options.min_grasp_epsilon, map_options.repair_below_epsilon);
         holds[i] = ok;
         return ok;
       };
-      std::optional<int> found;
+      // A turn where the check holds with a step to either side; else the middle of two
+      // adjacent steps where it holds (half a step's margin). The smallest turn first.
+      std::optional<double> found;
       for (int k = 1; k <= steps && !found; ++k) {
         for (const int i : {k, -k}) {
           if (holds_at(i) && holds_at(i - 1) && holds_at(i + 1)) {
-            found = i;
+            found = i * step;
+            break;
+          }
+        }
+      }
+      for (int k = 0; k < steps && !found; ++k) {
+        for (const int i : {k, -k - 1}) {  // the pair (i, i + 1): k + ½ steps either way
+          if (holds_at(i) && holds_at(i + 1)) {
+            found = (i + 0.5) * step;
             break;
           }
         }
       }
       if (!found) return std::nullopt;
-      *turned = *found * step;
+      *turned = *found;
       PlanningProblem p = problem_from(sample);
       p.initial_attractors = failed.attractors;
       // The hand's orientation toward the turned pose instead of the nearest sample's.
@@ -621,12 +632,18 @@ GraspPlanResult PlanGrasp(const PlanningProblem& problem, std::shared_ptr<const 
         PlanResult plan = plan_from(sample, progress);
         ClusterOutcome trial = out.clusters[static_cast<size_t>(c)];
         judge(plan, sample, &trial);
-        if (trial.status == PlanStatus::kSuccess && trial.final_grasp.checked && !trial.final_grasp.holds) {
+        // Repaired: a final grasp that does not hold, or holds by less than the margin at
+        // which the check predicts the executing hand; a repair of a holding one is kept only
+        // if it holds by more.
+        const bool marginal = trial.final_grasp.holds && -trial.final_grasp.quality < map_options.repair_below_epsilon;
+        if (trial.status == PlanStatus::kSuccess && trial.final_grasp.checked && (!trial.final_grasp.holds || marginal)) {
           double turned = 0.0;
           if (std::optional<PlanResult> repaired = repair_roll(plan, sample, progress, &turned)) {
             ClusterOutcome again = out.clusters[static_cast<size_t>(c)];
             judge(*repaired, sample, &again);
-            if (better(again, trial)) {
+            const bool keep = marginal ? on_map(again) && again.final_grasp.quality < trial.final_grasp.quality
+                                       : better(again, trial);
+            if (keep) {
               trial = again;
               plan = std::move(*repaired);
               repaired_cluster[static_cast<size_t>(c)] = turned;

@@ -102,7 +102,8 @@ struct TaskMapPlanOptions {
   /// With verify_grasp: a motion whose final posture does not grasp with force closure is
   /// repaired about the roll its 5-D hand task leaves free — its final palm pose is turned
   /// about the grasp axis in steps of roll_repair_step_rad (smallest turn first, up to
-  /// roll_robustness_rad) until the check holds there and a step to either side, and the
+  /// roll_robustness_rad) until the check holds there and a step to either side (else: the
+  /// middle of the first two adjacent steps where it holds), and the
   /// motion is optimized again from its own attractors with the hand's orientation pulled to
   /// that pose by roll_repair_weight (TaskMapOrientationCost) — before the next candidate is
   /// planned from scratch. ≥ 0; 0: no repair.
@@ -114,6 +115,12 @@ struct TaskMapPlanOptions {
   /// ε 0.0047 was not (the map's grasps and the final grasps at near and far hold by 0.03–0.2).
   double min_grasp_epsilon = 0.0;
   double roll_repair_step_rad = 0.05;  ///< > 0
+  /// A final grasp that holds, but by an ε below this, is repaired as well (to a turn where the
+  /// check holds by at least this), and the repair kept only if it holds by more: the check
+  /// predicts the executing robot's closure (ExecutorTest.TheRobotGraspsWhatThePlannersCheckPredicts,
+  /// ε within 0.03) except near ε = 0, where a force closure by 0.0034 at the check was lifted
+  /// at ε 0.23 and one by 0.0047 was not lifted at all. ≥ 0; 0: only grasps that do not hold.
+  double repair_below_epsilon = 0.01;
   /// Where the roll checks are kept across calls; null: checked on every call.
   std::shared_ptr<GraspCheckCache> check_cache;
   bool IsValid(std::string* why) const;
