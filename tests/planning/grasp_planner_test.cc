@@ -346,9 +346,10 @@ TEST(GraspPlannerTest, RollRepairTurnsAFailedFinalGraspToWhereItHolds) {
 }
 
 // A final grasp that holds by less than repair_below_epsilon is repaired too, and the repair is
-// kept only if it holds by more: near holds by 0.0362 at its first motion; asked for 0.037 the
-// planner turns it to where the check holds by that and optimizes again, and keeps the first
-// motion, since the repaired one holds by less (measured); whatever it keeps holds by no less.
+// kept only if it holds by more: near holds by 0.0362 at its first motion; asked for 0.001 more
+// the planner turns it to where the check holds by that and optimizes again, and keeps the
+// first motion, since the repaired one holds by less (measured); whatever it keeps holds by no
+// less.
 TEST(GraspPlannerTest, MarginalGraspsAreRepairedOnlyForTheBetter) {
   auto map = std::make_shared<const TaskMap>(BasketMap());
   TaskMapPlanOptions o;
@@ -356,8 +357,7 @@ TEST(GraspPlannerTest, MarginalGraspsAreRepairedOnlyForTheBetter) {
   ASSERT_EQ(plain.plan.status, PlanStatus::kSuccess) << plain.plan.message;
   ASSERT_TRUE(plain.final_grasp.holds);
   EXPECT_EQ(plain.roll_repairs, 0);
-  o.repair_below_epsilon = 0.037;
-  ASSERT_LT(-plain.final_grasp.quality, o.repair_below_epsilon);
+  o.repair_below_epsilon = -plain.final_grasp.quality + 0.001;  // just above what it holds by
   const GraspPlanResult r = PlanGrasp(MakeTaskMapProblem(Basket("near")), map, o, PlannerOptions{});
   std::cout << "marginal: " << r.roll_repairs << " repairs, kept " << r.roll_repaired << " — " << r.final_grasp.message << "\n";
   EXPECT_EQ(r.plan.status, PlanStatus::kSuccess) << r.plan.message;
