@@ -364,7 +364,9 @@ TEST(GraspPlannerTest, MarginalGraspsAreRepairedOnlyForTheBetter) {
   EXPECT_EQ(r.roll_repairs, 1);
   EXPECT_TRUE(r.final_grasp.holds);
   EXPECT_LE(r.final_grasp.quality, plain.final_grasp.quality);  // −ε: no weaker
-  if (!r.roll_repaired) EXPECT_EQ(r.final_grasp.quality, plain.final_grasp.quality);
+  if (!r.roll_repaired) {
+    EXPECT_EQ(r.final_grasp.quality, plain.final_grasp.quality);
+  }
   o.repair_below_epsilon = -1.0;
   EXPECT_EQ(PlanGrasp(MakeTaskMapProblem(Basket("near")), map, o, PlannerOptions{}).plan.status,
             PlanStatus::kInvalidOptions);
