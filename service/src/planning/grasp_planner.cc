@@ -452,9 +452,9 @@ GraspPlanResult PlanGrasp(const PlanningProblem& problem, std::shared_ptr<const 
       return Plan(problem_from(sample), options, cancel, cb);
     };
     // The roll repair (TaskMapPlanOptions::roll_repair_weight): the turn about the grasp axis
-    // at which the failed motion's final palm pose holds with a step's margin to either side,
-    // then the motion again from its own attractors, its hand pulled to that turn. Empty if
-    // no turn holds so (or the repair is off).
+    // at which the motion's final palm pose holds with a step's margin to either side (or
+    // half a step's), then the motion again from its own attractors, its hand pulled to that
+    // turn. Empty if no turn holds so (or the repair is off).
     auto repair_roll = [&](const PlanResult& failed, int sample, const ProgressCallback& cb,
                            double* turned) -> std::optional<PlanResult> {
       if (!evaluator || map_options.roll_repair_weight <= 0.0 || failed.q_trajectory.cols() == 0 ||
@@ -509,9 +509,11 @@ GraspPlanResult PlanGrasp(const PlanningProblem& problem, std::shared_ptr<const 
       p.extra_terms.erase(std::remove_if(p.extra_terms.begin(), p.extra_terms.end(),
                                          [](const std::shared_ptr<const CostTerm>& t) { return t->name() == "orientation"; }),
                           p.extra_terms.end());
+      // The one target orientation, as an index of one sample (its feature is never compared).
       TaskMapFeatures one = proximity_index->features();
+      const Eigen::VectorXd x_final = FinalTaskState(scenario, at.q());
       Eigen::VectorXd f(5);
-      for (int i = 0; i < 5; ++i) f[i] = FinalTaskState(scenario, at.q())[hand.rows[static_cast<size_t>(i)]];
+      for (int i = 0; i < 5; ++i) f[i] = x_final[hand.rows[static_cast<size_t>(i)]];
       one.samples = f;
       one.quality = Eigen::VectorXd::Zero(1);
       auto R_W = std::make_shared<const std::vector<Eigen::Matrix3d>>(1, X_WO.linear() * turn(*turned).linear());
@@ -576,7 +578,7 @@ GraspPlanResult PlanGrasp(const PlanningProblem& problem, std::shared_ptr<const 
       out.all_clusters_planned = true;
     }
     // The turn of the roll repair behind each cluster's kept motion (NaN: not a repair).
-    std::vector<double> repaired_cluster, best_repair(out.clusters.size(), std::numeric_limits<double>::quiet_NaN());
+    std::vector<double> best_repair(out.clusters.size(), std::numeric_limits<double>::quiet_NaN());
     bool found = false, stopped = cancel && cancel();
     for (const ClusterOutcome& co : out.clusters) {
       found |= co.planned && on_map(co);
@@ -624,7 +626,6 @@ GraspPlanResult PlanGrasp(const PlanningProblem& problem, std::shared_ptr<const 
         return i;
       };
       size_t pos = 0;
-      repaired_cluster.assign(out.clusters.size(), std::numeric_limits<double>::quiet_NaN());
       for (int k = 0; k <= map_options.max_fallbacks; ++k) {
         const std::optional<size_t> next = next_candidate(&pos);
         if (!next) break;
@@ -636,6 +637,7 @@ GraspPlanResult PlanGrasp(const PlanningProblem& problem, std::shared_ptr<const 
         // which the check predicts the executing hand; a repair of a holding one is kept only
         // if it holds by more.
         const bool marginal = trial.final_grasp.holds && -trial.final_grasp.quality < map_options.repair_below_epsilon;
+        double trial_repair = std::numeric_limits<double>::quiet_NaN();  // the kept repair's turn
         if (trial.status == PlanStatus::kSuccess && trial.final_grasp.checked && (!trial.final_grasp.holds || marginal)) {
           double turned = 0.0;
           if (std::optional<PlanResult> repaired = repair_roll(plan, sample, progress, &turned)) {
@@ -646,7 +648,7 @@ GraspPlanResult PlanGrasp(const PlanningProblem& problem, std::shared_ptr<const 
             if (keep) {
               trial = again;
               plan = std::move(*repaired);
-              repaired_cluster[static_cast<size_t>(c)] = turned;
+              trial_repair = turned;
             }
           }
         }
@@ -654,9 +656,8 @@ GraspPlanResult PlanGrasp(const PlanningProblem& problem, std::shared_ptr<const 
         if (!co.planned || better(trial, co)) {
           co = trial;
           plans[static_cast<size_t>(c)] = std::move(plan);
-          best_repair[static_cast<size_t>(c)] = repaired_cluster[static_cast<size_t>(c)];
+          best_repair[static_cast<size_t>(c)] = trial_repair;
         }
-        repaired_cluster[static_cast<size_t>(c)] = std::numeric_limits<double>::quiet_NaN();
         if (on_map(trial)) break;
         if (trial.status == PlanStatus::kCancelled || trial.status == PlanStatus::kTimeout) break;
       }
