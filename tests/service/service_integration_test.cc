@@ -311,6 +311,11 @@ TEST_F(ServiceTest, MalformedAndInvalidRequestsAnsweredWhileOthersSucceed) {
   add("invalid-object", ReplyStatus::kInvalidRequest, "teapot", [](ClientPlanRequest& r) {
     r.objects.push_back({"teapot", Eigen::Isometry3d::Identity()});
   });
+  add("invalid-start-beyond-limits", ReplyStatus::kInvalidRequest, "head_tilt = 100 is outside its limits",
+      [](ClientPlanRequest& r) {
+        r.start_dof_names = {"head_tilt"};
+        r.q_start = Eigen::VectorXd::Constant(1, 100.0);
+      });
   add("invalid-component", ReplyStatus::kInvalidRequest, "nose.x", [](ClientPlanRequest& r) {
     r.target_components = {"nose.x"};
     r.target_values = Eigen::VectorXd::Zero(1);

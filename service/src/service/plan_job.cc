@@ -39,6 +39,8 @@ std::string List(const std::vector<std::string>& names, size_t limit = 12) {
 
 // A hint point further than this from every body of the object names no object.
 constexpr double kHintRadius_m = 0.5;
+// A start coordinate this far beyond its joint's limits [rad or m] is refused.
+constexpr double kStartLimitSlack = 0.05;
 
 Eigen::VectorXd StartConfiguration(const PlanJob& job, const models::Scenario& s) {
   const models::KinematicModel& m = s.model;
@@ -63,6 +65,15 @@ Eigen::VectorXd StartConfiguration(const PlanJob& job, const models::Scenario& s
                     " values without DoF names; the robot of ", s.name, " has ", m.num_dofs(),
                     " DoF");
     q = job.start_q;
+  }
+  // A start posture beyond a joint's limits is no state the robot can be in (a robot at a
+  // limit may read a little past it: kStartLimitSlack).
+  for (int i = 0; i < m.num_dofs(); ++i) {
+    const models::Dof& d = m.dof(i);
+    if (!d.limited) continue;
+    const double beyond = std::max(d.lower - q[i], q[i] - d.upper);
+    FG_THROW_UNLESS(beyond <= kStartLimitSlack, "start state: ", d.name, " = ", Fmt(q[i]),
+                    " is outside its limits [", Fmt(d.lower), ", ", Fmt(d.upper), "] by ", Fmt(beyond));
   }
   return q;
 }
