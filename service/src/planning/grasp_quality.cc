@@ -230,16 +230,14 @@ GraspQuality EvaluateWrenchHull(const Eigen::Ref<const Matrix6X>& W,
         }
         ++result.num_facets;
       }
-    } catch (const orgQhull::QhullError& e) {
-      return internal::Concat("qhull failed: ", e.what());
-    } catch (const std::exception& e) {
+    } catch (const std::exception& e) {  // orgQhull::QhullError among them
       return internal::Concat("qhull failed: ", e.what());
     }
     return "";
   };
   // Qs: search all points for the initial simplex (robust for near-degenerate sets). Wrenches
   // that are nearly degenerate (contacts almost coplanar, a wide merge) can still make qhull
-  // stop with a precision error (QH6347 was seen on a grasp of the basket's handle); then the
+  // stop with a precision error (QH6271 and QH6347 were seen on grasps of the basket's handle); then the
   // input is joggled (QJ: each coordinate moved by ~1e-11 of its size, qhull's fixed default
   // seed, so the result is reproducible), which qhull does not refuse, and decides the same
   // wherever the origin is not within that of the boundary.
