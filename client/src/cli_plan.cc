@@ -111,6 +111,8 @@ nlohmann::json ToJson(const client::ClientPlanReply& r, const PlanCommand& o) {
                     {"roll_repairs", g.roll_repairs},
                     {"roll_repaired", g.roll_repaired},
                     {"roll_repair_rad", g.roll_repair_rad},
+                    {"roll_repair_miss_m", g.roll_repair_miss_m},
+                    {"roll_repair_miss_rad", g.roll_repair_miss_rad},
                     {"total_ms", g.total_ms},
                     {"clusters", clusters}};
     out["taskmap"] = {{"signature", g.taskmap_signature},

@@ -326,7 +326,9 @@ TEST(GraspPlannerTest, RollRepairTurnsAFailedFinalGraspToWhereItHolds) {
   TaskMapPlanOptions o;
   o.orientation_weight = 3.0;
   const GraspPlanResult r = PlanGrasp(MakeTaskMapProblem(Basket("near")), map, o, PlannerOptions{});
-  std::cout << "repaired: " << r.motions_planned << " motions, " << r.roll_repairs << " repairs — " << r.plan.message << "\n";
+  std::cout << "repaired: " << r.motions_planned << " motions, " << r.roll_repairs << " repairs, ended "
+            << r.roll_repair_miss_m * 1000.0 << " mm, " << r.roll_repair_miss_rad << " rad from the checked pose — "
+            << r.plan.message << "\n";
   EXPECT_EQ(r.plan.status, PlanStatus::kSuccess) << r.plan.message;
   EXPECT_EQ(r.roll_repairs, 1);
   EXPECT_TRUE(r.roll_repaired);
@@ -335,7 +337,13 @@ TEST(GraspPlannerTest, RollRepairTurnsAFailedFinalGraspToWhereItHolds) {
   EXPECT_TRUE(r.final_grasp.checked);
   EXPECT_TRUE(r.final_grasp.holds) << r.final_grasp.message;
   EXPECT_EQ(r.motions_planned, 1);
+  ASSERT_EQ(r.attempts.size(), 1u);
+  EXPECT_TRUE(r.attempts[0].repaired);
   EXPECT_NE(r.plan.message.find("roll repair"), std::string::npos) << r.plan.message;
+  // It ends at the pose that was checked: the turn keeps the grasp centre and axis where the
+  // failed motion ended, and the repair pulls the hand there (measured 0.9 mm, 0.014 rad).
+  EXPECT_LT(r.roll_repair_miss_m, 0.002);
+  EXPECT_LT(r.roll_repair_miss_rad, 0.03);
 
   o.roll_repair_weight = 0.0;  // off
   const GraspPlanResult plain = PlanGrasp(MakeTaskMapProblem(Basket("near")), map, o, PlannerOptions{});

@@ -215,6 +215,8 @@ ClientPlanReply TranslateReply(const idl::PlanReply& w) {
   r.grasp.roll_repairs = g.roll_repairs();
   r.grasp.roll_repaired = g.roll_repaired();
   r.grasp.roll_repair_rad = g.roll_repair_rad();
+  r.grasp.roll_repair_miss_m = g.roll_repair_miss_m();
+  r.grasp.roll_repair_miss_rad = g.roll_repair_miss_rad();
   r.grasp.total_ms = g.total_ms();
   for (const idl::ClusterReport& c : g.clusters()) {
     client::ClusterReport cr;

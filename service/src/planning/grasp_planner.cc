@@ -101,6 +101,13 @@ PlanResult Failed(PlanStatus status, std::string message) {
   return r;
 }
 
+// A roll repair (TaskMapPlanOptions::roll_repair_weight): the turn about the grasp axis the
+// final palm pose was pulled to (NaN: none) and how far the repaired motion ended from it.
+struct RollRepair {
+  double turn_rad = std::numeric_limits<double>::quiet_NaN();
+  double miss_m = 0.0, miss_rad = 0.0;
+};
+
 }  // namespace
 
 std::shared_ptr<const std::vector<char>> GraspCheckCache::Find(const std::shared_ptr<const TaskMap>& map,
@@ -456,7 +463,7 @@ GraspPlanResult PlanGrasp(const PlanningProblem& problem, std::shared_ptr<const 
     // half a step's), then the motion again from its own attractors, its hand pulled to that
     // turn. Empty if no turn holds so (or the repair is off).
     auto repair_roll = [&](const PlanResult& failed, int sample, const ProgressCallback& cb,
-                           double* turned) -> std::optional<PlanResult> {
+                           RollRepair* repair) -> std::optional<PlanResult> {
       if (!evaluator || map_options.roll_repair_weight <= 0.0 || failed.q_trajectory.cols() == 0 ||
           failed.attractors.cols() == 0) {
         return std::nullopt;
@@ -502,25 +509,43 @@ GraspPlanResult PlanGrasp(const PlanningProblem& problem, std::shared_ptr<const 
         }
       }
       if (!found) return std::nullopt;
-      *turned = *found;
+      repair->turn_rad = *found;
       PlanningProblem p = problem_from(sample);
       p.initial_attractors = failed.attractors;
-      // The hand's orientation toward the turned pose instead of the nearest sample's.
+      // The hand to the pose that was checked: the turn leaves the grasp feature (the grasp
+      // centre and axis) where the failed motion ended, so the map's pull (proximity toward
+      // its nearest sample, quality) gives way to a pull to that feature, and the orientation
+      // is pulled to the turned pose's instead of the nearest sample's.
       p.extra_terms.erase(std::remove_if(p.extra_terms.begin(), p.extra_terms.end(),
-                                         [](const std::shared_ptr<const CostTerm>& t) { return t->name() == "orientation"; }),
+                                         [](const std::shared_ptr<const CostTerm>& t) {
+                                           return t->name() == "orientation" || t->name() == "proximity";
+                                         }),
                           p.extra_terms.end());
-      // The one target orientation, as an index of one sample (its feature is never compared).
       TaskMapFeatures one = proximity_index->features();
       const Eigen::VectorXd x_final = FinalTaskState(scenario, at.q());
       Eigen::VectorXd f(5);
       for (int i = 0; i < 5; ++i) f[i] = x_final[hand.rows[static_cast<size_t>(i)]];
       one.samples = f;
       one.quality = Eigen::VectorXd::Zero(1);
-      auto R_W = std::make_shared<const std::vector<Eigen::Matrix3d>>(1, X_WO.linear() * turn(*turned).linear());
-      p.extra_terms.push_back(std::make_shared<const TaskMapOrientationCost>(
-          std::make_shared<const TaskMapIndex>(std::move(one)), R_W, scenario.hand, map_options.roll_repair_weight));
+      auto where = std::make_shared<const TaskMapIndex>(std::move(one));
+      auto R_W = std::make_shared<const std::vector<Eigen::Matrix3d>>(1, X_WO.linear() * turn(*found).linear());
+      const auto quality_term = std::find_if(p.extra_terms.begin(), p.extra_terms.end(),
+                                             [](const std::shared_ptr<const CostTerm>& t) { return t->name() == "quality"; });
+      p.extra_terms.insert(quality_term,  // before the quality term, as in every plan
+                           std::make_shared<const TaskMapProximityCost>(where, map_options.proximity_weight));
+      p.extra_terms.push_back(std::make_shared<const TaskMapOrientationCost>(where, R_W, scenario.hand,
+                                                                             map_options.roll_repair_weight));
       ++out.roll_repairs;
-      return Plan(p, options, cancel, cb);
+      PlanResult again = Plan(p, options, cancel, cb);
+      if (again.q_trajectory.cols() > 0) {  // how far from the checked pose it ended
+        models::KinematicState end(scenario.model);
+        end.Update(again.q_trajectory.col(again.q_trajectory.cols() - 1));
+        const Eigen::Isometry3d X_OP_end = end.X_WB(scenario.object).inverse() * end.X_WB(scenario.hand);
+        const Eigen::Isometry3d X_OP_checked = turn(*found);
+        repair->miss_m = (X_OP_end.translation() - X_OP_checked.translation()).norm();
+        repair->miss_rad = Eigen::AngleAxisd(X_OP_checked.linear().transpose() * X_OP_end.linear()).angle();
+      }
+      return again;
     };
     // A motion that succeeded and grasps: its final posture checked to grasp with force
     // closure, or (unchecked) it ends on the map. A checked grasp that holds counts however far
@@ -577,8 +602,8 @@ GraspPlanResult PlanGrasp(const PlanningProblem& problem, std::shared_ptr<const 
       }
       out.all_clusters_planned = true;
     }
-    // The turn of the roll repair behind each cluster's kept motion (NaN: not a repair).
-    std::vector<double> best_repair(out.clusters.size(), std::numeric_limits<double>::quiet_NaN());
+    // The roll repair behind each cluster's kept motion (turn NaN: not a repair).
+    std::vector<RollRepair> best_repair(out.clusters.size());
     bool found = false, stopped = cancel && cancel();
     for (const ClusterOutcome& co : out.clusters) {
       found |= co.planned && on_map(co);
@@ -637,10 +662,10 @@ GraspPlanResult PlanGrasp(const PlanningProblem& problem, std::shared_ptr<const 
         // which the check predicts the executing hand; a repair of a holding one is kept only
         // if it holds by more.
         const bool marginal = trial.final_grasp.holds && -trial.final_grasp.quality < map_options.repair_below_epsilon;
-        double trial_repair = std::numeric_limits<double>::quiet_NaN();  // the kept repair's turn
+        RollRepair trial_repair;  // the kept repair
         if (trial.status == PlanStatus::kSuccess && trial.final_grasp.checked && (!trial.final_grasp.holds || marginal)) {
-          double turned = 0.0;
-          if (std::optional<PlanResult> repaired = repair_roll(plan, sample, progress, &turned)) {
+          RollRepair repair;
+          if (std::optional<PlanResult> repaired = repair_roll(plan, sample, progress, &repair)) {
             ClusterOutcome again = out.clusters[static_cast<size_t>(c)];
             judge(*repaired, sample, &again);
             const bool keep = marginal ? on_map(again) && again.final_grasp.quality < trial.final_grasp.quality
@@ -648,10 +673,21 @@ GraspPlanResult PlanGrasp(const PlanningProblem& problem, std::shared_ptr<const 
             if (keep) {
               trial = again;
               plan = std::move(*repaired);
-              trial_repair = turned;
+              trial_repair = repair;
             }
           }
         }
+        MotionAttempt attempt;
+        attempt.cluster = c;
+        attempt.sample = sample;
+        attempt.status = trial.status;
+        if (plan.q_trajectory.cols() > 0) {
+          const Eigen::VectorXd x = FinalTaskState(scenario, plan.q_trajectory.col(plan.q_trajectory.cols() - 1));
+          for (int r = 0; r < 3; ++r) attempt.p_final[r] = x[hand.rows[static_cast<size_t>(r)]];
+        }
+        attempt.final_grasp = trial.final_grasp;
+        attempt.repaired = !std::isnan(trial_repair.turn_rad);
+        out.attempts.push_back(attempt);
         ClusterOutcome& co = out.clusters[static_cast<size_t>(c)];
         if (!co.planned || better(trial, co)) {
           co = trial;
@@ -672,8 +708,11 @@ GraspPlanResult PlanGrasp(const PlanningProblem& problem, std::shared_ptr<const 
     out.beat_comfort_choice = chosen != out.comfort_cluster;
     const ClusterOutcome& result = out.clusters[static_cast<size_t>(chosen)];
     out.final_grasp = result.final_grasp;
-    out.roll_repaired = !std::isnan(best_repair[static_cast<size_t>(chosen)]);
-    out.roll_repair_rad = out.roll_repaired ? best_repair[static_cast<size_t>(chosen)] : 0.0;
+    const RollRepair& kept = best_repair[static_cast<size_t>(chosen)];
+    out.roll_repaired = !std::isnan(kept.turn_rad);
+    out.roll_repair_rad = out.roll_repaired ? kept.turn_rad : 0.0;
+    out.roll_repair_miss_m = out.roll_repaired ? kept.miss_m : 0.0;
+    out.roll_repair_miss_rad = out.roll_repaired ? kept.miss_rad : 0.0;
     out.plan = std::move(plans[static_cast<size_t>(chosen)]);
     out.grasp_sample = result.grasp_sample;
     out.map_distance = result.map_distance;

@@ -391,6 +391,8 @@ void TranslateReply(const JobOutcome& o, const std::string& request_id,
     w.roll_repairs(g.roll_repairs);
     w.roll_repaired(g.roll_repaired);
     w.roll_repair_rad(g.roll_repair_rad);
+    w.roll_repair_miss_m(g.roll_repair_miss_m);
+    w.roll_repair_miss_rad(g.roll_repair_miss_rad);
     w.total_ms(g.total_ms);
     std::vector<idl::ClusterReport> clusters;
     for (const planning::ClusterOutcome& c : g.clusters) {

@@ -193,6 +193,8 @@ struct GraspReport {
   int roll_repairs = 0;
   bool roll_repaired = false;
   double roll_repair_rad = 0.0;
+  /// How far the repaired motion's final palm pose ended from the turned pose checked [m], [rad].
+  double roll_repair_miss_m = 0.0, roll_repair_miss_rad = 0.0;
   double total_ms = 0.0;    ///< comfort + every optimization run
   std::vector<ClusterReport> clusters;
 };

@@ -104,9 +104,11 @@ struct TaskMapPlanOptions {
   /// about the grasp axis in steps of roll_repair_step_rad (smallest turn first, up to
   /// roll_robustness_rad) until the check holds there and a step to either side (else: the
   /// middle of the first two adjacent steps where it holds), and the
-  /// motion is optimized again from its own attractors with the hand's orientation pulled to
-  /// that pose by roll_repair_weight (TaskMapOrientationCost) — before the next candidate is
-  /// planned from scratch. ≥ 0; 0: no repair.
+  /// motion is optimized again from its own attractors toward that checked pose: the hand's
+  /// orientation pulled to it by roll_repair_weight (TaskMapOrientationCost), its grasp feature
+  /// (centre and axis, which the turn leaves in place) held where the failed motion ended by
+  /// the proximity weight instead of pulled to the map's nearest sample — before the next
+  /// candidate is planned from scratch. ≥ 0; 0: no repair.
   double roll_repair_weight = 100.0;
   /// The Ferrari–Canny ε a checked final grasp must reach to count as holding [wrench units],
   /// ≥ 0; 0: any force closure. A margin asks for grasps that survive the executing hand
@@ -176,6 +178,16 @@ struct ClusterOutcome {
   FinalGrasp final_grasp;      ///< what its final posture grasps (verify_grasp)
 };
 
+/// One motion PlanGrasp's fallback loop planned (and repaired), in order.
+struct MotionAttempt {
+  int cluster = -1;
+  int sample = -1;             ///< the map grasp it was planned from
+  PlanStatus status = PlanStatus::kInvalidInput;
+  Eigen::Vector3d p_final = Eigen::Vector3d::Zero();  ///< final hand position (the map features' rows)
+  FinalGrasp final_grasp;      ///< of the kept motion (the repair's, if kept)
+  bool repaired = false;       ///< the kept motion is a roll repair
+};
+
 struct GraspPlanResult {
   /// The chosen motion. Its term list ends with "proximity" and "quality"; status
   /// kTargetNotReached if it ends off the map.
@@ -197,7 +209,8 @@ struct GraspPlanResult {
   bool all_clusters_planned = false;
   double comfort_ms = 0.0;  ///< the end-state comfort evaluation (all IK solutions)
   double roll_check_ms = 0.0;  ///< the candidates' roll checks (0: kept with the map or in check_cache)
-  bool roll_checks_from_map = false;  ///< the map's own (TaskMapParameters::roll_check) were used
+  bool roll_checks_from_map = false;
+  std::vector<MotionAttempt> attempts;  ///< the fallback loop's motions (not plan_all_clusters')  ///< the map's own (TaskMapParameters::roll_check) were used
   /// Candidates whose goal posture was checked for a grasp before their motion was planned.
   int goal_checks = 0;
   int motions_planned = 0;  ///< optimizations run (fallbacks and plan_all_clusters included)
@@ -206,6 +219,8 @@ struct GraspPlanResult {
   int roll_repairs = 0;
   bool roll_repaired = false;
   double roll_repair_rad = 0.0;  ///< the turn its final palm pose was pulled to [rad]
+  /// How far its final palm pose ended from the turned pose the check held at [m], [rad].
+  double roll_repair_miss_m = 0.0, roll_repair_miss_rad = 0.0;
   double total_ms = 0.0;    ///< PlanGrasp from call to return
   /// Whether another cluster's optimization beat the comfort choice (with plan_all_clusters,
   /// or a fallback after the comfort choice failed).
