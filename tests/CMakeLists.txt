@@ -25,6 +25,7 @@ fg_add_test(kdl_comparison_test models/kdl_comparison_test.cc fg::models fg_kdl_
 
 fg_add_test(task_derivatives_test models/task_derivatives_test.cc fg::models)
 fg_add_test(attractor_test planning/attractor_test.cc fg::planning)
+fg_add_test(controller_test planning/controller_test.cc fg::planning)
 fg_add_test(rollout_gradient_test planning/rollout_gradient_test.cc fg::planning)
 fg_add_test(planner_test planning/planner_test.cc fg::planning)
 fg_add_test(comfort_test planning/comfort_test.cc fg::planning)

@@ -159,6 +159,37 @@ TaskElement TaskElement::Joints(std::string name, std::vector<int> dofs) {
   return e;
 }
 
+namespace {
+
+// The DoFs an element's rows may depend on (kJoints: each row its own, see the caller).
+std::vector<int> ElementDofs(const KinematicModel& model, const TaskElement& e) {
+  std::vector<bool> uses(static_cast<size_t>(model.num_dofs()), false);
+  auto add_support = [&](int b) {
+    for (const int s : model.body(b).support) uses[static_cast<size_t>(model.body(s).dof)] = true;
+  };
+  add_support(e.reference);
+  if (e.type == TaskType::kCenterOfMass) {
+    // A joint moves the centre of mass if its subtree carries mass.
+    std::vector<double> subtree(static_cast<size_t>(model.num_bodies()), 0.0);
+    for (int b = model.num_bodies() - 1; b >= 1; --b) {
+      subtree[static_cast<size_t>(b)] += model.com_mass(b);
+      subtree[static_cast<size_t>(model.body(b).parent)] += subtree[static_cast<size_t>(b)];
+      if (model.body(b).dof >= 0 && subtree[static_cast<size_t>(b)] > 0.0) {
+        uses[static_cast<size_t>(model.body(b).dof)] = true;
+      }
+    }
+  } else if (e.type != TaskType::kJoints) {
+    add_support(e.effector);
+  }
+  std::vector<int> dofs;
+  for (int i = 0; i < model.num_dofs(); ++i) {
+    if (uses[static_cast<size_t>(i)]) dofs.push_back(i);
+  }
+  return dofs;
+}
+
+}  // namespace
+
 TaskVector::TaskVector(const KinematicModel& model, std::vector<TaskElement> elements)
     : elements_(std::move(elements)), num_dofs_(model.num_dofs()) {
   FG_THROW_UNLESS(num_dofs_ <= kMaxTaskDofs, "the model has ", num_dofs_,
@@ -181,6 +212,10 @@ TaskVector::TaskVector(const KinematicModel& model, std::vector<TaskElement> ele
       e.axis_E /= n;
     }
     offsets_.push_back(dim_);
+    const std::vector<int> dofs = ElementDofs(model, e);
+    for (int i = 0; i < e.dim(); ++i) {
+      row_dofs_.push_back(e.type == TaskType::kJoints ? std::vector<int>{e.dofs[i]} : dofs);
+    }
     const std::vector<bool> angular = e.AngularComponents();
     for (int i = 0; i < e.dim(); ++i) {
       if (angular[i]) angular_.push_back(dim_ + i);

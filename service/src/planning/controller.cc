@@ -1,6 +1,8 @@
 #include "fg/planning/controller.h"
 
+#include <algorithm>
 #include <cmath>
+#include <limits>
 
 #include "fg/models/error.h"
 
@@ -59,13 +61,31 @@ void JointLimitPotential::Gradient(const Eigen::Ref<const Eigen::VectorXd>& q,
 void ControllerWorkspace::Resize(int d, int n) {
   x.resize(d);
   J.resize(d, n);
-  PJt.resize(n, d);
-  A.resize(d, d);
-  llt = Eigen::LLT<Eigen::MatrixXd>(d);
+  L.resize(d, d);
+  inv_diag.resize(d);
   e.resize(d);
   y.resize(d);
   z.resize(n);
   dq.resize(n);
+}
+
+void ControllerWorkspace::SolveInPlace(Eigen::Ref<Eigen::VectorXd> v) const {
+  const int d = static_cast<int>(L.rows());
+  FG_DEMAND(v.size() == d);
+  double* w = v.data();
+  const double* inv = inv_diag.data();
+  for (int j = 0; j < d; ++j) {  // L u = v, column by column
+    const double* Lj = L.data() + static_cast<ptrdiff_t>(j) * d;
+    w[j] *= inv[j];
+    const double u = w[j];
+    for (int i = j + 1; i < d; ++i) w[i] -= u * Lj[i];
+  }
+  for (int i = d - 1; i >= 0; --i) {  // Lᵀ v = u, row by row of L
+    w[i] *= inv[i];
+    const double u = w[i];
+    const double* Li = L.data() + i;
+    for (int k = 0; k < i; ++k) w[k] -= u * Li[static_cast<ptrdiff_t>(k) * d];
+  }
 }
 
 WholeBodyController::WholeBodyController(const models::KinematicModel& model,
@@ -79,6 +99,87 @@ WholeBodyController::WholeBodyController(const models::KinematicModel& model,
                          ? Eigen::VectorXd::Ones(model.num_dofs())
                          : options_.inverse_weights;
   limits_ = JointLimitPotential(model, inverse_weights_);
+  // Group the moved DoFs by the task rows they move.
+  const int n = model.num_dofs();
+  std::vector<std::vector<int>> rows_of(static_cast<size_t>(n));
+  for (int i = 0; i < task_.dim(); ++i) {
+    for (const int k : task_.row_dofs(i)) rows_of[static_cast<size_t>(k)].push_back(i);
+  }
+  for (int k = 0; k < n; ++k) {
+    const std::vector<int>& rows = rows_of[static_cast<size_t>(k)];
+    if (rows.empty() || !(inverse_weights_[k] > 0.0)) continue;
+    auto it = std::find_if(groups_.begin(), groups_.end(),
+                           [&](const DofGroup& g) { return g.rows == rows; });
+    if (it == groups_.end()) it = groups_.insert(groups_.end(), DofGroup{rows, {}, {}, false});
+    it->dofs.push_back(k);
+    it->inverse_weights.push_back(inverse_weights_[k]);
+  }
+  for (DofGroup& g : groups_) {
+    g.contiguous = g.rows.back() - g.rows.front() + 1 == static_cast<int>(g.rows.size());
+    max_group_rows_ = std::max(max_group_rows_, static_cast<int>(g.rows.size()));
+    max_group_dofs_ = std::max(max_group_dofs_, static_cast<int>(g.dofs.size()));
+  }
+}
+
+void WholeBodyController::FactorGain(ControllerWorkspace* ws) const {
+  const int d = task_.dim();
+  double* L = ws->L.data();  // column-major, the lower triangle
+  for (int j = 0; j < d; ++j) {
+    double* Lj = L + static_cast<ptrdiff_t>(j) * d;
+    Lj[j] = options_.damping;
+    std::fill(Lj + j + 1, Lj + d, 0.0);
+  }
+  // A = J W⁻¹ Jᵀ + λ I, group by group: with G = J[rows, dofs] gathered, the lower triangle
+  // of A[rows, rows] gains T = Σ_k W⁻¹_k G(:, k) G(:, k)ᵀ.
+  thread_local std::vector<double> scratch;
+  const size_t need = static_cast<size_t>(max_group_rows_) * (max_group_rows_ + max_group_dofs_);
+  if (scratch.size() < need) scratch.resize(need);
+  double* G = scratch.data();
+  double* T = G + static_cast<ptrdiff_t>(max_group_rows_) * max_group_dofs_;
+  const double* J = ws->J.data();
+  for (const DofGroup& g : groups_) {
+    const int m = static_cast<int>(g.rows.size()), c = static_cast<int>(g.dofs.size());
+    for (int k = 0; k < c; ++k) {
+      const double* Jk = J + static_cast<ptrdiff_t>(g.dofs[k]) * d;
+      double* Gk = G + k * m;
+      for (int i = 0; i < m; ++i) Gk[i] = Jk[g.rows[i]];
+    }
+    std::fill(T, T + m * m, 0.0);
+    for (int k = 0; k < c; ++k) {
+      const double* Gk = G + k * m;
+      for (int j = 0; j < m; ++j) {
+        const double a = g.inverse_weights[k] * Gk[j];
+        double* Tj = T + j * m;
+        for (int i = j; i < m; ++i) Tj[i] += a * Gk[i];
+      }
+    }
+    for (int j = 0; j < m; ++j) {
+      double* Lj = L + static_cast<ptrdiff_t>(g.rows[j]) * d;
+      const double* Tj = T + j * m;
+      if (g.contiguous) {
+        double* out = Lj + g.rows[0];
+        for (int i = j; i < m; ++i) out[i] += Tj[i];
+      } else {
+        for (int i = j; i < m; ++i) Lj[g.rows[i]] += Tj[i];
+      }
+    }
+  }
+  // Cholesky, column by column (outer-product form); a pivot ≤ 0 leaves NaN.
+  double* inv_diag = ws->inv_diag.data();
+  for (int j = 0; j < d; ++j) {
+    double* Lj = L + static_cast<ptrdiff_t>(j) * d;
+    const double pivot = Lj[j];
+    const double r = pivot > 0.0 ? std::sqrt(pivot) : std::numeric_limits<double>::quiet_NaN();
+    Lj[j] = r;
+    const double inv = 1.0 / r;
+    inv_diag[j] = inv;
+    for (int i = j + 1; i < d; ++i) Lj[i] *= inv;
+    for (int k = j + 1; k < d; ++k) {
+      double* Lk = L + static_cast<ptrdiff_t>(k) * d;
+      const double a = Lj[k];
+      for (int i = k; i < d; ++i) Lk[i] -= a * Lj[i];
+    }
+  }
 }
 
 void WholeBodyController::Linearize(const models::KinematicState& state,
@@ -90,13 +191,8 @@ void WholeBodyController::Linearize(const models::KinematicState& state,
 void WholeBodyController::Step(const Eigen::Ref<const Eigen::VectorXd>& q,
                                const Eigen::Ref<const Eigen::VectorXd>& x_next,
                                ControllerWorkspace* ws, Eigen::Ref<Eigen::VectorXd> q_next) const {
-  const int d = task_.dim();
   // J# = W⁻¹ Jᵀ (J W⁻¹ Jᵀ + λ I)⁻¹
-  ws->PJt.noalias() = inverse_weights_.asDiagonal() * ws->J.transpose();
-  // Symmetric: only the lower triangle is formed, the one the Cholesky factor reads.
-  ws->A.triangularView<Eigen::Lower>() = ws->J * ws->PJt;
-  ws->A.diagonal().array() += options_.damping;
-  ws->llt.compute(ws->A);
+  FactorGain(ws);
   task_.Difference(x_next, ws->x, ws->e);
   // Null-space joint-limit avoidance: −α (I − J# J) W⁻¹ ∂Hᵀ = −α (z − W⁻¹Jᵀ A⁻¹ J z), z = W⁻¹∂Hᵀ.
   limits_.Gradient(q, ws->z);
@@ -104,11 +200,10 @@ void WholeBodyController::Step(const Eigen::Ref<const Eigen::VectorXd>& q,
   // y = A⁻¹ (e + α J z);  Δq = W⁻¹ Jᵀ y − α z   (A.2)
   ws->y = ws->e;
   ws->y.noalias() += options_.null_space_gain * (ws->J * ws->z);
-  ws->llt.solveInPlace(ws->y);
-  ws->dq.noalias() = ws->PJt * ws->y;
-  ws->dq.noalias() -= options_.null_space_gain * ws->z;
+  ws->SolveInPlace(ws->y);
+  ws->dq.noalias() = ws->J.transpose() * ws->y;
+  ws->dq = inverse_weights_.cwiseProduct(ws->dq) - options_.null_space_gain * ws->z;
   q_next = q + ws->dq;
-  (void)d;
 }
 
 }  // namespace fg::planning

@@ -129,7 +129,7 @@ void Rollout::Backward(GradientMode mode, Eigen::MatrixXd* grad) {
     // (A.12) ∂q_{t+1}/∂x_{t+1} = J#:  ν = J#ᵀ λ = A⁻¹ J W⁻¹ λ
     auto nu_t = nu.col(t);
     nu_t.noalias() = ws.J * P.cwiseProduct(lambda);
-    ws.llt.solveInPlace(nu_t);
+    ws.SolveInPlace(nu_t);
     // (A.11)ᵀ λ: (I − J#J)ᵀλ − α ∂²H W⁻¹ (I − J#J)ᵀλ + [∂J# terms]
     lambdaN = lambda;
     lambdaN.noalias() -= ws.J.transpose() * nu_t;

@@ -76,6 +76,11 @@ class TaskVector {
   int FindElement(const std::string& name) const;
   std::vector<std::string> ComponentNames() const;
 
+  /// The DoFs row i of J may depend on, for any q: the joints that move the row's effector
+  /// or reference body (every massive joint for the centre of mass), sorted. The entries of
+  /// J outside them are zero at every configuration.
+  const std::vector<int>& row_dofs(int i) const { return row_dofs_[i]; }
+
   /// x(q) and, if J is non-null, J(q) (dim × num_dofs) from an updated KinematicState.
   void Evaluate(const KinematicState& state, Eigen::Ref<Eigen::VectorXd> x,
                 Eigen::MatrixXd* J) const;
@@ -91,6 +96,7 @@ class TaskVector {
   std::vector<TaskElement> elements_;
   std::vector<int> offsets_;
   std::vector<int> angular_;  // row indices of angular components
+  std::vector<std::vector<int>> row_dofs_;
   int dim_ = 0;
   int num_dofs_ = 0;
 };

@@ -7,9 +7,9 @@
 /// step. ControllerWorkspace holds one step's intermediate results, which the exact backward
 /// pass of the optimizer reuses.
 
-#include <Eigen/Cholesky>
 #include <Eigen/Core>
 #include <string>
+#include <vector>
 
 #include "fg/models/kinematics.h"
 #include "fg/models/task.h"
@@ -44,14 +44,18 @@ class JointLimitPotential {
 struct ControllerWorkspace {
   Eigen::VectorXd x;          ///< φ(q_t), task dim d
   Eigen::MatrixXd J;          ///< task Jacobian at q_t, d × n
-  Eigen::MatrixXd PJt;        ///< W⁻¹ Jᵀ, n × d
-  Eigen::MatrixXd A;          ///< J W⁻¹ Jᵀ + λ I, d × d
-  Eigen::LLT<Eigen::MatrixXd> llt;  ///< factor of A
+  /// The lower Cholesky factor L of A = J W⁻¹ Jᵀ + λ I (d × d, the strict upper triangle
+  /// unused). A pivot that is not positive leaves NaN, so a singular A shows as a diverged
+  /// rollout rather than a wrong step.
+  Eigen::MatrixXd L;
+  Eigen::VectorXd inv_diag;   ///< 1 / L(i, i)
   Eigen::VectorXd e;          ///< x_{t+1} − φ(q_t), angles wrapped
   Eigen::VectorXd y;          ///< A⁻¹ (e + α J W⁻¹ ∂H)
   Eigen::VectorXd z;          ///< W⁻¹ ∂Hᵀ
   Eigen::VectorXd dq;         ///< q_{t+1} − q_t
   void Resize(int d, int n);
+  /// v ← A⁻¹ v with the factor L.
+  void SolveInPlace(Eigen::Ref<Eigen::VectorXd> v) const;
 };
 
 class WholeBodyController {
@@ -73,8 +77,19 @@ class WholeBodyController {
             ControllerWorkspace* ws, Eigen::Ref<Eigen::VectorXd> q_next) const;
 
  private:
+  // J W⁻¹ Jᵀ summed over groups of DoFs that move the same task rows (their rows sorted):
+  // the rows of a foot move with its leg and the base only, so most of J is structurally zero.
+  struct DofGroup {
+    std::vector<int> rows, dofs;
+    std::vector<double> inverse_weights;
+    bool contiguous;  // rows are one run
+  };
+  void FactorGain(ControllerWorkspace* ws) const;
+
   models::TaskVector task_;
   ControllerOptions options_;
+  std::vector<DofGroup> groups_;
+  int max_group_rows_ = 0, max_group_dofs_ = 0;
   Eigen::VectorXd inverse_weights_;
   JointLimitPotential limits_;
 };
