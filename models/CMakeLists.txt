@@ -6,6 +6,7 @@ find_package(assimp REQUIRED)
 find_package(fcl REQUIRED)
 find_package(octomap REQUIRED)
 find_package(console_bridge REQUIRED)
+find_package(nlohmann_json 3 REQUIRED)
 
 add_library(fg_models
   src/error.cc
@@ -16,6 +17,7 @@ add_library(fg_models
   src/urdf_loader.cc
   src/collision.cc
   src/scenario.cc
+  src/robot_description.cc
 )
 add_library(fg::models ALIAS fg_models)
 set_target_properties(fg_models PROPERTIES EXPORT_NAME models OUTPUT_NAME fluentgrasp_models)
@@ -27,7 +29,7 @@ target_include_directories(fg_models PRIVATE ${urdfdom_INCLUDE_DIRS} ${OCTOMAP_I
 target_link_libraries(fg_models
   PUBLIC Eigen3::Eigen
   PRIVATE ${urdfdom_LIBRARIES} tinyxml2::tinyxml2 assimp::assimp fcl ${OCTOMAP_LIBRARIES}
-          ${console_bridge_LIBRARIES})
+          ${console_bridge_LIBRARIES} nlohmann_json::nlohmann_json)
 target_compile_definitions(fg_models PRIVATE FG_MODELS_DIR="${FG_MODELS_DIR}")
 
 install(TARGETS fg_models EXPORT fluentgraspTargets

@@ -54,6 +54,7 @@ struct PlanCommand {
   std::string cloud_frame = "camera";  // the scenario body whose frame the cloud's points are in
   std::vector<double> hint;    // X,Y,Z [m] in the world, near the object to grasp
   std::vector<std::string> start;  // NAME=VALUE [rad or m]: start coordinates (the rest: the scenario's)
+  std::string robot_file;      // a robot description: plan for it in the --cloud's scene (scenario "perceived")
 };
 void AddPlanCommand(CLI::App* app, PlanCommand* options);
 int RunPlan(const PlanCommand& options);

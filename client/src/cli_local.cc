@@ -6,11 +6,13 @@
 namespace fg::cli {
 
 client::ClientPlanReply PlanInProcess(const client::ClientPlanRequest& request, const std::string& taskmap_directory,
+                                      const std::vector<std::string>& robot_files,
                                       const std::function<void(int, double)>& progress) {
   idl::PlanRequest wire;
   const std::string id = request.request_id.empty() ? "local" : request.request_id;
   client::TranslateRequest(request, id, "fluentgrasp-cli", "", static_cast<bool>(progress), &wire);
   service::InProcessPlanner planner(taskmap_directory);
+  for (const std::string& file : robot_files) planner.AddRobot(file);
   idl::PlanReply reply;
   planner.Plan(&wire, &reply, "local", progress);
   return client::TranslateReply(reply);

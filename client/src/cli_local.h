@@ -5,6 +5,7 @@
 
 #include <functional>
 #include <string>
+#include <vector>
 
 #include "fg/client/planning_client.h"
 
@@ -12,7 +13,10 @@ namespace fg::cli {
 
 /// The reply the service would give to `request`; `taskmap_directory` the store ("" = the
 /// default); `progress(iteration, total cost)` per iteration if set.
+/// `robot_files`: robot descriptions for the scenario "perceived".
+/// @throws InputError for a robot description that does not load.
 client::ClientPlanReply PlanInProcess(const client::ClientPlanRequest& request, const std::string& taskmap_directory,
+                                      const std::vector<std::string>& robot_files,
                                       const std::function<void(int, double)>& progress);
 
 }  // namespace fg::cli

@@ -15,6 +15,7 @@
 #include "cli_local.h"
 #include "fg/client/planning_client.h"
 #include "fg/models/error.h"
+#include "fg/models/robot_description.h"
 #include "fg/perception/point_cloud.h"
 
 namespace fg::cli {
@@ -32,8 +33,9 @@ nlohmann::json ToJson(const client::ClientPlanReply& r, const PlanCommand& o) {
   nlohmann::json out;
   out["status"] = r.status_name.empty() ? client::ToString(r.status) : r.status_name;
   out["message"] = r.message;
-  out["scenario"] = o.scenario;
-  out["placement"] = o.placement;
+  out["scenario"] = o.robot_file.empty() ? o.scenario : std::string("perceived");
+  out["placement"] = o.robot_file.empty() ? o.placement : std::string("");
+  if (!r.robot.empty()) out["robot"] = r.robot;
   out["service_id"] = r.service_id;
   out["iterations"] = r.iterations;
   out["plan_time_ms"] = r.plan_time_ms;
@@ -170,6 +172,14 @@ std::optional<client::ClientPlanReply> MakeRequest(const PlanCommand& o, client:
   request->scenario = o.scenario;
   request->placement = o.placement;
   try {
+    if (!o.robot_file.empty()) {
+      // A described robot in the scene its camera saw: the object nearest the hint.
+      FG_THROW_UNLESS(!o.cloud.empty(), "--robot needs --cloud: the scene is perceived from the cloud");
+      FG_THROW_UNLESS(!o.hint.empty(), "--robot needs --hint X,Y,Z: a point near the object to grasp");
+      request->robot = models::LoadRobotDescription(o.robot_file).name;
+      request->scenario = "perceived";
+      request->placement.clear();
+    }
     ParseStart(o.start, &request->start_dof_names, &request->q_start);
     FG_THROW_UNLESS(o.hint.empty() || o.hint.size() == 3, "--hint needs X,Y,Z, got ", o.hint.size(), " values");
     if (!o.hint.empty()) request->target_hint_W = Eigen::Vector3d(o.hint[0], o.hint[1], o.hint[2]);
@@ -212,7 +222,9 @@ client::ClientPlanReply PlanLocal(const PlanCommand& o) {
   client::ClientPlanRequest request;
   if (std::optional<client::ClientPlanReply> failed = MakeRequest(o, &request)) return *failed;
   const bool bar = o.progress && !o.json;
-  client::ClientPlanReply reply = PlanInProcess(request, o.taskmap_dir, [&](int iteration, double total) {
+  const std::vector<std::string> robots = o.robot_file.empty() ? std::vector<std::string>{}
+                                                                : std::vector<std::string>{o.robot_file};
+  client::ClientPlanReply reply = PlanInProcess(request, o.taskmap_dir, robots, [&](int iteration, double total) {
     if (bar) DrawProgress(iteration, o.max_iterations, total);
   });
   if (bar) std::cerr << "\n";
@@ -289,6 +301,11 @@ void AddPlanCommand(CLI::App* app, PlanCommand* o) {
                   "PCD or PLY file of the scene (points in the frame of --cloud-frame): sent with the request, the "
                   "service perceives the object and the obstacles around it in it");
   cmd->add_option("--cloud-frame", o->cloud_frame, "The scenario body the cloud's points are in")->capture_default_str();
+  cmd->add_option("--robot", o->robot_file,
+                  "Robot description file (JSON, e.g. deploy/robots/arm7.json) instead of a scenario: plans for that "
+                  "robot in the scene --cloud shows, grasping the object nearest --hint (the service must have been "
+                  "started with the same --robot unless --local)")
+      ->check(CLI::ExistingFile);
   cmd->add_option("--hint", o->hint, "X,Y,Z [m] in the world: a point near the object to grasp")
       ->delimiter(',')
       ->expected(3);

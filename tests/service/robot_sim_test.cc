@@ -367,4 +367,62 @@ TEST_F(RobotSimTest, SavedCameraCloudFeedsThePlanner) {
   EXPECT_NE(refused.find("/nonexistent/view.pcd"), std::string::npos) << refused;
 }
 
+// A robot given by its description file (URDF, hand, camera, clearances) plans in the scene
+// its camera saw, without a scenario: the arm7's camera cloud of a box on the table (saved by
+// the robot-sim), the object nearest the hint perceived (its signature's map built on first
+// use), the table from the plane; planned in this process and by a service that loaded the
+// same description, with the same outcome. Without the description the service names it
+// unknown; a hint where nothing stands is answered, not planned.
+TEST_F(RobotSimTest, DescribedRobotPlansInItsCameraCloud) {
+  const std::string cloud = (std::filesystem::temp_directory_path() /
+                             ("fg_described_robot_" + std::to_string(getpid()) + ".pcd")).string();
+  int status = 0;
+  const std::string saved = RunCommand(Env("FG_ROBOT_SIM_BINARY", FG_ROBOT_SIM_BINARY) +
+                                           " --scenario arm7-box --placement near --save-cloud " + cloud, &status);
+  ASSERT_EQ(status, 0) << saved;
+  const std::string robot = std::string(FG_ROBOTS_DIR) + "/arm7.json";
+  const std::string plan = Env("FG_CLI_BINARY", FG_CLI_BINARY) + " plan --robot " + robot + " --cloud " + cloud +
+                           " --json --no-progress";
+  auto check = [&](const nlohmann::json& j, const std::string& out) {
+    EXPECT_EQ(j["status"], "success") << out;
+    EXPECT_EQ(j["scenario"], "perceived") << out;
+    EXPECT_EQ(j["robot"], "arm7") << out;
+    EXPECT_EQ(j["perception"]["target_signature"], "box:60x100x160@10mm") << out;
+    EXPECT_NEAR(j["perception"]["table_height_m"].get<double>(), 0.60, 0.01) << out;
+    // The arm's own links are cut out of the cloud: the box is the only object.
+    EXPECT_EQ(j["perception"]["num_objects"], 1) << out;
+    EXPECT_TRUE(j["grasp"]["final_grasp"]["force_closure"].get<bool>()) << out;
+    EXPECT_GE(j["min_clearance_m"].get<double>(), 0.0) << out;
+    EXPECT_EQ(j["taskmap"]["signature"], "box:60x100x160@10mm") << out;
+  };
+  const std::string local = RunCommand(plan + " --local --hint 0.52,-0.05,0.7", &status);
+  const nlohmann::json l = nlohmann::json::parse(local, nullptr, false);
+  ASSERT_FALSE(l.is_discarded()) << local;
+  EXPECT_EQ(status, 0) << local;
+  check(l, local);
+
+  const int domain = DomainFor(9);
+  std::vector<std::string> args = ServiceArgs(domain);
+  args.insert(args.end(), {"--robot", robot});
+  ChildProcess service(args);
+  const std::string remote = RunCommand(plan + " --domain " + std::to_string(domain) + " --wait 30 --hint 0.52,-0.05,0.7", &status);
+  const nlohmann::json r = nlohmann::json::parse(remote, nullptr, false);
+  ASSERT_FALSE(r.is_discarded()) << remote;
+  EXPECT_EQ(status, 0) << remote;
+  check(r, remote);
+  EXPECT_EQ(r["grasp"]["final_grasp"]["contacts"], l["grasp"]["final_grasp"]["contacts"]) << remote;
+  EXPECT_EQ(r["iterations"], l["iterations"]) << remote;
+  // Nothing within half a metre of the hint: an answer naming it.
+  const std::string nothing = RunCommand(plan + " --domain " + std::to_string(domain) + " --hint 0.5,0.8,0.7", &status);
+  EXPECT_NE(status, 0) << nothing;
+  EXPECT_NE(nothing.find("no object within"), std::string::npos) << nothing;
+  service.Kill(SIGTERM);
+  // A service without the description: the robot is unknown to it.
+  ChildProcess plain(ServiceArgs(domain));
+  const std::string unknown = RunCommand(plan + " --domain " + std::to_string(domain) + " --wait 30 --hint 0.52,-0.05,0.7", &status);
+  EXPECT_NE(status, 0) << unknown;
+  EXPECT_NE(unknown.find("unknown robot"), std::string::npos) << unknown;
+  std::filesystem::remove(cloud);
+}
+
 }  // namespace fg::client

@@ -44,4 +44,11 @@ void InProcessPlanner::Plan(idl::PlanRequest* request, idl::PlanReply* reply, co
   TranslateReply(outcome, request_id, service_id, reply);
 }
 
+std::string InProcessPlanner::AddRobot(const std::string& description_file) {
+  auto robot = std::make_shared<const models::RobotDescription>(models::LoadRobotDescription(description_file));
+  const std::string name = robot->name;
+  impl_->runner.AddRobot(std::move(robot));
+  return name;
+}
+
 }  // namespace fg::service

@@ -1,6 +1,7 @@
 #include "plan_job.h"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdio>
 #include <cstring>
@@ -10,7 +11,9 @@
 
 #include "fg/models/error.h"
 #include "fg/models/kinematics.h"
+#include "fg/models/robot_description.h"
 #include "fg/perception/perceive.h"
+#include "fg/perception/signature.h"
 
 #include <octomap/OcTree.h>
 
@@ -39,6 +42,8 @@ std::string List(const std::vector<std::string>& names, size_t limit = 12) {
 
 // A hint point further than this from every body of the object names no object.
 constexpr double kHintRadius_m = 0.5;
+// A described robot's own links, grown by this, are cut out of its camera's cloud [m].
+constexpr double kSelfFilterMargin_m = 0.03;
 // A start coordinate this far beyond its joint's limits [rad or m] is refused.
 constexpr double kStartLimitSlack = 0.05;
 
@@ -127,9 +132,11 @@ planning::PlanningProblem MakeProblem(const PlanJob& job,
 
 // The request's cloud through perception: seen from the scenario's body named by its frame
 // (e.g. the head camera's optical frame) at the start posture; the target is the object
-// nearest the modelled one.
-JobOutcome::Perception PerceiveCloud(const SceneCloud& c, const models::Scenario& s, const Eigen::VectorXd& q_start,
-                                     std::shared_ptr<const octomap::OcTree>* obstacles) {
+// nearest `hint_W`, within max_hint_m. Points inside `self_W` (world boxes: the robot's own
+// links, which the camera sees too) are left out, as invalid points.
+perception::PerceptionResult PerceiveIn(const SceneCloud& c, const models::Scenario& s, const Eigen::VectorXd& q_start,
+                                        const Eigen::Vector3d& hint_W, double max_hint_m,
+                                        const std::vector<Eigen::AlignedBox3d>& self_W = {}) {
   const int sensor = s.model.FindBody(c.frame_id);
   FG_THROW_UNLESS(sensor > 0, "cloud frame \"", c.frame_id, "\" names no body of scenario ", s.name,
                   " (the camera's is \"camera\")");
@@ -147,14 +154,27 @@ JobOutcome::Perception PerceiveCloud(const SceneCloud& c, const models::Scenario
       cloud.points.emplace_back(p[0], p[1], p[2]);
     }
   }
-  Eigen::Vector3d object_W = Eigen::Vector3d::Zero();
-  for (const int b : s.object_bodies) object_W += state.X_WB(b).translation();
-  object_W /= std::max<size_t>(1, s.object_bodies.size());
+  const Eigen::Isometry3d X_WS = state.X_WB(sensor);
+  if (!self_W.empty()) {
+    const Eigen::Vector3f nan = Eigen::Vector3f::Constant(std::numeric_limits<float>::quiet_NaN());
+    for (Eigen::Vector3f& p : cloud.points) {
+      if (!p.allFinite()) continue;
+      const Eigen::Vector3d p_W = X_WS * p.cast<double>();
+      for (const Eigen::AlignedBox3d& box : self_W) {
+        if (box.contains(p_W)) {
+          p = nan;
+          break;
+        }
+      }
+    }
+  }
   perception::PerceptionOptions options;
-  options.target_hint_W = object_W;
-  options.max_hint_distance_m = 0.3;
-  const perception::PerceptionResult r = perception::Perceive(cloud, state.X_WB(sensor), options);
-  *obstacles = r.obstacles;
+  options.target_hint_W = hint_W;
+  options.max_hint_distance_m = max_hint_m;
+  return perception::Perceive(cloud, X_WS, options);
+}
+
+JobOutcome::Perception Summary(const perception::PerceptionResult& r, const Eigen::Vector3d& hint_W) {
   JobOutcome::Perception out;
   out.status = perception::ToString(r.status);
   out.message = r.message;
@@ -169,19 +189,68 @@ JobOutcome::Perception PerceiveCloud(const SceneCloud& c, const models::Scenario
     out.target_center_W = t.center_W;
     out.target_dims_m = t.dims_m;
     out.target_signature = t.signature;
-    out.target_offset_m = (t.center_W.head<2>() - object_W.head<2>()).norm();
+    out.target_offset_m = (t.center_W.head<2>() - hint_W.head<2>()).norm();
   }
   return out;
 }
 
-// The perceived obstacles the scene model does not explain: the occupied cells farther than
-// `margin_m` outside the world-aligned box of every collision shape of the scene (robot, table,
-// the object) at the start posture. What remains is what the model lacks: e.g. a box put next
-// to the basket.
-std::shared_ptr<octomap::OcTree> UnmodelledObstacles(const octomap::OcTree& perceived, const models::Scenario& s,
-                                                     const Eigen::VectorXd& q_start, double margin_m) {
+// The scenario's modelled object in the cloud: the target is the object nearest it.
+JobOutcome::Perception PerceiveCloud(const SceneCloud& c, const models::Scenario& s, const Eigen::VectorXd& q_start,
+                                     std::shared_ptr<const octomap::OcTree>* obstacles) {
   models::KinematicState state(s.model);
   state.Update(q_start);
+  Eigen::Vector3d object_W = Eigen::Vector3d::Zero();
+  for (const int b : s.object_bodies) object_W += state.X_WB(b).translation();
+  object_W /= std::max<size_t>(1, s.object_bodies.size());
+  const perception::PerceptionResult r = PerceiveIn(c, s, q_start, object_W, 0.3);
+  *obstacles = r.obstacles;
+  return Summary(r, object_W);
+}
+
+// A perceived target as the object to plan for: its primitive at its signature's dimensions
+// (the geometry its task map is built on, so that a map found by the signature fits), in the
+// frame O the signature's order defines — a box's edges ascending along O's x, y, z (a right-
+// handed turn of the primitive's axes, the x axis reversed if need be); a cylinder's axis along z; a sphere at its centre.
+struct PerceivedObject {
+  std::vector<models::Shape> shapes;  // in O
+  Eigen::Isometry3d X_WO = Eigen::Isometry3d::Identity();
+  std::string signature;
+};
+
+PerceivedObject ObjectOf(const perception::ObjectEstimate& t) {
+  const perception::SignatureOptions options;
+  const perception::ObjectSignature sig = perception::ComputeSignature(t, options);
+  PerceivedObject o;
+  o.signature = sig.key;
+  o.X_WO = t.primitive.X_WP;
+  std::vector<double> dims;
+  for (const int b : sig.buckets) dims.push_back(std::max(1, b) * options.bucket_m);
+  switch (t.primitive.type) {
+    case perception::PrimitiveType::kBox: {
+      std::array<int, 3> axis = {0, 1, 2};
+      std::stable_sort(axis.begin(), axis.end(), [&](int a, int b) { return t.primitive.size_m[a] < t.primitive.size_m[b]; });
+      Eigen::Matrix3d R_PO;
+      for (int k = 0; k < 3; ++k) R_PO.col(k) = Eigen::Vector3d::Unit(axis[static_cast<size_t>(k)]);
+      if (R_PO.determinant() < 0.0) R_PO.col(0) = -R_PO.col(0);  // O's z stays P's if it was
+      o.X_WO.linear() = t.primitive.X_WP.linear() * R_PO;
+      o.shapes.push_back(models::Shape::Box(Eigen::Vector3d(dims[0], dims[1], dims[2])));
+      break;
+    }
+    case perception::PrimitiveType::kCylinder:
+      o.shapes.push_back(models::Shape::Cylinder(0.5 * dims[0], dims[1]));
+      break;
+    case perception::PrimitiveType::kSphere:
+      o.shapes.push_back(models::Shape::Sphere(0.5 * dims[0]));
+      break;
+  }
+  o.shapes.back().name = "object";
+  return o;
+}
+
+// The world-aligned box of every collision shape of the scene's bodies at q, grown by margin_m.
+std::vector<Eigen::AlignedBox3d> ShapeBounds(const models::Scenario& s, const Eigen::VectorXd& q, double margin_m) {
+  models::KinematicState state(s.model);
+  state.Update(q);
   std::vector<Eigen::AlignedBox3d> boxes;
   for (int b = 0; b < s.model.num_bodies(); ++b) {
     for (const models::Shape& shape : s.model.body(b).collision) {
@@ -203,6 +272,16 @@ std::shared_ptr<octomap::OcTree> UnmodelledObstacles(const octomap::OcTree& perc
       boxes.emplace_back(X_WS.translation() - extent, X_WS.translation() + extent);
     }
   }
+  return boxes;
+}
+
+// The perceived obstacles the scene model does not explain: the occupied cells farther than
+// `margin_m` outside the world-aligned box of every collision shape of the scene (robot, table,
+// the object) at the start posture. What remains is what the model lacks: e.g. a box put next
+// to the basket.
+std::shared_ptr<octomap::OcTree> UnmodelledObstacles(const octomap::OcTree& perceived, const models::Scenario& s,
+                                                     const Eigen::VectorXd& q_start, double margin_m) {
+  const std::vector<Eigen::AlignedBox3d> boxes = ShapeBounds(s, q_start, margin_m);
   auto out = std::make_shared<octomap::OcTree>(perceived.getResolution());
   for (auto it = perceived.begin_leafs(); it != perceived.end_leafs(); ++it) {
     if (!perceived.isNodeOccupied(*it)) continue;
@@ -332,6 +411,17 @@ JobRunner::JobRunner(SceneCache* cache, TaskMapCache* task_maps) : cache_(cache)
   FG_DEMAND(cache != nullptr && task_maps != nullptr);
 }
 
+void JobRunner::AddRobot(std::shared_ptr<const models::RobotDescription> robot) {
+  FG_DEMAND(robot != nullptr);
+  robots_[robot->name] = std::move(robot);
+}
+
+std::vector<std::string> JobRunner::RobotNames() const {
+  std::vector<std::string> names;
+  for (const auto& [name, robot] : robots_) names.push_back(name);
+  return names;
+}
+
 JobOutcome JobRunner::Run(const PlanJob& job, const planning::CancelCallback& cancel,
                           const planning::ProgressCallback& progress) const {
   const Clock::time_point start = Clock::now();
@@ -350,41 +440,101 @@ JobOutcome JobRunner::Run(const PlanJob& job, const planning::CancelCallback& ca
                     Fmt(budget_s) + " s; not planned";
       return out;
     }
-    const SceneCache::Entry scene = cache_->Get(job.scenario, job.placement, job.objects);
-    out.cache_hit = scene.hit;
-    const models::Scenario& s = *scene.scenario;
-    const std::string robot = RobotName(s);
-    FG_THROW_UNLESS(job.robot.empty() || job.robot == robot, "robot \"", job.robot,
-                    "\" is not the robot of scenario ", s.name, " (", robot, ")");
-    out.robot = robot;
-    for (const models::Dof& d : s.model.dofs()) out.dof_names.push_back(d.name);
-    // The cloud: perceived; what the scene model does not explain becomes an obstacle.
-    std::shared_ptr<const models::Scenario> planned_scene = scene.scenario;
-    if (job.cloud) {
-      const Eigen::VectorXd q_start = StartConfiguration(job, s);
-      std::shared_ptr<const octomap::OcTree> perceived;
-      out.perception = PerceiveCloud(*job.cloud, s, q_start, &perceived);
-      if (perceived) {
-        const auto unmodelled = UnmodelledObstacles(*perceived, s, q_start, 0.03);
-        out.perception->unmodelled_voxels = static_cast<int>(unmodelled->getNumLeafNodes());
-        if (auto with = WithObstacles(scene.scenario, unmodelled)) planned_scene = with;
+    std::shared_ptr<const models::Scenario> scenario;  // the scene as modelled
+    std::shared_ptr<const models::Scenario> planned_scene;  // and with what perception adds
+    // The object's task map: in memory, from the store, or built now (and saved).
+    std::function<TaskMapCache::Entry()> find_map;
+    if (job.scenario == kPerceivedScenario) {
+      // A described robot in the scene its camera saw: the object nearest the hint and the
+      // table are perceived, the rest of what the cloud holds becomes obstacles.
+      const auto described = robots_.find(job.robot);
+      if (described == robots_.end()) {
+        std::vector<std::string> known;
+        for (const auto& [name, robot] : robots_) known.push_back(name);
+        FG_THROW_UNLESS(false, "scenario ", kPerceivedScenario, ": unknown robot \"", job.robot, "\" (",
+                        known.empty() ? std::string("no robot description is loaded")
+                                      : "described robots: " + List(known), ")");
       }
+      FG_THROW_UNLESS(job.cloud.has_value(), "scenario ", kPerceivedScenario, " needs the scene's point cloud");
+      FG_THROW_UNLESS(job.target_hint_W.has_value(), "scenario ", kPerceivedScenario,
+                      " needs a target hint: a point near the object to grasp");
+      const models::RobotDescription& robot = *described->second;
+      models::Scenario alone;  // the robot and its camera, to see from
+      alone.name = kPerceivedScenario;
+      alone.model = models::MakeRobotModel(robot);
+      alone.q_start = models::RobotStart(robot, alone.model);
+      const Eigen::VectorXd q_sense = StartConfiguration(job, alone);
+      const perception::PerceptionResult r = PerceiveIn(*job.cloud, alone, q_sense, *job.target_hint_W, kHintRadius_m,
+                                                        ShapeBounds(alone, q_sense, kSelfFilterMargin_m));
+      out.perception = Summary(r, *job.target_hint_W);
       out.timings_ms.push_back({"perception", out.perception->time_ms});
+      if (r.target < 0) {
+        out.status = JobStatus::kTargetOutOfReach;
+        out.message = "perception found no object within " + Fmt(kHintRadius_m) + " m of the target hint (" +
+                      Fmt(job.target_hint_W->x()) + ", " + Fmt(job.target_hint_W->y()) + ", " +
+                      Fmt(job.target_hint_W->z()) + ") m: " + (r.ok() ? std::string("") : r.message + "; ") +
+                      std::to_string(r.objects.size()) + " object(s) seen";
+        return out;
+      }
+      const PerceivedObject object = ObjectOf(r.target_object());
+      models::PerceivedScene scene;
+      scene.object_shapes = object.shapes;
+      scene.X_WO = object.X_WO;
+      scene.object_signature = object.signature;
+      scene.has_table = r.support.found;
+      if (scene.has_table) scene.table = r.support.collision_box;
+      scenario = std::make_shared<const models::Scenario>(models::MakeRobotScenario(robot, scene));
+      planned_scene = scenario;
+      if (r.obstacles) {
+        const auto unmodelled = UnmodelledObstacles(*r.obstacles, *scenario, q_sense, 0.03);
+        out.perception->unmodelled_voxels = static_cast<int>(unmodelled->getNumLeafNodes());
+        if (auto with = WithObstacles(scenario, unmodelled)) planned_scene = with;
+      }
+      find_map = [this, object, hand = planning::ScenarioHandSpec(*scenario)] {
+        return task_maps_->Get(object.signature, object.shapes, hand);
+      };
+      out.taskmap_signature = object.signature;
+    } else {
+      const SceneCache::Entry entry = cache_->Get(job.scenario, job.placement, job.objects);
+      out.cache_hit = entry.hit;
+      scenario = entry.scenario;
+      planned_scene = scenario;
+      const models::Scenario& s = *scenario;
+      const std::string robot = RobotName(s);
+      FG_THROW_UNLESS(job.robot.empty() || job.robot == robot, "robot \"", job.robot,
+                      "\" is not the robot of scenario ", s.name, " (", robot, ")");
+      // The cloud: perceived; what the scene model does not explain becomes an obstacle.
+      if (job.cloud) {
+        const Eigen::VectorXd q_start = StartConfiguration(job, s);
+        std::shared_ptr<const octomap::OcTree> perceived;
+        out.perception = PerceiveCloud(*job.cloud, s, q_start, &perceived);
+        if (perceived) {
+          const auto unmodelled = UnmodelledObstacles(*perceived, s, q_start, 0.03);
+          out.perception->unmodelled_voxels = static_cast<int>(unmodelled->getNumLeafNodes());
+          if (auto with = WithObstacles(scenario, unmodelled)) planned_scene = with;
+        }
+        out.timings_ms.push_back({"perception", out.perception->time_ms});
+      }
+      const planning::ObjectTaskMapSpec spec = planning::ModelObjectTaskMapSpec(s.model.body(s.object).name);
+      find_map = [this, spec, hand = planning::ScenarioHandSpec(s)] { return task_maps_->Get(spec, hand); };
+      out.taskmap_signature = spec.signature;
     }
+    const models::Scenario& s = *scenario;
+    out.robot = s.name == kPerceivedScenario ? job.robot : RobotName(s);
+    for (const models::Dof& d : s.model.dofs()) out.dof_names.push_back(d.name);
     const bool map_goal = job.use_task_map && job.target_components.empty();
     const planning::PlanningProblem problem =
         MakeProblem(job, planned_scene, map_goal, &out.target_components);
-    // The object's task map: in memory, from the store, or built now (and saved).
     std::shared_ptr<const planning::TaskMap> map;
     if (map_goal) {
-      const planning::ObjectTaskMapSpec spec = planning::ModelObjectTaskMapSpec(s.model.body(s.object).name);
       const Clock::time_point map_start = Clock::now();
-      const TaskMapCache::Entry entry = task_maps_->Get(spec, planning::ScenarioHandSpec(s));
+      const TaskMapCache::Entry entry = find_map();
       map = entry.map;
-      out.taskmap_signature = spec.signature;
       out.taskmap_hit = entry.hit;
       out.taskmap_build_ms = entry.build_ms;
       out.timings_ms.push_back({"taskmap", Ms(Clock::now() - map_start)});
+    } else {
+      out.taskmap_signature.clear();
     }
 
     planning::PlannerOptions options = job.options;

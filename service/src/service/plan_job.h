@@ -6,12 +6,14 @@
 #include <Eigen/Geometry>
 #include <chrono>
 #include <cstdint>
+#include <map>
 #include <memory>
 #include <optional>
 #include <string>
 #include <utility>
 #include <vector>
 
+#include "fg/models/robot_description.h"
 #include "fg/planning/grasp_planner.h"
 #include "fg/planning/planner.h"
 
@@ -58,6 +60,10 @@ struct SceneCloud {
   /// The finite points, 3 × finite_points [m], in the cloud's frame C.
   Eigen::Matrix3Xf FinitePoints() const;
 };
+
+/// The scenario of a described robot (PlanJob::robot, JobRunner::AddRobot) in the scene its
+/// camera saw: the request's cloud, the object nearest its target hint.
+inline constexpr const char* kPerceivedScenario = "perceived";
 
 struct PlanJob {
   std::string request_id;
@@ -148,7 +154,13 @@ class JobRunner {
   JobOutcome Run(const PlanJob& job, const planning::CancelCallback& cancel,
                  const planning::ProgressCallback& progress) const;
 
+  /// A robot given by a description file, for scenario kPerceivedScenario (before any Run;
+  /// a robot of the same name is replaced).
+  void AddRobot(std::shared_ptr<const models::RobotDescription> robot);
+  std::vector<std::string> RobotNames() const;
+
  private:
+  std::map<std::string, std::shared_ptr<const models::RobotDescription>> robots_;
   SceneCache* cache_;
   TaskMapCache* task_maps_;
   /// The maps' roll checks, kept with the maps (shared by the workers).

@@ -173,6 +173,9 @@ class PlanningService::Impl {
 };
 
 PlanningService::Impl::Impl(ServiceOptions options) : options_(std::move(options)) {
+  for (const std::string& file : options_.robot_files) {
+    runner_.AddRobot(std::make_shared<const models::RobotDescription>(models::LoadRobotDescription(file)));
+  }
   std::string why;
   FG_THROW_UNLESS(options_.IsValid(&why), "service options: ", why);
   instance_id_ = options_.instance_id.empty() ? MakeInstanceId() : options_.instance_id;

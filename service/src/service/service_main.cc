@@ -43,6 +43,9 @@ int main(int argc, char** argv) {
   app.add_option("--instance-id", options.instance_id, "instance id (default: host-pid-random)");
   app.add_option("--preload", options.preload,
                  "scenes to load before serving, scenario/placement (e.g. paper-basket/near), with their task maps");
+  app.add_option("--robot", options.robot_files,
+                 "robot description file (JSON, e.g. deploy/robots/arm7.json) for scenario \"perceived\"; repeatable")
+      ->check(CLI::ExistingFile);
   app.add_option("--taskmap-dir", options.taskmap_directory,
                  "task-map store (default: $FLUENTGRASP_TASKMAP_DIR or ~/.cache/fluentgrasp/taskmaps)");
   app.add_flag("--verbose", options.verbose, "one line per request on stderr");

@@ -9,7 +9,21 @@ TaskMapCache::TaskMapCache(std::filesystem::path directory)
 
 TaskMapCache::Entry TaskMapCache::Get(const planning::ObjectTaskMapSpec& object,
                                       const planning::HandSpec& hand) {
-  const std::string key = object.signature + "\n" + hand.name;
+  return Get(object.signature, hand, [&](const planning::TaskMapBuildOptions& options) {
+    return planning::BuildTaskMap(hand, object, options);
+  });
+}
+
+TaskMapCache::Entry TaskMapCache::Get(const std::string& signature, const std::vector<models::Shape>& shapes,
+                                      const planning::HandSpec& hand) {
+  return Get(signature, hand, [&](const planning::TaskMapBuildOptions& options) {
+    return planning::BuildTaskMap(hand, shapes, signature, options);
+  });
+}
+
+TaskMapCache::Entry TaskMapCache::Get(const std::string& signature, const planning::HandSpec& hand,
+                                      const std::function<planning::TaskMap(const planning::TaskMapBuildOptions&)>& build) {
+  const std::string key = signature + "\n" + hand.name;
   std::shared_future<std::shared_ptr<const planning::TaskMap>> future;
   std::promise<std::shared_ptr<const planning::TaskMap>> promise;
   bool builder = false;
@@ -34,7 +48,7 @@ TaskMapCache::Entry TaskMapCache::Get(const planning::ObjectTaskMapSpec& object,
     planning::TaskMapLookup lookup;
     const planning::TaskMapBuildOptions options = planning::TaskMapBuildOptionsFor(hand);
     auto map = std::make_shared<const planning::TaskMap>(planning::FindOrBuildTaskMap(
-        store_, object.signature, hand.name, [&] { return planning::BuildTaskMap(hand, object, options); },
+        store_, signature, hand.name, [&] { return build(options); },
         &lookup, &options));
     entry.map = map;
     entry.hit = lookup.cache_hit;

@@ -4,6 +4,7 @@
 // first worker that needs it and saved; concurrent requests for it wait for that one build.
 
 #include <filesystem>
+#include <functional>
 #include <future>
 #include <map>
 #include <memory>
@@ -32,12 +33,18 @@ class TaskMapCache {
   /// The map of a model object for `hand`.
   /// @throws InputError if the object has no recipe or its map cannot be built.
   Entry Get(const planning::ObjectTaskMapSpec& object, const planning::HandSpec& hand);
+  /// The map of a perceived object: its collision shapes in its own frame, by its signature.
+  /// @throws InputError if its map cannot be built.
+  Entry Get(const std::string& signature, const std::vector<models::Shape>& shapes, const planning::HandSpec& hand);
 
   /// The signatures of the maps in memory.
   std::vector<std::string> Signatures() const;
   const std::filesystem::path& directory() const { return store_.directory(); }
 
  private:
+  Entry Get(const std::string& signature, const planning::HandSpec& hand,
+            const std::function<planning::TaskMap(const planning::TaskMapBuildOptions&)>& build);
+
   planning::TaskMapStore store_;
   mutable std::mutex mutex_;
   std::map<std::string, std::shared_future<std::shared_ptr<const planning::TaskMap>>> maps_;

@@ -29,6 +29,10 @@ class InProcessPlanner {
   void Plan(idl::PlanRequest* request, idl::PlanReply* reply, const std::string& service_id = "local",
             const std::function<void(int, double)>& progress = nullptr);
 
+  /// Loads a robot description file for requests of the scenario "perceived" (before Plan).
+  /// @returns the robot's name. @throws InputError naming what is wrong with the file.
+  std::string AddRobot(const std::string& description_file);
+
  private:
   struct Impl;
   std::unique_ptr<Impl> impl_;

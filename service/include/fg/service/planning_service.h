@@ -35,6 +35,9 @@ struct ServiceOptions {
   /// and scene models are built and their objects' task maps loaded from the store (or built
   /// and saved), so the first requests find them cached.
   std::vector<std::string> preload;
+  /// Robot description files (models/robot_description.h) for requests of the scenario
+  /// "perceived"; a file that does not load stops the service's start with its error.
+  std::vector<std::string> robot_files;
 
   /// @returns false and says why if a field is out of range.
   bool IsValid(std::string* why) const;

@@ -1,0 +1,124 @@
+// Robot description files: the shipped arm7 description loads and makes the scenario the
+// built-in arm7 one is (task, start, pairs), and every kind of broken file is refused with an
+// error naming the file and what is wrong.
+
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+#include <unistd.h>
+
+#include "fg/models/error.h"
+#include "fg/models/robot_description.h"
+#include "fg/models/urdf_loader.h"
+
+namespace fg::models {
+namespace {
+
+const std::string kArm7 = std::string(FG_ROBOTS_DIR) + "/arm7.json";
+
+PerceivedScene BoxOnTable() {
+  PerceivedScene scene;
+  scene.object_shapes = {Shape::Box(Eigen::Vector3d(0.06, 0.10, 0.16))};
+  scene.X_WO.translation() << 0.52, -0.05, 0.68;
+  scene.has_table = true;
+  Eigen::Isometry3d X_WT = Eigen::Isometry3d::Identity();
+  X_WT.translation() << 0.63, 0.0, 0.58;
+  scene.table = Shape::Box(Eigen::Vector3d(0.8, 1.2, 0.04), X_WT);
+  scene.object_signature = "box:60x100x160@10mm";
+  return scene;
+}
+
+TEST(RobotDescriptionTest, Arm7DescriptionMakesTheArm7Scenario) {
+  const RobotDescription robot = LoadRobotDescription(kArm7);
+  EXPECT_EQ(robot.name, "arm7");
+  EXPECT_TRUE(std::filesystem::exists(robot.urdf)) << robot.urdf;
+  const Scenario s = MakeRobotScenario(robot, BoxOnTable());
+  EXPECT_EQ(s.name, "perceived");
+  EXPECT_EQ(s.placement, "box:60x100x160@10mm");
+  EXPECT_EQ(s.task.dim(), 5);
+  EXPECT_EQ(s.task.FindElement("hand_position"), 0);
+  EXPECT_EQ(s.task.FindElement("hand_axis"), 1);
+  EXPECT_EQ(s.pairs.size(), robot.object_links.size() + robot.table_links.size() + robot.self_pairs.size());
+  ASSERT_NE(s.collision, nullptr);
+  EXPECT_EQ(s.model.body(s.object).name, "object");
+  EXPECT_GE(s.model.FindBody("camera"), 0);
+  EXPECT_GE(s.model.FindBody("table"), 0);
+  ASSERT_EQ(s.finger_dofs.size(), 1u);
+  EXPECT_EQ(s.inverse_weights[s.finger_dofs[0]], 0.0);
+  EXPECT_EQ(s.grasp_hand.name, "arm7_hand");
+  // The built-in arm7 scenario's start posture, joint for joint.
+  const Scenario builtin = MakeArm7Scenario("box", "near");
+  for (const Dof& d : builtin.model.dofs()) {
+    const int i = s.model.FindDof(d.name);
+    ASSERT_GE(i, 0) << d.name;
+    EXPECT_NEAR(s.q_start[i], builtin.q_start[builtin.model.DofIndex(d.name)], 1e-6) << d.name;
+  }
+  // Without a table there are no table pairs.
+  PerceivedScene bare = BoxOnTable();
+  bare.has_table = false;
+  EXPECT_EQ(MakeRobotScenario(robot, bare).pairs.size(), robot.object_links.size() + robot.self_pairs.size());
+  bare.object_shapes.clear();
+  EXPECT_THROW(MakeRobotScenario(robot, bare), InputError);
+}
+
+// Writes `text` to a temporary file next to nothing else; removed by the caller's scope.
+struct TempFile {
+  explicit TempFile(const std::string& text) {
+    path = (std::filesystem::temp_directory_path() / ("fg_robot_" + std::to_string(getpid()) + "_" +
+                                                      std::to_string(counter++) + ".json")).string();
+    std::ofstream(path) << text;
+  }
+  ~TempFile() { std::filesystem::remove(path); }
+  std::string path;
+  static inline int counter = 0;
+};
+
+std::string ErrorOf(const std::string& text) {
+  TempFile file(text);
+  try {
+    LoadRobotDescription(file.path);
+  } catch (const InputError& e) {
+    const std::string what = e.what();
+    EXPECT_NE(what.find(file.path), std::string::npos) << what;  // names the file
+    return what;
+  }
+  ADD_FAILURE() << "no error for:\n" << text;
+  return "";
+}
+
+// The arm7 description with one line replaced.
+std::string Arm7With(const std::string& from, const std::string& to) {
+  std::ifstream in(kArm7);
+  std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  const size_t at = text.find(from);
+  EXPECT_NE(at, std::string::npos) << from;
+  text.replace(at, from.size(), to);
+  // Relative paths are relative to the file: the temporary one is elsewhere.
+  const size_t urdf = text.find("\"../../models/urdf/arm7.urdf\"");
+  if (urdf != std::string::npos) text.replace(urdf, 29, "\"" + ModelPath("arm7") + "\"");
+  return text;
+}
+
+TEST(RobotDescriptionTest, BrokenFilesAreRefusedNamingTheProblem) {
+  EXPECT_NE(ErrorOf(Arm7With("\"name\": \"arm7\",", "\"name\": \"arm7\"")).find("not JSON"), std::string::npos);
+  EXPECT_NE(ErrorOf(Arm7With("\"collision\"", "\"colision\"")).find("unknown key \"colision\""), std::string::npos);
+  EXPECT_NE(ErrorOf(Arm7With("\"palm_link\": \"palm\"", "\"palm_link\": \"paml\"")).find("\"paml\" is no link"),
+            std::string::npos);
+  EXPECT_NE(ErrorOf(Arm7With("\"finger_joint\": \"finger_1_proximal_joint\",", "")).find("missing \"finger_joint\""),
+            std::string::npos);
+  EXPECT_NE(ErrorOf(Arm7With("\"joint2\": -0.3", "\"joint22\": -0.3")).find("start joint \"joint22\""),
+            std::string::npos);
+  EXPECT_NE(ErrorOf(Arm7With("[\"link3\", 0.05]", "[\"link3\", -0.05]")).find("clearance must be in"),
+            std::string::npos);
+  EXPECT_NE(ErrorOf(Arm7With("\"grasp_axis\": [0.0, 1.0, 0.0]", "\"grasp_axis\": [0.0, 0.0, 0.0]")).find("must not be zero"),
+            std::string::npos);
+  EXPECT_NE(ErrorOf(Arm7With("\"parent\": \"world\"", "\"parent\": \"moon\"")).find("camera.parent \"moon\""),
+            std::string::npos);
+  const std::string no_urdf = ErrorOf(Arm7With("\"urdf\": \"../../models/urdf/arm7.urdf\"", "\"urdf\": \"/nonexistent/robot.urdf\""));
+  EXPECT_NE(no_urdf.find("/nonexistent/robot.urdf"), std::string::npos) << no_urdf;
+  EXPECT_THROW(LoadRobotDescription("/nonexistent/robot.json"), InputError);
+}
+
+}  // namespace
+}  // namespace fg::models
