@@ -63,19 +63,8 @@ class Reader {
   std::string file_;
 };
 
-Eigen::Isometry3d FromXyzRpy(const Eigen::Vector3d& xyz, const Eigen::Vector3d& rpy) {
-  Eigen::Isometry3d X = Eigen::Isometry3d::Identity();
-  X.linear() = (Eigen::AngleAxisd(rpy.z(), Eigen::Vector3d::UnitZ()) *
-                Eigen::AngleAxisd(rpy.y(), Eigen::Vector3d::UnitY()) *
-                Eigen::AngleAxisd(rpy.x(), Eigen::Vector3d::UnitX()))
-                   .toRotationMatrix();
-  X.translation() = xyz;
-  return X;
-}
-
 void AddRobot(const RobotDescription& robot, ModelBuilder* builder) {
-  UrdfOptions options;
-  options.floating_base = robot.floating_base;
+  const UrdfOptions options;  // the base fixed to the world at its origin
   try {
     AddUrdf(robot.urdf, options, builder);
   } catch (const InputError& e) {
@@ -138,7 +127,12 @@ RobotDescription LoadRobotDescription(const std::string& path) {
   robot.urdf = (urdf.is_absolute() ? urdf : std::filesystem::path(path).parent_path() / urdf).lexically_normal().string();
   if (j.contains("floating_base")) {
     if (!j["floating_base"].is_boolean()) r.Fail("floating_base", "must be true or false");
-    robot.floating_base = j["floating_base"].get<bool>();
+    // A free-floating robot planned with the hand task alone would float to the grasp: it needs
+    // its feet held and its balance kept, tasks a description cannot state yet.
+    if (j["floating_base"].get<bool>()) {
+      r.Fail("floating_base", "a floating-base robot (feet and balance to hold) cannot be described yet; "
+                              "the paper-basket scenario has the humanoid");
+    }
   }
   const Json& hand = r.Field(j, "hand", "the file");
   r.OnlyKeys(hand, "hand", {"root_link", "palm_link", "finger_joint", "palm_contact_link", "grasp_centre_m", "grasp_axis"});
@@ -163,7 +157,7 @@ RobotDescription LoadRobotDescription(const std::string& path) {
     if (camera.contains("parent")) robot.camera_parent = r.String(camera, "parent", "camera");
     const Eigen::Vector3d xyz = camera.contains("xyz") ? r.Vector(camera["xyz"], "camera.xyz") : Eigen::Vector3d::Zero();
     const Eigen::Vector3d rpy = camera.contains("rpy") ? r.Vector(camera["rpy"], "camera.rpy") : Eigen::Vector3d::Zero();
-    robot.X_PC = FromXyzRpy(xyz, rpy);
+    robot.X_PC = PoseFromXyzRpy(xyz, rpy);
   }
   const Json& collision = r.Field(j, "collision", "the file");
   r.OnlyKeys(collision, "collision", {"object", "table", "self"});

@@ -48,16 +48,6 @@ PointCloud TransformCloud(const PointCloud& cloud_S, const Eigen::Isometry3d& X_
   return out;
 }
 
-Eigen::Isometry3d PoseFromXyzRpy(const Eigen::Vector3d& xyz, const Eigen::Vector3d& rpy) {
-  Eigen::Isometry3d X = Eigen::Isometry3d::Identity();
-  X.linear() = (Eigen::AngleAxisd(rpy.z(), Eigen::Vector3d::UnitZ()) *
-                Eigen::AngleAxisd(rpy.y(), Eigen::Vector3d::UnitY()) *
-                Eigen::AngleAxisd(rpy.x(), Eigen::Vector3d::UnitX()))
-                   .toRotationMatrix();
-  X.translation() = xyz;
-  return X;
-}
-
 int CountFinite(const PointCloud& cloud) {
   int n = 0;
   for (const Eigen::Vector3f& p : cloud.points) n += p.allFinite() ? 1 : 0;

@@ -117,6 +117,8 @@ TEST(RobotDescriptionTest, BrokenFilesAreRefusedNamingTheProblem) {
             std::string::npos);
   const std::string no_urdf = ErrorOf(Arm7With("\"urdf\": \"../../models/urdf/arm7.urdf\"", "\"urdf\": \"/nonexistent/robot.urdf\""));
   EXPECT_NE(no_urdf.find("/nonexistent/robot.urdf"), std::string::npos) << no_urdf;
+  EXPECT_NE(ErrorOf(Arm7With("\"floating_base\": false", "\"floating_base\": true")).find("floating-base robot"),
+            std::string::npos);
   EXPECT_THROW(LoadRobotDescription("/nonexistent/robot.json"), InputError);
 }
 

@@ -13,6 +13,10 @@
 
 namespace fg::models {
 
+/// The pose with translation p (x, y, z) [m] and fixed-axis roll, pitch, yaw [rad] as in URDF:
+/// R = Rz(yaw) · Ry(pitch) · Rx(roll).
+Eigen::Isometry3d PoseFromXyzRpy(const Eigen::Vector3d& xyz, const Eigen::Vector3d& rpy);
+
 enum class JointType { kFixed, kRevolute, kContinuous, kPrismatic };
 
 /// Returns "fixed", "revolute", "continuous" or "prismatic".

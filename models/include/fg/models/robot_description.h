@@ -10,7 +10,7 @@
 ///
 ///     { "name": "arm7",
 ///       "urdf": "../../models/urdf/arm7.urdf",           // relative to the file
-///       "floating_base": false,
+///       "floating_base": false,                           // true: not yet (feet, balance)
 ///       "hand": { "root_link": "hand", "palm_link": "palm",
 ///                 "finger_joint": "finger_1_proximal_joint", "palm_contact_link": "hand",
 ///                 "grasp_centre_m": [0, 0, 0.04], "grasp_axis": [0, 1, 0] },
@@ -43,7 +43,6 @@ struct RobotDescription {
   std::string name;        ///< names the robot in requests and its hand in task maps
   std::string file;        ///< where it was loaded from ("" if built in code)
   std::string urdf;        ///< the robot's URDF (absolute, or relative to the working directory)
-  bool floating_base = false;
   std::string hand_root_link;     ///< the hand's subtree (the grasp sampler's free hand)
   std::string palm_link;          ///< the palm frame, +z the approach axis
   std::string finger_joint;       ///< the coupled joint that closes the fingers

@@ -10,6 +10,8 @@
 #include <string>
 #include <vector>
 
+#include "fg/models/kinematic_model.h"
+
 namespace fg::perception {
 
 /// A point cloud in one frame (usually the sensor frame S). Organized clouds (height > 1) keep
@@ -68,9 +70,8 @@ void SavePly(const std::string& path, const PointCloud& cloud, bool ascii = fals
 /// @throws InputError for an invalid cloud or a non-finite transform.
 PointCloud TransformCloud(const PointCloud& cloud_S, const Eigen::Isometry3d& X_WS);
 
-/// The pose with translation p (x, y, z) [m] and fixed-axis roll, pitch, yaw [rad] as in URDF:
-/// R = Rz(yaw) · Ry(pitch) · Rx(roll).
-Eigen::Isometry3d PoseFromXyzRpy(const Eigen::Vector3d& xyz, const Eigen::Vector3d& rpy);
+/// The pose from x, y, z [m] and URDF's fixed-axis roll, pitch, yaw [rad] (fg::models').
+using models::PoseFromXyzRpy;
 
 /// Number of points with three finite coordinates.
 int CountFinite(const PointCloud& cloud);
