@@ -7,6 +7,9 @@
 # grasp chosen from the task map with the motion) → the attractors executed by the robot → its
 # report (grasped and lifted, collisions, clearance, force closure). Everything is stopped and
 # its shared memory cleaned at the end; the demo fails only if no placement was grasped.
+# Then a robot given by its description file (deploy/robots/arm7.json: URDF, hand, camera,
+# clearances) instead of a scenario: its camera's cloud of a box on a table is perceived, the
+# box's task map built for its signature, and the grasp planned.
 set -euo pipefail
 top=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
 bin="$top/build/bin"
@@ -19,3 +22,9 @@ domain_args=()
 [ -n "${FG_DOMAIN_ID:-}" ] && domain_args=(--domain "$FG_DOMAIN_ID")
 "$bin/fluentgrasp" demo --placements near,far,left --speed "$speed" \
     --profile "$top/deploy/profiles/localhost.xml" "${domain_args[@]}"
+
+echo "== a robot of your own: deploy/robots/arm7.json, planning from its camera's cloud of a box"
+cloud=$(mktemp --suffix=.pcd)
+trap 'rm -f "$cloud"' EXIT
+"$bin/fluentgrasp-robot-sim" --scenario arm7-box --placement near --save-cloud "$cloud" >/dev/null
+"$bin/fluentgrasp" plan --local --robot "$top/deploy/robots/arm7.json" --cloud "$cloud" --hint 0.52,-0.05,0.7 --no-progress

@@ -329,7 +329,9 @@ int RunPlan(const PlanCommand& o) {
   if (o.json) {
     std::cout << out.dump() << "\n";
   } else {
-    std::cout << "plan " << o.scenario << " (" << o.placement << ") by " << reply.service_id << ": "
+    const std::string what = o.robot_file.empty() ? o.scenario + " (" + o.placement + ")"
+                                                  : "for " + reply.robot + " (" + o.robot_file + ") in the perceived scene";
+    std::cout << "plan " << what << " by " << reply.service_id << ": "
               << out["status"].get<std::string>() << "\n  " << reply.message << "\n";
     if (!reply.term_names.empty()) {
       std::cout << "  costs:";
