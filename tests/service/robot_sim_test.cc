@@ -425,4 +425,29 @@ TEST_F(RobotSimTest, DescribedRobotPlansInItsCameraCloud) {
   std::filesystem::remove(cloud);
 }
 
+// Real sensor data: the Kinect scene of PCL's test data (a milk carton between a detergent and a
+// bleach bottle on a carpet) with an arm7 described as standing on that floor, its camera where
+// the Kinect was (tests/data/robots/arm7_kinect_floor.json). The floor is perceived at the
+// arm's base, the carton nearest the hint is the object (its map built for its signature), the
+// bottles become obstacles, and a grasp of the carton is planned that holds, without collision.
+TEST_F(RobotSimTest, DescribedRobotGraspsInTheRealKinectScene) {
+  int status = 0;
+  const std::string out = RunCommand(
+      Env("FG_CLI_BINARY", FG_CLI_BINARY) + " plan --local --robot " + FG_TESTS_DATA_DIR +
+          "/robots/arm7_kinect_floor.json --cloud " + FG_SHARED_DATA_DIR +
+          "/milk_cartoon_all_small_clorox.pcd --hint 0.45,0,0.12 --time-budget 120 --json --no-progress",
+      &status);
+  const nlohmann::json j = nlohmann::json::parse(out, nullptr, false);
+  ASSERT_FALSE(j.is_discarded()) << out;
+  EXPECT_EQ(status, 0) << out;
+  EXPECT_EQ(j["status"], "success") << out;
+  EXPECT_NEAR(j["perception"]["table_height_m"].get<double>(), 0.0, 0.01) << out;  // the floor
+  const std::vector<double> centre = j["perception"]["target_center_m"];
+  EXPECT_NEAR(centre[0], 0.45, 0.03) << out;
+  EXPECT_NEAR(centre[1], 0.0, 0.03) << out;
+  EXPECT_GT(j["perception"]["unmodelled_voxels"].get<int>(), 0) << out;  // the bottles and the rest
+  EXPECT_TRUE(j["grasp"]["final_grasp"]["force_closure"].get<bool>()) << out;
+  EXPECT_GE(j["min_clearance_m"].get<double>(), 0.0) << out;
+}
+
 }  // namespace fg::client

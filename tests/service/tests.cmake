@@ -36,7 +36,8 @@ target_compile_definitions(robot_sim_test PRIVATE
   FG_ROBOT_SIM_BINARY="$<TARGET_FILE:fluentgrasp-robot-sim>"
   FG_CLI_BINARY="$<TARGET_FILE:fluentgrasp>"
   FG_LOCALHOST_PROFILE="${CMAKE_CURRENT_LIST_DIR}/../../deploy/profiles/localhost.xml"
-  FG_ROBOTS_DIR="${CMAKE_CURRENT_LIST_DIR}/../../deploy/robots")
+  FG_ROBOTS_DIR="${CMAKE_CURRENT_LIST_DIR}/../../deploy/robots"
+  FG_TESTS_DATA_DIR="${FG_TESTS_DATA_DIR}" FG_SHARED_DATA_DIR="${FG_SHARED_DATA_DIR}")
 add_dependencies(robot_sim_test fluentgrasp-service fluentgrasp-robot-sim fluentgrasp)
 set_target_properties(robot_sim_test PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/tests)
 add_test(NAME robot_sim_test COMMAND robot_sim_test)
