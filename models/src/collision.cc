@@ -1297,8 +1297,10 @@ Result ConvexContact(const Geometry& A, const Isometry3d& X_WA, const Geometry& 
 // ---------------------------------------------------------------------------------------------
 // The FCL paths.
 
+// `below`: only a distance below it is wanted (an octree's cells no nearer are not searched;
+// if none is, the result's d is `below`, method kNone).
 Result GeometryDistance(const Geometry& A, const Isometry3d& X_WA, const Geometry& B,
-                        const Isometry3d& X_WB);
+                        const Isometry3d& X_WB, double below = kInf);
 
 // A reference point of `other` (world) that lies inside it.
 Vector3d InteriorPoint(const Geometry& other, const Isometry3d& X_WO) {
@@ -1366,10 +1368,13 @@ Vector3d FallbackNormal(const Geometry& A, const Isometry3d& X_WA, const Geometr
 // visited nearest first, and nodes no nearer than the best so far are skipped. Each cell is a
 // box for this library's routines. Apart, that is the exact distance to the union of cells; in
 // contact the deepest cell decides, an estimate of the penetration of the union (exact while
-// one cell is entered). Does not allocate.
+// one cell is entered). Cells no nearer than `below` are not searched (the caller wants only a
+// distance below it): the same result where one is, else d = below, method kNone. Does not
+// allocate.
 class OctreeSearch {
  public:
-  OctreeSearch(const Geometry& X, const Isometry3d& X_WX, const Geometry& O, const Isometry3d& X_WO)
+  OctreeSearch(const Geometry& X, const Isometry3d& X_WX, const Geometry& O, const Isometry3d& X_WO,
+               double below = kInf)
       : X_(X),
         X_WX_(X_WX),
         O_(O),
@@ -1379,6 +1384,7 @@ class OctreeSearch {
         centre_O_(X_WO.inverse() * (X_WX * X.center_G)) {
     cell_.kind = Kind::kBox;
     cell_.fcl = std::shared_ptr<fcl::CollisionGeometryd>(std::shared_ptr<void>(), &fcl_box_);
+    best_.d = below;
   }
 
   Result Run() {
@@ -1610,7 +1616,7 @@ void AlternatingProjections(const Geometry& A, const Isometry3d& X_WA, const Geo
 }
 
 Result FclDistance(const Geometry& A, const Isometry3d& X_WA, const Geometry& B,
-                   const Isometry3d& X_WB) {
+                   const Isometry3d& X_WB, double below) {
   // Convex pairs (one a cylinder or a convex mesh): in this library where it can be exact.
   if (IsConvex(A) && IsConvex(B)) {
     if (IsSwept(A) || IsSwept(B)) return ConvexContact(A, X_WA, B, X_WB);
@@ -1625,8 +1631,8 @@ Result FclDistance(const Geometry& A, const Isometry3d& X_WA, const Geometry& B,
     return f.d > kTouch_m ? ApartResult(f, A, X_WA, B, X_WB) : ConvexContact(A, X_WA, B, X_WB);
   }
   // An octree against a convex geometry: down the tree, cell by cell.
-  if (B.kind == Kind::kOctree && IsConvex(A)) return OctreeSearch(A, X_WA, B, X_WB).Run();
-  if (A.kind == Kind::kOctree && IsConvex(B)) return Flipped(OctreeSearch(B, X_WB, A, X_WA).Run());
+  if (B.kind == Kind::kOctree && IsConvex(A)) return OctreeSearch(A, X_WA, B, X_WB, below).Run();
+  if (A.kind == Kind::kOctree && IsConvex(B)) return Flipped(OctreeSearch(B, X_WB, A, X_WA, below).Run());
 
   // Non-convex meshes (and octrees against them): FCL's BVH distance, witness points recomputed
   // on FCL's triangle against spheres and capsules.
@@ -1711,7 +1717,7 @@ Result FclDistance(const Geometry& A, const Isometry3d& X_WA, const Geometry& B,
 }
 
 Result GeometryDistance(const Geometry& A, const Isometry3d& X_WA, const Geometry& B,
-                        const Isometry3d& X_WB) {
+                        const Isometry3d& X_WB, double below) {
   if (IsSwept(A) && IsSwept(B)) {
     const Vector3d a_half = X_WA.linear().col(2) * A.half_length;
     const Vector3d b_half = X_WB.linear().col(2) * B.half_length;
@@ -1733,7 +1739,7 @@ Result GeometryDistance(const Geometry& A, const Isometry3d& X_WA, const Geometr
   if (A.kind == Kind::kBox && B.kind == Kind::kBox) {
     return BoxBoxDistance(X_WA, A.half_size, X_WB, B.half_size);
   }
-  return FclDistance(A, X_WA, B, X_WB);
+  return FclDistance(A, X_WA, B, X_WB, below);
 }
 
 }  // namespace
@@ -1964,7 +1970,7 @@ struct CollisionModel::Impl {
           // Skip what cannot beat the best so far.
           if (DistanceLowerBound(A, X_WA, B, X_WB) >= best.distance_m) continue;
         }
-        const Result r = GeometryDistance(A, X_WA, B, X_WB);
+        const Result r = GeometryDistance(A, X_WA, B, X_WB, best.distance_m);
         if (r.d < best.distance_m) {
           best.distance_m = r.d;
           best.p_A_W = r.p_A;

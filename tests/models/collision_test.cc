@@ -1356,7 +1356,7 @@ TEST(CollisionOctree, AgreesWithEveryCell) {
   }
   ASSERT_TRUE(coarse);
   const Isometry3d X_WO = Pose({0.1, -0.2, 0.3}, Rz(0.5) * Ry(0.2));
-  int contact = 0;
+  int contact = 0, below_cutoff = 0;
   const int samples = Samples(120);
   for (int i = 0; i < samples; ++i) {
     Shape shape;
@@ -1388,8 +1388,21 @@ TEST(CollisionOctree, AgreesWithEveryCell) {
     // 1e-7: octomap hands out the brute force's cell centres in float.
     EXPECT_NEAR(pd.distance_m, brute, 1e-7) << "sample " << i << " " << ToString(shape.type);
     ExpectInvariants(pd, 1e-9);
+    // With a cutoff the search skips the cells no nearer than it: the same answer below it,
+    // "not closer" beyond.
+    for (const double cutoff : {0.03, 0.1}) {
+      const PairDistance pruned = scene.collision.ComputeDistance(scene.state, 0, cutoff);
+      if (pd.distance_m < cutoff) {
+        ++below_cutoff;
+        EXPECT_EQ(pruned.distance_m, pd.distance_m) << "sample " << i << ", cutoff " << cutoff;
+        EXPECT_EQ(pruned.p_A_W, pd.p_A_W) << "sample " << i;
+      } else {
+        EXPECT_EQ(pruned.method, DistanceMethod::kNone) << "sample " << i << ", cutoff " << cutoff;
+      }
+    }
   }
   EXPECT_GT(contact, samples / 10);
+  EXPECT_GT(below_cutoff, samples / 5);
 }
 
 // ---------------------------------------------------------------------------------------------
