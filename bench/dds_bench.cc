@@ -377,6 +377,21 @@ void BM_RawPingPong(benchmark::State& state) {
 }
 BENCHMARK(BM_RawPingPong)->Unit(benchmark::kMicrosecond)->UseRealTime();
 
+// The client's two adapters for the trivial plan alone (request to the wire, the service's
+// reply back), no DDS: their share of the round trip's overhead over the raw exchange.
+void BM_FgClientAdapters(benchmark::State& state) {
+  const fg::client::ClientPlanRequest request = TrivialRequest();
+  const fg::idl::PlanReply reply = ServiceReplyTo(WireRequest(request, "adapters"));
+  for (auto _ : state) {
+    fg::idl::PlanRequest wire;
+    fg::client::TranslateRequest(request, "adapters", "bench", "", false, &wire);
+    benchmark::DoNotOptimize(wire);
+    fg::client::ClientPlanReply back = fg::client::TranslateReply(reply);
+    benchmark::DoNotOptimize(back);
+  }
+}
+BENCHMARK(BM_FgClientAdapters)->Unit(benchmark::kMicrosecond);
+
 void BM_FgCloudPlan(benchmark::State& state) {
   fg::client::ClientPlanRequest request = TrivialRequest();
   request.cloud = CameraCloud();
