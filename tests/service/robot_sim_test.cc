@@ -395,6 +395,12 @@ TEST_F(RobotSimTest, DescribedRobotPlansInItsCameraCloud) {
     EXPECT_GE(j["min_clearance_m"].get<double>(), 0.0) << out;
     EXPECT_EQ(j["taskmap"]["signature"], "box:60x100x160@10mm") << out;
   };
+  // The first request for the box builds its map (a few seconds) out of its own budget: with
+  // one second it times out saying so, and the map is stored for the next.
+  const std::string first = RunCommand(plan + " --local --hint 0.52,-0.05,0.7 --time-budget 1", &status);
+  EXPECT_NE(status, 0) << first;
+  EXPECT_NE(first.find("\"status\":\"timeout\""), std::string::npos) << first;
+  EXPECT_NE(first.find("was built for this request"), std::string::npos) << first;
   const std::string local = RunCommand(plan + " --local --hint 0.52,-0.05,0.7", &status);
   const nlohmann::json l = nlohmann::json::parse(local, nullptr, false);
   ASSERT_FALSE(l.is_discarded()) << local;

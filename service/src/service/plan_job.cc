@@ -537,6 +537,13 @@ JobOutcome JobRunner::Run(const PlanJob& job, const planning::CancelCallback& ca
       out.taskmap_signature.clear();
     }
 
+    // A first request for an object pays for its map out of its own budget: said on a timeout.
+    auto map_note = [&]() -> std::string {
+      if (!map_goal || out.taskmap_hit) return "";
+      return " (the task map of " + out.taskmap_signature + " was built for this request in " +
+             Fmt(out.taskmap_build_ms / 1000.0) + " s of its " + Fmt(budget_s) +
+             " s budget; it is stored now, so the next request plans with the whole budget)";
+    };
     planning::PlannerOptions options = job.options;
     const Clock::time_point setup_done = Clock::now();
     out.timings_ms.push_back({"setup", Ms(setup_done - start)});
@@ -544,7 +551,7 @@ JobOutcome JobRunner::Run(const PlanJob& job, const planning::CancelCallback& ca
     options.time_budget_s = budget_s - Seconds(setup_done - job.received);
     if (options.time_budget_s <= 0.0) {
       out.status = JobStatus::kTimeout;
-      out.message = "the time budget of " + Fmt(budget_s) + " s ran out before planning began";
+      out.message = "the time budget of " + Fmt(budget_s) + " s ran out before planning began" + map_note();
       return out;
     }
     out.num_attractors = options.attractor.num_attractors;
@@ -577,6 +584,7 @@ JobOutcome JobRunner::Run(const PlanJob& job, const planning::CancelCallback& ca
     out.timings_ms.push_back({"backward_pass", out.result.backward_ms});
     out.status = FromPlanStatus(out.result.status);
     out.message = out.result.message;
+    if (out.status == JobStatus::kTimeout) out.message += map_note();
   } catch (const InputError& e) {
     out.status = JobStatus::kInvalidRequest;
     out.message = e.what();
