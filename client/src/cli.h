@@ -55,6 +55,7 @@ struct PlanCommand {
   std::vector<double> hint;    // X,Y,Z [m] in the world, near the object to grasp
   std::vector<std::string> start;  // NAME=VALUE [rad or m]: start coordinates (the rest: the scenario's)
   std::string robot_file;      // a robot description: plan for it in the --cloud's scene (scenario "perceived")
+  std::vector<std::string> weights;  // NAME=VALUE: cost-term weights overriding the planner's
 };
 void AddPlanCommand(CLI::App* app, PlanCommand* options);
 int RunPlan(const PlanCommand& options);

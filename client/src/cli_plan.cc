@@ -142,13 +142,14 @@ nlohmann::json ToJson(const client::ClientPlanReply& r, const PlanCommand& o) {
   return out;
 }
 
-// --start NAME=VALUE,...: the named coordinates and their values.
-void ParseStart(const std::vector<std::string>& start, std::vector<std::string>* names, Eigen::VectorXd* values) {
+// NAME=VALUE items of `option` (--start, --weight): the names and their values.
+void ParseNamedValues(const char* option, const std::vector<std::string>& start, std::vector<std::string>* names,
+                      Eigen::VectorXd* values) {
   names->clear();
   std::vector<double> v;
   for (const std::string& item : start) {
     const size_t eq = item.find('=');
-    FG_THROW_UNLESS(eq != std::string::npos && eq > 0 && eq + 1 < item.size(), "--start takes NAME=VALUE, got \"",
+    FG_THROW_UNLESS(eq != std::string::npos && eq > 0 && eq + 1 < item.size(), option, " takes NAME=VALUE, got \"",
                     item, "\"");
     const std::string value = item.substr(eq + 1);
     size_t used = 0;
@@ -158,7 +159,7 @@ void ParseStart(const std::vector<std::string>& start, std::vector<std::string>*
     } catch (const std::exception&) {
       used = 0;
     }
-    FG_THROW_UNLESS(used == value.size() && std::isfinite(x), "--start ", item.substr(0, eq), ": \"", value,
+    FG_THROW_UNLESS(used == value.size() && std::isfinite(x), option, " ", item.substr(0, eq), ": \"", value,
                     "\" is not a finite number");
     names->push_back(item.substr(0, eq));
     v.push_back(x);
@@ -180,7 +181,13 @@ std::optional<client::ClientPlanReply> MakeRequest(const PlanCommand& o, client:
       request->scenario = "perceived";
       request->placement.clear();
     }
-    ParseStart(o.start, &request->start_dof_names, &request->q_start);
+    ParseNamedValues("--start", o.start, &request->start_dof_names, &request->q_start);
+    std::vector<std::string> weight_names;
+    Eigen::VectorXd weight_values;
+    ParseNamedValues("--weight", o.weights, &weight_names, &weight_values);
+    for (size_t i = 0; i < weight_names.size(); ++i) {
+      request->options.weights.emplace_back(weight_names[i], weight_values[static_cast<Eigen::Index>(i)]);
+    }
     FG_THROW_UNLESS(o.hint.empty() || o.hint.size() == 3, "--hint needs X,Y,Z, got ", o.hint.size(), " values");
     if (!o.hint.empty()) request->target_hint_W = Eigen::Vector3d(o.hint[0], o.hint[1], o.hint[2]);
     if (!o.cloud.empty()) {
@@ -301,6 +308,10 @@ void AddPlanCommand(CLI::App* app, PlanCommand* o) {
                   "PCD or PLY file of the scene (points in the frame of --cloud-frame): sent with the request, the "
                   "service perceives the object and the obstacles around it in it");
   cmd->add_option("--cloud-frame", o->cloud_frame, "The scenario body the cloud's points are in")->capture_default_str();
+  cmd->add_option("--weight", o->weights,
+                  "NAME=VALUE[,...]: cost-term weights instead of the planner's (target, collision, joint_limits, "
+                  "length, final_velocity), e.g. length=1 for shorter motions")
+      ->delimiter(',');
   cmd->add_option("--robot", o->robot_file,
                   "Robot description file (JSON, e.g. deploy/robots/arm7.json) instead of a scenario: plans for that "
                   "robot in the scene --cloud shows, grasping the object nearest --hint (the service must have been "

@@ -332,6 +332,15 @@ TEST_F(ServiceTest, MalformedAndInvalidRequestsAnsweredWhileOthersSucceed) {
       [](ClientPlanRequest& r) { r.options.tolerance = 2.0; });
   add("invalid-coarse-factor", ReplyStatus::kInvalidOptions, "options.coarse_factor",
       [](ClientPlanRequest& r) { r.options.coarse_factor = -3; });
+  add("invalid-weight-name", ReplyStatus::kInvalidOptions, "unknown cost term \"lenght\"",
+      [](ClientPlanRequest& r) { r.options.weights = {{"lenght", 1.0}}; });
+  add("invalid-weight-negative", ReplyStatus::kInvalidOptions, "options.weights collision is -1",
+      [](ClientPlanRequest& r) { r.options.weights = {{"collision", -1.0}}; });
+  add("malformed-weight-nan", ReplyStatus::kMalformedRequest, "options.weights length",
+      [](ClientPlanRequest& r) { r.options.weights = {{"length", std::nan("")}}; });
+  add("good-weights", ReplyStatus::kSuccess, "", [](ClientPlanRequest& r) {
+    r.options.weights = {{"length", 1.0}, {"final_velocity", 2.0}};  // shorter motions
+  });
   add("good-fine-only", ReplyStatus::kSuccess, "", [](ClientPlanRequest& r) {
     r.options.coarse_factor = 1;  // no coarse stage
     r.options.absolute_tolerance = 0.5;

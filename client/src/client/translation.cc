@@ -122,6 +122,13 @@ void TranslateRequest(const ClientPlanRequest& r, const std::string& request_id,
   o.tolerance(r.options.tolerance);
   o.absolute_tolerance(r.options.absolute_tolerance);
   o.coarse_factor(r.options.coarse_factor);
+  o.weights().clear();
+  for (const auto& [name, value] : r.options.weights) {
+    idl::NamedValue w;
+    w.name(name);
+    w.value(value);
+    o.weights().push_back(w);
+  }
   o.num_attractors(r.options.num_attractors);
   o.duration_s(r.options.duration_s);
   o.progress(progress);

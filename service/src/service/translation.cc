@@ -4,6 +4,7 @@
 #include <cstdio>
 #include <cstring>
 #include <exception>
+#include <set>
 
 #include "fg/models/error.h"
 
@@ -192,6 +193,22 @@ void TranslateOptions(const idl::PlanOptions& o, const RequestLimits& limits,
   BadOption(o.coarse_factor() >= 0 && o.coarse_factor() <= 100, "options.coarse_factor is ", o.coarse_factor(),
             "; it must be in [0, 100] (0 = ", p.coarse_factor, ", 1 = no coarse stage)");
   if (o.coarse_factor() != 0) p.coarse_factor = o.coarse_factor();
+  std::set<std::string> weighted;
+  for (const idl::NamedValue& w : o.weights()) {
+    CheckString(w.name(), "options.weights name", limits);
+    Malformed(std::isfinite(w.value()), "options.weights ", w.name(), " is not a finite number");
+    double* weight = w.name() == "target"           ? &p.weights.target
+                     : w.name() == "collision"      ? &p.weights.collision
+                     : w.name() == "joint_limits"   ? &p.weights.joint_limits
+                     : w.name() == "length"         ? &p.weights.length
+                     : w.name() == "final_velocity" ? &p.weights.final_velocity
+                                                    : nullptr;
+    BadOption(weight != nullptr, "options.weights: unknown cost term \"", w.name(),
+              "\" (known: target, collision, joint_limits, length, final_velocity)");
+    BadOption(weighted.insert(w.name()).second, "options.weights: ", w.name(), " given twice");
+    BadOption(w.value() >= 0.0, "options.weights ", w.name(), " is ", Fmt(w.value()), "; it must be ≥ 0");
+    *weight = w.value();
+  }
 }
 
 void Translate(idl::PlanRequest* request, const RequestLimits& limits,

@@ -102,6 +102,9 @@ struct PlanRequestOptions {
   double tolerance = 0.0;           ///< [0, 1]
   double absolute_tolerance = 0.0;  ///< ≥ 0 [cost units]
   int coarse_factor = 0;            ///< [0, 100]
+  /// Cost-term weights overriding the planner's (fg::planning::CostWeights), by name: target,
+  /// collision, joint_limits, length, final_velocity; each ≥ 0.
+  std::vector<std::pair<std::string, double>> weights;
 };
 
 /// What to plan. The defaults ask for the paper's scenario, basket near the robot, the
