@@ -8,6 +8,17 @@
 
 namespace fg::models {
 
+Body MakeFixedBody(std::string name, int parent, const Eigen::Isometry3d& X_PB, std::vector<Shape> collision) {
+  Body b;
+  b.joint_name = name + "_joint";
+  b.name = std::move(name);
+  b.parent = parent;
+  b.joint_type = JointType::kFixed;
+  b.X_PJ = X_PB;
+  b.collision = std::move(collision);
+  return b;
+}
+
 Eigen::Isometry3d PoseFromXyzRpy(const Eigen::Vector3d& xyz, const Eigen::Vector3d& rpy) {
   Eigen::Isometry3d X = Eigen::Isometry3d::Identity();
   X.linear() = (Eigen::AngleAxisd(rpy.z(), Eigen::Vector3d::UnitZ()) *

@@ -73,13 +73,7 @@ void AddRobot(const RobotDescription& robot, ModelBuilder* builder) {
   const int parent = builder->FindBody(robot.camera_parent);
   FG_THROW_UNLESS(parent >= 0, "robot description ", robot.file, ": camera.parent \"", robot.camera_parent,
                   "\" is no link of ", robot.urdf, " (nor \"world\")");
-  Body camera;
-  camera.name = "camera";
-  camera.parent = parent;
-  camera.joint_name = "camera_joint";
-  camera.joint_type = JointType::kFixed;
-  camera.X_PJ = robot.X_PC;
-  builder->AddBody(std::move(camera));
+  builder->AddBody(MakeFixedBody("camera", parent, robot.X_PC));
 }
 
 int NamedBody(const KinematicModel& m, const RobotDescription& robot, const std::string& link, const char* field) {
@@ -216,29 +210,15 @@ Scenario MakeRobotScenario(const RobotDescription& robot, const PerceivedScene& 
   AddRobot(robot, &builder);
   const int robot_root = builder.num_bodies() > 1 ? 1 : 0;  // the URDF's first body below the world
   if (scene.has_table) {
-    Body table;
-    table.name = "table";
-    table.parent = 0;
-    table.joint_name = "table_joint";
-    table.joint_type = JointType::kFixed;
-    table.collision.push_back(scene.table);
+    Body table = MakeFixedBody("table", 0, Eigen::Isometry3d::Identity(), {scene.table});
     table.collision.back().name = "table";
     builder.AddBody(std::move(table));
   }
-  {
-    Body object;
-    object.name = "object";
-    object.parent = 0;
-    object.joint_name = "object_joint";
-    object.joint_type = JointType::kFixed;
-    object.X_PJ = scene.X_WO;
-    object.mass = 0.1;
-    object.collision = scene.object_shapes;
-    builder.AddBody(std::move(object));
-  }
-  // The frame the grasp axis is measured in, turned like the reach R from the robot's base to
-  // the object (x along it, horizontal; z up): its pole is R's diagonal (1, 1, −1), away from
-  // the axes of side grasps (horizontal, across the reach), of top grasps and of the vertical.
+  Body object = MakeFixedBody("object", 0, scene.X_WO, scene.object_shapes);
+  object.mass = 0.1;
+  builder.AddBody(std::move(object));
+  // The frame the grasp axis is measured in, turned like the reach from the robot's base to
+  // the object (GraspAxisFrame).
   Eigen::Vector3d reach_W = Eigen::Vector3d::UnitX();  // horizontal, unit
   {
     const KinematicModel so_far = builder.Build();
@@ -248,22 +228,7 @@ Scenario MakeRobotScenario(const RobotDescription& robot, const PerceivedScene& 
     reach.z() = 0.0;
     if (reach.norm() > 1e-6) reach_W = reach.normalized();
   }
-  {
-    const double yaw = std::atan2(reach_W.y(), reach_W.x());
-    Body frame;
-    frame.name = "object_axis_frame";
-    frame.parent = 0;
-    frame.joint_name = "object_axis_frame_joint";
-    frame.joint_type = JointType::kFixed;
-    frame.X_PJ = Eigen::Isometry3d::Identity();
-    frame.X_PJ.translation() = scene.X_WO.translation();
-    Eigen::Matrix3d R_RF;
-    R_RF.col(0) = Eigen::Vector3d(1.0, -1.0, 0.0).normalized();
-    R_RF.col(1) = Eigen::Vector3d(-1.0, -1.0, -2.0).normalized();
-    R_RF.col(2) = Eigen::Vector3d(1.0, 1.0, -1.0).normalized();
-    frame.X_PJ.linear() = Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ()).toRotationMatrix() * R_RF;
-    builder.AddBody(std::move(frame));
-  }
+  builder.AddBody(GraspAxisFrame("object_axis_frame", scene.X_WO.translation(), std::atan2(reach_W.y(), reach_W.x())));
   s.model = std::move(builder).Build();
   const KinematicModel& m = s.model;
   CheckNames(robot, m);

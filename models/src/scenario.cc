@@ -106,6 +106,17 @@ const Eigen::Vector3d kCameraTarget_W(0.55, 0.1, 0.62);
 
 }  // namespace
 
+Body GraspAxisFrame(const std::string& name, const Eigen::Vector3d& p_W, double reach_yaw) {
+  Eigen::Matrix3d R_RF;
+  R_RF.col(0) = Eigen::Vector3d(1.0, -1.0, 0.0).normalized();
+  R_RF.col(1) = Eigen::Vector3d(-1.0, -1.0, -2.0).normalized();
+  R_RF.col(2) = Eigen::Vector3d(1.0, 1.0, -1.0).normalized();
+  Eigen::Isometry3d X_WF = Eigen::Isometry3d::Identity();
+  X_WF.linear() = Eigen::AngleAxisd(reach_yaw, Eigen::Vector3d::UnitZ()).toRotationMatrix() * R_RF;
+  X_WF.translation() = p_W;
+  return MakeFixedBody(name, 0, X_WF);
+}
+
 std::vector<std::string> PaperBasketPlacements() {
   std::vector<std::string> names;
   for (const PlacementSpec& p : kPlacements) names.push_back(p.name);
@@ -335,31 +346,13 @@ Scenario MakeArm7Scenario(const std::string& object, const std::string& placemen
   // R, 55° from the axis of the reference grasps (−y) and from the vertical, 88° from the start
   // posture's (back and down); the azimuth, 0 along (1, −1, 0) of R, has its cut 60° or more
   // from the reference grasps' axes (30°), the vertical's (−90°) and the start's (121°).
-  {
-    Body frame;
-    frame.name = "object_axis_frame";
-    frame.parent = 0;
-    frame.joint_name = "object_axis_frame_joint";
-    frame.joint_type = JointType::kFixed;
-    frame.X_PJ = Pose(spec->x_m, spec->y_m, kTableTop_m, reach_yaw);
-    Eigen::Matrix3d R_RF;
-    R_RF.col(0) = Eigen::Vector3d(1.0, -1.0, 0.0).normalized();
-    R_RF.col(1) = Eigen::Vector3d(-1.0, -1.0, -2.0).normalized();
-    R_RF.col(2) = Eigen::Vector3d(1.0, 1.0, -1.0).normalized();
-    frame.X_PJ.linear() = frame.X_PJ.linear() * R_RF;
-    builder.AddBody(std::move(frame));
-  }
+  builder.AddBody(GraspAxisFrame("object_axis_frame", Eigen::Vector3d(spec->x_m, spec->y_m, kTableTop_m), reach_yaw));
   const Eigen::Vector3d reach_W(std::cos(reach_yaw), std::sin(reach_yaw), 0.0);
   const double obstacle_height_m = o->grasp_height_m + kObstacleAboveGrasp_m;
   if (obstacle) {
-    Body box;
-    box.name = "obstacle";
-    box.parent = 0;
-    box.joint_name = "obstacle_joint";
-    box.joint_type = JointType::kFixed;
     const Eigen::Vector3d p_W =
         Eigen::Vector3d(spec->x_m, spec->y_m, kTableTop_m) - (kObstacleDistance_m + 0.5 * kObstacleSize_m.x()) * reach_W;
-    box.X_PJ = Pose(p_W.x(), p_W.y(), p_W.z(), reach_yaw);
+    Body box = MakeFixedBody("obstacle", 0, Pose(p_W.x(), p_W.y(), p_W.z(), reach_yaw));
     box.mass = 1.0;
     const Eigen::Vector3d size(kObstacleSize_m.x(), kObstacleSize_m.y(), obstacle_height_m);
     box.collision.push_back(Shape::Box(size, Pose(0.0, 0.0, 0.5 * size.z())));
@@ -368,18 +361,12 @@ Scenario MakeArm7Scenario(const std::string& object, const std::string& placemen
   }
   {
     // The camera's optical frame: +z along the view, +x right in the image, +y down.
-    Body camera;
-    camera.name = "camera";
-    camera.parent = 0;
-    camera.joint_name = "camera_joint";
-    camera.joint_type = JointType::kFixed;
     const Eigen::Vector3d z = (kCameraTarget_W - kCameraEye_W).normalized();
     const Eigen::Vector3d x = z.cross(Eigen::Vector3d::UnitZ()).normalized();
-    Eigen::Matrix3d R_WC;
-    R_WC << x, z.cross(x), z;
-    camera.X_PJ.linear() = R_WC;
-    camera.X_PJ.translation() = kCameraEye_W;
-    builder.AddBody(std::move(camera));
+    Eigen::Isometry3d X_WC = Eigen::Isometry3d::Identity();
+    X_WC.linear() << x, z.cross(x), z;
+    X_WC.translation() = kCameraEye_W;
+    builder.AddBody(MakeFixedBody("camera", 0, X_WC));
   }
   s.robot_urdfs = {ModelPath("arm7"), ModelPath("table"), ModelPath(object)};
   s.model = std::move(builder).Build();

@@ -73,6 +73,9 @@ struct Body {
   std::vector<int> support;
 };
 
+/// A body fixed to `parent` at X_PB by a joint named name + "_joint", with these shapes.
+Body MakeFixedBody(std::string name, int parent, const Eigen::Isometry3d& X_PB, std::vector<Shape> collision = {});
+
 /// One generalized coordinate. Mimic joints share the coordinate of the joint they mimic.
 struct Dof {
   std::string name;      ///< the name of the joint it drives (the mimicked one)

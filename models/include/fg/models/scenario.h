@@ -60,6 +60,13 @@ struct Scenario {
   ReferenceGrasp reference_grasp;        ///< the fixed target (planning::MakeHandleTargetProblem)
 };
 
+/// The world-fixed frame a grasp axis's polar angles are measured in for a reach from the
+/// robot's base toward p_W at yaw `reach_yaw` (the reach frame R: x along it, z up): its pole
+/// (and the singular antipole) is R's diagonal (1, 1, −1), 55° from the horizontal axes of side
+/// grasps across the reach and from the vertical; the azimuth, 0 along (1, −1, 0) of R, has its
+/// cut away from those axes too. A body named `name` at p_W.
+Body GraspAxisFrame(const std::string& name, const Eigen::Vector3d& p_W, double reach_yaw);
+
 /// Placements the paper-basket scenario knows.
 std::vector<std::string> PaperBasketPlacements();
 
