@@ -219,15 +219,12 @@ Scenario MakeRobotScenario(const RobotDescription& robot, const PerceivedScene& 
   builder.AddBody(std::move(object));
   // The frame the grasp axis is measured in, turned like the reach from the robot's base to
   // the object (GraspAxisFrame).
+  // The base is fixed to the world (a floating base is refused): the URDF's root body stands
+  // at its joint frame.
   Eigen::Vector3d reach_W = Eigen::Vector3d::UnitX();  // horizontal, unit
-  {
-    const KinematicModel so_far = builder.Build();
-    KinematicState at(so_far);
-    at.Update(so_far.NeutralConfiguration());
-    Eigen::Vector3d reach = scene.X_WO.translation() - at.X_WB(robot_root).translation();
-    reach.z() = 0.0;
-    if (reach.norm() > 1e-6) reach_W = reach.normalized();
-  }
+  Eigen::Vector3d reach = scene.X_WO.translation() - builder.body(robot_root).X_PJ.translation();
+  reach.z() = 0.0;
+  if (reach.norm() > 1e-6) reach_W = reach.normalized();
   builder.AddBody(GraspAxisFrame("object_axis_frame", scene.X_WO.translation(), std::atan2(reach_W.y(), reach_W.x())));
   s.model = std::move(builder).Build();
   const KinematicModel& m = s.model;
