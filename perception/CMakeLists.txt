@@ -8,6 +8,7 @@
 enable_language(C)
 find_package(PCL 1.13 REQUIRED COMPONENTS
   common io filters segmentation sample_consensus search kdtree features surface)
+find_library(QHULL_R_LIBRARY NAMES qhull_r REQUIRED)  # PCL's convex hull, likewise
 find_package(octomap REQUIRED)
 find_package(nanoflann REQUIRED)
 
@@ -32,15 +33,15 @@ target_include_directories(fg_perception PUBLIC
 target_include_directories(fg_perception SYSTEM PRIVATE
   ${PCL_INCLUDE_DIRS} ${OCTOMAP_INCLUDE_DIRS})
 target_compile_definitions(fg_perception PRIVATE ${PCL_DEFINITIONS})
-# Only PCL's component libraries, not ${PCL_LIBRARIES} (which adds VTK, Qt and OpenNI for
-# PCL's visualization and grabbers). nanoflann is header-only: build interface only, so the
+# Only PCL's common and io libraries (cloud_io.cc), not ${PCL_LIBRARIES} (which adds VTK, Qt
+# and OpenNI for PCL's visualization and grabbers): the algorithms are compiled from PCL's
+# templates in pcl_steps.cc (PCL_NO_PRECOMPILE there), so its precompiled algorithm libraries
+# are not loaded by every process. nanoflann is header-only: build interface only, so the
 # exported (static) library does not ask consumers for its target.
 target_link_libraries(fg_perception
   PUBLIC fg::models Eigen3::Eigen
   PRIVATE $<BUILD_INTERFACE:nanoflann::nanoflann>
-          ${PCL_COMMON_LIBRARIES} ${PCL_IO_LIBRARIES} ${PCL_FILTERS_LIBRARIES}
-          ${PCL_SEGMENTATION_LIBRARIES} ${PCL_SAMPLE_CONSENSUS_LIBRARIES}
-          ${PCL_SEARCH_LIBRARIES} ${PCL_KDTREE_LIBRARIES} ${PCL_SURFACE_LIBRARIES}
+          ${PCL_COMMON_LIBRARIES} ${PCL_IO_LIBRARIES} FLANN::FLANN ${QHULL_R_LIBRARY}
           ${OCTOMAP_LIBRARIES})
 
 install(TARGETS fg_perception EXPORT fluentgraspTargets

@@ -1,20 +1,24 @@
 // PCL's part of the pipeline: outlier removal, RANSAC plane, Euclidean clustering, 3-D convex
 // hull. One of the two translation units of fg::perception that include PCL headers (the other
-// is cloud_io.cc); all use pcl::PointXYZ, which PCL ships precompiled.
+// is cloud_io.cc); all on pcl::PointXYZ.
 
 #include "pcl_steps.h"
 
-#include <pcl/ModelCoefficients.h>
+// PCL's algorithms compiled here from its templates instead of taken from its precompiled
+// libraries: libpcl_segmentation, _surface, _filters, _search and _sample_consensus are large
+// and bound at load time (BIND_NOW), which cost every process that links fg::perception about
+// 130 ms at start-up. Only the classes used are instantiated (one model, one estimator).
+#define PCL_NO_PRECOMPILE
 #include <pcl/PointIndices.h>
 #include <pcl/Vertices.h>
 #include <pcl/filters/statistical_outlier_removal.h>
 #include <pcl/point_cloud.h>
 #include <pcl/point_types.h>
-#include <pcl/sample_consensus/method_types.h>
-#include <pcl/sample_consensus/model_types.h>
+#include <pcl/sample_consensus/ransac.h>
+#include <pcl/sample_consensus/sac_model_perpendicular_plane.h>
+#include <pcl/sample_consensus/sac_model_plane.h>
 #include <pcl/search/kdtree.h>
 #include <pcl/segmentation/extract_clusters.h>
-#include <pcl/segmentation/sac_segmentation.h>
 #include <pcl/surface/convex_hull.h>
 
 #include <Eigen/Eigenvalues>
@@ -67,31 +71,38 @@ PlaneRansac SegmentPlane(const std::vector<Eigen::Vector3f>& points, double dist
                          int max_iterations, const Eigen::Vector3d& axis_W, double max_tilt_rad) {
   PlaneRansac result;
   if (points.size() < 3) return result;
-  pcl::SACSegmentation<pcl::PointXYZ> seg;  // deterministic: fixed seed unless random = true
-  seg.setOptimizeCoefficients(true);
-  seg.setMethodType(pcl::SAC_RANSAC);
-  seg.setDistanceThreshold(distance_m);
-  seg.setMaxIterations(max_iterations);
+  // What pcl::SACSegmentation does for RANSAC with optimized coefficients, with its one model
+  // and one estimator instead of all of them: the model deterministic (its fixed seed), RANSAC
+  // to probability 0.99, then a least-squares refit to the inliers and the inliers selected again.
+  const auto cloud = ToPcl(points);
+  pcl::SampleConsensusModelPlane<pcl::PointXYZ>::Ptr model;
   if (axis_W.squaredNorm() > 0.0) {
     // A plane perpendicular to the axis, i.e. whose normal is (anti-)parallel to it.
-    seg.setModelType(pcl::SACMODEL_PERPENDICULAR_PLANE);
-    seg.setAxis(axis_W.normalized().cast<float>());
-    seg.setEpsAngle(max_tilt_rad);
+    auto perpendicular =
+        std::make_shared<pcl::SampleConsensusModelPerpendicularPlane<pcl::PointXYZ>>(cloud, false);
+    perpendicular->setAxis(axis_W.normalized().cast<float>());
+    perpendicular->setEpsAngle(max_tilt_rad);
+    model = perpendicular;
   } else {
-    seg.setModelType(pcl::SACMODEL_PLANE);
+    model = std::make_shared<pcl::SampleConsensusModelPlane<pcl::PointXYZ>>(cloud, false);
   }
-  seg.setInputCloud(ToPcl(points));
-  pcl::PointIndices inliers;
-  pcl::ModelCoefficients coefficients;
-  seg.segment(inliers, coefficients);
-  if (inliers.indices.empty() || coefficients.values.size() != 4) return result;
-  Eigen::Vector4d c(coefficients.values[0], coefficients.values[1], coefficients.values[2],
-                    coefficients.values[3]);
+  pcl::RandomSampleConsensus<pcl::PointXYZ> ransac(model, distance_m);
+  ransac.setMaxIterations(max_iterations);
+  ransac.setProbability(0.99);
+  if (!ransac.computeModel(0)) return result;
+  pcl::Indices inliers;
+  ransac.getInliers(inliers);
+  Eigen::VectorXf coefficients(4), refined(4);
+  ransac.getModelCoefficients(coefficients);
+  model->optimizeModelCoefficients(inliers, coefficients, refined);
+  model->selectWithinDistance(refined, distance_m, inliers);
+  if (inliers.empty() || refined.size() != 4) return result;
+  const Eigen::Vector4d c = refined.cast<double>();
   const double norm = c.head<3>().norm();
   if (!(norm > 0.0) || !c.allFinite()) return result;
   result.found = true;
   result.coefficients = c / norm;
-  result.inliers.assign(inliers.indices.begin(), inliers.indices.end());
+  result.inliers.assign(inliers.begin(), inliers.end());
   std::sort(result.inliers.begin(), result.inliers.end());
   return result;
 }
