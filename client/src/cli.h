@@ -2,10 +2,21 @@
 // The `fluentgrasp` command line: one function per subcommand, each returning an exit code.
 
 #include <CLI/CLI.hpp>
+#include <algorithm>
+#include <cstddef>
+#include <cstdint>
 #include <string>
 #include <vector>
 
 namespace fg::cli {
+
+/// The shared-memory segment of a command's DDS client that sends at most `cloud_bytes` of
+/// point cloud: 4 MiB for the small samples, plus twice the cloud (the profile's 32 MiB is
+/// touched whole at start-up, about 90 ms; see client::ClientOptions::shm_segment_bytes).
+inline std::uint32_t SegmentFor(std::size_t cloud_bytes) {
+  const std::size_t bytes = (std::size_t{4} << 20) + 2 * cloud_bytes;
+  return static_cast<std::uint32_t>(std::min<std::size_t>(bytes, std::size_t{1} << 31));
+}
 
 /// Options of `fluentgrasp models`.
 struct ModelsCommand {

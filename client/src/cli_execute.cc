@@ -130,11 +130,14 @@ int RunExecute(const ExecuteCommand& o) {
   const std::string name = "fluentgrasp-cli-" + std::to_string(getpid());
   robot_options.name = name;
   robot_options.subscribe_camera = o.use_cloud;
+  robot_options.shm_segment_bytes = SegmentFor(0);  // execute requests only
   client::RobotClient robot(robot_options);
   client::ClientOptions plan_options;
   plan_options.domain_id = o.domain;
   plan_options.profile_file = o.profile;
   plan_options.name = name;
+  // With the robot's camera cloud in the request: the profile's segment (room for clouds).
+  plan_options.shm_segment_bytes = o.use_cloud ? 0 : SegmentFor(0);
   client::PlanningClient planner(plan_options);
 
   if (!robot.WaitForRobot(Ms(o.wait_s))) {

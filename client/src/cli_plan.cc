@@ -239,10 +239,15 @@ client::ClientPlanReply PlanLocal(const PlanCommand& o) {
 }
 
 client::ClientPlanReply PlanRemote(const PlanCommand& o) {
+  // The request first: a bad option or cloud file is reported before DDS starts, and the
+  // client's shared-memory segment is sized to it.
+  client::ClientPlanRequest request;
+  if (std::optional<client::ClientPlanReply> failed = MakeRequest(o, &request)) return *failed;
   client::ClientOptions options;
   options.domain_id = o.domain;
   options.profile_file = o.profile;
   options.name = "fluentgrasp-cli";
+  options.shm_segment_bytes = SegmentFor(request.cloud ? request.cloud->data.size() : 0);
   client::PlanningClient planning_client(options);
   client::ClientPlanReply reply;
   if (!planning_client.WaitForService(std::chrono::milliseconds(static_cast<int>(o.wait_s * 1000)))) {
@@ -253,8 +258,6 @@ client::ClientPlanReply PlanRemote(const PlanCommand& o) {
                     " s (start one, or plan in this process with --local)";
     return reply;
   }
-  client::ClientPlanRequest request;
-  if (std::optional<client::ClientPlanReply> failed = MakeRequest(o, &request)) return *failed;
   const bool bar = o.progress && !o.json;
   const auto timeout = std::chrono::milliseconds(static_cast<int>((o.time_budget_s + 30.0) * 1000));
   reply = planning_client

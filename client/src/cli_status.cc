@@ -30,11 +30,13 @@ int RunStatus(const StatusCommand& o) {
   plan_options.domain_id = o.domain;
   plan_options.profile_file = o.profile;
   plan_options.name = "fluentgrasp-status";
+  plan_options.shm_segment_bytes = SegmentFor(0);
   client::PlanningClient planner(plan_options);
   client::RobotClientOptions robot_options;
   robot_options.domain_id = o.domain;
   robot_options.profile_file = o.profile;
   robot_options.name = "fluentgrasp-status";
+  robot_options.shm_segment_bytes = SegmentFor(0);
   robot_options.subscribe_camera = false;
   client::RobotClient robot(robot_options);
   // Heartbeats come every 0.25 s by default; a robot's state is TRANSIENT_LOCAL.

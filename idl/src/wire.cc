@@ -7,6 +7,7 @@
 #include "fg/idl/fluentgraspPubSubTypes.h"
 #include "fg/idl/sensor_msgsPubSubTypes.h"
 #include <fastdds/dds/domain/DomainParticipantFactory.hpp>
+#include <fastdds/rtps/transport/shared_mem/SharedMemTransportDescriptor.h>
 
 #include "fg/models/error.h"
 
@@ -143,7 +144,8 @@ const char* StatusName(StatusCode code) {
 
 eprosima::fastdds::dds::DomainParticipantQos ParticipantQos(const std::string& profile_file,
                                                              const std::string& participant_profile,
-                                                             const std::string& name) {
+                                                             const std::string& name,
+                                                             std::uint32_t shm_segment_bytes) {
   using eprosima::fastrtps::types::ReturnCode_t;
   auto* factory = eprosima::fastdds::dds::DomainParticipantFactory::get_instance();
   factory->load_profiles();  // FASTRTPS_DEFAULT_PROFILES_FILE, before any default QoS is read
@@ -160,14 +162,27 @@ eprosima::fastdds::dds::DomainParticipantQos ParticipantQos(const std::string& p
                     "no participant profile \"", profile, "\" in the loaded Fast DDS profiles");
   }
   qos.name(name);
+  if (shm_segment_bytes > 0) {
+    using eprosima::fastdds::rtps::SharedMemTransportDescriptor;
+    for (auto& transport : qos.transport().user_transports) {
+      if (const auto shm = std::dynamic_pointer_cast<SharedMemTransportDescriptor>(transport)) {
+        auto resized = std::make_shared<SharedMemTransportDescriptor>(*shm);
+        resized->segment_size(shm_segment_bytes);
+        resized->max_message_size(std::min(shm->max_message_size(), shm_segment_bytes));
+        transport = resized;
+      }
+    }
+  }
   return qos;
 }
 
 Participant CreateParticipant(int domain_id, const std::string& profile_file,
-                              const std::string& participant_profile, const std::string& name) {
+                              const std::string& participant_profile, const std::string& name,
+                              std::uint32_t shm_segment_bytes) {
   namespace dds = eprosima::fastdds::dds;
   auto* factory = dds::DomainParticipantFactory::get_instance();
-  const dds::DomainParticipantQos qos = ParticipantQos(profile_file, participant_profile, name);
+  const dds::DomainParticipantQos qos =
+      ParticipantQos(profile_file, participant_profile, name, shm_segment_bytes);
   Participant p;
   p.participant = factory->create_participant(domain_id, qos);
   if (p.participant == nullptr) {

@@ -497,6 +497,65 @@ TEST_F(ServiceTest, UnmodelledObstacleInTheCloudIsPlannedAround) {
   EXPECT_EQ(without.perception.unmodelled_voxels, 0) << without.perception.message;
 }
 
+// A client's shared-memory segment sized to its requests (ClientOptions::shm_segment_bytes, as
+// the CLI sizes its own): a 307,200-point cloud (4.9 MB) goes through a segment of 4 MiB plus
+// twice the cloud; through one smaller than the request (64 KiB) it still arrives, in fragments
+// (measured: 347 against 243 ms), so the size trades start-up time only. A segment below
+// 64 KiB is refused naming the option.
+TEST_F(ServiceTest, ClientSegmentSizedToItsRequests) {
+  const models::Scenario scene = models::MakePaperBasketScenario("near");
+  double tilt = 0.0;
+  Eigen::Isometry3d X_WC;
+  const perception::PointCloud seen = HeadCameraView(scene, &tilt, &X_WC);
+  std::vector<Eigen::Vector3f> finite;
+  for (const Eigen::Vector3f& p : seen.points) {
+    if (p.allFinite()) finite.push_back(p);
+  }
+  ASSERT_GT(finite.size(), 10000u) << "the camera does not see the table";
+  // A full camera frame's worth: the view's points repeated (the service's voxel grid merges them).
+  Eigen::Matrix3Xf p_C(3, 640 * 480);
+  for (Eigen::Index i = 0; i < p_C.cols(); ++i) p_C.col(i) = finite[static_cast<size_t>(i) % finite.size()];
+
+  ClientOptions tiny = OptionsFor(0, "tiny-segment");
+  tiny.shm_segment_bytes = 1000;
+  std::string why;
+  EXPECT_FALSE(tiny.IsValid(&why));
+  EXPECT_NE(why.find("shared-memory segment"), std::string::npos) << why;
+  EXPECT_THROW(PlanningClient{tiny}, std::exception);
+
+  const int domain = DomainFor(10);
+  ServiceProcess service(domain, 1, 4);
+  ASSERT_TRUE(service.started());
+  ClientPlanRequest r = QuickRequest("big-cloud");
+  r.options.max_iterations = 1;
+  r.cloud = MakeXyzCloud(p_C, "camera");
+  r.start_dof_names = {"head_tilt"};
+  r.q_start = Eigen::VectorXd::Constant(1, tilt);
+  ClientOptions sized = OptionsFor(domain, "sized-segment");
+  sized.shm_segment_bytes = static_cast<std::uint32_t>((4u << 20) + 2 * r.cloud->data.size());
+  PlanningClient client(sized);
+  ASSERT_TRUE(client.WaitForService(seconds(30)));
+  const ClientPlanReply reply = client.Plan(r, seconds(120)).get();
+  std::printf("[ result ] %.1f MB cloud through a %.1f MiB segment: %s, round trip %.0f ms; perception %s\n",
+              r.cloud->data.size() / 1e6, sized.shm_segment_bytes / 1048576.0, reply.status_name.c_str(),
+              reply.round_trip_ms, reply.perception.message.c_str());
+  EXPECT_TRUE(Planned(reply.status)) << reply.status_name << ": " << reply.message;
+  ASSERT_TRUE(reply.perception.present);
+  EXPECT_EQ(reply.perception.status, "success") << reply.perception.message;
+
+  ClientOptions small = OptionsFor(domain, "small-segment");
+  small.shm_segment_bytes = 65536;
+  PlanningClient small_client(small);
+  ASSERT_TRUE(small_client.WaitForService(seconds(30)));
+  ClientPlanRequest again = r;
+  again.request_id = "big-cloud-small-segment";
+  const ClientPlanReply small_reply = small_client.Plan(again, seconds(120)).get();
+  std::printf("[ result ] the same through 64 KiB: %s, round trip %.0f ms\n", small_reply.status_name.c_str(),
+              small_reply.round_trip_ms);
+  EXPECT_TRUE(Planned(small_reply.status)) << small_reply.status_name << ": " << small_reply.message;
+  EXPECT_EQ(small_reply.perception.message, reply.perception.message);
+}
+
 // `fluentgrasp plan --cloud FILE`: a point cloud file of the scene (the head camera's view,
 // written as PCD) goes with the request; the service perceives the table and the basket in it
 // and plans; with --local the same pipeline in the CLI's process gives the same plan. A missing

@@ -135,6 +135,10 @@ bool ClientOptions::IsValid(std::string* why) const {
   if (!(service_silence_s > 0.0 && service_silence_s <= 600.0)) {
     return fail("service silence must be in (0, 600] s, got " + std::to_string(service_silence_s));
   }
+  if (shm_segment_bytes != 0 && shm_segment_bytes < 65536) {
+    return fail("the shared-memory segment must be 0 (the profile's) or at least 65536 bytes, got " +
+                std::to_string(shm_segment_bytes));
+  }
   return true;
 }
 
@@ -283,7 +287,8 @@ PlanningClient::Impl::~Impl() {
 
 void PlanningClient::Impl::CreateEntities() {
   const idl::Participant p = idl::CreateParticipant(options_.domain_id, options_.profile_file,
-                                                    options_.participant_profile, "fluentgrasp client " + name_);
+                                                    options_.participant_profile, "fluentgrasp client " + name_,
+                                                    options_.shm_segment_bytes);
   participant_ = p.participant;
   publisher_ = p.publisher;
   subscriber_ = p.subscriber;

@@ -110,6 +110,10 @@ bool RobotClientOptions::IsValid(std::string* why) const {
   if (!(robot_silence_s > 0.0 && robot_silence_s <= 600.0)) {
     return fail("robot silence must be in (0, 600] s, got " + std::to_string(robot_silence_s));
   }
+  if (shm_segment_bytes != 0 && shm_segment_bytes < 65536) {
+    return fail("the shared-memory segment must be 0 (the profile's) or at least 65536 bytes, got " +
+                std::to_string(shm_segment_bytes));
+  }
   return true;
 }
 
@@ -241,7 +245,8 @@ RobotClient::Impl::~Impl() {
 
 void RobotClient::Impl::CreateEntities() {
   const idl::Participant p = idl::CreateParticipant(options_.domain_id, options_.profile_file,
-                                                    options_.participant_profile, "fluentgrasp robot client " + name_);
+                                                    options_.participant_profile, "fluentgrasp robot client " + name_,
+                                                    options_.shm_segment_bytes);
   participant_ = p.participant;
   publisher_ = p.publisher;
   subscriber_ = p.subscriber;

@@ -308,6 +308,11 @@ struct ClientOptions {
   /// A service whose heartbeat is silent this long [s] counts as lost too (a second path,
   /// independent of DDS liveliness), > 0.
   double service_silence_s = 1.5;
+  /// The shared-memory segment this client's requests are written into [bytes]: 0 = the
+  /// profile's (the localhost profile's 32 MiB, room for camera clouds), else ≥ 64 KiB and
+  /// larger than twice the largest request. Fast DDS touches the whole segment when the client
+  /// starts (32 MiB: about 90 ms), so a client of small requests starts faster with a small one.
+  std::uint32_t shm_segment_bytes = 0;
 
   bool IsValid(std::string* why) const;
 };

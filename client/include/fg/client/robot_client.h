@@ -93,6 +93,9 @@ struct RobotClientOptions {
   /// A robot whose state is silent this long [s] while executing counts as lost, > 0.
   double robot_silence_s = 1.0;
   bool subscribe_camera = true;  ///< keep the latest camera cloud
+  /// The shared-memory segment this client's execute requests are written into [bytes], as
+  /// ClientOptions::shm_segment_bytes (0 = the profile's).
+  std::uint32_t shm_segment_bytes = 0;
   bool IsValid(std::string* why) const;
 };
 

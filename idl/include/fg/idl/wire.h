@@ -4,6 +4,8 @@
 /// each endpoint needs for request/reply and for noticing a dead service (DESIGN.md §6), and
 /// the names of the status codes. Internal to those adapters (fg::idl is linked PRIVATE).
 
+#include <cstdint>
+
 #include <fastdds/dds/domain/DomainParticipant.hpp>
 #include <fastdds/dds/domain/qos/DomainParticipantQos.hpp>
 #include <fastdds/dds/publisher/Publisher.hpp>
@@ -78,10 +80,16 @@ PlanTopics CreatePlanTopics(eprosima::fastdds::dds::DomainParticipant* participa
 /// The participant QoS both sides start from: the default profiles (FASTRTPS_DEFAULT_PROFILES_FILE)
 /// loaded first, then `profile_file` if given, then the participant profile named
 /// `participant_profile` (or "fluentgrasp" when a file is given), named `name`.
+/// With `shm_segment_bytes` > 0, every shared-memory transport of the profile gets a segment of
+/// that size instead of its own. A participant's segment holds what its writers send, and Fast DDS
+/// touches all of it when the participant starts (the localhost profile's 32 MiB, room for
+/// camera clouds: about 90 ms), so a participant that sends small samples only starts faster
+/// with a small one.
 /// @throws InputError if the file cannot be loaded or has no such profile.
 eprosima::fastdds::dds::DomainParticipantQos ParticipantQos(const std::string& profile_file,
                                                              const std::string& participant_profile,
-                                                             const std::string& name);
+                                                             const std::string& name,
+                                                             std::uint32_t shm_segment_bytes = 0);
 
 /// A participant with its one publisher and one subscriber: what service, robot-sim and clients
 /// all start with.
@@ -91,11 +99,12 @@ struct Participant {
   eprosima::fastdds::dds::Subscriber* subscriber = nullptr;
 };
 /// Creates the participant on `domain_id` with ParticipantQos(profile_file, participant_profile,
-/// name), and its publisher and subscriber (default QoS).
+/// name, shm_segment_bytes), and its publisher and subscriber (default QoS).
 /// @throws InputError as ParticipantQos; std::runtime_error naming the entity that could not be
 ///         created (then nothing is left behind).
 Participant CreateParticipant(int domain_id, const std::string& profile_file,
-                              const std::string& participant_profile, const std::string& name);
+                              const std::string& participant_profile, const std::string& name,
+                              std::uint32_t shm_segment_bytes = 0);
 
 /// `entity` if not null; else throws std::runtime_error("could not create the <what>").
 template <class Entity>
