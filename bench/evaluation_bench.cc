@@ -17,6 +17,7 @@
 //    IK keeps the feet, the centre of gravity and the gaze as our controller does, but the path
 //    between start and goal does not: the feet may drift along it, see foot_drift_m).
 //    Run i of a baseline benchmark seeds OMPL with --seed + i.
+//    --length-weight=W sets our path-length term's weight (default: the planner's, 0.1).
 //
 // Per run: success, planning time, joint-space path length Σ‖q_{t+1} − q_t‖ over the moved DoFs
 // (fingers excluded), peak jerk max_t ‖Δ³q_t‖ / dt³, minimum signed distance over the
@@ -86,6 +87,7 @@ struct Settings {
   double dt_s = 0.01;                       // and 10 ms
   int short_iterations = 40;                // BM_OursShort: our planner stopped early; 0: not run
   int arm7_runs = -1;                       // runs per arm7 scene and pipeline; < 0: as runs; 0: none
+  double length_weight = -1.0;              // ours: the path-length term's weight; < 0: the default
 };
 Settings& Config() {
   static Settings s;
@@ -278,6 +280,7 @@ RunRecord RunOurs(const Fixture& f, int run, const OursVariant& variant) {
   const auto map = ObjectMap(*f.scenario);
   const auto start = std::chrono::steady_clock::now();
   planning::PlannerOptions options;
+  if (Config().length_weight >= 0.0) options.weights.length = Config().length_weight;
   if (variant.max_iterations > 0) options.max_iterations = variant.max_iterations;
   planning::TaskMapPlanOptions map_options;
   map_options.plan_all_clusters = variant.all_clusters;
@@ -791,6 +794,8 @@ int main(int argc, char** argv) {
       cfg.short_iterations = std::atoi(v.c_str());
     } else if (TakeFlag(argv[i], "--margin", &v)) {
       cfg.margin_m = std::atof(v.c_str());
+    } else if (TakeFlag(argv[i], "--length-weight", &v)) {
+      cfg.length_weight = std::atof(v.c_str());
     } else if (TakeFlag(argv[i], "--arm7-runs", &v)) {
       cfg.arm7_runs = std::atoi(v.c_str());
     } else {
