@@ -17,7 +17,8 @@
 //    IK keeps the feet, the centre of gravity and the gaze as our controller does, but the path
 //    between start and goal does not: the feet may drift along it, see foot_drift_m).
 //    Run i of a baseline benchmark seeds OMPL with --seed + i.
-//    --length-weight=W sets our path-length term's weight (default: the planner's, 0.1).
+//    --length-weight=W sets our path-length term's weight (default: the planner's, 0.1);
+//    --threads=N our threads (TaskMapPlanOptions::threads; default 0, every core).
 //
 // Per run: success, planning time, joint-space path length Σ‖q_{t+1} − q_t‖ over the moved DoFs
 // (fingers excluded), peak jerk max_t ‖Δ³q_t‖ / dt³, minimum signed distance over the
@@ -88,6 +89,7 @@ struct Settings {
   int short_iterations = 40;                // BM_OursShort: our planner stopped early; 0: not run
   int arm7_runs = -1;                       // runs per arm7 scene and pipeline; < 0: as runs; 0: none
   double length_weight = -1.0;              // ours: the path-length term's weight; < 0: the default
+  int threads = 0;                          // ours: TaskMapPlanOptions::threads (0: every core)
 };
 Settings& Config() {
   static Settings s;
@@ -284,6 +286,7 @@ RunRecord RunOurs(const Fixture& f, int run, const OursVariant& variant) {
   if (variant.max_iterations > 0) options.max_iterations = variant.max_iterations;
   planning::TaskMapPlanOptions map_options;
   map_options.plan_all_clusters = variant.all_clusters;
+  map_options.threads = Config().threads;
   // The map's roll checks are kept with it, as the map itself is (the service does the same).
   static const auto checks = std::make_shared<planning::GraspCheckCache>();
   map_options.check_cache = checks;
@@ -794,6 +797,8 @@ int main(int argc, char** argv) {
       cfg.short_iterations = std::atoi(v.c_str());
     } else if (TakeFlag(argv[i], "--margin", &v)) {
       cfg.margin_m = std::atof(v.c_str());
+    } else if (TakeFlag(argv[i], "--threads", &v)) {
+      cfg.threads = std::max(0, std::atoi(v.c_str()));
     } else if (TakeFlag(argv[i], "--length-weight", &v)) {
       cfg.length_weight = std::atof(v.c_str());
     } else if (TakeFlag(argv[i], "--arm7-runs", &v)) {

@@ -8,6 +8,9 @@
 
 #include "fg/models/scenario.h"
 #include "fg/models/urdf_loader.h"
+#include "fg/models/kinematics.h"
+#include "fg/planning/grasp_planner.h"
+#include "fg/planning/grasp_quality.h"
 #include "fg/planning/grasp_sampler.h"
 #include "fg/planning/planner.h"
 #include "fg/planning/rollout.h"
@@ -190,6 +193,68 @@ void BM_SampleGraspsBasket1000(benchmark::State& bench) {
   bench.counters["force_closure"] = closure;
 }
 BENCHMARK(BM_SampleGraspsBasket1000)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+// The grasp check PlanGrasp runs on a final posture (TaskMapPlanOptions::grasp_check, the soft
+// pads: torsional friction 5 mm): the humanoid's hand closed at a palm pose on the basket and
+// the force closure of its contacts. Over the first 16 of 64 sampled grasps' palm poses, in turn;
+// BM_GraspQualityOfCheck the force-closure part alone (the 6-D wrench hull, qhull) on their
+// contacts: most of the check (measured 14.9 of 16.5 ms, 58 wrenches, 1314 facets).
+struct CheckPoses {
+  std::unique_ptr<planning::GraspEvaluator> evaluator;
+  std::vector<Eigen::Isometry3d> X_OP;
+  std::vector<std::vector<planning::GraspContact>> contacts;
+};
+const CheckPoses& GraspCheckPoses() {
+  static const CheckPoses poses = [] {
+    CheckPoses p;
+    const auto& s = *Scenario();
+    models::KinematicState state(s.model);
+    state.Update(s.q_start);
+    const planning::GraspSamplerOptions check = planning::TaskMapPlanOptions::SoftPadCheck();
+    p.evaluator = std::make_unique<planning::GraspEvaluator>(
+        planning::HumanoidRightHand(), planning::GraspEvaluator::ObjectParts(state, s.object), check);
+    planning::GraspSamplerOptions o = check;
+    o.num_samples = 64;
+    o.sample_bodies = {"handle_top", "handle_left", "handle_right"};
+    const planning::GraspSamplingResult r =
+        planning::SampleGrasps(planning::HumanoidRightHand(), models::ModelPath("basket"), o);
+    for (size_t i = 0; i < r.samples.size() && p.X_OP.size() < 16; ++i) {
+      p.X_OP.push_back(r.samples[i].X_OP);
+      p.contacts.push_back(r.samples[i].contacts);
+    }
+    return p;
+  }();
+  return poses;
+}
+
+void BM_GraspCheck(benchmark::State& bench) {
+  const CheckPoses& p = GraspCheckPoses();
+  size_t i = 0;
+  int closure = 0, checks = 0;
+  for (auto _ : bench) {
+    planning::GraspSample grasp;
+    const std::string why = p.evaluator->Evaluate(p.X_OP[i++ % p.X_OP.size()], &grasp);
+    closure += why.empty() && grasp.quality.force_closure();
+    ++checks;
+  }
+  bench.counters["force_closure_ratio"] = static_cast<double>(closure) / std::max(1, checks);
+}
+BENCHMARK(BM_GraspCheck)->Unit(benchmark::kMillisecond);
+
+void BM_GraspQualityOfCheck(benchmark::State& bench) {
+  const CheckPoses& p = GraspCheckPoses();
+  const planning::GraspQualityOptions options = planning::TaskMapPlanOptions::SoftPadCheck().quality;
+  size_t i = 0;
+  double wrenches = 0, facets = 0;
+  for (auto _ : bench) {
+    const planning::GraspQuality q = planning::EvaluateGraspQuality(p.contacts[i++ % p.contacts.size()], options);
+    wrenches += q.num_wrenches;
+    facets += q.num_facets;
+  }
+  bench.counters["wrenches"] = benchmark::Counter(wrenches, benchmark::Counter::kAvgIterations);
+  bench.counters["facets"] = benchmark::Counter(facets, benchmark::Counter::kAvgIterations);
+}
+BENCHMARK(BM_GraspQualityOfCheck)->Unit(benchmark::kMillisecond);
 
 }  // namespace
 

@@ -53,6 +53,48 @@ TEST(ComfortTest, RejectsMisSizedCandidates) {
   IkOptions ik;
   ik.gain = 0.0;
   EXPECT_THROW(EvaluateEndStateComfort(problem, {}, PlannerOptions{}, ik), InputError);
+  ik = IkOptions{};
+  ik.threads = -1;
+  EXPECT_THROW(EvaluateEndStateComfort(problem, {}, PlannerOptions{}, ik), InputError);
+  // Mis-sized among good ones, on several threads: refused the same, before any is solved.
+  ik.threads = 2;
+  GoalCandidate bar{"top bar", problem.target};
+  EXPECT_THROW(EvaluateEndStateComfort(problem, {bar, {"bad", Eigen::VectorXd::Zero(2)}, bar}, PlannerOptions{}, ik),
+               InputError);
+}
+
+// The candidates solved on several threads: the same results, in the same order, to the bit.
+TEST(ComfortTest, ThreadsDoNotChangeTheResults) {
+  auto scenario = std::make_shared<const models::Scenario>(models::MakePaperBasketScenario("near"));
+  const PlanningProblem problem = MakeHandleTargetProblem(scenario);
+  std::vector<GoalCandidate> candidates;
+  for (int i = 0; i < 7; ++i) {
+    GoalCandidate c{"shifted " + std::to_string(i), problem.target};
+    c.target[1] += 0.02 * (i - 3);
+    c.target[2] -= 0.01 * i;
+    candidates.push_back(c);
+  }
+  IkOptions one;
+  one.threads = 1;
+  IkOptions every;
+  every.threads = 0;
+  IkOptions three;
+  three.threads = 3;
+  const std::vector<ComfortResult> a = EvaluateEndStateComfort(problem, candidates, PlannerOptions{}, one);
+  for (const IkOptions& ik : {every, three}) {
+    const std::vector<ComfortResult> b = EvaluateEndStateComfort(problem, candidates, PlannerOptions{}, ik);
+    ASSERT_EQ(a.size(), b.size());
+    for (size_t i = 0; i < a.size(); ++i) {
+      EXPECT_EQ(a[i].name, b[i].name);
+      EXPECT_EQ(a[i].reachable, b[i].reachable);
+      EXPECT_EQ(a[i].comfort, b[i].comfort);
+      EXPECT_EQ(a[i].residual, b[i].residual);
+      EXPECT_EQ(a[i].iterations, b[i].iterations);
+      EXPECT_EQ(a[i].q_goal, b[i].q_goal);
+      EXPECT_EQ(a[i].min_clearance_m, b[i].min_clearance_m);
+      EXPECT_EQ(a[i].min_clearance_pair, b[i].min_clearance_pair);
+    }
+  }
 }
 
 }  // namespace

@@ -5,6 +5,7 @@
 #include <memory>
 
 #include "fg/models/error.h"
+#include "parallel_for.h"
 
 namespace fg::planning {
 
@@ -16,6 +17,7 @@ bool IkOptions::IsValid(std::string* why) const {
   if (max_iterations < 1) return fail("IK max_iterations must be ≥ 1");
   if (!(gain > 0.0 && gain <= 1.0)) return fail("IK gain must be in (0, 1]");
   if (!(tolerance > 0.0)) return fail("IK tolerance must be > 0");
+  if (threads < 0) return fail("IK threads must be ≥ 0 (0: every core)");
   return true;
 }
 
@@ -42,21 +44,25 @@ std::vector<ComfortResult> EvaluateEndStateComfort(const PlanningProblem& proble
   const std::shared_ptr<const models::CollisionModel> collision_model =
       shared ? scenario.collision : std::make_shared<const models::CollisionModel>(model, scenario.pairs);
   const models::CollisionModel& collision = *collision_model;
-  models::KinematicState state(model);
-  ControllerWorkspace ws;
-  std::vector<models::PairDistance> distances;
   const Eigen::VectorXd& P = controller_options.inverse_weights;
   // The candidates give the target values; the problem's own target is not used.
   const auto num_rows = static_cast<Eigen::Index>(problem.target_rows.size());
   Eigen::VectorXd row_weights = problem.target_row_weights.size() == num_rows
                                     ? problem.target_row_weights
                                     : Eigen::VectorXd::Ones(num_rows);
-  std::vector<ComfortResult> results;
   for (const GoalCandidate& candidate : candidates) {
     FG_THROW_UNLESS(candidate.target.size() == static_cast<int>(problem.target_rows.size()),
                     "goal candidate '", candidate.name, "' has ", candidate.target.size(),
                     " values for ", problem.target_rows.size(), " target rows");
-    ComfortResult r;
+  }
+  // Each candidate on its own (state, controller, workspace): on ik.threads threads.
+  std::vector<ComfortResult> results(candidates.size());
+  internal::ParallelFor(candidates.size(), ik.threads, [&](size_t index) {
+    const GoalCandidate& candidate = candidates[index];
+    models::KinematicState state(model);
+    ControllerWorkspace ws;
+    std::vector<models::PairDistance> distances;
+    ComfortResult& r = results[index];
     r.name = candidate.name;
     // A posture, not a motion: a joint that reaches a limit is locked there (its W⁻¹ set to
     // 0) and the redundancy finds the rest; the controller is rebuilt when the set changes.
@@ -126,8 +132,7 @@ std::vector<ComfortResult> EvaluateEndStateComfort(const PlanningProblem& proble
         r.min_clearance_pair = scenario.pairs[p].name;
       }
     }
-    results.push_back(std::move(r));
-  }
+  });
   return results;
 }
 

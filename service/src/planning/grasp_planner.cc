@@ -9,10 +9,10 @@
 #include <limits>
 #include <map>
 #include <optional>
-#include <thread>
 
 #include "fg/models/error.h"
 #include "fg/models/kinematics.h"
+#include "parallel_for.h"
 
 namespace fg::planning {
 namespace {
@@ -25,20 +25,7 @@ std::string Fmt(double v, int digits = 3) {
 
 Eigen::VectorXd DefaultMetric() { return (Eigen::VectorXd(5) << 1.0, 1.0, 1.0, 0.01, 0.01).finished(); }
 
-// Runs fn(0..n−1) on up to `threads` threads (0: every core), each index once; returns when all
-// are done.
-void ParallelFor(size_t n, int threads, const std::function<void(size_t)>& fn) {
-  const int count = std::max(1, std::min<int>(static_cast<int>(n), threads > 0 ? threads
-                                                                       : static_cast<int>(std::thread::hardware_concurrency())));
-  std::atomic<size_t> next{0};
-  std::vector<std::thread> pool;
-  for (int t = 0; t < count; ++t) {
-    pool.emplace_back([&] {
-      for (size_t i = next++; i < n; i = next++) fn(i);
-    });
-  }
-  for (auto& th : pool) th.join();
-}
+using internal::ParallelFor;
 
 // The scenario's hand task: the position of the hand relative to the object (3 rows) and its
 // grasp axis as polar angles (2 rows), with what is needed to map a grasp into them.
@@ -388,7 +375,9 @@ GraspPlanResult PlanGrasp(const PlanningProblem& problem, std::shared_ptr<const 
       }
     }
     const auto comfort_start = std::chrono::steady_clock::now();
-    std::vector<ComfortResult> comfort = EvaluateEndStateComfort(ik_problem, candidates, options, map_options.ik);
+    IkOptions ik = map_options.ik;
+    ik.threads = map_options.threads;
+    std::vector<ComfortResult> comfort = EvaluateEndStateComfort(ik_problem, candidates, options, ik);
     out.comfort_ms = ms_since(comfort_start);
     // A goal posture that penetrates beyond the grasp's own contact (e.g. the forearm through
     // the object) is not a reachable grasp.

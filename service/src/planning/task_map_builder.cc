@@ -1,15 +1,14 @@
 #include "fg/planning/task_map_builder.h"
 
 #include <algorithm>
-#include <atomic>
 #include <chrono>
 #include <cstdlib>
 #include <memory>
-#include <thread>
 
 #include "fg/models/error.h"
 #include "fg/models/kinematics.h"
 #include "fg/models/urdf_loader.h"
+#include "parallel_for.h"
 
 namespace fg::planning {
 namespace {
@@ -119,29 +118,20 @@ TaskMap WithRollChecks(const TaskMap& map, const HandSpec& hand, const std::vect
   }
   std::vector<TaskMapSample> samples = map.samples();
   const Eigen::Vector3d axis_H = o.grasp_axis_H.normalized();
-  std::atomic<size_t> next{0};
-  auto work = [&] {
-    for (size_t k = next.fetch_add(1); k < todo.size(); k = next.fetch_add(1)) {
-      TaskMapSample& s = samples[static_cast<size_t>(todo[k])];
-      bool holds = true;
-      for (const double roll : {o.roll_check_rad, -o.roll_check_rad}) {
-        const Eigen::Isometry3d X_OP = s.X_OH() * Eigen::Translation3d(o.grasp_point_H) *
-                                       Eigen::AngleAxisd(roll, axis_H) * Eigen::Translation3d(-o.grasp_point_H);
-        GraspSample grasp;
-        if (!evaluator->Evaluate(X_OP, &grasp).empty() || !grasp.quality.force_closure()) {
-          holds = false;
-          break;
-        }
+  internal::ParallelFor(todo.size(), o.sampler.threads, [&](size_t k) {
+    TaskMapSample& s = samples[static_cast<size_t>(todo[k])];
+    bool holds = true;
+    for (const double roll : {o.roll_check_rad, -o.roll_check_rad}) {
+      const Eigen::Isometry3d X_OP = s.X_OH() * Eigen::Translation3d(o.grasp_point_H) *
+                                     Eigen::AngleAxisd(roll, axis_H) * Eigen::Translation3d(-o.grasp_point_H);
+      GraspSample grasp;
+      if (!evaluator->Evaluate(X_OP, &grasp).empty() || !grasp.quality.force_closure()) {
+        holds = false;
+        break;
       }
-      s.holds_at_roll = holds ? 1 : 0;
     }
-  };
-  const int threads = std::max(1, o.sampler.threads > 0 ? o.sampler.threads
-                                                        : static_cast<int>(std::thread::hardware_concurrency()));
-  std::vector<std::thread> pool;
-  for (int t = 1; t < threads; ++t) pool.emplace_back(work);
-  work();
-  for (std::thread& t : pool) t.join();
+    s.holds_at_roll = holds ? 1 : 0;
+  });
   TaskMapHeader header = map.header();
   header.parameters.roll_check.roll_rad = o.roll_check_rad;
   header.parameters.roll_check.point_H = o.grasp_point_H;

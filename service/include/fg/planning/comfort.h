@@ -18,6 +18,7 @@ struct IkOptions {
   int max_iterations = 400;      ///< controller steps, ≥ 1
   double gain = 0.1;             ///< fraction of the remaining task error commanded per step, (0, 1]
   double tolerance = 5e-3;       ///< on the target rows' weighted residual [m, 0.1 rad ≙ 1 cm], > 0
+  int threads = 1;               ///< candidates solved at once, ≥ 0 (0: every core); the results do not depend on it
   bool IsValid(std::string* why) const;
 };
 

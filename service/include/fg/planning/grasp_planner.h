@@ -66,7 +66,9 @@ struct TaskMapPlanOptions {
   /// Optimize from every reachable cluster (in parallel) and keep the lowest final cost,
   /// instead of only from the most comfortable one.
   bool plan_all_clusters = false;
-  int threads = 0;  ///< for plan_all_clusters; 0: every core
+  /// Threads for the comfort candidates' inverse kinematics (in place of ik.threads), the roll
+  /// checks and plan_all_clusters; 0: every core. The result does not depend on it.
+  int threads = 0;
   /// Without plan_all_clusters: if the comfort choice's motion fails (or ends off the map), the
   /// next most comfortable reachable grasps (comfort candidates of any cluster) are tried, at
   /// most this many, ≥ 0.
