@@ -1,14 +1,39 @@
 // fluentgrasp — the command-line client. Thin main: parse, dispatch, exit code.
 
 #include <CLI/CLI.hpp>
+#include <cstdio>
+#include <cstdlib>
 #include <exception>
+#include <fastdds/dds/log/Log.hpp>
 #include <iostream>
 
 #include "cli.h"
 #include "cli_demo.h"
 #include "cli_execute.h"
 
-int main(int argc, char** argv) {
+namespace {
+
+// Every command has deleted its DDS participants (and stopped its child processes) when it
+// returns. What normal exit would add is Fast DDS's static teardown, which sleeps 100 ms
+// unconditionally (RTPSDomain::stopAll) — a tenth of a CLI round trip. Its log and our streams
+// flushed, the process ends without it.
+int Finish(int code) {
+  eprosima::fastdds::dds::Log::Flush();
+  std::cout.flush();
+  std::cerr.flush();
+  std::fflush(nullptr);
+  std::_Exit(code);
+}
+
+int Run(int argc, char** argv);
+
+}  // namespace
+
+int main(int argc, char** argv) { return Finish(Run(argc, argv)); }
+
+namespace {
+
+int Run(int argc, char** argv) {
   CLI::App app{"fluentgrasp — grasp-and-reach motion planning (Gienger et al., Humanoids 2008)"};
   app.require_subcommand(1);
   fg::cli::ExecuteCommand execute;
@@ -44,3 +69,5 @@ int main(int argc, char** argv) {
   }
   return 2;
 }
+
+}  // namespace
