@@ -22,8 +22,9 @@
 //
 // Per run: success, planning time, joint-space path length Σ‖q_{t+1} − q_t‖ over the moved DoFs
 // (fingers excluded), peak jerk max_t ‖Δ³q_t‖ / dt³, minimum signed distance over the
-// scenario's collision pairs along the sampled trajectory, and the force closure (quality) of
-// the final grasp. Counters per benchmark aggregate the runs; every run, plus the data of the
+// scenario's collision pairs along the sampled trajectory, the force closure (quality) of the
+// map's grasp nearest the final pose, and the grasp check at the final posture (the hand closed
+// there as the executing robot closes it, PlanGrasp's check, not timed). Counters per benchmark aggregate the runs; every run, plus the data of the
 // figures (cost terms along a trajectory, quality over a hand rotation, a top view), goes to one
 // JSON file.
 //
@@ -251,6 +252,14 @@ struct RunRecord {
   double quality = 0.0;   // the grasp sample's quality: < 0 is force closure
   bool force_closure = false;
   int waypoints = 0;      // baseline: after simplification
+  // The grasp check at the final posture (successful runs, not timed): the hand closed there
+  // as the executing robot closes it, the same check for both pipelines (ours runs it itself;
+  // the baseline's IK reaches the grasp's 5-D hand task, whose roll is free).
+  bool checked = false;
+  bool check_holds = false;      // force closure by ε ≥ TaskMapPlanOptions::min_grasp_epsilon
+  double check_epsilon = 0.0;    // ε of the closed hand's contacts, 0 without force closure
+  int check_contacts = 0;
+  std::string check_message;
   PathMetrics metrics;
   Eigen::MatrixXd q_trajectory;  // kept for the figures
 };
@@ -465,6 +474,31 @@ RunRecord RunBaseline(const Fixture& f, Group group, int run) {
   return r;
 }
 
+// The grasp check of PlanGrasp (TaskMapPlanOptions's grasp_check and min_grasp_epsilon) at a
+// run's final posture.
+void CheckFinalGrasp(const Fixture& f, RunRecord* r) {
+  if (!r->success || r->q_trajectory.cols() == 0) return;
+  static std::map<std::string, std::unique_ptr<planning::GraspEvaluator>> evaluators;
+  const models::Scenario& s = *f.scenario;
+  std::unique_ptr<planning::GraspEvaluator>& evaluator = evaluators[f.scenario_name];
+  const planning::TaskMapPlanOptions map_options;
+  if (!evaluator) {
+    models::KinematicState start(s.model);
+    start.Update(s.q_start);
+    evaluator = std::make_unique<planning::GraspEvaluator>(
+        planning::ScenarioHandSpec(s), planning::GraspEvaluator::ObjectParts(start, s.object), map_options.grasp_check);
+  }
+  models::KinematicState at(s.model);
+  at.Update(r->q_trajectory.col(r->q_trajectory.cols() - 1));
+  planning::GraspSample grasp;
+  const std::string why = evaluator->Evaluate(at.X_WB(s.object).inverse() * at.X_WB(s.hand), &grasp);
+  r->checked = true;
+  r->check_contacts = why.empty() ? static_cast<int>(grasp.contacts.size()) : 0;
+  r->check_epsilon = why.empty() && grasp.quality.force_closure() ? grasp.quality.epsilon : 0.0;
+  r->check_holds = r->check_epsilon > 0.0 && r->check_epsilon >= map_options.min_grasp_epsilon;
+  r->check_message = why.empty() ? grasp.quality.message : why;
+}
+
 // ---------------------------------------------------------------------------------------------
 // Benchmarks: one run per iteration, counters over the runs.
 
@@ -479,7 +513,7 @@ double Quantile(std::vector<double> v, double p) {
 
 void Summarize(benchmark::State& bench, const std::vector<RunRecord>& runs) {
   std::vector<double> times;
-  double ok = 0, length = 0, jerk = 0, clearance = 0, quality = 0, closure = 0, tried = 0;
+  double ok = 0, length = 0, jerk = 0, clearance = 0, quality = 0, closure = 0, tried = 0, holds = 0;
   for (const RunRecord& r : runs) {
     times.push_back(r.time_ms);
     tried += r.grasps_tried;
@@ -490,6 +524,7 @@ void Summarize(benchmark::State& bench, const std::vector<RunRecord>& runs) {
     clearance += r.metrics.min_clearance_m;
     quality += r.quality;
     closure += r.force_closure ? 1.0 : 0.0;
+    holds += r.check_holds ? 1.0 : 0.0;
   }
   const double n = std::max(1.0, ok);
   bench.counters["success_rate"] = ok / static_cast<double>(runs.size());
@@ -500,6 +535,7 @@ void Summarize(benchmark::State& bench, const std::vector<RunRecord>& runs) {
   bench.counters["min_clearance_mm"] = 1000.0 * clearance / n;
   bench.counters["grasp_quality"] = quality / n;
   bench.counters["force_closure_rate"] = closure / n;
+  bench.counters["checked_holds_rate"] = holds / n;
   bench.counters["grasps_tried"] = tried / static_cast<double>(runs.size());
 }
 
@@ -510,6 +546,9 @@ void BM_Ours(benchmark::State& bench, std::string scenario, std::string placemen
   for (auto _ : bench) {
     runs.push_back(RunOurs(f, static_cast<int>(runs.size()), variant));
     benchmark::DoNotOptimize(static_cast<const RunRecord&>(runs.back()));
+    bench.PauseTiming();
+    CheckFinalGrasp(f, &runs.back());
+    bench.ResumeTiming();
   }
   Summarize(bench, runs);
   bench.SetLabel(scenario + "/" + placement + "/" + variant.Name());
@@ -523,6 +562,9 @@ void BM_Baseline(benchmark::State& bench, std::string scenario, std::string plac
   for (auto _ : bench) {
     runs.push_back(RunBaseline(f, group, static_cast<int>(runs.size())));
     benchmark::DoNotOptimize(static_cast<const RunRecord&>(runs.back()));
+    bench.PauseTiming();
+    CheckFinalGrasp(f, &runs.back());
+    bench.ResumeTiming();
   }
   Summarize(bench, runs);
   bench.SetLabel(scenario + "/" + placement + "/" + ToString(group));
@@ -695,6 +737,11 @@ nlohmann::json RecordJson(const RunRecord& r) {
           {"cluster", r.cluster},
           {"quality", r.quality},
           {"force_closure", r.force_closure},
+          {"checked", r.checked},
+          {"check_holds", r.check_holds},
+          {"check_epsilon", r.check_epsilon},
+          {"check_contacts", r.check_contacts},
+          {"check_message", r.check_message},
           {"waypoints", r.waypoints},
           {"path_length", r.metrics.length},
           {"peak_jerk", r.metrics.peak_jerk},

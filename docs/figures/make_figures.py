@@ -216,12 +216,22 @@ def quantile(values, p):
     return v[lo] + (at - lo) * (v[hi] - v[lo])
 
 
+def checked(ok):
+    """The grasp check at the final posture over the successful runs: the median ε of the
+    closed hand's contacts (0 without force closure) and how many hold."""
+    if not ok or "check_epsilon" not in ok[0]:
+        return "–"
+    holds = sum(1 for r in ok if r["check_holds"])
+    return f"{quantile([r['check_epsilon'] for r in ok], 0.5):.4f} ({holds}/{len(ok)})"
+
+
 def results_table(results):
     """Ours against the baseline per placement, as a Markdown table. Times over every run,
     the path and grasp metrics as medians over the successful runs."""
     rows = ["| placement | pipeline | success | median ms | p95 ms | path length | peak jerk | "
-            "min clearance mm | grasp quality | force closure | foot drift mm | grasps tried | IK / RRT / simplify ms |",
-            "|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
+            "min clearance mm | grasp quality | force closure | checked ε (holds) | foot drift mm | grasps tried | "
+            "IK / RRT / simplify ms |",
+            "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
     for placement in PLACEMENTS:
         methods = sorted({r["method"] for r in results["runs"] if r["method"].startswith("ours-")})
         for method, group in [("ours", "body")] + [(m, "body") for m in methods] + [("baseline", "arm"),
@@ -243,9 +253,9 @@ def results_table(results):
                      f"{quantile(times, 0.95):.0f}"]
             if ok:
                 cells += [f"{med('path_length'):.2f}", f"{med('peak_jerk'):.0f}", f"{med('min_clearance_m', 1e3):.2f}",
-                          f"{med('quality'):.4f}", f"{fc}/{len(ok)}", f"{med('foot_drift_m', 1e3):.0f}"]
+                          f"{med('quality'):.4f}", f"{fc}/{len(ok)}", checked(ok), f"{med('foot_drift_m', 1e3):.0f}"]
             else:
-                cells += ["–"] * 6
+                cells += ["–"] * 7
             cells.append(f"{quantile([r['grasps_tried'] for r in runs], 0.5):.0f}" if method == "baseline" else "–")
             cells.append(" / ".join(f"{quantile([r[k] for r in runs], 0.5):.0f}" for k in ("ik_ms", "rrt_ms", "simplify_ms"))
                          if method == "baseline" else f"{quantile([r['ik_ms'] for r in runs], 0.5):.0f} (comfort)")
@@ -257,8 +267,8 @@ def arm7_table(results):
     """Ours against the baseline on the arm7 scenes, as a Markdown table, with the totals of
     each pipeline over all scenes at the end."""
     rows = ["| scene | pipeline | success | median ms | p95 ms | path length | peak jerk | "
-            "min clearance mm | grasp quality | force closure |",
-            "|---|---|---|---|---|---|---|---|---|---|"]
+            "min clearance mm | grasp quality | force closure | checked ε (holds) |",
+            "|---|---|---|---|---|---|---|---|---|---|---|"]
     arm7 = [r for r in results["runs"] if r.get("scenario", "").startswith("arm7-")]
     scenes = []
     for r in arm7:
@@ -271,11 +281,12 @@ def arm7_table(results):
             if not runs:
                 continue
             ok = [r for r in runs if r["success"]]
-            t = totals.setdefault(method, {"runs": 0, "ok": 0, "times": [], "fc": 0})
+            t = totals.setdefault(method, {"runs": 0, "ok": 0, "times": [], "fc": 0, "holds": 0})
             t["runs"] += len(runs)
             t["ok"] += len(ok)
             t["times"] += [r["time_ms"] for r in runs]
             t["fc"] += sum(1 for r in ok if r["force_closure"])
+            t["holds"] += sum(1 for r in ok if r.get("check_holds"))
             times = [r["time_ms"] for r in runs]
 
             def med(key, scale=1.0):
@@ -286,14 +297,14 @@ def arm7_table(results):
             if ok:
                 fc = sum(1 for r in ok if r["force_closure"])
                 cells += [f"{med('path_length'):.2f}", f"{med('peak_jerk'):.0f}", f"{med('min_clearance_m', 1e3):.2f}",
-                          f"{med('quality'):.4f}", f"{fc}/{len(ok)}"]
+                          f"{med('quality'):.4f}", f"{fc}/{len(ok)}", checked(ok)]
             else:
-                cells += ["–"] * 5
+                cells += ["–"] * 6
             rows.append("| " + " | ".join(cells) + " |")
     for method, t in totals.items():
         rows.append(f"| all {len(scenes)} scenes | {'RRTConnect' if method == 'baseline' else 'ours'} | "
                     f"{t['ok']}/{t['runs']} | {quantile(t['times'], 0.5):.0f} | {quantile(t['times'], 0.95):.0f} | "
-                    f"| | | | {t['fc']}/{t['ok']} |")
+                    f"| | | | {t['fc']}/{t['ok']} | {t['holds']}/{t['ok']} |")
     return "\n".join(rows) + "\n"
 
 
