@@ -8,6 +8,8 @@
 #include <string>
 #include <vector>
 
+#include "finite_range.h"
+
 namespace fg::cli {
 
 /// The shared-memory segment of a command's DDS client that sends at most `cloud_bytes` of

@@ -12,6 +12,7 @@
 #include <sstream>
 #include <thread>
 
+#include "cli.h"
 #include "cli_execute.h"
 
 namespace fg::cli {
@@ -78,7 +79,7 @@ void AddDemoCommand(CLI::App* app, DemoCommand* o) {
   cmd->add_option("--profile", o->profile, "Fast DDS XML profile (default: the repository's localhost-only one)");
   cmd->add_option("--speed", o->speed, "Robot speed-up over real time (0 = as fast as it can)")
       ->capture_default_str()
-      ->check(CLI::NonNegativeNumber);
+      ->check(FiniteRange(0.0, 1e6));
   cmd->add_flag("--json", o->json, "Print one JSON object (every placement's plan and execution)");
 }
 

@@ -97,11 +97,11 @@ void AddExecuteCommand(CLI::App* app, ExecuteCommand* o) {
   cmd->add_option("--domain", o->domain, "DDS domain id (default $FG_DOMAIN_ID or 0)")->check(CLI::Range(0, 232));
   cmd->add_option("--profile", o->profile, "Fast DDS XML profile file (e.g. deploy/profiles/localhost.xml)");
   cmd->add_option("--wait", o->wait_s, "Seconds to wait for the robot, the service and a cloud")
-      ->check(CLI::Range(0.0, 600.0));
-  cmd->add_option("--time-budget", o->time_budget_s, "Planning budget [s]")->check(CLI::Range(0.001, 600.0));
+      ->check(FiniteRange(0.0, 600.0));
+  cmd->add_option("--time-budget", o->time_budget_s, "Planning budget [s]")->check(FiniteRange(0.001, 600.0));
   cmd->add_option("--max-iterations", o->max_iterations, "Planner iteration limit")->check(CLI::Range(1, 100000));
   cmd->add_option("--timeout", o->timeout_s, "Seconds to wait for the execution report")
-      ->check(CLI::Range(0.001, 3600.0));
+      ->check(FiniteRange(0.001, 3600.0));
   cmd->add_option("--goal", o->goal,
                   "taskmap: the grasp chosen from the object's task map with the motion; fixed: the "
                   "scenario's reference grasp")
@@ -109,12 +109,19 @@ void AddExecuteCommand(CLI::App* app, ExecuteCommand* o) {
       ->capture_default_str();
   cmd->add_flag("--all-clusters", o->all_clusters, "Optimize from every reachable cluster and keep the best");
   cmd->add_flag("--use-cloud", o->use_cloud, "Send the robot's latest camera cloud with the plan request");
+  cmd->add_flag("--execute-any", o->execute_any,
+                "Execute the plan's attractors even if the planner did not succeed (e.g. its time budget ran out)");
   cmd->add_flag("--json", o->json, "Print one JSON object instead of a summary");
 }
 
 int RunExecute(const ExecuteCommand& o) {
   nlohmann::json out = {{"scenario", o.scenario}, {"placement", o.placement}};
-  auto fail = [&](const std::string& stage, const std::string& message) {
+  // The error's name for "status": no_robot, no_service, no_cloud, or the plan's own status.
+  auto fail = [&](const std::string& stage, const std::string& message, std::string status = "") {
+    if (status.empty()) status = stage == "robot" ? "no_robot" : stage == "service" ? "no_service"
+                                 : stage == "camera" ? "no_cloud" : stage + "_failed";
+    out["status"] = status;
+    out["message"] = message;
     out["error"] = {{"stage", stage}, {"message", message}};
     if (o.json) {
       std::cout << out.dump() << "\n";
@@ -182,10 +189,19 @@ int RunExecute(const ExecuteCommand& o) {
               << ", " << plan.iterations << " iterations, " << plan.plan_time_ms << " ms, min clearance "
               << plan.min_clearance_m * 1000.0 << " mm\n  " << plan.message << "\n";
   }
-  if (plan.attractors.size() == 0) return fail("plan", "no plan to execute: " + plan.message);
+  if (plan.attractors.size() == 0) return fail("plan", "no plan to execute: " + plan.message, plan.status_name);
+  // A plan that did not succeed (timeout, in collision, off the map …) is not sent to the robot
+  // unless asked for: its best attractors may run the arm into the table.
+  if (!plan.ok() && !o.execute_any) {
+    return fail("plan", "not executed: the plan ended " + plan.status_name + " (" + plan.message +
+                            "); --execute-any executes it anyway",
+                plan.status_name);
+  }
 
   const client::ExecutionResult result = robot.Execute(plan, Ms(o.timeout_s)).get();
   out["execution"] = ExecutionJson(result);
+  out["status"] = client::ToString(result.status);
+  out["message"] = result.message;
   if (o.json) {
     std::cout << out.dump() << "\n";
   } else {

@@ -19,6 +19,7 @@ struct ExecuteCommand {
   std::string goal = "taskmap";    // "taskmap" or "fixed" (PlanRequestOptions::goal)
   bool all_clusters = false;
   bool use_cloud = false;        // put the robot's latest camera cloud into the request
+  bool execute_any = false;      // execute a plan that did not succeed (its best attractors) too
   bool json = false;
 };
 void AddExecuteCommand(CLI::App* app, ExecuteCommand* options);

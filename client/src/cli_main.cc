@@ -6,10 +6,13 @@
 #include <exception>
 #include <fastdds/dds/log/Log.hpp>
 #include <iostream>
+#include <nlohmann/json.hpp>
+#include <string>
 
 #include "cli.h"
 #include "cli_demo.h"
 #include "cli_execute.h"
+#include "dds_log.h"
 
 namespace {
 
@@ -33,7 +36,16 @@ int main(int argc, char** argv) { return Finish(Run(argc, argv)); }
 
 namespace {
 
+// Whether the command line asks for JSON output (also when it fails to parse).
+bool WantsJson(int argc, char** argv) {
+  for (int i = 1; i < argc; ++i) {
+    if (std::string(argv[i]) == "--json") return true;
+  }
+  return false;
+}
+
 int Run(int argc, char** argv) {
+  fg::cli::LogDdsToStderr();
   CLI::App app{"fluentgrasp — grasp-and-reach motion planning (Gienger et al., Humanoids 2008)"};
   app.require_subcommand(1);
   fg::cli::ExecuteCommand execute;
@@ -53,6 +65,10 @@ int Run(int argc, char** argv) {
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
+    // A refused option is an answer too: with --json, one object on stdout naming it.
+    if (e.get_exit_code() != 0 && WantsJson(argc, argv)) {
+      std::cout << nlohmann::json{{"status", "invalid_options"}, {"message", e.what()}}.dump() << "\n";
+    }
     return app.exit(e);
   }
   try {
@@ -64,6 +80,7 @@ int Run(int argc, char** argv) {
     if (app.got_subcommand("status")) return fg::cli::RunStatus(status);
     if (app.got_subcommand("demo")) return fg::cli::RunDemo(demo);
   } catch (const std::exception& e) {
+    if (WantsJson(argc, argv)) std::cout << nlohmann::json{{"status", "error"}, {"message", e.what()}}.dump() << "\n";
     std::cerr << "fluentgrasp: " << e.what() << "\n";
     return 1;
   }

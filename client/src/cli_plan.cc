@@ -3,7 +3,10 @@
 // terms, iterations, clearance and timing: a readable summary or one JSON object, the same
 // JSON either way.
 
+#include <cerrno>
 #include <cmath>
+#include <cstdio>
+#include <cstring>
 #include <cstdlib>
 #include <fstream>
 #include <iostream>
@@ -283,21 +286,23 @@ void AddPlanCommand(CLI::App* app, PlanCommand* o) {
   cmd->add_option("--max-iterations", o->max_iterations, "Iteration limit")->check(CLI::Range(1, 100000));
   cmd->add_option("--tolerance", o->tolerance,
                   "Stop when the best cost fell by less than this fraction over 10 iterations (default 0.01)")
-      ->check(CLI::Range(0.0, 1.0));
+      ->check(FiniteRange(0.0, 1.0));
   cmd->add_option("--absolute-tolerance", o->absolute_tolerance,
                   "... or when it fell by less than this (in cost units) over those iterations (default 0.1)")
-      ->check(CLI::Range(0.0, 1e9));
+      ->check(FiniteRange(0.0, 1e9));
   cmd->add_option("--coarse-factor", o->coarse_factor,
                   "First optimize on a rollout at this many times the control step (default 4; 1: off)")
       ->check(CLI::Range(1, 100));
   cmd->add_option("--time-budget", o->time_budget_s, "Wall-clock budget [s]; best so far at the end")
-      ->check(CLI::Range(0.001, 600.0));
+      ->check(FiniteRange(0.001, 600.0));
   cmd->add_flag("--local", o->local, "Plan in this process (the service's own pipeline, no DDS) instead of asking the service");
   const char* domain = std::getenv("FG_DOMAIN_ID");
   if (domain != nullptr) o->domain = std::atoi(domain);
   cmd->add_option("--domain", o->domain, "DDS domain id (default $FG_DOMAIN_ID or 0)")->check(CLI::Range(0, 232));
   cmd->add_option("--profile", o->profile, "Fast DDS XML profile file (e.g. deploy/profiles/localhost.xml)");
-  cmd->add_option("--wait", o->wait_s, "Seconds to wait for the service to be matched");
+  cmd->add_option("--wait", o->wait_s, "Seconds to wait for the service to be matched")
+      ->capture_default_str()
+      ->check(FiniteRange(0.1, 600.0));
   cmd->add_flag("--history", o->history, "Include the per-iteration cost history");
   cmd->add_flag("!--no-progress", o->progress, "No progress bar");
   cmd->add_option("--trajectory-csv", o->trajectory_csv, "Write the joint trajectory (one row per step)");
@@ -330,14 +335,39 @@ void AddPlanCommand(CLI::App* app, PlanCommand* o) {
 }
 
 int RunPlan(const PlanCommand& o) {
+  // --trajectory-csv opened before planning: a path that cannot be written is refused at once.
+  std::ofstream csv;
+  if (!o.trajectory_csv.empty()) {
+    csv.open(o.trajectory_csv);
+    if (!csv) {
+      const std::string message = "cannot write --trajectory-csv '" + o.trajectory_csv + "': " + std::strerror(errno);
+      if (o.json) {
+        std::cout << nlohmann::json{{"status", "invalid_options"}, {"message", message}}.dump() << "\n";
+      } else {
+        std::cerr << "fluentgrasp plan: " << message << "\n";
+      }
+      return 1;
+    }
+  }
   const client::ClientPlanReply reply = o.local ? PlanLocal(o) : PlanRemote(o);
-  const nlohmann::json out = ToJson(reply, o);
-  if (!o.trajectory_csv.empty() && reply.q_trajectory.size() > 0) {
-    std::ofstream csv(o.trajectory_csv);
+  nlohmann::json out = ToJson(reply, o);
+  bool csv_failed = false;
+  if (csv.is_open() && reply.q_trajectory.cols() == 0) {
+    csv.close();
+    std::remove(o.trajectory_csv.c_str());  // no trajectory: no file
+  } else if (csv.is_open()) {
     for (int t = 0; t < reply.q_trajectory.cols(); ++t) {
       csv << t * reply.dt_s;
       for (int i = 0; i < reply.q_trajectory.rows(); ++i) csv << "," << reply.q_trajectory(i, t);
       csv << "\n";
+    }
+    csv.close();
+    if (!csv) {
+      csv_failed = true;
+      out["trajectory_csv_error"] = "could not write '" + o.trajectory_csv + "'";
+      std::cerr << "fluentgrasp plan: could not write the trajectory to '" << o.trajectory_csv << "'\n";
+    } else {
+      out["trajectory_csv"] = o.trajectory_csv;
     }
   }
   if (o.json) {
@@ -375,7 +405,7 @@ int RunPlan(const PlanCommand& o) {
       }
     }
   }
-  return reply.ok() ? 0 : 1;
+  return reply.ok() && !csv_failed ? 0 : 1;
 }
 
 }  // namespace fg::cli

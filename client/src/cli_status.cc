@@ -21,7 +21,7 @@ void AddStatusCommand(CLI::App* app, StatusCommand* o) {
   cmd->add_option("--profile", o->profile, "Fast DDS XML profile file (e.g. deploy/profiles/localhost.xml)");
   cmd->add_option("--wait", o->wait_s, "Seconds to listen for heartbeats and robot states")
       ->capture_default_str()
-      ->check(CLI::Range(0.1, 600.0));
+      ->check(FiniteRange(0.1, 600.0));
   cmd->add_flag("--json", o->json, "Print one JSON object instead of a summary");
 }
 

@@ -228,15 +228,15 @@ void AddTaskMapCommand(CLI::App* app, TaskMapCommand* o) {
   cmd->add_option("--feature", o->feature, "build: cluster on the contacts (centroid and line) or the hand pose")
       ->capture_default_str()->check(CLI::IsMember({"contacts", "hand-pose"}));
   cmd->add_option("--cut", o->cut_m, "build: clustering cut distance (0 = at the dendrogram's largest gap)")
-      ->capture_default_str()->check(CLI::NonNegativeNumber);
+      ->capture_default_str()->check(FiniteRange(0.0, 100.0));
   cmd->add_option("--axis-weight", o->axis_weight, "build: clustering weight of the contacts' line or the hand axis [m²]")
-      ->capture_default_str()->check(CLI::NonNegativeNumber);
+      ->capture_default_str()->check(FiniteRange(0.0, 1e6));
   cmd->add_option("--min-cluster-size", o->min_cluster_size, "build: smaller clusters are outliers")
       ->capture_default_str()->check(CLI::Range(1, 100000));
   cmd->add_option("--soft-finger", o->soft_finger_m, "build: torsional friction of each contact [m] (0 = hard finger)")
-      ->capture_default_str()->check(CLI::NonNegativeNumber);
+      ->capture_default_str()->check(FiniteRange(0.0, 1.0));
   cmd->add_option("--contact-tolerance", o->contact_tolerance_m, "build: a finger segment this close touches [m]")
-      ->capture_default_str()->check(CLI::PositiveNumber);
+      ->capture_default_str()->check(FiniteRange(1e-6, 0.1));
   cmd->add_flag("--force", o->force, "build: rebuild even if the store has the map");
   cmd->add_flag("--json", o->json, "one JSON object on stdout");
   cmd->add_flag("!--no-progress", o->progress, "no progress bar");

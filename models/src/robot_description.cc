@@ -96,8 +96,12 @@ void CheckNames(const RobotDescription& robot, const KinematicModel& m) {
     NamedBody(m, robot, p.link_b, "collision.self");
   }
   for (const auto& [joint, value] : robot.start) {
-    FG_THROW_UNLESS(m.FindDof(joint) >= 0, "robot description ", robot.file, ": start joint \"", joint,
+    const int dof = m.FindDof(joint);
+    FG_THROW_UNLESS(dof >= 0, "robot description ", robot.file, ": start joint \"", joint,
                     "\" is no moving joint of ", robot.urdf);
+    const double lo = m.lower_limits()[dof], hi = m.upper_limits()[dof];
+    FG_THROW_UNLESS(value >= lo - 1e-9 && value <= hi + 1e-9, "robot description ", robot.file, ": start.",
+                    joint, " = ", value, " is outside the joint's limits [", lo, ", ", hi, "] in ", robot.urdf);
   }
 }
 
@@ -109,7 +113,7 @@ RobotDescription LoadRobotDescription(const std::string& path) {
   Json j;
   try {
     j = Json::parse(in, nullptr, true, /*ignore_comments=*/true);
-  } catch (const Json::parse_error& e) {
+  } catch (const Json::exception& e) {  // not JSON, or a number beyond double's range
     FG_THROW_UNLESS(false, "robot description ", path, ": not JSON: ", e.what());
   }
   const Reader r(path);

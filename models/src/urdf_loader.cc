@@ -37,11 +37,17 @@ class CapturingHandler : public console_bridge::OutputHandler {
       if (!messages_.empty()) messages_ += "; ";
       messages_ += text;
     }
+    if (level >= console_bridge::CONSOLE_BRIDGE_LOG_ERROR) {
+      if (!errors_.empty()) errors_ += "; ";
+      errors_ += text;
+    }
   }
   const std::string& messages() const { return messages_; }
+  const std::string& errors() const { return errors_; }
 
  private:
   std::string messages_;
+  std::string errors_;
 };
 
 std::mutex& ConsoleMutex() {
@@ -164,7 +170,7 @@ class Loader {
   void Load(const std::string& xml) {
     CheckStructure(xml, source_);
     urdf::ModelInterfaceSharedPtr urdf;
-    std::string messages;
+    std::string messages, errors;
     {
       std::lock_guard<std::mutex> lock(ConsoleMutex());
       CapturingHandler handler;
@@ -173,9 +179,14 @@ class Loader {
       urdf = urdf::parseURDF(xml);
       console_bridge::useOutputHandler(previous);
       messages = handler.messages();
+      errors = handler.errors();
     }
     FG_THROW_UNLESS(urdf != nullptr, source_, ": not a valid URDF: ",
                     messages.empty() ? "urdfdom rejected it" : messages);
+    // urdfdom reports some elements it could not read (a mass "nan" or "heavy", a radius
+    // beyond double's range) as errors yet returns the model without them: refused too, or the
+    // link would load without its mass and shapes.
+    FG_THROW_UNLESS(errors.empty(), source_, ": not a valid URDF: ", errors);
     urdf_ = urdf;
     const int parent = builder_->FindBody(options_.parent_body);
     FG_THROW_UNLESS(parent >= 0, source_, ": parent body \"", options_.parent_body,

@@ -12,6 +12,10 @@
 #include <cstring>
 #include <fstream>
 #include <limits>
+#include <new>
+#include <stdexcept>
+#include <sstream>
+#include <vector>
 
 #include "fg/models/error.h"
 #include "fg/perception/point_cloud.h"
@@ -24,6 +28,26 @@ const pcl::PCLPointField* FindField(const pcl::PCLPointCloud2& cloud, const std:
     if (f.name == name) return &f;
   }
   return nullptr;
+}
+
+// Bytes of one value of a PCLPointField datatype; 0 for none.
+int FieldSize(int datatype) {
+  switch (datatype) {
+    case pcl::PCLPointField::INT8:
+    case pcl::PCLPointField::UINT8:
+      return 1;
+    case pcl::PCLPointField::INT16:
+    case pcl::PCLPointField::UINT16:
+      return 2;
+    case pcl::PCLPointField::INT32:
+    case pcl::PCLPointField::UINT32:
+    case pcl::PCLPointField::FLOAT32:
+      return 4;
+    case pcl::PCLPointField::FLOAT64:
+      return 8;
+    default:
+      return 0;
+  }
 }
 
 // Reads coordinate field `f` of point `i` as a float (float32 or float64 fields).
@@ -149,6 +173,14 @@ std::string Lowercase(std::string s) {
   return s;
 }
 
+// The file name's extension from its last dot, lowercase ("" without one).
+std::string Extension(const std::string& path) {
+  const size_t dot = path.find_last_of('.');
+  const size_t slash = path.find_last_of('/');
+  if (dot == std::string::npos || (slash != std::string::npos && dot < slash)) return "";
+  return Lowercase(path.substr(dot));
+}
+
 // Checks the header (and, for binary bodies, the file's size) before PCL reads the body:
 // PCL 1.13's reader crashes on some malformed files (e.g. a header without fields).
 void CheckPcdHeader(const std::string& path) {
@@ -161,33 +193,172 @@ void CheckPcdHeader(const std::string& path) {
   int rc = -1;
   try {
     rc = reader.readHeader(path, header, origin, orientation, version, data_type, data_idx);
+  } catch (const std::bad_alloc&) {
+    throw InputError("cannot read PCD file '" + path +
+                     "': its header declares more data than fits in memory (COUNT, WIDTH, HEIGHT or POINTS)");
+  } catch (const std::length_error&) {
+    throw InputError("cannot read PCD file '" + path +
+                     "': its header declares an impossible size (a negative COUNT, WIDTH, HEIGHT or POINTS)");
   } catch (const std::exception& e) {
     throw InputError("cannot read PCD file '" + path + "': " + e.what());
   }
   FG_THROW_UNLESS(rc >= 0, "cannot read PCD file '", path, "': not a valid PCD header");
+  FG_THROW_UNLESS(data_idx > 0, "cannot read PCD file '", path, "': its header is truncated (no DATA line)");
   FG_THROW_UNLESS(!header.fields.empty() && header.point_step > 0, "cannot read PCD file '", path,
                   "': its header declares no fields");
+  // Each field a known type (SIZE and TYPE agree), COUNT ≥ 1, inside the point: a negative or
+  // odd SIZE makes PCL's reader run off its buffers.
+  unsigned long long step = 0;
+  for (const pcl::PCLPointField& f : header.fields) {
+    const int size = FieldSize(f.datatype);
+    FG_THROW_UNLESS(size > 0, "cannot read PCD file '", path, "': field '", f.name,
+                    "' has no valid SIZE and TYPE (1, 2, 4 or 8 bytes; I, U or F)");
+    FG_THROW_UNLESS(f.count >= 1, "cannot read PCD file '", path, "': field '", f.name,
+                    "' has COUNT ", f.count, " (≥ 1 needed)");
+    FG_THROW_UNLESS(f.offset == step, "cannot read PCD file '", path, "': field '", f.name,
+                    "' is not where SIZE and COUNT of the fields before it put it");
+    step += static_cast<unsigned long long>(size) * f.count;
+  }
+  FG_THROW_UNLESS(step == header.point_step, "cannot read PCD file '", path, "': its fields take ", step,
+                  " bytes, the header's point size is ", header.point_step);
   FG_THROW_UNLESS(FindField(header, "x") && FindField(header, "y") && FindField(header, "z"),
                   "point cloud file '", path, "' has no x, y and z fields");
   std::ifstream in(path, std::ios::binary | std::ios::ate);
   const auto file_size = static_cast<unsigned long long>(in.tellg());
-  const unsigned long long body =
-      static_cast<unsigned long long>(header.width) * header.height * header.point_step;
-  if (data_type == 1) {
+  const unsigned long long points = static_cast<unsigned long long>(header.width) * header.height;
+  const unsigned long long body = points * header.point_step;
+  if (data_type == 0) {
+    // ASCII: a point takes at least one character per value and a separator.
+    unsigned long long values = 0;
+    for (const pcl::PCLPointField& f : header.fields) values += f.count;
+    FG_THROW_UNLESS(data_idx + points * 2 * values <= file_size + 1, "cannot read PCD file '",
+                    path, "': truncated, its header declares ", points, " points but the file has ",
+                    file_size - std::min<unsigned long long>(data_idx, file_size), " bytes of data");
+  } else if (data_type == 1) {
     FG_THROW_UNLESS(data_idx + body <= file_size, "cannot read PCD file '", path,
                     "': truncated, the binary body needs ", body, " bytes after byte ", data_idx,
                     " of ", file_size);
   } else if (data_type == 2) {
     // binary_compressed: two uint32 (compressed and uncompressed size), then the payload.
     FG_THROW_UNLESS(data_idx + 8 <= file_size, "cannot read PCD file '", path,
-                    "': truncated compressed body");
+                    "': truncated, no compressed body after the header");
     std::uint32_t sizes[2] = {0, 0};
     in.seekg(data_idx);
     in.read(reinterpret_cast<char*>(sizes), sizeof sizes);
-    FG_THROW_UNLESS(in.good() && data_idx + 8ull + sizes[0] <= file_size && sizes[1] == body,
-                    "cannot read PCD file '", path, "': corrupt compressed body (", sizes[0],
-                    " bytes compressed, ", sizes[1], " uncompressed, ", body, " expected)");
+    FG_THROW_UNLESS(in.good(), "cannot read PCD file '", path, "': truncated compressed body");
+    FG_THROW_UNLESS(data_idx + 8ull + sizes[0] <= file_size, "cannot read PCD file '", path,
+                    "': truncated, the compressed body needs ", sizes[0], " bytes after byte ", data_idx + 8,
+                    " of ", file_size);
+    FG_THROW_UNLESS(sizes[1] == body, "cannot read PCD file '", path, "': corrupt compressed body (",
+                    sizes[1], " bytes uncompressed, ", body, " for the ", points, " points the header declares)");
+    // LZF expands a byte to at most ~90: a body far beyond that is a corrupt header.
+    FG_THROW_UNLESS(body <= 100ull * sizes[0] + 1024, "cannot read PCD file '", path, "': its header declares ",
+                    points, " points (", body, " bytes) for a compressed body of ", sizes[0], " bytes");
   }
+}
+
+// The PLY header read here before PCL reads the file: the format, each element's count and
+// properties, and the smallest body they need, against the file's size (a count far beyond
+// the file made PCL's reader allocate for it: 14 GB for a declared 10¹¹ points). Returns the
+// vertex count.
+unsigned long long CheckPlyHeader(const std::string& path) {
+  std::ifstream in(path, std::ios::binary | std::ios::ate);
+  const auto file_size = static_cast<unsigned long long>(in.tellg());
+  in.seekg(0);
+  auto fail = [&](const std::string& why) -> InputError {
+    return InputError("cannot read PLY file '" + path + "': " + why);
+  };
+  auto type_size = [](const std::string& t) -> int {
+    if (t == "char" || t == "uchar" || t == "int8" || t == "uint8") return 1;
+    if (t == "short" || t == "ushort" || t == "int16" || t == "uint16") return 2;
+    if (t == "int" || t == "uint" || t == "float" || t == "int32" || t == "uint32" || t == "float32") return 4;
+    if (t == "double" || t == "float64") return 8;
+    return 0;
+  };
+  struct Element {
+    std::string name;
+    unsigned long long count = 0;
+    unsigned long long min_bytes = 0;  // per item, binary: scalars plus each list's count field
+    int properties = 0;
+    bool x = false, y = false, z = false;
+  };
+  std::vector<Element> elements;
+  std::string line, format;
+  bool ended = false;
+  for (int n = 0; !ended && std::getline(in, line); ++n) {
+    if (!line.empty() && line.back() == '\r') line.pop_back();
+    if (n == 0) {
+      if (line != "ply") throw fail("it does not start with 'ply'");
+      continue;
+    }
+    if (static_cast<unsigned long long>(in.tellg()) > 65536 || n > 10000) break;
+    std::istringstream words(line);
+    std::string key;
+    words >> key;
+    if (key == "format") {
+      words >> format;
+      if (format != "ascii" && format != "binary_little_endian" && format != "binary_big_endian") {
+        throw fail("unknown format '" + format + "'");
+      }
+    } else if (key == "element") {
+      Element e;
+      std::string count;
+      words >> e.name >> count;
+      if (count.empty() || count.size() > 15 || !std::all_of(count.begin(), count.end(), [](unsigned char c) { return std::isdigit(c); })) {
+        throw fail("element '" + e.name + "' has count '" + count + "' (a whole number, at most 15 digits)");
+      }
+      e.count = std::stoull(count);
+      elements.push_back(e);
+    } else if (key == "property") {
+      if (elements.empty()) throw fail("a property before any element");
+      Element& e = elements.back();
+      std::string type, name;
+      words >> type;
+      if (type == "list") {
+        std::string count_type, item_type;
+        words >> count_type >> item_type >> name;
+        if (type_size(count_type) == 0 || type_size(item_type) == 0) {
+          throw fail("property list '" + name + "' of element '" + e.name + "' has unknown types '" + count_type +
+                     "' / '" + item_type + "'");
+        }
+        e.min_bytes += static_cast<unsigned long long>(type_size(count_type));
+      } else {
+        words >> name;
+        if (type_size(type) == 0) throw fail("property '" + name + "' of element '" + e.name + "' has unknown type '" + type + "'");
+        e.min_bytes += static_cast<unsigned long long>(type_size(type));
+        e.x |= name == "x";
+        e.y |= name == "y";
+        e.z |= name == "z";
+      }
+      ++e.properties;
+    } else if (key == "end_header") {
+      ended = true;
+    } else if (key != "comment" && key != "obj_info" && !key.empty()) {
+      throw fail("unknown header line '" + line.substr(0, 60) + "'");
+    }
+  }
+  if (!ended) throw fail("no 'end_header' in its first 64 KiB");
+  if (format.empty()) throw fail("no 'format' line");
+  const auto header_bytes = static_cast<unsigned long long>(in.tellg());
+  const unsigned long long data = file_size >= header_bytes ? file_size - header_bytes : 0;
+  const Element* vertex = nullptr;
+  long double needed = 0.0L;
+  for (const Element& e : elements) {
+    if (e.name == "vertex") vertex = &e;
+    // ASCII: an item takes at least one character and a separator per property.
+    const unsigned long long per_item = format == "ascii" ? 2ull * static_cast<unsigned long long>(std::max(1, e.properties))
+                                                          : std::max<unsigned long long>(1, e.min_bytes);
+    needed += static_cast<long double>(e.count) * per_item;
+  }
+  if (vertex == nullptr) throw fail("no 'element vertex'");
+  if (!(vertex->x && vertex->y && vertex->z)) throw fail("its vertices have no x, y and z properties");
+  if (needed > static_cast<long double>(data) + 1.0L) {
+    throw fail("truncated or corrupt: its header declares " + std::to_string(vertex->count) + " vertices" +
+               (elements.size() > 1 ? " and more elements" : "") + ", at least " +
+               std::to_string(static_cast<unsigned long long>(needed)) + " bytes, but " + std::to_string(data) +
+               " bytes follow the header");
+  }
+  return vertex->count;
 }
 
 }  // namespace
@@ -200,6 +371,8 @@ PointCloud LoadPcd(const std::string& path) {
   int rc = -1;
   try {
     rc = reader.read(path, cloud);
+  } catch (const std::bad_alloc&) {
+    throw InputError("cannot read PCD file '" + path + "': it declares more data than fits in memory");
   } catch (const std::exception& e) {
     throw InputError("cannot read PCD file '" + path + "': " + e.what());
   }
@@ -210,26 +383,43 @@ PointCloud LoadPcd(const std::string& path) {
 
 PointCloud LoadPly(const std::string& path) {
   CheckReadable(path, "PLY");
+  const unsigned long long vertices = CheckPlyHeader(path);
+  if (vertices == 0) return PointCloud{};  // a PLY of no vertices: the empty cloud
   pcl::PCLPointCloud2 cloud;
   pcl::PLYReader reader;
   int rc = -1;
   try {
     rc = reader.read(path, cloud);
+  } catch (const std::bad_alloc&) {
+    throw InputError("cannot read PLY file '" + path + "': it declares more data than fits in memory");
   } catch (const std::exception& e) {
     throw InputError("cannot read PLY file '" + path + "': " + e.what());
   }
   FG_THROW_UNLESS(rc >= 0, "cannot read PLY file '", path, "': not a valid PLY file (PCL error ",
                   rc, ")");
+  const unsigned long long read = static_cast<unsigned long long>(cloud.width) * cloud.height;
+  FG_THROW_UNLESS(read == vertices, "cannot read PLY file '", path, "': PCL read ", read,
+                  " points where its header declares ", vertices, " (a corrupt body)");
   return FromPcl(cloud, path);
 }
 
 PointCloud LoadPointCloud(const std::string& path) {
-  const size_t dot = path.find_last_of('.');
-  const std::string ext = dot == std::string::npos ? "" : Lowercase(path.substr(dot));
+  const std::string ext = Extension(path);
   if (ext == ".pcd") return LoadPcd(path);
   if (ext == ".ply") return LoadPly(path);
   throw InputError("point cloud file '" + path + "' has extension '" + ext +
                    "'; known: .pcd, .ply");
+}
+
+void SavePointCloud(const std::string& path, const PointCloud& cloud) {
+  const std::string ext = Extension(path);
+  FG_THROW_UNLESS(ext == ".pcd" || ext == ".ply", "cannot save point cloud file '", path, "': extension '", ext,
+                  "'; known: .pcd, .ply");
+  if (ext == ".pcd") {
+    SavePcd(path, cloud);
+  } else {
+    SavePly(path, cloud);
+  }
 }
 
 void SavePcd(const std::string& path, const PointCloud& cloud, PcdEncoding encoding) {

@@ -119,6 +119,13 @@ TEST(RobotDescriptionTest, BrokenFilesAreRefusedNamingTheProblem) {
   EXPECT_NE(no_urdf.find("/nonexistent/robot.urdf"), std::string::npos) << no_urdf;
   EXPECT_NE(ErrorOf(Arm7With("\"floating_base\": false", "\"floating_base\": true")).find("floating-base robot"),
             std::string::npos);
+  // A start outside the joint's limits is refused, not clamped into them.
+  const std::string outside = ErrorOf(Arm7With("\"joint2\": -0.3", "\"joint2\": 100"));
+  EXPECT_NE(outside.find("start.joint2 = 100 is outside the joint's limits"), std::string::npos) << outside;
+  // A number beyond double's range names the file.
+  const std::string overflow = ErrorOf(Arm7With("\"joint2\": -0.3", "\"joint2\": 1e999"));
+  EXPECT_NE(overflow.find("robot description"), std::string::npos) << overflow;
+  EXPECT_NE(overflow.find("not JSON"), std::string::npos) << overflow;
   EXPECT_THROW(LoadRobotDescription("/nonexistent/robot.json"), InputError);
 }
 

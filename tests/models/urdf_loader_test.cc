@@ -236,6 +236,28 @@ TEST(UrdfLoaderTest, MimicOfMissingJoint) {
   }
 }
 
+// Values urdfdom cannot read (it logs an error and returns the model without the element):
+// refused naming the link, not loaded without its mass and shapes.
+TEST(UrdfLoaderTest, UnreadableValuesAreRefusedNotDropped) {
+  for (const auto& [value, shown] : {std::pair{std::string("nan"), std::string("nan")},
+                                     std::pair{std::string("heavy"), std::string("heavy")},
+                                     std::pair{std::string("1e999"), std::string("1e999")}}) {
+    const std::string xml = R"(<robot name="r"><link name="base"><inertial><mass value=")" + value +
+                            R"("/><inertia ixx="1" ixy="0" ixz="0" iyy="1" iyz="0" izz="1"/></inertial>
+      <collision><geometry><box size="0.1 0.1 0.1"/></geometry></collision></link></robot>)";
+    ModelBuilder builder;
+    try {
+      AddUrdfString(xml, "inline.urdf", ".", UrdfOptions{}, &builder);
+      ADD_FAILURE() << "mass " << value << " loaded";
+    } catch (const InputError& e) {
+      const std::string m = e.what();
+      EXPECT_NE(m.find("inline.urdf"), std::string::npos) << m;
+      EXPECT_NE(m.find(shown), std::string::npos) << m;
+      EXPECT_NE(m.find("base"), std::string::npos) << m;
+    }
+  }
+}
+
 TEST(UrdfLoaderTest, UnknownModelNameListsKnownOnes) {
   try {
     ModelPath("robot9000");

@@ -18,6 +18,7 @@
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
+#include <fstream>
 #include <limits>
 #include <map>
 #include <mutex>
@@ -616,6 +617,40 @@ TEST_F(ServiceTest, CliPlansFromACloudFile) {
     EXPECT_NE(r["message"].get<std::string>().find(why), std::string::npos) << refused;
   }
   std::filesystem::remove_all(dir);
+}
+
+// Options refused before anything runs, with --json one object on stdout naming the option
+// (NaN passes a plain range check), and a non-zero exit: a NaN budget, a negative wait, a
+// trajectory file that cannot be written. The service refuses a configuration key it does
+// not know instead of ignoring it.
+TEST_F(ServiceTest, BadOptionsAreRefusedNamingThem) {
+  const std::string cli = Env("FG_CLI_BINARY", FG_CLI_BINARY);
+  for (const auto& [args, named] : {std::pair{std::string("plan --time-budget nan --goal fixed --json"), std::string("--time-budget")},
+                                    std::pair{std::string("plan --wait -1 --json"), std::string("--wait")},
+                                    std::pair{std::string("plan --tolerance nan --local --json"), std::string("--tolerance")},
+                                    std::pair{std::string("plan --local --goal fixed --max-iterations 1 --trajectory-csv "
+                                                          "/nonexistent/dir/q.csv --json"),
+                                              std::string("/nonexistent/dir/q.csv")}}) {
+    int status = 0;
+    const std::string out = fg::testing::RunCommand(cli + " " + args + " 2>/dev/null", &status);
+    const nlohmann::json j = nlohmann::json::parse(out, nullptr, false);
+    ASSERT_FALSE(j.is_discarded()) << args << ": " << out;
+    EXPECT_NE(status, 0) << args;
+    EXPECT_EQ(j.value("status", ""), "invalid_options") << args << ": " << out;
+    EXPECT_NE(j.value("message", "").find(named), std::string::npos) << args << ": " << out;
+  }
+  const std::filesystem::path config = std::filesystem::temp_directory_path() /
+                                       ("fg_bad_config_" + std::to_string(getpid()) + ".toml");
+  {
+    std::ofstream f(config);
+    f << "workers = 1\nfrobnicate = 3\n";
+  }
+  int status = 0;
+  const std::string out = fg::testing::RunCommand(
+      ServiceBinary() + " --config " + config.string() + " --domain " + std::to_string(DomainFor(11)) + " 2>&1", &status);
+  std::filesystem::remove(config);
+  EXPECT_NE(status, 0) << out;
+  EXPECT_NE(out.find("frobnicate"), std::string::npos) << out;
 }
 
 TEST_F(ServiceTest, TimeBudgetHonoured) {

@@ -107,12 +107,7 @@ CameraView SaveCameraView(const std::string& scenario, const std::string& placem
   models::KinematicState state(s.model);
   state.Update(q);
   const perception::PointCloud cloud = perception::DepthCamera(s.model).Render(state, state.X_WB(camera));
-  const bool ply = path.size() >= 4 && path.compare(path.size() - 4, 4, ".ply") == 0;
-  if (ply) {
-    perception::SavePly(path, cloud);
-  } else {
-    perception::SavePcd(path, cloud);
-  }
+  perception::SavePointCloud(path, cloud);
   CameraView view;
   for (const Eigen::Vector3f& p : cloud.points) view.points += p.allFinite();
   for (const char* name : {"head_pan", "head_tilt"}) {

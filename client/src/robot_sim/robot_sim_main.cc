@@ -8,6 +8,8 @@
 #include <exception>
 #include <string>
 
+#include "../dds_log.h"
+#include "../finite_range.h"
 #include "fg/models/scenario.h"
 #include "robot_sim.h"
 
@@ -21,6 +23,7 @@ extern "C" void OnSignal(int) { g_stop.store(true); }
 }  // namespace
 
 int main(int argc, char** argv) {
+  fg::cli::LogDdsToStderr();
   CLI::App app{
       "fluentgrasp-robot-sim — a simulated robot: publishes its state and camera clouds, executes "
       "plans (attractor sequences) with the planner's controller, grasps, lifts and reports"};
@@ -43,13 +46,13 @@ int main(int argc, char** argv) {
   app.add_option("--participant-profile", o.participant_profile,
                  "Participant profile in the XML (default with --profile: fluentgrasp)");
   app.add_option("--rate-hz", o.rate_hz, "Control rate: RobotState per second while idle")
-      ->capture_default_str()->check(CLI::Range(0.001, 1000.0));
+      ->capture_default_str()->check(fg::cli::FiniteRange(0.001, 1000.0));
   app.add_option("--camera-hz", o.camera_hz, "Camera clouds per second (0 = no camera)")
-      ->capture_default_str()->check(CLI::Range(0.0, 30.0));
+      ->capture_default_str()->check(fg::cli::FiniteRange(0.0, 30.0));
   app.add_option("--speed", o.speed, "Execution speed: 1 = real time, k = k× faster, 0 = as fast as it computes")
-      ->capture_default_str()->check(CLI::NonNegativeNumber);
+      ->capture_default_str()->check(fg::cli::FiniteRange(0.0, 1e6));
   app.add_option("--exit-after", o.exit_after, "Exit after this many executions (0 = never)")
-      ->capture_default_str()->check(CLI::NonNegativeNumber);
+      ->capture_default_str()->check(CLI::Range(0, 1000000000));
   app.add_flag("!--no-reset", o.reset, "Stay where an execution ended (default: back to the start posture)");
   app.add_option("--proximity", o.executor.proximity_m, "Palm proximity sensor range [m]")
       ->capture_default_str();
@@ -58,14 +61,15 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   bool centring = false;
   app.add_flag("--centring", centring, "After palm contact, slide the hand to centre the object on the palm before closing");
-  app.add_option("--lift", o.executor.lift_m, "Lift after grasping [m]")->capture_default_str();
+  app.add_option("--lift", o.executor.lift_m, "Lift after grasping [m]")
+      ->capture_default_str()->check(fg::cli::FiniteRange(0.0, 1.0));
   app.add_option("--lease", o.liveliness_lease_s,
                  "Liveliness lease [s]: clients notice a dead robot after about this long")
       ->capture_default_str();
   app.add_flag("--json", o.json, "One JSON object per execution report on stdout");
   std::string save_cloud;
   app.add_option("--save-cloud", save_cloud,
-                 "Write one camera cloud from the start posture to this file (PCD, or PLY by its extension) and "
+                 "Write one camera cloud from the start posture to this file (.pcd or .ply) and "
                  "exit: the scene file for `fluentgrasp plan --cloud`");
   try {
     app.parse(argc, argv);

@@ -23,6 +23,8 @@ int main(int argc, char** argv) {
   // Every option can also come from a TOML file (deploy/fluentgrasp-service.toml): key = option
   // name without the dashes; the command line wins over the file.
   app.set_config("--config", "", "TOML configuration file (options by name, e.g. taskmap-dir = \"...\")");
+  // A key the service does not know (a typo, another program's file) is an error, not ignored.
+  app.allow_config_extras(CLI::config_extras_mode::error);
   fg::service::ServiceOptions options;
   app.add_option("--domain", options.domain_id, "DDS domain id [0, 232]")->capture_default_str();
   app.add_option("--profile", options.profile_file,

@@ -65,6 +65,11 @@ void SavePcd(const std::string& path, const PointCloud& cloud,
 /// @throws InputError for an invalid cloud or a file that cannot be written.
 void SavePly(const std::string& path, const PointCloud& cloud, bool ascii = false);
 
+/// SavePcd (binary) or SavePly (binary) by the file's extension (.pcd or .ply, any case): the
+/// files LoadPointCloud reads back.
+/// @throws InputError for another extension, or as the writers.
+void SavePointCloud(const std::string& path, const PointCloud& cloud);
+
 /// The cloud with every point mapped from frame S into frame W: p_W = X_WS · p_S. Invalid
 /// points stay invalid; layout and colours are kept.
 /// @throws InputError for an invalid cloud or a non-finite transform.

@@ -1,0 +1,32 @@
+#pragma once
+// A CLI11 check for floating-point options: a finite number in [lo, hi]. CLI::Range lets NaN
+// through (every comparison with NaN is false) and CLI::NonNegativeNumber prints DBL_MAX as
+// its bound; this names the option's range compactly and refuses NaN and ±∞.
+
+#include <CLI/CLI.hpp>
+#include <cmath>
+#include <cstdio>
+#include <string>
+
+namespace fg::cli {
+
+inline CLI::Validator FiniteRange(double lo, double hi) {
+  auto fmt = [](double v) {
+    char buffer[32];
+    std::snprintf(buffer, sizeof buffer, "%g", v);
+    return std::string(buffer);
+  };
+  const std::string range = "[" + fmt(lo) + ", " + fmt(hi) + "]";
+  return CLI::Validator(
+      [lo, hi, range](std::string& input) -> std::string {
+        double v = 0.0;
+        if (!CLI::detail::lexical_cast(input, v) || !std::isfinite(v)) {
+          return "'" + input + "' is not a finite number";
+        }
+        if (v < lo || v > hi) return input + " is outside " + range;
+        return std::string();
+      },
+      "FLOAT in " + range);
+}
+
+}  // namespace fg::cli
