@@ -180,7 +180,9 @@ std::optional<client::ClientPlanReply> MakeRequest(const PlanCommand& o, client:
       // A described robot in the scene its camera saw: the object nearest the hint.
       FG_THROW_UNLESS(!o.cloud.empty(), "--robot needs --cloud: the scene is perceived from the cloud");
       FG_THROW_UNLESS(!o.hint.empty(), "--robot needs --hint X,Y,Z: a point near the object to grasp");
-      request->robot = models::LoadRobotDescription(o.robot_file).name;
+      const models::RobotDescription description = models::LoadRobotDescription(o.robot_file);
+      request->robot = description.name;
+      request->robot_digest = description.digest;
       request->scenario = "perceived";
       request->placement.clear();
     }

@@ -2,6 +2,8 @@
 
 #include <cmath>
 #include <filesystem>
+#include <cstdint>
+#include <cstdio>
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <set>
@@ -105,6 +107,25 @@ void CheckNames(const RobotDescription& robot, const KinematicModel& m) {
   }
 }
 
+// FNV-1a (64 bit) of the files' bytes in turn, as 16 hex digits.
+std::string Digest(const std::vector<std::string>& files) {
+  std::uint64_t h = 14695981039346656037ull;
+  for (const std::string& file : files) {
+    std::ifstream in(file, std::ios::binary);
+    FG_THROW_UNLESS(in.good(), "cannot read ", file);
+    char buffer[8192];
+    while (in.read(buffer, sizeof buffer) || in.gcount() > 0) {
+      for (std::streamsize i = 0; i < in.gcount(); ++i) {
+        h ^= static_cast<unsigned char>(buffer[i]);
+        h *= 1099511628211ull;
+      }
+    }
+  }
+  char hex[17];
+  std::snprintf(hex, sizeof hex, "%016llx", static_cast<unsigned long long>(h));
+  return hex;
+}
+
 }  // namespace
 
 RobotDescription LoadRobotDescription(const std::string& path) {
@@ -186,6 +207,7 @@ RobotDescription LoadRobotDescription(const std::string& path) {
   }
   // The names against the URDF, now, so that a broken file fails when it is loaded.
   CheckNames(robot, MakeRobotModel(robot));
+  robot.digest = Digest({path, robot.urdf});
   return robot;
 }
 

@@ -15,6 +15,7 @@
 #include <cstdlib>
 #include <cstring>
 #include <filesystem>
+#include <fstream>
 #include <nlohmann/json.hpp>
 #include <string>
 #include <thread>
@@ -422,6 +423,29 @@ TEST_F(RobotSimTest, DescribedRobotPlansInItsCameraCloud) {
   const std::string nothing = RunCommand(plan + " --domain " + std::to_string(domain) + " --hint 0.5,0.8,0.7", &status);
   EXPECT_NE(status, 0) << nothing;
   EXPECT_NE(nothing.find("no object within"), std::string::npos) << nothing;
+  // Another description of the same name (another start posture): the service plans with its
+  // own only if they are the same, else says they differ.
+  const std::string other = (std::filesystem::temp_directory_path() /
+                             ("fg_other_arm7_" + std::to_string(getpid()) + ".json")).string();
+  {
+    std::ifstream in(robot);
+    std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    const std::string urdf = "\"urdf\": \"../../models/urdf/arm7.urdf\"";
+    ASSERT_NE(text.find(urdf), std::string::npos);
+    text.replace(text.find(urdf), urdf.size(),
+                 "\"urdf\": \"" + std::string(FG_ROBOTS_DIR) + "/../../models/urdf/arm7.urdf\"");
+    ASSERT_NE(text.find("\"joint2\": -0.3"), std::string::npos);
+    text.replace(text.find("\"joint2\": -0.3"), 14, "\"joint2\": -0.2");
+    std::ofstream(other) << text;
+  }
+  const std::string differs = RunCommand(Env("FG_CLI_BINARY", FG_CLI_BINARY) + " plan --robot " + other + " --cloud " +
+                                             cloud + " --json --no-progress --domain " + std::to_string(domain) +
+                                             " --hint 0.52,-0.05,0.7",
+                                         &status);
+  std::filesystem::remove(other);
+  EXPECT_NE(status, 0) << differs;
+  EXPECT_NE(differs.find("\"status\":\"invalid_request\""), std::string::npos) << differs;
+  EXPECT_NE(differs.find("differs from the one this service loaded"), std::string::npos) << differs;
   service.Kill(SIGTERM);
   // A service without the description: the robot is unknown to it.
   ChildProcess plain(ServiceArgs(domain));

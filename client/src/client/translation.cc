@@ -65,6 +65,7 @@ void TranslateRequest(const ClientPlanRequest& r, const std::string& request_id,
   wire->client_id(client_id);
   wire->service_id(service_id);
   wire->robot(r.robot);
+  wire->robot_digest(r.robot_digest);
 
   idl::SceneSpec& scene = wire->scene();
   scene.scenario(r.scenario);

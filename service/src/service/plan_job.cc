@@ -459,6 +459,10 @@ JobOutcome JobRunner::Run(const PlanJob& job, const planning::CancelCallback& ca
       FG_THROW_UNLESS(job.target_hint_W.has_value(), "scenario ", kPerceivedScenario,
                       " needs a target hint: a point near the object to grasp");
       const models::RobotDescription& robot = *described->second;
+      FG_THROW_UNLESS(job.robot_digest.empty() || job.robot_digest == robot.digest, "robot \"", robot.name,
+                      "\": the request's description (digest ", job.robot_digest,
+                      ") differs from the one this service loaded from ", robot.file, " (digest ", robot.digest,
+                      "); start the service with the same description file, or plan with --local");
       models::Scenario alone;  // the robot and its camera, to see from
       alone.name = kPerceivedScenario;
       alone.model = models::MakeRobotModel(robot);

@@ -69,6 +69,7 @@ struct PlanJob {
   std::string request_id;
   std::string client_id;
   std::string robot;      ///< "" = the scenario's
+  std::string robot_digest;  ///< the requester's RobotDescription::digest; "" = unchecked
   std::string scenario;   ///< non-empty
   std::string placement;  ///< non-empty
   std::vector<ObjectPlacement> objects;

@@ -219,9 +219,11 @@ void Translate(idl::PlanRequest* request, const RequestLimits& limits,
   CheckString(r.client_id(), "client_id", limits);
   CheckString(r.service_id(), "service_id", limits);
   CheckString(r.robot(), "robot", limits);
+  CheckString(r.robot_digest(), "robot_digest", limits);
   job->request_id = r.request_id();
   job->client_id = r.client_id();
   job->robot = r.robot();
+  job->robot_digest = r.robot_digest();
 
   // Scene
   const idl::SceneSpec& scene = r.scene();

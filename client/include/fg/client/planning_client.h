@@ -113,6 +113,9 @@ struct PlanRequestOptions {
 struct ClientPlanRequest {
   std::string request_id;  ///< "" = the client makes a unique one
   std::string robot;       ///< "" = the scenario's robot
+  /// With a described robot: its RobotDescription::digest, checked by the service against its
+  /// own description of the robot ("" = not checked).
+  std::string robot_digest;
   std::string scenario = "paper-basket";
   std::string placement = "near";  ///< "near", "far", "left"
   std::vector<ObjectPose> objects;

@@ -42,6 +42,9 @@ struct SelfPair {
 struct RobotDescription {
   std::string name;        ///< names the robot in requests and its hand in task maps
   std::string file;        ///< where it was loaded from ("" if built in code)
+  /// 64-bit FNV-1a of the description file's and its URDF's bytes, hex ("" if built in code):
+  /// whether two processes loaded the same robot.
+  std::string digest;
   std::string urdf;        ///< the robot's URDF (absolute, or relative to the working directory)
   std::string hand_root_link;     ///< the hand's subtree (the grasp sampler's free hand)
   std::string palm_link;          ///< the palm frame, +z the approach axis
