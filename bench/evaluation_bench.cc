@@ -15,7 +15,9 @@
 //    Two planning groups: "arm" (the right arm's joints, everything else held at the start
 //    posture, the IK on the hand task alone) and "body" (every DoF the controller moves; the
 //    IK keeps the feet, the centre of gravity and the gaze as our controller does, but the path
-//    between start and goal does not: the feet may drift along it, see foot_drift_m).
+//    between start and goal does not: the feet may drift along it, see foot_drift_m), and
+//    "body-pose" (the body's DoFs, the IK to the grasp's full palm pose: the 5-D value and the
+//    palm's orientation in the object frame, so the roll about the grasp axis is the sampled one).
 //    Run i of a baseline benchmark seeds OMPL with --seed + i.
 //    --length-weight=W sets our path-length term's weight (default: the planner's, 0.1);
 //    --threads=N our threads (TaskMapPlanOptions::threads; default 0, every core).
@@ -73,8 +75,11 @@ namespace og = ompl::geometric;
 const std::vector<std::string> kPlacements = {"near", "far", "left"};
 const char kBasket[] = "paper-basket";
 const std::vector<std::string> kArm7Scenarios = {"arm7-mug", "arm7-box", "arm7-cylinder"};
-enum class Group { kArm = 0, kBody = 1 };
-const char* ToString(Group g) { return g == Group::kArm ? "arm" : "body"; }
+// The baseline's planning group and IK goal: the right arm to the grasp's 5-D hand task value;
+// every moved DoF to it; every moved DoF to the grasp's full palm pose (the 5-D value and the
+// palm's orientation relative to the object: the roll the 5-D task leaves free fixed as sampled).
+enum class Group { kArm = 0, kBody = 1, kPose = 2 };
+const char* ToString(Group g) { return g == Group::kArm ? "arm" : g == Group::kBody ? "body" : "body-pose"; }
 
 // Command-line settings (parsed in main before Google Benchmark sees the arguments).
 struct Settings {
@@ -109,6 +114,8 @@ struct Fixture {
   std::string placement;
   std::shared_ptr<const models::Scenario> scenario;
   std::shared_ptr<const models::Scenario> arm_scenario;  // same robot, the hand task alone
+  // The scenario's task and the palm's orientation relative to the object (3 rows after it).
+  std::shared_ptr<const models::Scenario> pose_scenario;
   std::vector<int> arm_dofs;    // the right arm: the moved DoFs on the hand's chain, base excluded
   std::vector<int> body_dofs;   // every DoF the controller moves (inverse weight > 0)
   Eigen::Vector3d point_H = Eigen::Vector3d::Zero();  // the hand task's point (grasp centre)
@@ -174,8 +181,13 @@ const Fixture& GetFixture(const std::string& scenario_name, const std::string& p
   }
   arm->inverse_weights = Eigen::VectorXd::Zero(m.num_dofs());
   for (const int i : f.arm_dofs) arm->inverse_weights[i] = 1.0;
+  auto pose = std::make_shared<models::Scenario>(*scenario);
+  std::vector<models::TaskElement> pose_elements = scenario->task.elements();
+  pose_elements.push_back(models::TaskElement::Orientation("palm_orientation", scenario->hand, scenario->object));
+  pose->task = models::TaskVector(m, pose_elements);
   f.scenario = scenario;
   f.arm_scenario = arm;
+  f.pose_scenario = pose;
   return cache.emplace(key, std::move(f)).first->second;
 }
 
@@ -365,9 +377,15 @@ RunRecord RunBaseline(const Fixture& f, Group group, int run) {
   };
 
   // 1. The grasp list: the map's samples as hand task values, force closure first, best first.
-  const auto& ik_scenario = group == Group::kArm ? f.arm_scenario : f.scenario;
+  const auto& ik_scenario = group == Group::kArm ? f.arm_scenario : group == Group::kBody ? f.scenario : f.pose_scenario;
   const Eigen::VectorXd metric = (Eigen::VectorXd(5) << 1.0, 1.0, 1.0, 0.01, 0.01).finished();
   const planning::ScenarioTaskMap features = planning::MakeScenarioTaskMap(*ik_scenario, *map, metric, false);
+  // kPose: the palm's roll, pitch, yaw in the object frame as the orientation task computes them.
+  const bool full_pose = group == Group::kPose;
+  auto palm_rpy = [](const Eigen::Matrix3d& R) {
+    return Eigen::Vector3d(std::atan2(R(2, 1), R(2, 2)), std::atan2(-R(2, 0), std::hypot(R(2, 1), R(2, 2))),
+                           std::atan2(R(1, 0), R(0, 0)));
+  };
   std::vector<int> order(static_cast<size_t>(map->num_samples()));
   std::iota(order.begin(), order.end(), 0);
   std::stable_sort(order.begin(), order.end(), [&](int a, int b) {
@@ -384,6 +402,12 @@ RunRecord RunBaseline(const Fixture& f, Group group, int run) {
   ik.target_rows = features.features.rows;
   ik.target = Eigen::VectorXd::Zero(5);
   ik.target_row_weights = metric;
+  if (full_pose) {
+    const int orientation = ik_scenario->task.offset(ik_scenario->task.FindElement("palm_orientation"));
+    for (int i = 0; i < 3; ++i) ik.target_rows.push_back(orientation + i);
+    ik.target = Eigen::VectorXd::Zero(8);
+    ik.target_row_weights = (Eigen::VectorXd(8) << metric, 0.01, 0.01, 0.01).finished();
+  }
   planning::PlannerOptions ik_options;
   ik_options.controller.inverse_weights = ik_scenario->inverse_weights;
   Eigen::VectorXd q_goal;
@@ -393,6 +417,10 @@ RunRecord RunBaseline(const Fixture& f, Group group, int run) {
     planning::GoalCandidate candidate;
     candidate.name = "grasp " + std::to_string(sample);
     candidate.target = features.features.samples.col(column[static_cast<size_t>(sample)]);
+    if (full_pose) {
+      candidate.target.conservativeResize(8);
+      candidate.target.tail<3>() = palm_rpy(map->samples()[static_cast<size_t>(sample)].q_OH.toRotationMatrix());
+    }
     const planning::ComfortResult c = planning::EvaluateEndStateComfort(ik, {candidate}, ik_options).front();
     ++r.grasps_tried;
     if (c.reachable && c.min_clearance_m >= -cfg.margin_m) {
@@ -409,7 +437,7 @@ RunRecord RunBaseline(const Fixture& f, Group group, int run) {
   r.cluster = grasp.cluster;
 
   // 3. RRTConnect in the group's joint space, the other DoFs at the start posture.
-  const std::vector<int>& dofs = group == Group::kArm ? f.arm_dofs : f.body_dofs;
+  const std::vector<int>& dofs = group == Group::kArm ? f.arm_dofs : f.body_dofs;  // kPose: the body's
   const auto k = static_cast<unsigned>(dofs.size());
   auto space = std::make_shared<ob::RealVectorStateSpace>(k);
   ob::RealVectorBounds bounds(k);
@@ -872,7 +900,7 @@ int main(int argc, char** argv) {
         ->Iterations(cfg.runs)
         ->Unit(benchmark::kMillisecond)
         ->UseRealTime();
-    for (const Group g : {Group::kArm, Group::kBody}) {
+    for (const Group g : {Group::kArm, Group::kBody, Group::kPose}) {
       benchmark::RegisterBenchmark(("BM_Baseline/" + p + "/" + ToString(g)).c_str(), BM_Baseline, kBasket, p, g)
           ->Iterations(cfg.runs)
           ->Unit(benchmark::kMillisecond)
@@ -888,11 +916,13 @@ int main(int argc, char** argv) {
           ->Iterations(arm7_runs)
           ->Unit(benchmark::kMillisecond)
           ->UseRealTime();
-      benchmark::RegisterBenchmark(("BM_Baseline/" + name + "/" + p + "/body").c_str(), BM_Baseline, name, p,
-                                   Group::kBody)
-          ->Iterations(arm7_runs)
-          ->Unit(benchmark::kMillisecond)
-          ->UseRealTime();
+      for (const Group g : {Group::kBody, Group::kPose}) {
+        benchmark::RegisterBenchmark(("BM_Baseline/" + name + "/" + p + "/" + ToString(g)).c_str(), BM_Baseline,
+                                     name, p, g)
+            ->Iterations(arm7_runs)
+            ->Unit(benchmark::kMillisecond)
+            ->UseRealTime();
+      }
     }
   }
   int n = static_cast<int>(rest.size());

@@ -132,7 +132,8 @@ def fig4_rotation(results, out):
 def fig5_along(results, out):
     """Proximity (18) and quality (20) costs of the hand pose along each trajectory (Fig. 5)."""
     fig, axes = plt.subplots(2, len(PLACEMENTS), figsize=(4.2 * len(PLACEMENTS), 5.6), sharex=True)
-    colors = {"ours/body": "tab:blue", "baseline/arm": "tab:orange", "baseline/body": "tab:green"}
+    colors = {"ours/body": "tab:blue", "baseline/arm": "tab:orange", "baseline/body": "tab:green",
+              "baseline/body-pose": "tab:red"}
     for k, placement in enumerate(PLACEMENTS):
         for key, tr in sorted(results["figures"][placement]["trajectories"].items()):
             axes[0][k].semilogy(tr["t_s"], [max(p, 1e-8) for p in tr["proximity"]], color=colors.get(key),
@@ -177,7 +178,8 @@ def draw_shape(ax, shape, color):
 def fig7_top(results, out):
     """Top view of the three placements with the grasp chosen by each pipeline (Fig. 7)."""
     fig, axes = plt.subplots(1, len(PLACEMENTS), figsize=(4.6 * len(PLACEMENTS), 4.6))
-    colors = {"ours/body": "tab:blue", "baseline/arm": "tab:orange", "baseline/body": "tab:green"}
+    colors = {"ours/body": "tab:blue", "baseline/arm": "tab:orange", "baseline/body": "tab:green",
+              "baseline/body-pose": "tab:red"}
     for ax, placement in zip(axes, PLACEMENTS):
         f = results["figures"][placement]
         for shape in f["scene"]["shapes"]:
@@ -216,6 +218,16 @@ def quantile(values, p):
     return v[lo] + (at - lo) * (v[hi] - v[lo])
 
 
+def PipelineName(method, group, arm_group=False):
+    """'ours', or the baseline by its group: 'RRTConnect' (body; '(body)' where an arm group
+    exists too), 'RRTConnect (arm)', 'RRTConnect (pose)' (the IK to the full palm pose)."""
+    if method != "baseline":
+        return method
+    if group == "body-pose":
+        return "RRTConnect (pose)"
+    return f"RRTConnect ({group})" if arm_group else "RRTConnect"
+
+
 def checked(ok):
     """The grasp check at the final posture over the successful runs: the median ε of the
     closed hand's contacts (0 without force closure) and how many hold."""
@@ -234,8 +246,8 @@ def results_table(results):
             "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
     for placement in PLACEMENTS:
         methods = sorted({r["method"] for r in results["runs"] if r["method"].startswith("ours-")})
-        for method, group in [("ours", "body")] + [(m, "body") for m in methods] + [("baseline", "arm"),
-                                                                                   ("baseline", "body")]:
+        for method, group in [("ours", "body")] + [(m, "body") for m in methods] + [
+                ("baseline", "arm"), ("baseline", "body"), ("baseline", "body-pose")]:
             runs = [r for r in results["runs"]
                     if r.get("scenario", "paper-basket") == "paper-basket" and r["placement"] == placement
                     and r["method"] == method and r["group"] == group]
@@ -247,7 +259,7 @@ def results_table(results):
             def med(key, scale=1.0):
                 return quantile([scale * r[key] for r in ok], 0.5)
 
-            name = f"RRTConnect ({group})" if method == "baseline" else method
+            name = PipelineName(method, group, arm_group=True)
             fc = sum(1 for r in ok if r["force_closure"])
             cells = [placement, name, f"{len(ok)}/{len(runs)}", f"{quantile(times, 0.5):.0f}",
                      f"{quantile(times, 0.95):.0f}"]
@@ -276,12 +288,13 @@ def arm7_table(results):
             scenes.append((r["scenario"], r["placement"]))
     totals = {}
     for scenario, placement in scenes:
-        for method in ("ours", "baseline"):
-            runs = [r for r in arm7 if r["scenario"] == scenario and r["placement"] == placement and r["method"] == method]
+        for method, group in (("ours", "body"), ("baseline", "body"), ("baseline", "body-pose")):
+            runs = [r for r in arm7 if r["scenario"] == scenario and r["placement"] == placement
+                    and r["method"] == method and r["group"] == group]
             if not runs:
                 continue
             ok = [r for r in runs if r["success"]]
-            t = totals.setdefault(method, {"runs": 0, "ok": 0, "times": [], "fc": 0, "holds": 0})
+            t = totals.setdefault((method, group), {"runs": 0, "ok": 0, "times": [], "fc": 0, "holds": 0})
             t["runs"] += len(runs)
             t["ok"] += len(ok)
             t["times"] += [r["time_ms"] for r in runs]
@@ -292,7 +305,7 @@ def arm7_table(results):
             def med(key, scale=1.0):
                 return quantile([scale * r[key] for r in ok], 0.5)
 
-            cells = [f"{scenario[5:]} {placement}", "RRTConnect" if method == "baseline" else "ours",
+            cells = [f"{scenario[5:]} {placement}", PipelineName(method, group),
                      f"{len(ok)}/{len(runs)}", f"{quantile(times, 0.5):.0f}", f"{quantile(times, 0.95):.0f}"]
             if ok:
                 fc = sum(1 for r in ok if r["force_closure"])
@@ -301,8 +314,8 @@ def arm7_table(results):
             else:
                 cells += ["–"] * 6
             rows.append("| " + " | ".join(cells) + " |")
-    for method, t in totals.items():
-        rows.append(f"| all {len(scenes)} scenes | {'RRTConnect' if method == 'baseline' else 'ours'} | "
+    for (method, group), t in totals.items():
+        rows.append(f"| all {len(scenes)} scenes | {PipelineName(method, group)} | "
                     f"{t['ok']}/{t['runs']} | {quantile(t['times'], 0.5):.0f} | {quantile(t['times'], 0.95):.0f} | "
                     f"| | | | {t['fc']}/{t['ok']} | {t['holds']}/{t['ok']} |")
     return "\n".join(rows) + "\n"
