@@ -2,6 +2,7 @@
 // force closure, clustered) into the store, lists the store, shows one map.
 
 #include <chrono>
+#include <filesystem>
 #include <iostream>
 #include <nlohmann/json.hpp>
 
@@ -152,6 +153,16 @@ int Build(const TaskMapCommand& o) {
 
 int List(const TaskMapCommand& o) {
   const planning::TaskMapStore store(StoreDirectory(o));
+  std::error_code error;
+  if (std::filesystem::exists(store.directory(), error) && !std::filesystem::is_directory(store.directory(), error)) {
+    const std::string message = "the task-map store '" + store.directory().string() + "' is not a directory";
+    if (o.json) {
+      std::cout << nlohmann::json{{"status", "invalid_options"}, {"message", message}}.dump() << "\n";
+    } else {
+      std::cerr << "fluentgrasp taskmap list: " << message << "\n";
+    }
+    return 1;
+  }
   const auto entries = store.List();
   nlohmann::json list = nlohmann::json::array();
   for (const auto& e : entries) {

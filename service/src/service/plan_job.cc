@@ -530,10 +530,12 @@ JobOutcome JobRunner::Run(const PlanJob& job, const planning::CancelCallback& ca
     const planning::PlanningProblem problem =
         MakeProblem(job, planned_scene, map_goal, &out.target_components);
     std::shared_ptr<const planning::TaskMap> map;
+    std::string store_note;  // a stored map not used, or one that could not be stored
     if (map_goal) {
       const Clock::time_point map_start = Clock::now();
       const TaskMapCache::Entry entry = find_map();
       map = entry.map;
+      store_note = entry.store_note;
       out.taskmap_hit = entry.hit;
       out.taskmap_build_ms = entry.build_ms;
       out.timings_ms.push_back({"taskmap", Ms(Clock::now() - map_start)});
@@ -589,6 +591,7 @@ JobOutcome JobRunner::Run(const PlanJob& job, const planning::CancelCallback& ca
     out.status = FromPlanStatus(out.result.status);
     out.message = out.result.message;
     if (out.status == JobStatus::kTimeout) out.message += map_note();
+    if (!store_note.empty()) out.message += "; task-map store: " + store_note;
   } catch (const InputError& e) {
     out.status = JobStatus::kInvalidRequest;
     out.message = e.what();
