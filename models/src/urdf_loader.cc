@@ -38,16 +38,21 @@ class CapturingHandler : public console_bridge::OutputHandler {
       messages_ += text;
     }
     if (level >= console_bridge::CONSOLE_BRIDGE_LOG_ERROR) {
-      if (!errors_.empty()) errors_ += "; ";
-      errors_ += text;
+      if (++num_errors_ <= kShownErrors) errors_ += (errors_.empty() ? "" : "; ") + text;
     }
   }
   const std::string& messages() const { return messages_; }
-  const std::string& errors() const { return errors_; }
+  /// The first errors, and how many more there were.
+  std::string errors() const {
+    return num_errors_ <= kShownErrors ? errors_
+                                       : errors_ + "; … (" + std::to_string(num_errors_ - kShownErrors) + " more)";
+  }
 
  private:
+  static constexpr int kShownErrors = 4;
   std::string messages_;
   std::string errors_;
+  int num_errors_ = 0;
 };
 
 std::mutex& ConsoleMutex() {
