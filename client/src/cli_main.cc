@@ -20,7 +20,7 @@ namespace {
 // returns. What normal exit would add is Fast DDS's static teardown, which sleeps 100 ms
 // unconditionally (RTPSDomain::stopAll) — a tenth of a CLI round trip. Its log and our streams
 // flushed, the process ends without it.
-int Finish(int code) {
+[[noreturn]] void Finish(int code) {
   eprosima::fastdds::dds::Log::Flush();
   std::cout.flush();
   std::cerr.flush();
@@ -32,7 +32,7 @@ int Run(int argc, char** argv);
 
 }  // namespace
 
-int main(int argc, char** argv) { return Finish(Run(argc, argv)); }
+int main(int argc, char** argv) { Finish(Run(argc, argv)); }
 
 namespace {
 
