@@ -444,15 +444,20 @@ perception::PointCloud HeadCameraView(const models::Scenario& scene, double* til
   return perception::DepthCamera(scene.model).Render(state, *X_WC);
 }
 
+// The finite points of a cloud (a camera's misses are NaN).
+std::vector<Eigen::Vector3f> FinitePoints(const perception::PointCloud& cloud) {
+  std::vector<Eigen::Vector3f> points;
+  for (const Eigen::Vector3f& p : cloud.points) {
+    if (p.allFinite()) points.push_back(p);
+  }
+  return points;
+}
+
 TEST_F(ServiceTest, UnmodelledObstacleInTheCloudIsPlannedAround) {
   const models::Scenario scene = models::MakePaperBasketScenario("near");
   double tilt = 0.0;
   Eigen::Isometry3d X_WC;
-  const perception::PointCloud seen = HeadCameraView(scene, &tilt, &X_WC);
-  std::vector<Eigen::Vector3f> points;
-  for (const Eigen::Vector3f& p : seen.points) {
-    if (p.allFinite()) points.push_back(p);
-  }
+  std::vector<Eigen::Vector3f> points = FinitePoints(HeadCameraView(scene, &tilt, &X_WC));
   // The box's top and its faces toward the robot, 5 mm apart, in the camera frame.
   const Eigen::Vector3d centre(0.40, 0.16, 0.65);
   int box_points = 0;
@@ -507,11 +512,7 @@ TEST_F(ServiceTest, ClientSegmentSizedToItsRequests) {
   const models::Scenario scene = models::MakePaperBasketScenario("near");
   double tilt = 0.0;
   Eigen::Isometry3d X_WC;
-  const perception::PointCloud seen = HeadCameraView(scene, &tilt, &X_WC);
-  std::vector<Eigen::Vector3f> finite;
-  for (const Eigen::Vector3f& p : seen.points) {
-    if (p.allFinite()) finite.push_back(p);
-  }
+  const std::vector<Eigen::Vector3f> finite = FinitePoints(HeadCameraView(scene, &tilt, &X_WC));
   ASSERT_GT(finite.size(), 10000u) << "the camera does not see the table";
   // A full camera frame's worth: the view's points repeated (the service's voxel grid merges them).
   Eigen::Matrix3Xf p_C(3, 640 * 480);
