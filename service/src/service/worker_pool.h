@@ -43,9 +43,11 @@ class WorkerPool {
   void Work();
 
   const int capacity_;
+  const int watch_us_;  // how long a worker watches for the next task before sleeping
   mutable std::mutex mutex_;
   std::condition_variable wake_;
   std::deque<Task> queue_;
+  std::atomic<int> queued_{0};  // queue_.size(), readable without the mutex
   std::atomic<bool> stopping_{false};
   std::atomic<int> busy_{0};
   std::vector<std::thread> threads_;
