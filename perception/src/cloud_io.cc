@@ -226,6 +226,9 @@ void CheckPcdHeader(const std::string& path) {
   std::ifstream in(path, std::ios::binary | std::ios::ate);
   const auto file_size = static_cast<unsigned long long>(in.tellg());
   const unsigned long long points = static_cast<unsigned long long>(header.width) * header.height;
+  FG_THROW_UNLESS(points <= std::numeric_limits<unsigned long long>::max() / header.point_step,
+                  "cannot read PCD file '", path, "': its header declares an impossible size (", header.width,
+                  " × ", header.height, " points of ", header.point_step, " bytes)");
   const unsigned long long body = points * header.point_step;
   if (data_type == 0) {
     // ASCII: a point takes at least one character per value and a separator.

@@ -197,13 +197,15 @@ TEST(PointCloudTest, HandWrittenPlyWithColours) {
   EXPECT_EQ(c.colors[2], (std::array<std::uint8_t, 3>{10, 20, 30}));
 }
 
-// Each bad file is an InputError that names the file.
-void ExpectInputErrorNaming(const std::string& path) {
+// Each bad file is an InputError that names the file (and says `what`, if given).
+void ExpectInputErrorNaming(const std::string& path, const std::string& what = "") {
   try {
     LoadPointCloud(path);
     ADD_FAILURE() << "no error for " << path;
   } catch (const InputError& e) {
-    EXPECT_NE(std::string(e.what()).find(path), std::string::npos) << e.what();
+    const std::string m = e.what();
+    EXPECT_NE(m.find(path), std::string::npos) << m;
+    EXPECT_NE(m.find(what), std::string::npos) << m;
   }
 }
 
@@ -278,21 +280,11 @@ TEST(PointCloudTest, CorruptFilesAreInputErrorsNamingThem) {
 // beyond the file (a PLY of 10¹¹ vertices: 14 GB and a minute), or report garbage counts are
 // refused from the header, naming what is wrong.
 TEST(PointCloudTest, LyingHeadersAreRefusedBeforeTheBodyIsRead) {
-  auto expect_message = [](const std::string& path, const std::string& what) {
-    try {
-      LoadPointCloud(path);
-      ADD_FAILURE() << path << " loaded";
-    } catch (const InputError& e) {
-      const std::string m = e.what();
-      EXPECT_NE(m.find(path), std::string::npos) << m;
-      EXPECT_NE(m.find(what), std::string::npos) << m;
-    }
-  };
   const std::string header = "VERSION 0.7\nFIELDS x y z\nTYPE F F F\nCOUNT 1 1 1\nWIDTH 4\nHEIGHT 1\nPOINTS 4\n";
   const std::string negative_size = TempPath("negative_size.pcd");
   WriteFile(negative_size, "VERSION 0.7\nFIELDS x y z\nSIZE -4 4 4\n" + header.substr(header.find("TYPE")) +
                                "DATA ascii\n0 0 0\n1 0 0\n0 1 0\n0 0 1\n");
-  expect_message(negative_size, "SIZE");
+  ExpectInputErrorNaming(negative_size, "SIZE");
   const std::string negative_points = TempPath("negative_points.pcd");
   WriteFile(negative_points, "VERSION 0.7\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nCOUNT 1 1 1\nWIDTH -1\nHEIGHT 1\n"
                                  "POINTS -1\nDATA ascii\n0 0 0\n");
@@ -300,28 +292,28 @@ TEST(PointCloudTest, LyingHeadersAreRefusedBeforeTheBodyIsRead) {
   const std::string many_ascii = TempPath("many_ascii.pcd");
   WriteFile(many_ascii, "VERSION 0.7\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nCOUNT 1 1 1\nWIDTH 500\nHEIGHT 1\n"
                             "POINTS 500\nDATA ascii\n0 0 0\n1 1 1\n");
-  expect_message(many_ascii, "declares 500 points");
+  ExpectInputErrorNaming(many_ascii, "declares 500 points");
   const std::string no_data = TempPath("no_data.pcd");
   WriteFile(no_data, "VERSION 0.7\nFIELDS x y z\nSIZE 4 4 4\n");
-  expect_message(no_data, "no DATA line");
+  ExpectInputErrorNaming(no_data, "no DATA line");
 
   const std::string huge_ply = TempPath("huge_count.ply");
   WriteFile(huge_ply, "ply\nformat binary_little_endian 1.0\nelement vertex 99999999999\n"
                       "property float x\nproperty float y\nproperty float z\nend_header\n" + std::string(120, '\0'));
-  expect_message(huge_ply, "declares 99999999999 vertices");
+  ExpectInputErrorNaming(huge_ply, "declares 99999999999 vertices");
   const std::string negative_ply = TempPath("negative_count.ply");
   WriteFile(negative_ply, "ply\nformat ascii 1.0\nelement vertex -1\nproperty float x\nproperty float y\n"
                           "property float z\nend_header\n");
-  expect_message(negative_ply, "count '-1'");
+  ExpectInputErrorNaming(negative_ply, "count '-1'");
   const std::string faces_ply = TempPath("missing_faces.ply");
   WriteFile(faces_ply, "ply\nformat binary_little_endian 1.0\nelement vertex 1\nproperty float x\nproperty float y\n"
                        "property float z\nelement face 1000000\nproperty list uchar int vertex_indices\nend_header\n" +
                            std::string(12, '\0'));
-  expect_message(faces_ply, "truncated or corrupt");
+  ExpectInputErrorNaming(faces_ply, "truncated or corrupt");
   const std::string bad_type = TempPath("bad_type.ply");
   WriteFile(bad_type, "ply\nformat ascii 1.0\nelement vertex 1\nproperty quux x\nproperty float y\n"
                       "property float z\nend_header\n0 0 0\n");
-  expect_message(bad_type, "unknown type 'quux'");
+  ExpectInputErrorNaming(bad_type, "unknown type 'quux'");
   // No vertices at all is a valid, empty cloud.
   const std::string empty_ply = TempPath("no_vertices.ply");
   WriteFile(empty_ply, "ply\nformat ascii 1.0\nelement vertex 0\nproperty float x\nproperty float y\n"
