@@ -241,6 +241,19 @@ void BM_GraspCheck(benchmark::State& bench) {
 }
 BENCHMARK(BM_GraspCheck)->Unit(benchmark::kMillisecond);
 
+// The same poses closed without scoring (GraspEvaluator::Contacts: the planner's goal check).
+void BM_GraspContactsOfCheck(benchmark::State& bench) {
+  const CheckPoses& p = GraspCheckPoses();
+  size_t i = 0;
+  double contacts = 0;
+  for (auto _ : bench) {
+    planning::GraspSample grasp;
+    if (p.evaluator->Contacts(p.X_OP[i++ % p.X_OP.size()], &grasp).empty()) contacts += grasp.contacts.size();
+  }
+  bench.counters["contacts"] = benchmark::Counter(contacts, benchmark::Counter::kAvgIterations);
+}
+BENCHMARK(BM_GraspContactsOfCheck)->Unit(benchmark::kMillisecond);
+
 void BM_GraspQualityOfCheck(benchmark::State& bench) {
   const CheckPoses& p = GraspCheckPoses();
   const planning::GraspQualityOptions options = planning::TaskMapPlanOptions::SoftPadCheck().quality;

@@ -111,6 +111,8 @@ nlohmann::json ToJson(const client::ClientPlanReply& r, const PlanCommand& o) {
                     {"beat_comfort_choice", g.beat_comfort_choice},
                     {"comfort_ms", g.comfort_ms},
                     {"roll_check_ms", g.roll_check_ms},
+                    {"optimize_ms", g.optimize_ms},
+                    {"grasp_check_ms", g.grasp_check_ms},
                     {"goal_checks", g.goal_checks},
                     {"motions_planned", g.motions_planned},
                     {"roll_repairs", g.roll_repairs},

@@ -141,6 +141,43 @@ TEST(GraspSamplerTest, EvaluatorReproducesSampledGrasps) {
   EXPECT_THROW(evaluator.Evaluate(broken, &none), InputError);
 }
 
+// Contacts closes the hand as Evaluate does, without scoring: the same answer, contacts, palm
+// pose and finger angle for every pose, the quality left unset.
+TEST(GraspSamplerTest, ContactsAreTheEvaluationsWithoutItsScore) {
+  const GraspSamplingResult r =
+      SampleGrasps(HumanoidRightHand(), models::ModelPath("basket"), HandleOptions(40));
+  const GraspEvaluator evaluator(HumanoidRightHand(), BasketParts());
+  std::vector<Eigen::Isometry3d> poses;
+  for (const GraspSample& s : r.samples) {
+    poses.push_back(s.X_OP);
+    Eigen::Isometry3d back = s.X_OP;  // 3 cm back along the approach: moved forward to touch
+    back.translation() -= 0.03 * s.X_OP.linear().col(2);
+    poses.push_back(back);
+  }
+  Eigen::Isometry3d away = Eigen::Isometry3d::Identity();
+  away.translation() = Eigen::Vector3d(0.0, 0.0, 2.0);
+  poses.push_back(away);
+  int grasps = 0;
+  for (const Eigen::Isometry3d& X_OP : poses) {
+    GraspSample scored, unscored;
+    const std::string why = evaluator.Evaluate(X_OP, &scored);
+    EXPECT_EQ(evaluator.Contacts(X_OP, &unscored), why);
+    if (!why.empty()) continue;
+    ++grasps;
+    ASSERT_EQ(unscored.contacts.size(), scored.contacts.size());
+    for (size_t i = 0; i < scored.contacts.size(); ++i) {
+      EXPECT_EQ(unscored.contacts[i].p_OC, scored.contacts[i].p_OC);
+      EXPECT_EQ(unscored.contacts[i].n_O, scored.contacts[i].n_O);
+    }
+    EXPECT_EQ(unscored.contact_bodies, scored.contact_bodies);
+    EXPECT_TRUE(unscored.X_OP.isApprox(scored.X_OP, 0.0));
+    EXPECT_EQ(unscored.finger, scored.finger);
+    EXPECT_EQ(unscored.quality.num_wrenches, 0);
+    EXPECT_FALSE(unscored.quality.force_closure());
+  }
+  EXPECT_GE(grasps, 40);
+}
+
 TEST(GraspSamplerTest, BadInputIsNamed) {
   GraspSamplerOptions o = HandleOptions(10);
   o.sample_bodies = {"no_such_bar"};

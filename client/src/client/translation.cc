@@ -218,6 +218,8 @@ ClientPlanReply TranslateReply(const idl::PlanReply& w) {
   r.grasp.beat_comfort_choice = g.beat_comfort_choice();
   r.grasp.comfort_ms = g.comfort_ms();
   r.grasp.roll_check_ms = g.roll_check_ms();
+  r.grasp.optimize_ms = g.optimize_ms();
+  r.grasp.grasp_check_ms = g.grasp_check_ms();
   r.grasp.goal_checks = g.goal_checks();
   r.grasp.motions_planned = g.motions_planned();
   r.grasp.roll_repairs = g.roll_repairs();

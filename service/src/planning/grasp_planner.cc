@@ -5,6 +5,7 @@
 #include <cstdio>
 #include <atomic>
 #include <chrono>
+#include <cstdint>
 #include <functional>
 #include <limits>
 #include <map>
@@ -16,6 +17,24 @@
 
 namespace fg::planning {
 namespace {
+
+// Adds the time from its construction to its destruction to a total (atomically: the motions
+// of plan_all_clusters are optimized on several threads).
+class StageTimer {
+ public:
+  explicit StageTimer(std::atomic<int64_t>* total_ns) : total_ns_(total_ns), start_(std::chrono::steady_clock::now()) {}
+  ~StageTimer() {
+    *total_ns_ += std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::steady_clock::now() - start_).count();
+  }
+  StageTimer(const StageTimer&) = delete;
+  StageTimer& operator=(const StageTimer&) = delete;
+
+ private:
+  std::atomic<int64_t>* total_ns_;
+  std::chrono::steady_clock::time_point start_;
+};
+
+double Milliseconds(const std::atomic<int64_t>& ns) { return static_cast<double>(ns.load()) * 1e-6; }
 
 std::string Fmt(double v, int digits = 3) {
   char buffer[32];
@@ -244,9 +263,11 @@ GraspPlanResult PlanGrasp(const PlanningProblem& problem, std::shared_ptr<const 
         }
       }
     }
+    std::atomic<int64_t> optimize_ns{0}, check_ns{0};
     auto check_grasp = [&](const Eigen::VectorXd& q_final) {
       FinalGrasp g;
       if (!evaluator) return g;
+      const StageTimer timer(&check_ns);
       models::KinematicState at(scenario.model);
       at.Update(q_final);
       const Eigen::Isometry3d X_OP = at.X_WB(scenario.object).inverse() * at.X_WB(scenario.hand);
@@ -266,6 +287,16 @@ GraspPlanResult PlanGrasp(const PlanningProblem& problem, std::shared_ptr<const 
                                    : std::string("no force closure (") + ToString(grasp.quality.status) + ")");
       if (g.force_closure && !g.holds) g.message += " (below the ε " + Fmt(map_options.min_grasp_epsilon) + " a grasp must hold by)";
       return g;
+    };
+    // Whether the hand at posture q touches the object with palm and fingers when it closes
+    // (any grasp, force closure or not): the check without its scoring.
+    auto touches = [&](const Eigen::VectorXd& q) {
+      const StageTimer timer(&check_ns);
+      models::KinematicState at(scenario.model);
+      at.Update(q);
+      const Eigen::Isometry3d X_OP = at.X_WB(scenario.object).inverse() * at.X_WB(scenario.hand);
+      GraspSample grasp;
+      return evaluator->Contacts(X_OP, &grasp).empty() && !grasp.contacts.empty();
     };
     // Whether a map grasp holds however the free roll of the 5-D hand task turns it: force
     // closure (by the evaluator) at the sampled roll and turned by ± roll_robustness_rad about
@@ -445,6 +476,7 @@ GraspPlanResult PlanGrasp(const PlanningProblem& problem, std::shared_ptr<const 
     };
     auto plan_from = [&](int sample, const ProgressCallback& cb) {
       ++motions_planned;  // plan_all_clusters plans on several threads
+      const StageTimer timer(&optimize_ns);
       return Plan(problem_from(sample), options, cancel, cb);
     };
     // The roll repair (TaskMapPlanOptions::roll_repair_weight): the turn about the grasp axis
@@ -469,14 +501,16 @@ GraspPlanResult PlanGrasp(const PlanningProblem& problem, std::shared_ptr<const 
       const int steps = std::max(1, static_cast<int>(std::floor(map_options.roll_robustness_rad / step + 1e-9)));
       std::map<int, bool> holds;  // by multiple of the step; 0, the failed pose, does not
       holds[0] = false;
+      auto check_turn = [&](int i) {
+        GraspSample grasp;
+        return evaluator->Evaluate(turn(i * step), &grasp).empty() && grasp.quality.force_closure() &&
+               grasp.quality.epsilon >= std::max(map_options.min_grasp_epsilon, map_options.repair_below_epsilon);
+      };
       auto holds_at = [&](int i) {
         auto it = holds.find(i);
         if (it != holds.end()) return it->second;
-        GraspSample grasp;
-        const bool ok = evaluator->Evaluate(turn(i * step), &grasp).empty() && grasp.quality.force_closure() &&
-                        grasp.quality.epsilon >= std::max(map_options.min_grasp_epsilon, map_options.repair_below_epsilon);
-        holds[i] = ok;
-        return ok;
+        const StageTimer timer(&check_ns);
+        return holds[i] = check_turn(i);
       };
       // A turn where the check holds with a step to either side; else the middle of two
       // adjacent steps where it holds (half a step's margin). The smallest turn first.
@@ -525,7 +559,10 @@ GraspPlanResult PlanGrasp(const PlanningProblem& problem, std::shared_ptr<const 
       p.extra_terms.push_back(std::make_shared<const TaskMapOrientationCost>(where, R_W, scenario.hand,
                                                                              map_options.roll_repair_weight));
       ++out.roll_repairs;
-      PlanResult again = Plan(p, options, cancel, cb);
+      PlanResult again = [&] {
+        const StageTimer timer(&optimize_ns);
+        return Plan(p, options, cancel, cb);
+      }();
       if (again.q_trajectory.cols() > 0) {  // how far from the checked pose it ended
         models::KinematicState end(scenario.model);
         end.Update(again.q_trajectory.col(again.q_trajectory.cols() - 1));
@@ -616,8 +653,8 @@ GraspPlanResult PlanGrasp(const PlanningProblem& problem, std::shared_ptr<const 
       // closure or not. The goal posture (the comfort IK's) reaches the grasp's 5-D feature at a
       // roll of its own; where it made no grasp, the motion's final posture was measured to make
       // none either (left placement: 2 of 2), while the motions from the grasping ones ended in
-      // force closure (near, far, left: 3 of 3). Checked as the candidates come up (a check
-      // costs about a tenth of a plan), the first kMaxGoalChecks of them.
+      // force closure (near, far, left: 3 of 3). Checked as the candidates come up (the contacts
+      // only, unscored: ~1 ms, a hundredth of a plan), the first kMaxGoalChecks of them.
       constexpr int kMaxGoalChecks = 12;
       int goal_checks = 0;
       std::vector<size_t> deferred;
@@ -627,7 +664,7 @@ GraspPlanResult PlanGrasp(const PlanningProblem& problem, std::shared_ptr<const 
           if (evaluator && goal_checks < kMaxGoalChecks) {
             ++goal_checks;
             ++out.goal_checks;
-            if (check_grasp(comfort[i].q_goal).contacts == 0) {
+            if (!touches(comfort[i].q_goal)) {
               deferred.push_back(i);
               continue;
             }
@@ -756,6 +793,8 @@ GraspPlanResult PlanGrasp(const PlanningProblem& problem, std::shared_ptr<const 
       out.plan.message += "; " + where;
     }
     out.motions_planned = motions_planned;
+    out.optimize_ms = Milliseconds(optimize_ns);
+    out.grasp_check_ms = Milliseconds(check_ns);
     out.total_ms = ms_since(start);
     return out;
   } catch (const InputError& e) {

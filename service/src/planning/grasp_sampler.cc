@@ -199,7 +199,7 @@ Scene MakeScene(const HandSpec& hand, const std::string& object_urdf, const Gras
 
 std::string CloseAt(const Scene& scene, const GraspSamplerOptions& o, const Eigen::Isometry3d& X_WP,
                     models::KinematicState* state, std::vector<models::PairDistance>* distances,
-                    GraspSample* out, bool bisect_stops = false);
+                    GraspSample* out, bool bisect_stops = false, bool score = true);
 
 // [m] A signed distance this far below zero still counts as touching, not penetrating. A palm
 // pose the sampler returns can touch the object exactly (distance 0 to rounding); checked again
@@ -242,7 +242,7 @@ std::string Attempt(const Scene& scene, const GraspSamplerOptions& o, int attemp
 // closed. Returns an empty reason and fills *out for a grasp.
 std::string CloseAt(const Scene& scene, const GraspSamplerOptions& o, const Eigen::Isometry3d& X_WP,
                     models::KinematicState* state, std::vector<models::PairDistance>* distances,
-                    GraspSample* out, bool bisect_stops) {
+                    GraspSample* out, bool bisect_stops, bool score) {
   const models::KinematicModel& m = scene.model;
   Eigen::VectorXd q = Eigen::VectorXd::Zero(m.num_dofs());
   const Eigen::Vector3d approach = X_WP.linear().col(2);
@@ -389,7 +389,7 @@ std::string CloseAt(const Scene& scene, const GraspSamplerOptions& o, const Eige
   place(retract, 0.0);
   out->X_OP = X_OW * state->X_WB(scene.palm);
   out->finger = first_stop >= 0.0 ? first_stop : finger;
-  out->quality = EvaluateGraspQuality(out->contacts, o.quality);
+  out->quality = score ? EvaluateGraspQuality(out->contacts, o.quality) : GraspQuality{};
   return "";
 }
 
@@ -506,6 +506,14 @@ std::vector<GraspEvaluator::Part> GraspEvaluator::ObjectParts(const models::Kine
 }
 
 std::string GraspEvaluator::Evaluate(const Eigen::Isometry3d& X_OP, GraspSample* out) const {
+  return Close(X_OP, out, /*score=*/true);
+}
+
+std::string GraspEvaluator::Contacts(const Eigen::Isometry3d& X_OP, GraspSample* out) const {
+  return Close(X_OP, out, /*score=*/false);
+}
+
+std::string GraspEvaluator::Close(const Eigen::Isometry3d& X_OP, GraspSample* out, bool score) const {
   FG_DEMAND(out != nullptr);
   FG_THROW_UNLESS(X_OP.matrix().allFinite(), "the palm pose to grasp from is not finite");
   const Scene& scene = impl_->scene;
@@ -542,7 +550,7 @@ std::string GraspEvaluator::Evaluate(const Eigen::Isometry3d& X_OP, GraspSample*
     X_WP.translation() += d * X_WP.linear().col(2);
   }
   out->attempt = -1;
-  return CloseAt(scene, o, X_WP, &state, &distances, out, /*bisect_stops=*/true);
+  return CloseAt(scene, o, X_WP, &state, &distances, out, /*bisect_stops=*/true, score);
 }
 
 GraspSamplingResult SampleGrasps(const HandSpec& hand, const std::string& object_urdf,

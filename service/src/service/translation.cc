@@ -405,6 +405,8 @@ void TranslateReply(const JobOutcome& o, const std::string& request_id,
     w.beat_comfort_choice(g.beat_comfort_choice);
     w.comfort_ms(g.comfort_ms);
     w.roll_check_ms(g.roll_check_ms);
+    w.optimize_ms(g.optimize_ms);
+    w.grasp_check_ms(g.grasp_check_ms);
     w.goal_checks(g.goal_checks);
     w.motions_planned(g.motions_planned);
     w.roll_repairs(g.roll_repairs);

@@ -192,6 +192,8 @@ struct GraspReport {
   bool beat_comfort_choice = false;
   double comfort_ms = 0.0;  ///< end-state comfort (the IK to every cluster's candidates)
   double roll_check_ms = 0.0;  ///< the candidates' roll checks (0: kept from earlier)
+  double optimize_ms = 0.0;    ///< every motion's optimization, repairs included (summed over threads)
+  double grasp_check_ms = 0.0; ///< grasp checks: goal and final postures, the roll repair's turns
   int goal_checks = 0;      ///< candidates' goal postures checked for a grasp before planning
   int motions_planned = 0;  ///< optimizations run (fallbacks and all-clusters included)
   /// Motions optimized again about the free roll of the hand task (not in motions_planned);

@@ -211,8 +211,12 @@ struct GraspPlanResult {
   bool all_clusters_planned = false;
   double comfort_ms = 0.0;  ///< the end-state comfort evaluation (all IK solutions)
   double roll_check_ms = 0.0;  ///< the candidates' roll checks (0: kept with the map or in check_cache)
-  bool roll_checks_from_map = false;
-  std::vector<MotionAttempt> attempts;  ///< the fallback loop's motions (not plan_all_clusters')  ///< the map's own (TaskMapParameters::roll_check) were used
+  bool roll_checks_from_map = false;  ///< the map's own (TaskMapParameters::roll_check) were used
+  /// Every motion's optimization, roll repairs included (summed over threads with
+  /// plan_all_clusters); the grasp checks of goal postures, final postures and the repair's
+  /// turns.
+  double optimize_ms = 0.0, grasp_check_ms = 0.0;
+  std::vector<MotionAttempt> attempts;  ///< the fallback loop's motions (not plan_all_clusters')
   /// Candidates whose goal posture was checked for a grasp before their motion was planned.
   int goal_checks = 0;
   int motions_planned = 0;  ///< optimizations run (fallbacks and plan_all_clusters included)

@@ -109,8 +109,13 @@ class GraspEvaluator {
   /// made (e.g. "no palm contact", "no finger contact"). out->X_OP is where the palm ended.
   /// @throws InputError for a non-finite pose.
   std::string Evaluate(const Eigen::Isometry3d& X_OP, GraspSample* out) const;
+  /// As Evaluate, without scoring: the same contacts (and palm pose, finger angle), out->quality
+  /// left default. The wrench hull is most of an evaluation's time; this is for callers that
+  /// only ask whether, and where, the hand touches.
+  std::string Contacts(const Eigen::Isometry3d& X_OP, GraspSample* out) const;
 
  private:
+  std::string Close(const Eigen::Isometry3d& X_OP, GraspSample* out, bool score) const;
   struct Impl;
   std::unique_ptr<Impl> impl_;
 };
