@@ -187,6 +187,12 @@ TEST_F(RobotSimTest, BasketGraspExecutedSuccessfully) {
   EXPECT_TRUE(e["grasped"].get<bool>()) << e["message"];
   EXPECT_EQ(e["collisions"].get<int>(), 0) << e["message"];
   EXPECT_GT(e["force_closure"].get<double>(), 0.0) << e["message"];
+  // The grasp the robot makes is the one the planner's check predicted: ε within a third
+  // (measured 1 %, 3 %, 23 % off at near, far, left; the whole-body controller's null-space
+  // motion during the final approach turns the palm by ~0.005 rad).
+  const double predicted = -j["plan"]["final_grasp"]["quality"].get<double>();
+  std::cout << "basket " << placement << ": predicted ε " << predicted << ", executed " << e["force_closure"].get<double>() << "\n";
+  EXPECT_NEAR(e["force_closure"].get<double>(), predicted, predicted / 3.0) << e["message"];
   EXPECT_GT(e["min_clearance_m"].get<double>(), 0.0) << e["message"];
   EXPECT_GT(e["execution_time_s"].get<double>(), 3.0) << "the 3 s reach, the approach, the grasp and the lift";
   EXPECT_EQ(WEXITSTATUS(status), 0) << out;
@@ -330,6 +336,9 @@ TEST_F(RobotSimTest, Arm7MugGraspExecutedSuccessfully) {
   EXPECT_TRUE(e["grasped"].get<bool>()) << e["message"];
   EXPECT_EQ(e["collisions"].get<int>(), 0) << e["message"];
   EXPECT_GT(e["force_closure"].get<double>(), 0.0) << e["message"];
+  const double predicted = -j["plan"]["final_grasp"]["quality"].get<double>();  // measured 0.2243 → 0.2233
+  std::cout << "arm7 mug: predicted ε " << predicted << ", executed " << e["force_closure"].get<double>() << "\n";
+  EXPECT_NEAR(e["force_closure"].get<double>(), predicted, predicted / 3.0) << e["message"];
   EXPECT_GT(e["min_clearance_m"].get<double>(), 0.0) << e["message"];
   EXPECT_EQ(WEXITSTATUS(status), 0) << out;
   EXPECT_TRUE(robot.running()) << "the robot-sim died";

@@ -335,6 +335,20 @@ bool Executor::Advance(Run* run, const Eigen::VectorXd& r, double finger) {
   return !run->aborted;
 }
 
+bool Executor::CloseFingers(Run* run, double finger) {
+  run->q_next = run->q;
+  run->q_next[finger_dof_] = finger;
+  run->qd = (run->q_next - run->q) / run->dt;
+  run->q = run->q_next;
+  run->state.Update(run->q);
+  controller_.Linearize(run->state, &run->ws);
+  run->x = run->x_prev = run->ws.x;  // at rest in the task where the arm holds
+  ++run->out.steps;
+  Track(run);
+  if (*run->on_step && !(*run->on_step)(run->q, run->qd)) run->aborted = true;
+  return !run->aborted;
+}
+
 void Executor::Rest(Run* run) const { run->x = run->x_prev = run->ws.x; }
 
 ExecutionOutcome Executor::Execute(const ExecuteOrder& order, const Eigen::VectorXd& q_now,
@@ -395,6 +409,10 @@ ExecutionOutcome Executor::Execute(const ExecuteOrder& order, const Eigen::Vecto
   const Eigen::Vector3d p_palm_before = run.state.X_WB(s.hand).translation();
   const double step_m = options_.approach_speed_m_s * run.dt;
   if (position_row_ >= 0 && options_.max_approach_m > 0.0) {
+    // From rest where the reach ended (its residual velocity would carry the palm sideways on
+    // the way: 0.9 mm at the basket's left placement, enough to lose the force closure), in a
+    // line along the axis, as the planner's grasp check closes the hand from the final posture.
+    Rest(&run);
     const Eigen::Vector3d axis_W = run.state.X_WB(s.hand).linear().col(2);
     const auto palm_contact = [&] {
       const double palm = PalmDistance(run, run.state);
@@ -445,10 +463,12 @@ ExecutionOutcome Executor::Execute(const ExecuteOrder& order, const Eigen::Vecto
   }
 
   // 3. Close the coupled fingers until a segment touches: the next angle would make one
-  // penetrate beyond the tolerance, or the limit (as the grasp sampler does). The arm holds.
+  // penetrate beyond the tolerance, or the limit (as the grasp sampler does). The arm holds its
+  // joints: the controller's null-space motion would otherwise go on turning the hand about its
+  // grasp axis, which the 5-D hand task leaves free (measured at the basket's left placement:
+  // 0.08 rad while the fingers closed), away from the palm pose the planner's check closed at.
   run.grasping = true;
   Rest(&run);
-  r = run.x;
   double finger = run.q[finger_dof_];
   const double upper = m.dof(finger_dof_).upper;
   const double finger_step = options_.finger_speed_rad_s * run.dt;
@@ -468,7 +488,7 @@ ExecutionOutcome Executor::Execute(const ExecuteOrder& order, const Eigen::Vecto
       next = lo;
     }
     finger = next;
-    if (!Advance(&run, r, finger)) return finish("stopped while closing the hand");
+    if (!CloseFingers(&run, finger)) return finish("stopped while closing the hand");
   }
   run.out.finger_rad = finger;
 

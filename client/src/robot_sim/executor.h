@@ -127,6 +127,9 @@ class Executor {
   // One control step toward the reference r (A.4, A.2); `finger` if finite sets the coupled
   // finger DoF. Returns false if the callback aborted.
   bool Advance(Run* run, const Eigen::VectorXd& r, double finger = kNoFinger);
+  // One control step that moves the coupled finger DoF to `finger` and holds every other joint
+  // where it is (the arm holds while the hand closes). Returns false if the callback aborted.
+  bool CloseFingers(Run* run, double finger);
   // The watched pairs at the run's state: clearance and contact events.
   void Track(Run* run) const;
   // Moves the hand's position attractor by offset_W (world frame) in a straight line over `ramp`

@@ -432,6 +432,12 @@ int RobotSim::Impl::Run(const std::atomic<bool>& stop) {
     PublishState(q, zero, "");
     next = Clock::now();
   }
+  // Leaving after the last report (exit_after): its reader acknowledges it first (up to 2 s),
+  // else the process may be gone — its liveliness lost — before the report is delivered, and
+  // the client reports a lost robot for an execution that finished.
+  if (options_.exit_after > 0 && reports_ >= options_.exit_after) {
+    report_writer_->wait_for_acknowledgments(eprosima::fastrtps::Duration_t(2, 0));
+  }
   return code;
 }
 
