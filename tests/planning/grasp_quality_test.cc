@@ -280,8 +280,12 @@ TEST(GraspQualityTest, ThreeContactsOnTheSphere) {
   ASSERT_EQ(r.status, GraspQualityStatus::kForceClosure) << r.message;
   EXPECT_NEAR(r.epsilon, 1.0 / 9.0, 1e-9);
   EXPECT_NEAR(BruteForceInradius(W), 1.0 / 9.0, 1e-9);
-  // qhull's nearest facet is the hand-derived one.
-  EXPECT_NEAR((r.weakest_direction - v / 9.0).norm(), 0.0, 1e-9) << r.weakest_direction;
+  // qhull's nearest facet is a supporting hyperplane at 1/9 through six or more wrenches (the
+  // hand-derived one, or one of its mirror images: the contacts are symmetric).
+  EXPECT_NEAR(r.weakest_direction.norm(), 1.0, 1e-12);
+  const Eigen::RowVectorXd on = r.weakest_direction.transpose() * W;
+  EXPECT_NEAR(on.maxCoeff(), 1.0 / 9.0, 1e-9) << on;
+  EXPECT_GE((on.array() > 1.0 / 9.0 - 1e-9).count(), 6) << on;
 }
 
 // Four contacts toward a regular tetrahedron's vertices: frictionless, they cannot produce any
@@ -362,12 +366,11 @@ TEST(GraspQualityTest, FlatWrenchSetIsReportedNotThrown) {
   EXPECT_NEAR(c.epsilon, 1.0 / std::sqrt(6.0), 1e-12);  // cross-polytope inradius 1/√6
 }
 
-// Two contacts 1e-10 m apart (a finger's two segments touching at one point): qhull stops with
-// a precision error (QH6271) on the wrenches as given. The hull is then taken of the joggled
-// wrenches, and the origin's distance to it is that of the same hull without the duplicate
-// contact's wrenches (which qhull takes as given). The contacts are a grasp of the basket's
-// handle from the sampler.
-TEST(GraspQualityTest, NearDuplicateContactsAreJoggledNotFailed) {
+// Two contacts 1e-10 m apart (a finger's two segments touching at one point; qhull's merged
+// hull stopped with a precision error, QH6271, on them): the origin's distance to the hull is
+// that of the same hull without the duplicate contact's wrenches. The contacts are a grasp of
+// the basket's handle from the sampler.
+TEST(GraspQualityTest, NearDuplicateContactsDoNotFailTheHull) {
   const double c[5][6] = {
       {-0.011379105324292735, 0.057706692153284438, 0.29619001829278729, 0.94825877702439454,
        -1.0176157694274934e-09, 0.31749849101405136},
@@ -387,8 +390,6 @@ TEST(GraspQualityTest, NearDuplicateContactsAreJoggledNotFailed) {
   const GraspQualityOptions options;
   const GraspQuality r = EvaluateGraspQuality(contacts, options);
   ASSERT_NE(r.status, GraspQualityStatus::kHullFailed) << r.message;
-  EXPECT_TRUE(r.joggled) << r.message;
-  EXPECT_NE(r.message.find("joggled"), std::string::npos) << r.message;
   // The same wrenches less the fourth contact's (its cone's edges are the first eight columns
   // after the third contact's).
   double lambda = 0.0;
@@ -398,10 +399,37 @@ TEST(GraspQualityTest, NearDuplicateContactsAreJoggledNotFailed) {
   without << W.leftCols(3 * per_contact), W.rightCols(per_contact);
   const GraspQuality exact = EvaluateWrenchHull(without, options);
   ASSERT_NE(exact.status, GraspQualityStatus::kHullFailed) << exact.message;
-  EXPECT_FALSE(exact.joggled);
   EXPECT_EQ(r.status, exact.status) << r.message << " vs " << exact.message;
   EXPECT_NEAR(r.quality, exact.quality, 1e-9);
   EXPECT_GT(std::abs(r.quality), 1e-3);  // a verdict well clear of the joggle
+}
+
+// A soft-pad grasp of the basket's handle (four contacts, torsional friction 5 mm) on which the
+// unmerged hull stops with a precision error (QH6115): the hull of the joggled wrenches is
+// taken, and its ε is that of qhull's merged hull of the wrenches as given (0.025276413469651884,
+// measured with qhull "Qs" before the hull went unmerged) to the joggle.
+TEST(GraspQualityTest, HullsTheUnmergedHullCannotBuildAreJoggled) {
+  const double c[4][6] = {
+      {-0.0094820175166685696, 0.092645318238455843, 0.23119810453610298, 0.79016812638904776,
+       0.61289014679534681, 1.6930901125533637e-15},
+      {0.011455851021271099, 0.096427399073722081, 0.21316680136230004, -0.95465425177259156,
+       0.29771674385649421, 0.0},
+      {0.00023060904653388851, 0.11199778393986393, 0.24363207261883041, -0.019217420544490712,
+       -0.99981532832199382, -1.4298725564864583e-15},
+      {0.001500710865924994, 0.088094208682456487, 0.18010825928777829, -0.12505923882708284,
+       0.99214927646195994, 0.0}};
+  std::vector<GraspContact> contacts(4);
+  for (int i = 0; i < 4; ++i) {
+    contacts[i].p_OC = Vector3d(c[i][0], c[i][1], c[i][2]);
+    contacts[i].n_O = Vector3d(c[i][3], c[i][4], c[i][5]);
+  }
+  GraspQualityOptions options;
+  options.torsional_friction_m = 0.005;
+  const GraspQuality r = EvaluateGraspQuality(contacts, options);
+  ASSERT_EQ(r.status, GraspQualityStatus::kForceClosure) << r.message;
+  EXPECT_TRUE(r.joggled) << r.message;
+  EXPECT_NE(r.message.find("joggled"), std::string::npos) << r.message;
+  EXPECT_NEAR(r.epsilon, 0.025276413469651884, 1e-9);
 }
 
 }  // namespace

@@ -235,13 +235,19 @@ GraspQuality EvaluateWrenchHull(const Eigen::Ref<const Matrix6X>& W,
     }
     return "";
   };
-  // Qs: search all points for the initial simplex (robust for near-degenerate sets). Wrenches
-  // that are nearly degenerate (contacts almost coplanar, a wide merge) can still make qhull
-  // stop with a precision error (QH6271 and QH6347 were seen on grasps of the basket's handle); then the
-  // input is joggled (QJ: each coordinate moved by ~1e-11 of its size, qhull's fixed default
-  // seed, so the result is reproducible), which qhull does not refuse, and decides the same
-  // wherever the origin is not within that of the boundary.
-  std::string failed = hull("Qs");
+  // Qs: search all points for the initial simplex (robust for near-degenerate sets); Q0: no
+  // facet merging (qhull's default in 6-D merges nearly coplanar and non-convex facets as it
+  // goes: ~40 % of the hull's time). Wrenches that are nearly degenerate (contacts almost
+  // coplanar) then make qhull stop with a precision error (QH6115) rather than build a wrong
+  // hull (the merged hull stopped on some too: QH6271, QH6347 on grasps of the basket's
+  // handle); then the input
+  // is joggled (QJ: each coordinate moved by ~1e-11 of its size, qhull's fixed default seed, so
+  // the result is reproducible), which qhull does not refuse, and decides the same wherever the
+  // origin is not within that of the boundary. Measured against the merged hull ("Qs") on 2000
+  // sampled grasps of the basket: the same status for every one, ε within 6e-9, 9.0 vs 14.3 ms
+  // per hull (37 % joggled); where the origin is outside, the distance to the most separating
+  // facet differs where the merged hull had lumped many facets into few (70 against 1361).
+  std::string failed = hull("Qs Q0");
   if (!failed.empty()) {
     const std::string again = hull("Qs QJ");
     if (!again.empty()) {

@@ -16,8 +16,8 @@ namespace {
 // The grasp model's version, recorded in the map (stored maps of another are rebuilt):
 // 1 rigid fingers, 2 adaptive, 3 adaptive with the roll checks' finger stops bisected to the
 // touching angle, 4 (and 5 for rigid fingers) with the wrench hulls qhull refuses for precision
-// taken of the joggled wrenches.
-std::int64_t SamplerModel(const TaskMapBuildOptions& options) { return options.sampler.adaptive_fingers ? 4 : 5; }
+// taken of the joggled wrenches, 6 (7) with every wrench hull of the joggled wrenches.
+std::int64_t SamplerModel(const TaskMapBuildOptions& options) { return options.sampler.adaptive_fingers ? 6 : 7; }
 
 TaskMapHeader MakeHeader(const HandSpec& hand, const std::string& signature,
                          const GraspSamplingResult& sampling, const TaskMapBuildOptions& options) {
