@@ -300,9 +300,9 @@ void AddPlanCommand(CLI::App* app, PlanCommand* o) {
   cmd->add_option("--time-budget", o->time_budget_s, "Wall-clock budget [s]; best so far at the end")
       ->check(FiniteRange(0.001, 600.0));
   cmd->add_flag("--local", o->local, "Plan in this process (the service's own pipeline, no DDS) instead of asking the service");
-  const char* domain = std::getenv("FG_DOMAIN_ID");
-  if (domain != nullptr) o->domain = std::atoi(domain);
-  cmd->add_option("--domain", o->domain, "DDS domain id (default $FG_DOMAIN_ID or 0)")->check(CLI::Range(0, 232));
+  cmd->add_option("--domain", o->domain, "DDS domain id (default $FG_DOMAIN_ID or 0)")
+      ->envname("FG_DOMAIN_ID")
+      ->check(CLI::Range(0, 232));
   cmd->add_option("--profile", o->profile, "Fast DDS XML profile file (e.g. deploy/profiles/localhost.xml)");
   cmd->add_option("--wait", o->wait_s, "Seconds to wait for the service to be matched")
       ->capture_default_str()

@@ -37,9 +37,8 @@ int main(int argc, char** argv) {
   }
   app.add_option("--scenario", o.scenario, "Scenario: " + scenarios)->capture_default_str();
   app.add_option("--placement", o.placement, "Object placement:" + placements)->capture_default_str();
-  const char* domain = std::getenv("FG_DOMAIN_ID");
-  if (domain != nullptr) o.domain_id = std::atoi(domain);
   app.add_option("--domain", o.domain_id, "DDS domain id [0, 232] (default $FG_DOMAIN_ID or 0)")
+      ->envname("FG_DOMAIN_ID")
       ->check(CLI::Range(0, 232));
   app.add_option("--profile", o.profile_file, "Fast DDS XML profiles file (e.g. deploy/profiles/localhost.xml)")
       ->check(CLI::ExistingFile);

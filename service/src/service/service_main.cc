@@ -26,7 +26,9 @@ int main(int argc, char** argv) {
   // A key the service does not know (a typo, another program's file) is an error, not ignored.
   app.allow_config_extras(CLI::config_extras_mode::error);
   fg::service::ServiceOptions options;
-  app.add_option("--domain", options.domain_id, "DDS domain id [0, 232]")->capture_default_str();
+  app.add_option("--domain", options.domain_id, "DDS domain id [0, 232] (default $FG_DOMAIN_ID or 0)")
+      ->envname("FG_DOMAIN_ID")
+      ->check(CLI::Range(0, 232));
   app.add_option("--profile", options.profile_file,
                  "Fast DDS XML profiles file (e.g. deploy/profiles/localhost.xml)")
       ->check(CLI::ExistingFile);
