@@ -344,6 +344,14 @@ TEST(GraspPlannerTest, RollRepairTurnsAFailedFinalGraspToWhereItHolds) {
   // failed motion ended, and the repair pulls the hand there (measured 0.9 mm, 0.014 rad).
   EXPECT_LT(r.roll_repair_miss_m, 0.002);
   EXPECT_LT(r.roll_repair_miss_rad, 0.03);
+  // The repair's turns are checked ahead of its search on every core: on one thread the same
+  // turn is found and the same motion planned.
+  TaskMapPlanOptions one = o;
+  one.threads = 1;
+  const GraspPlanResult serial = PlanGrasp(MakeTaskMapProblem(Basket("near")), map, one, PlannerOptions{});
+  EXPECT_EQ(serial.roll_repair_rad, r.roll_repair_rad);
+  EXPECT_EQ(serial.plan.cost, r.plan.cost);
+  EXPECT_EQ(serial.final_grasp.quality, r.final_grasp.quality);
 
   o.roll_repair_weight = 0.0;  // off
   const GraspPlanResult plain = PlanGrasp(MakeTaskMapProblem(Basket("near")), map, o, PlannerOptions{});

@@ -1,15 +1,20 @@
 #include "fg/planning/grasp_planner.h"
 
 #include <algorithm>
-#include <cmath>
-#include <cstdio>
 #include <atomic>
 #include <chrono>
+#include <cmath>
+#include <condition_variable>
 #include <cstdint>
+#include <cstdio>
+#include <exception>
 #include <functional>
 #include <limits>
 #include <map>
+#include <mutex>
 #include <optional>
+#include <thread>
+#include <vector>
 
 #include "fg/models/error.h"
 #include "fg/models/kinematics.h"
@@ -32,6 +37,76 @@ class StageTimer {
  private:
   std::atomic<int64_t>* total_ns_;
   std::chrono::steady_clock::time_point start_;
+};
+
+// Checks f(order[0]), f(order[1]), … on up to `threads` threads (0: every core) ahead of the
+// caller, who takes the results with Get in any order: Get(i) waits for f(i) (computing it
+// itself if i is not in the order). Stop (and the destructor) starts no more checks and waits
+// for those under way.
+class AheadChecks {
+ public:
+  AheadChecks(std::vector<int> order, int threads, std::function<bool(int)> f)
+      : order_(std::move(order)), f_(std::move(f)), result_(order_.size(), -1) {
+    const int cores = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+    const int count = std::min(static_cast<int>(order_.size()), threads > 0 ? threads : cores);
+    for (int t = 0; t < count; ++t) workers_.emplace_back([this] { Work(); });
+  }
+  ~AheadChecks() { Stop(); }
+  void Stop() {
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      stop_ = true;
+    }
+    for (std::thread& t : workers_) t.join();
+    workers_.clear();
+  }
+  AheadChecks(const AheadChecks&) = delete;
+  AheadChecks& operator=(const AheadChecks&) = delete;
+
+  bool Get(int i) {
+    const auto at = std::find(order_.begin(), order_.end(), i);
+    if (at == order_.end()) return f_(i);
+    const size_t k = static_cast<size_t>(at - order_.begin());
+    std::unique_lock<std::mutex> lock(mutex_);
+    done_.wait(lock, [&] { return result_[k] >= 0 || failure_ || workers_.empty(); });
+    if (failure_) std::rethrow_exception(failure_);
+    if (result_[k] < 0) {  // stopped (or no thread) before it was checked
+      lock.unlock();
+      return f_(i);
+    }
+    return result_[k] == 1;
+  }
+
+ private:
+  void Work() {
+    for (;;) {
+      size_t k = 0;
+      {
+        std::lock_guard<std::mutex> lock(mutex_);
+        if (stop_ || failure_ || next_ >= order_.size()) return;
+        k = next_++;
+      }
+      try {
+        const bool ok = f_(order_[k]);
+        std::lock_guard<std::mutex> lock(mutex_);
+        result_[k] = ok ? 1 : 0;
+      } catch (...) {
+        std::lock_guard<std::mutex> lock(mutex_);
+        if (!failure_) failure_ = std::current_exception();
+      }
+      done_.notify_all();
+    }
+  }
+
+  const std::vector<int> order_;
+  const std::function<bool(int)> f_;
+  std::vector<int> result_;  // −1 not yet, 0 false, 1 true
+  std::mutex mutex_;
+  std::condition_variable done_;
+  size_t next_ = 0;
+  bool stop_ = false;
+  std::exception_ptr failure_;
+  std::vector<std::thread> workers_;
 };
 
 double Milliseconds(const std::atomic<int64_t>& ns) { return static_cast<double>(ns.load()) * 1e-6; }
@@ -506,11 +581,17 @@ GraspPlanResult PlanGrasp(const PlanningProblem& problem, std::shared_ptr<const 
         return evaluator->Evaluate(turn(i * step), &grasp).empty() && grasp.quality.force_closure() &&
                grasp.quality.epsilon >= std::max(map_options.min_grasp_epsilon, map_options.repair_below_epsilon);
       };
+      // The turns are checked ahead of the search on every core, in the order it asks for
+      // them (±1, ±2, … steps): the same checks, so the same turn is found; at most a check per
+      // extra core is made that the search would not have asked for.
+      std::vector<int> order;
+      for (int k = 1; k <= steps + 1; ++k) order.insert(order.end(), {k, -k});
+      AheadChecks ahead(order, map_options.threads, check_turn);
       auto holds_at = [&](int i) {
         auto it = holds.find(i);
         if (it != holds.end()) return it->second;
         const StageTimer timer(&check_ns);
-        return holds[i] = check_turn(i);
+        return holds[i] = ahead.Get(i);
       };
       // A turn where the check holds with a step to either side; else the middle of two
       // adjacent steps where it holds (half a step's margin). The smallest turn first.
@@ -531,6 +612,7 @@ GraspPlanResult PlanGrasp(const PlanningProblem& problem, std::shared_ptr<const 
           }
         }
       }
+      ahead.Stop();  // no more checks beside the optimization below
       if (!found) return std::nullopt;
       repair->turn_rad = *found;
       PlanningProblem p = problem_from(sample);
