@@ -20,7 +20,8 @@
 //    palm's orientation in the object frame, so the roll about the grasp axis is the sampled one).
 //    Run i of a baseline benchmark seeds OMPL with --seed + i.
 //    --length-weight=W sets our path-length term's weight (default: the planner's, 0.1);
-//    --threads=N our threads (TaskMapPlanOptions::threads; default 0, every core).
+//    --threads=N our threads (TaskMapPlanOptions::threads; default 0, every core);
+//    --optimizer=rprop|lbfgs our optimizer (default: the planner's, L-BFGS).
 //
 // Per run: success, planning time, joint-space path length Σ‖q_{t+1} − q_t‖ over the moved DoFs
 // (fingers excluded), peak jerk max_t ‖Δ³q_t‖ / dt³, minimum signed distance over the
@@ -38,6 +39,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cstdio>
 #include <cmath>
 #include <cstdlib>
 #include <cstring>
@@ -95,6 +97,7 @@ struct Settings {
   int short_iterations = 40;                // BM_OursShort: our planner stopped early; 0: not run
   int arm7_runs = -1;                       // runs per arm7 scene and pipeline; < 0: as runs; 0: none
   double length_weight = -1.0;              // ours: the path-length term's weight; < 0: the default
+  std::string optimizer;                    // ours: "lbfgs" or "rprop"; empty: the planner's default
   int threads = 0;                          // ours: TaskMapPlanOptions::threads (0: every core)
 };
 Settings& Config() {
@@ -304,6 +307,8 @@ RunRecord RunOurs(const Fixture& f, int run, const OursVariant& variant) {
   const auto start = std::chrono::steady_clock::now();
   planning::PlannerOptions options;
   if (Config().length_weight >= 0.0) options.weights.length = Config().length_weight;
+  if (Config().optimizer == "rprop") options.optimizer = planning::OptimizerType::kRprop;
+  if (Config().optimizer == "lbfgs") options.optimizer = planning::OptimizerType::kLbfgs;
   if (variant.max_iterations > 0) options.max_iterations = variant.max_iterations;
   planning::TaskMapPlanOptions map_options;
   map_options.plan_all_clusters = variant.all_clusters;
@@ -876,6 +881,12 @@ int main(int argc, char** argv) {
       cfg.threads = std::max(0, std::atoi(v.c_str()));
     } else if (TakeFlag(argv[i], "--length-weight", &v)) {
       cfg.length_weight = std::atof(v.c_str());
+    } else if (TakeFlag(argv[i], "--optimizer", &v)) {
+      if (v != "rprop" && v != "lbfgs") {
+        std::fprintf(stderr, "evaluation_bench: --optimizer must be rprop or lbfgs, got '%s'\n", v.c_str());
+        return 2;
+      }
+      cfg.optimizer = v;
     } else if (TakeFlag(argv[i], "--arm7-runs", &v)) {
       cfg.arm7_runs = std::atoi(v.c_str());
     } else {
