@@ -22,6 +22,7 @@
 #include "fg/client/robot_client.h"
 #include "fg/models/scenario.h"
 #include "fg/planning/planner.h"
+#include "fg/idl/wire.h"
 
 namespace fg::cli {
 namespace {
@@ -92,9 +93,8 @@ void AddExecuteCommand(CLI::App* app, ExecuteCommand* o) {
       "execute", "Plan from a running fluentgrasp-robot-sim's state and have the robot execute it");
   cmd->add_option("--scenario", o->scenario, ScenarioHelp() + " (the robot-sim's)");
   cmd->add_option("--placement", o->placement, PlacementHelp());
-  cmd->add_option("--domain", o->domain, "DDS domain id (default $FG_DOMAIN_ID or 0)")
-      ->envname("FG_DOMAIN_ID")
-      ->check(CLI::Range(0, 232));
+  o->domain = idl::DomainFromEnvironment(0, nullptr);  // a broken value is refused in main
+  cmd->add_option("--domain", o->domain, "DDS domain id (default $FG_DOMAIN_ID or 0)")->check(CLI::Range(0, 232));
   cmd->add_option("--profile", o->profile, "Fast DDS XML profile file (e.g. deploy/profiles/localhost.xml)");
   cmd->add_option("--wait", o->wait_s, "Seconds to wait for the robot, the service and a cloud")
       ->check(FiniteRange(0.0, 600.0));

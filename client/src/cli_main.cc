@@ -13,6 +13,7 @@
 #include "cli_demo.h"
 #include "cli_execute.h"
 #include "dds_log.h"
+#include "fg/idl/wire.h"
 
 namespace {
 
@@ -70,6 +71,19 @@ int Run(int argc, char** argv) {
       std::cout << nlohmann::json{{"status", "invalid_options"}, {"message", e.what()}}.dump() << "\n";
     }
     return app.exit(e);
+  }
+  // $FG_DOMAIN_ID is the --domain default of every command that has the option: a value that
+  // is not a domain id is refused, naming it, unless --domain overrides it.
+  std::string domain_error;
+  fg::idl::DomainFromEnvironment(0, &domain_error);
+  for (const CLI::App* sub : app.get_subcommands()) {
+    const CLI::Option* domain = sub->get_option_no_throw("--domain");
+    if (domain_error.empty() || domain == nullptr || domain->count() > 0) continue;
+    if (WantsJson(argc, argv)) {
+      std::cout << nlohmann::json{{"status", "invalid_options"}, {"message", domain_error}}.dump() << "\n";
+    }
+    std::cerr << "fluentgrasp: " << domain_error << "\n";
+    return 2;
   }
   try {
     if (app.got_subcommand("execute")) return fg::cli::RunExecute(execute);

@@ -20,6 +20,7 @@
 #include "fg/models/error.h"
 #include "fg/models/robot_description.h"
 #include "fg/perception/point_cloud.h"
+#include "fg/idl/wire.h"
 
 namespace fg::cli {
 namespace {
@@ -300,9 +301,8 @@ void AddPlanCommand(CLI::App* app, PlanCommand* o) {
   cmd->add_option("--time-budget", o->time_budget_s, "Wall-clock budget [s]; best so far at the end")
       ->check(FiniteRange(0.001, 600.0));
   cmd->add_flag("--local", o->local, "Plan in this process (the service's own pipeline, no DDS) instead of asking the service");
-  cmd->add_option("--domain", o->domain, "DDS domain id (default $FG_DOMAIN_ID or 0)")
-      ->envname("FG_DOMAIN_ID")
-      ->check(CLI::Range(0, 232));
+  o->domain = idl::DomainFromEnvironment(0, nullptr);  // a broken value is refused in main
+  cmd->add_option("--domain", o->domain, "DDS domain id (default $FG_DOMAIN_ID or 0)")->check(CLI::Range(0, 232));
   cmd->add_option("--profile", o->profile, "Fast DDS XML profile file (e.g. deploy/profiles/localhost.xml)");
   cmd->add_option("--wait", o->wait_s, "Seconds to wait for the service to be matched")
       ->capture_default_str()

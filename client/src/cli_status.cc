@@ -10,14 +10,14 @@
 #include "cli.h"
 #include "fg/client/planning_client.h"
 #include "fg/client/robot_client.h"
+#include "fg/idl/wire.h"
 
 namespace fg::cli {
 
 void AddStatusCommand(CLI::App* app, StatusCommand* o) {
   CLI::App* cmd = app->add_subcommand("status", "Show the live planning services and robots on a DDS domain");
-  cmd->add_option("--domain", o->domain, "DDS domain id (default $FG_DOMAIN_ID or 0)")
-      ->envname("FG_DOMAIN_ID")
-      ->check(CLI::Range(0, 232));
+  o->domain = idl::DomainFromEnvironment(0, nullptr);  // a broken value is refused in main
+  cmd->add_option("--domain", o->domain, "DDS domain id (default $FG_DOMAIN_ID or 0)")->check(CLI::Range(0, 232));
   cmd->add_option("--profile", o->profile, "Fast DDS XML profile file (e.g. deploy/profiles/localhost.xml)");
   cmd->add_option("--wait", o->wait_s, "Seconds to listen for heartbeats and robot states")
       ->capture_default_str()

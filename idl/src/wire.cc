@@ -1,6 +1,8 @@
 #include "fg/idl/wire.h"
 
 #include <algorithm>
+#include <cerrno>
+#include <cstdlib>
 #include <stdexcept>
 #include <utility>
 
@@ -104,6 +106,21 @@ DataWriterQos RobotStateWriterQos(DataWriterQos base) {
 DataReaderQos RobotStateReaderQos(DataReaderQos base) {
   Common(&base, 1, true);
   return base;
+}
+
+int DomainFromEnvironment(int fallback, std::string* error) {
+  const char* text = std::getenv("FG_DOMAIN_ID");
+  if (text == nullptr || *text == '\0') return fallback;
+  char* end = nullptr;
+  errno = 0;
+  const long value = std::strtol(text, &end, 10);
+  if (errno != 0 || end == text || *end != '\0' || value < 0 || value > 232) {
+    if (error != nullptr) {
+      *error = std::string("FG_DOMAIN_ID='") + text + "' is not a DDS domain id (an integer in [0, 232]); unset it or give --domain";
+    }
+    return fallback;
+  }
+  return static_cast<int>(value);
 }
 
 const char* StatusName(StatusCode code) {

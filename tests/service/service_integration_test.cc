@@ -652,6 +652,16 @@ TEST_F(ServiceTest, BadOptionsAreRefusedNamingThem) {
   std::filesystem::remove(config);
   EXPECT_NE(status, 0) << out;
   EXPECT_NE(out.find("frobnicate"), std::string::npos) << out;
+  // $FG_DOMAIN_ID is every executable's --domain default: a value that is not a domain id is
+  // refused naming the variable (it was read as domain 0), and --help still answers.
+  for (const std::string& command : {ServiceBinary(), cli + " status --json"}) {
+    const std::string bad = "FG_DOMAIN_ID=12x " + command;
+    const std::string refused = fg::testing::RunCommand(bad + " 2>&1", &status);
+    EXPECT_NE(status, 0) << bad << ": " << refused;
+    EXPECT_NE(refused.find("FG_DOMAIN_ID='12x'"), std::string::npos) << bad << ": " << refused;
+    fg::testing::RunCommand(bad + " --help >/dev/null 2>&1", &status);
+    EXPECT_EQ(WEXITSTATUS(status), 0) << bad << " --help";
+  }
 }
 
 TEST_F(ServiceTest, TimeBudgetHonoured) {

@@ -10,6 +10,7 @@
 
 #include "../dds_log.h"
 #include "../finite_range.h"
+#include "fg/idl/wire.h"
 #include "fg/models/scenario.h"
 #include "robot_sim.h"
 
@@ -37,9 +38,10 @@ int main(int argc, char** argv) {
   }
   app.add_option("--scenario", o.scenario, "Scenario: " + scenarios)->capture_default_str();
   app.add_option("--placement", o.placement, "Object placement:" + placements)->capture_default_str();
-  app.add_option("--domain", o.domain_id, "DDS domain id [0, 232] (default $FG_DOMAIN_ID or 0)")
-      ->envname("FG_DOMAIN_ID")
-      ->check(CLI::Range(0, 232));
+  std::string domain_error;
+  o.domain_id = fg::idl::DomainFromEnvironment(0, &domain_error);
+  CLI::Option* domain = app.add_option("--domain", o.domain_id, "DDS domain id [0, 232] (default $FG_DOMAIN_ID or 0)")
+                            ->check(CLI::Range(0, 232));
   app.add_option("--profile", o.profile_file, "Fast DDS XML profiles file (e.g. deploy/profiles/localhost.xml)")
       ->check(CLI::ExistingFile);
   app.add_option("--participant-profile", o.participant_profile,
@@ -94,6 +96,10 @@ int main(int argc, char** argv) {
     }
   }
 
+  if (!domain_error.empty() && domain->count() == 0) {  // (a saved cloud needs no domain)
+    std::fprintf(stderr, "fluentgrasp-robot-sim: %s\n", domain_error.c_str());
+    return 2;
+  }
   struct sigaction action = {};
   action.sa_handler = OnSignal;
   sigemptyset(&action.sa_mask);

@@ -7,6 +7,7 @@
 #include <cstdio>
 #include <exception>
 
+#include "fg/idl/wire.h"
 #include "fg/service/planning_service.h"
 
 namespace {
@@ -26,9 +27,10 @@ int main(int argc, char** argv) {
   // A key the service does not know (a typo, another program's file) is an error, not ignored.
   app.allow_config_extras(CLI::config_extras_mode::error);
   fg::service::ServiceOptions options;
-  app.add_option("--domain", options.domain_id, "DDS domain id [0, 232] (default $FG_DOMAIN_ID or 0)")
-      ->envname("FG_DOMAIN_ID")
-      ->check(CLI::Range(0, 232));
+  std::string domain_error;
+  options.domain_id = fg::idl::DomainFromEnvironment(0, &domain_error);
+  CLI::Option* domain = app.add_option("--domain", options.domain_id, "DDS domain id [0, 232] (default $FG_DOMAIN_ID or 0)")
+                            ->check(CLI::Range(0, 232));
   app.add_option("--profile", options.profile_file,
                  "Fast DDS XML profiles file (e.g. deploy/profiles/localhost.xml)")
       ->check(CLI::ExistingFile);
@@ -57,6 +59,10 @@ int main(int argc, char** argv) {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
     return app.exit(e);
+  }
+  if (!domain_error.empty() && domain->count() == 0) {
+    std::fprintf(stderr, "fluentgrasp-service: %s\n", domain_error.c_str());
+    return 2;
   }
 
   struct sigaction action = {};

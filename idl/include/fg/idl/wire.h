@@ -66,6 +66,11 @@ DataReaderQos RobotStateReaderQos(DataReaderQos base);
 /// "success", "timeout", ..., as listed in fluentgrasp.idl; "unknown" for a value outside.
 const char* StatusName(StatusCode code);
 
+/// The DDS domain id in $FG_DOMAIN_ID, every executable's --domain default: `fallback` if the
+/// variable is unset or empty; if it is set but not an integer in [0, 232], `fallback` and
+/// *error names the variable and its value (for the caller to refuse unless --domain is given).
+int DomainFromEnvironment(int fallback, std::string* error);
+
 /// The four request/reply topics, with their types registered on the participant.
 struct PlanTopics {
   eprosima::fastdds::dds::Topic* request = nullptr;
