@@ -218,20 +218,22 @@ Participant CreateParticipant(int domain_id, const std::string& profile_file,
 PlanTopics CreatePlanTopics(eprosima::fastdds::dds::DomainParticipant* participant) {
   namespace dds = eprosima::fastdds::dds;
   using eprosima::fastrtps::types::ReturnCode_t;
-  dds::TypeSupport types[4] = {dds::TypeSupport(new PlanRequestPubSubType()),
+  dds::TypeSupport types[5] = {dds::TypeSupport(new PlanRequestPubSubType()),
                                dds::TypeSupport(new PlanReplyPubSubType()),
                                dds::TypeSupport(new PlanProgressPubSubType()),
-                               dds::TypeSupport(new ServiceStatusPubSubType())};
-  const char* names[4] = {kPlanRequestTopic, kPlanReplyTopic, kPlanProgressTopic, kServiceStatusTopic};
-  dds::Topic* topics[4] = {};
-  for (int i = 0; i < 4; ++i) {
+                               dds::TypeSupport(new ServiceStatusPubSubType()),
+                               dds::TypeSupport(new PlanCancelPubSubType())};
+  const char* names[5] = {kPlanRequestTopic, kPlanReplyTopic, kPlanProgressTopic, kServiceStatusTopic,
+                          kPlanCancelTopic};
+  dds::Topic* topics[5] = {};
+  for (int i = 0; i < 5; ++i) {
     if (types[i].register_type(participant) != ReturnCode_t::RETCODE_OK) {
       throw std::runtime_error("could not register type " + types[i].get_type_name());
     }
     topics[i] = participant->create_topic(names[i], types[i].get_type_name(), dds::TOPIC_QOS_DEFAULT);
     if (topics[i] == nullptr) throw std::runtime_error(std::string("could not create topic ") + names[i]);
   }
-  return {topics[0], topics[1], topics[2], topics[3]};
+  return {topics[0], topics[1], topics[2], topics[3], topics[4]};
 }
 
 DataWriterQos ExecuteWriterQos(DataWriterQos base) { return RequestWriterQos(std::move(base)); }

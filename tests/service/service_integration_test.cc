@@ -664,6 +664,47 @@ TEST_F(ServiceTest, BadOptionsAreRefusedNamingThem) {
   }
 }
 
+// A client cancels its requests: the running one answers "cancelled" with the best motion so
+// far, well before its budget; the queued one is answered without planning; the service goes on
+// serving; a request that is not pending cannot be cancelled.
+TEST_F(ServiceTest, ClientCancelsItsRequests) {
+  const int domain = DomainFor(12);
+  ServiceProcess service(domain, 1, 4);  // one worker: the second request waits in the queue
+  ASSERT_TRUE(service.started());
+  PlanningClient client(OptionsFor(domain, "cancel-client"));
+  ASSERT_TRUE(client.WaitForService(seconds(30)));
+  auto long_request = [](const std::string& id) {
+    ClientPlanRequest r = QuickRequest(id);
+    r.options.max_iterations = 100000;
+    r.options.duration_s = 30.0;  // 3000 steps: many seconds of optimization
+    r.options.time_budget_s = 60.0;
+    return r;
+  };
+  const auto sent = std::chrono::steady_clock::now();
+  auto running = client.Plan(long_request("running"), seconds(90));
+  auto queued = client.Plan(long_request("queued"), seconds(90));
+  std::this_thread::sleep_for(std::chrono::milliseconds(200));
+  EXPECT_TRUE(client.Cancel("queued"));
+  const ClientPlanReply q = queued.get();
+  EXPECT_EQ(q.status, ReplyStatus::kCancelled) << q.status_name << ": " << q.message;
+  EXPECT_NE(q.message.find("before planning began"), std::string::npos) << q.message;
+  EXPECT_EQ(q.q_trajectory.cols(), 0);
+  std::this_thread::sleep_for(std::chrono::milliseconds(800));
+  EXPECT_TRUE(client.Cancel("running"));
+  const ClientPlanReply r = running.get();
+  const double elapsed_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - sent).count();
+  std::printf("[ cancel ] running request answered after %.2f s, %d iterations: %s\n", elapsed_s,
+              r.iterations, r.message.c_str());
+  EXPECT_EQ(r.status, ReplyStatus::kCancelled) << r.status_name << ": " << r.message;
+  EXPECT_NE(r.message.find("cancelled by the client"), std::string::npos) << r.message;
+  EXPECT_GT(r.q_trajectory.cols(), 0) << "the best so far";
+  EXPECT_LT(elapsed_s, 10.0);
+  EXPECT_FALSE(client.Cancel("running")) << "resolved already";
+  EXPECT_FALSE(client.Cancel("never-sent"));
+  const ClientPlanReply after = client.Plan(QuickRequest("after"), seconds(30)).get();
+  EXPECT_TRUE(Planned(after.status)) << after.status_name << ": " << after.message;
+}
+
 TEST_F(ServiceTest, TimeBudgetHonoured) {
   const int domain = DomainFor(6);
   ServiceProcess service(domain, 1, 4);

@@ -151,6 +151,7 @@ class PlanningClient::Impl {
   std::future<ClientPlanReply> Plan(const ClientPlanRequest& request,
                                     std::chrono::milliseconds timeout, ProgressCallback progress);
   std::vector<ServiceInfo> Services() const;
+  bool Cancel(const std::string& request_id);
   int pending() const {
     std::lock_guard<std::mutex> lock(mutex_);
     return static_cast<int>(pending_.size());
@@ -235,6 +236,7 @@ class PlanningClient::Impl {
   dds::Publisher* publisher_ = nullptr;
   dds::Subscriber* subscriber_ = nullptr;
   dds::DataWriter* request_writer_ = nullptr;
+  dds::DataWriter* cancel_writer_ = nullptr;
   dds::DataReader* readers_[kEndpoints] = {nullptr, nullptr, nullptr, nullptr};
   rtps::GUID_t writer_guid_;
   WriterListener writer_listener_{this};
@@ -322,6 +324,21 @@ void PlanningClient::Impl::CreateEntities() {
                &writer_listener_, dds::StatusMask::publication_matched()),
            "request writer");
   writer_guid_ = request_writer_->guid();
+  cancel_writer_ = idl::Require(
+      publisher_->create_datawriter(topics.cancel, idl::RequestWriterQos(publisher_->get_default_datawriter_qos())),
+      "cancel writer");
+}
+
+bool PlanningClient::Impl::Cancel(const std::string& request_id) {
+  idl::PlanCancel cancel;
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    const auto it = pending_.find(request_id);
+    if (it == pending_.end()) return false;  // resolved already, or never sent
+    cancel.request_id(request_id);
+    cancel.service_id(it->second.service_id);
+  }
+  return cancel_writer_->write(&cancel);
 }
 
 void PlanningClient::Impl::DeleteEntities() {
@@ -655,6 +672,8 @@ std::future<ClientPlanReply> PlanningClient::Plan(const ClientPlanRequest& reque
 }
 
 std::vector<ServiceInfo> PlanningClient::Services() const { return impl_->Services(); }
+
+bool PlanningClient::Cancel(const std::string& request_id) { return impl_->Cancel(request_id); }
 
 int PlanningClient::pending() const { return impl_->pending(); }
 

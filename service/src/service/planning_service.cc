@@ -11,6 +11,8 @@
 #include <cmath>
 #include <condition_variable>
 #include <cstdio>
+#include <map>
+#include <memory>
 #include <fastdds/dds/domain/DomainParticipant.hpp>
 #include <fastdds/dds/domain/DomainParticipantFactory.hpp>
 #include <fastdds/dds/publisher/DataWriter.hpp>
@@ -27,6 +29,7 @@
 #include <set>
 #include <stdexcept>
 #include <thread>
+#include <utility>
 
 #include "fg/idl/fluentgraspPubSubTypes.h"
 #include "fg/idl/wire.h"
@@ -119,6 +122,15 @@ class PlanningService::Impl {
    private:
     Impl* impl_;
   };
+  // Takes cancels as they arrive (on a Fast DDS thread).
+  class CancelListener : public dds::DataReaderListener {
+   public:
+    explicit CancelListener(Impl* impl) : impl_(impl) {}
+    void on_data_available(dds::DataReader* reader) override { impl_->TakeCancels(reader); }
+
+   private:
+    Impl* impl_;
+  };
   // Records which participants' readers the reply writer has matched.
   class ReplyWriterListener : public dds::DataWriterListener {
    public:
@@ -133,8 +145,23 @@ class PlanningService::Impl {
 
   void CreateEntities();
   void TakeRequests(dds::DataReader* reader);
+  void TakeCancels(dds::DataReader* reader);
   void Accept(idl::PlanRequest* request, const dds::SampleInfo& info);
-  void RunJob(const PlanJob& job, const rtps::SampleIdentity& identity);
+  // A queued or running request, by its sender's participant and request id. A cancel answers
+  // a queued one at once (the worker then skips it) and sets the flag a running one's cancel
+  // check reads.
+  using JobKey = std::pair<rtps::GuidPrefix_t, std::string>;
+  struct LiveJob {
+    enum State { kQueued, kRunning, kAnswered };
+    std::atomic<int> state{kQueued};
+    std::atomic<bool> cancelled{false};
+    std::shared_ptr<const PlanJob> job;
+    rtps::SampleIdentity identity;
+  };
+  std::shared_ptr<LiveJob> Register(const JobKey& key, std::shared_ptr<const PlanJob> job,
+                                    const rtps::SampleIdentity& identity);
+  void Unregister(const JobKey& key);
+  void RunJob(const PlanJob& job, const rtps::SampleIdentity& identity, const std::atomic<bool>& cancelled);
   void Answer(JobOutcome outcome, const std::string& request_id,
               const rtps::SampleIdentity& identity, Clock::time_point received);
   void PublishProgress(const PlanJob& job, const planning::IterationRecord& record);
@@ -157,10 +184,14 @@ class PlanningService::Impl {
   dds::Publisher* publisher_ = nullptr;
   dds::Subscriber* subscriber_ = nullptr;
   dds::DataReader* request_reader_ = nullptr;
+  dds::DataReader* cancel_reader_ = nullptr;
   dds::DataWriter* reply_writer_ = nullptr;
   dds::DataWriter* progress_writer_ = nullptr;
   dds::DataWriter* status_writer_ = nullptr;
   RequestListener request_listener_{this};
+  CancelListener cancel_listener_{this};
+  std::mutex jobs_mutex_;
+  std::map<JobKey, std::shared_ptr<LiveJob>> jobs_;
   ReplyWriterListener reply_listener_{this};
 
   std::mutex match_mutex_;
@@ -231,6 +262,11 @@ void PlanningService::Impl::CreateEntities() {
           status_topic, idl::StatusWriterQos(publisher_->get_default_datawriter_qos(), liveliness)),
       "status writer");
   PublishStatus();
+  cancel_reader_ =
+      idl::Require(subscriber_->create_datareader(
+               topics.cancel, idl::RequestReaderQos(subscriber_->get_default_datareader_qos()),
+               &cancel_listener_, dds::StatusMask::data_available()),
+           "cancel reader");
   // Last: from here on requests arrive.
   request_reader_ =
       idl::Require(subscriber_->create_datareader(
@@ -251,6 +287,7 @@ void PlanningService::Impl::Shutdown() {
       if (reply_writer_ != nullptr)
         reply_writer_->wait_for_acknowledgments(eprosima::fastrtps::Duration_t(1.0));
       if (request_reader_ != nullptr) request_reader_->set_listener(nullptr);
+      if (cancel_reader_ != nullptr) cancel_reader_->set_listener(nullptr);
       participant_->delete_contained_entities();
       dds::DomainParticipantFactory::get_instance()->delete_participant(participant_);
       participant_ = nullptr;
@@ -294,6 +331,44 @@ void PlanningService::Impl::TakeRequests(dds::DataReader* reader) {
   }
 }
 
+void PlanningService::Impl::TakeCancels(dds::DataReader* reader) {
+  for (;;) {
+    idl::PlanCancel cancel;
+    dds::SampleInfo info;
+    if (reader->take_next_sample(&cancel, &info) != ReturnCode_t::RETCODE_OK) return;
+    if (!info.valid_data) continue;
+    if (!cancel.service_id().empty() && cancel.service_id() != instance_id_) continue;  // not ours
+    std::shared_ptr<LiveJob> live;
+    {
+      std::lock_guard<std::mutex> lock(jobs_mutex_);
+      const auto it = jobs_.find({info.sample_identity.writer_guid().guidPrefix, cancel.request_id()});
+      if (it != jobs_.end()) live = it->second;
+    }
+    if (!live) continue;  // not queued or running (answered already, or another's)
+    live->cancelled.store(true);
+    int queued = LiveJob::kQueued;
+    if (live->state.compare_exchange_strong(queued, LiveJob::kAnswered)) {
+      Answer(Rejection(JobStatus::kCancelled, "cancelled by the client before planning began"),
+             live->job->request_id, live->identity, live->job->received);
+    }
+  }
+}
+
+std::shared_ptr<PlanningService::Impl::LiveJob> PlanningService::Impl::Register(
+    const JobKey& key, std::shared_ptr<const PlanJob> job, const rtps::SampleIdentity& identity) {
+  auto live = std::make_shared<LiveJob>();
+  live->job = std::move(job);
+  live->identity = identity;
+  std::lock_guard<std::mutex> lock(jobs_mutex_);
+  jobs_[key] = live;
+  return live;
+}
+
+void PlanningService::Impl::Unregister(const JobKey& key) {
+  std::lock_guard<std::mutex> lock(jobs_mutex_);
+  jobs_.erase(key);
+}
+
 void PlanningService::Impl::Accept(idl::PlanRequest* request_in, const dds::SampleInfo& info) {
   const Clock::time_point received = Clock::now();
   const idl::PlanRequest& request = *request_in;
@@ -313,13 +388,24 @@ void PlanningService::Impl::Accept(idl::PlanRequest* request_in, const dds::Samp
   }
   translation.job.accepted = Clock::now();
   auto job = std::make_shared<const PlanJob>(std::move(translation.job));
+  // Cancels come from the requester's participant (its cancel writer), under the request's id.
+  const JobKey key{identity.writer_guid().guidPrefix, job->request_id};
+  const std::shared_ptr<LiveJob> live = Register(key, job, identity);
   WorkerPool::Task task;
-  task.run = [this, job, identity] { RunJob(*job, identity); };
-  task.abandon = [this, job, identity] {
+  task.run = [this, job, identity, key, live] {
+    int queued = LiveJob::kQueued;
+    if (live->state.compare_exchange_strong(queued, LiveJob::kRunning)) RunJob(*job, identity, live->cancelled);
+    Unregister(key);  // (a cancelled queued job was answered by the cancel)
+  };
+  task.abandon = [this, job, identity, key, live] {
+    Unregister(key);
+    int queued = LiveJob::kQueued;
+    if (!live->state.compare_exchange_strong(queued, LiveJob::kAnswered)) return;
     Answer(Rejection(JobStatus::kShuttingDown, "the service stopped before planning this request"),
            job->request_id, identity, job->received);
   };
   if (!pool_->TrySubmit(std::move(task))) {
+    Unregister(key);
     if (pool_->stopping()) {
       Answer(Rejection(JobStatus::kShuttingDown, "the service is stopping"), job->request_id,
              identity, received);
@@ -333,15 +419,22 @@ void PlanningService::Impl::Accept(idl::PlanRequest* request_in, const dds::Samp
   }
 }
 
-void PlanningService::Impl::RunJob(const PlanJob& job, const rtps::SampleIdentity& identity) {
+void PlanningService::Impl::RunJob(const PlanJob& job, const rtps::SampleIdentity& identity,
+                                   const std::atomic<bool>& cancelled) {
   JobOutcome outcome;
   try {
-    const planning::CancelCallback cancel = [this] { return pool_->stopping(); };
+    const planning::CancelCallback cancel = [this, &cancelled] { return pool_->stopping() || cancelled.load(); };
     planning::ProgressCallback progress;
     if (job.progress) {
       progress = [this, &job](const planning::IterationRecord& r) { PublishProgress(job, r); };
     }
     outcome = runner_.Run(job, cancel, progress);
+    if (cancelled.load() && outcome.status == JobStatus::kCancelled) {
+      const std::string planner = "cancelled";  // the planner's "cancelled, best so far: …"
+      outcome.message = outcome.message.compare(0, planner.size(), planner) == 0
+                            ? "cancelled by the client" + outcome.message.substr(planner.size())
+                            : "cancelled by the client; " + outcome.message;
+    }
   } catch (const std::exception& e) {
     outcome = Rejection(JobStatus::kInternalError, std::string("internal error: ") + e.what());
   } catch (...) {

@@ -23,6 +23,7 @@ namespace fg::idl {
 inline constexpr char kPlanRequestTopic[] = "fg/plan/request";
 inline constexpr char kPlanReplyTopic[] = "fg/plan/reply";
 inline constexpr char kPlanProgressTopic[] = "fg/plan/progress";
+inline constexpr char kPlanCancelTopic[] = "fg/plan/cancel";
 inline constexpr char kServiceStatusTopic[] = "fg/service/status";
 inline constexpr char kRobotStateTopic[] = "fg/robot/state";
 inline constexpr char kExecutionReportTopic[] = "fg/robot/execution_report";
@@ -77,8 +78,10 @@ struct PlanTopics {
   eprosima::fastdds::dds::Topic* reply = nullptr;
   eprosima::fastdds::dds::Topic* progress = nullptr;
   eprosima::fastdds::dds::Topic* status = nullptr;
+  eprosima::fastdds::dds::Topic* cancel = nullptr;  ///< PlanCancel, QoS as the requests'
 };
-/// Registers PlanRequest, PlanReply, PlanProgress and ServiceStatus and creates their topics.
+/// Registers PlanRequest, PlanReply, PlanProgress, ServiceStatus and PlanCancel and creates
+/// their topics.
 /// @throws std::runtime_error naming the type or topic that could not be created.
 PlanTopics CreatePlanTopics(eprosima::fastdds::dds::DomainParticipant* participant);
 
