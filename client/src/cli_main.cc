@@ -79,6 +79,9 @@ int Run(int argc, char** argv) {
   for (const CLI::App* sub : app.get_subcommands()) {
     const CLI::Option* domain = sub->get_option_no_throw("--domain");
     if (domain_error.empty() || domain == nullptr || domain->count() > 0) continue;
+    const CLI::Option* local = sub->get_option_no_throw("--local");
+    // (the demo picks a domain of its own; a --local plan uses none)
+    if (sub->get_name() == "demo" || (local != nullptr && local->count() > 0)) continue;
     if (WantsJson(argc, argv)) {
       std::cout << nlohmann::json{{"status", "invalid_options"}, {"message", domain_error}}.dump() << "\n";
     }

@@ -284,6 +284,7 @@ client::ClientPlanReply PlanRemote(const PlanCommand& o) {
   if (request.request_id.empty()) request.request_id = "fluentgrasp-cli-" + std::to_string(getpid());
   struct sigaction interrupt = {}, previous = {};
   interrupt.sa_handler = OnInterrupt;
+  interrupt.sa_flags = SA_RESTART;  // (it may land on any of Fast DDS's threads)
   sigemptyset(&interrupt.sa_mask);
   sigaction(SIGINT, &interrupt, &previous);
   std::future<client::ClientPlanReply> pending =

@@ -338,6 +338,15 @@ bool PlanningClient::Impl::Cancel(const std::string& request_id) {
     cancel.request_id(request_id);
     cancel.service_id(it->second.service_id);
   }
+  // The cancel topic's endpoints match at discovery, as the request's do; a cancel written
+  // before that would be lost (the topic keeps no history), so wait for it, up to a second.
+  const auto until = Clock::now() + std::chrono::seconds(1);
+  dds::PublicationMatchedStatus matched;
+  while (cancel_writer_->get_publication_matched_status(matched) == ReturnCode_t::RETCODE_OK &&
+         matched.current_count == 0 && Clock::now() < until) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  }
+  if (matched.current_count == 0) return false;
   return cancel_writer_->write(&cancel);
 }
 

@@ -13,6 +13,7 @@
 #include <map>
 #include <mutex>
 #include <optional>
+#include <system_error>
 #include <thread>
 #include <vector>
 
@@ -46,10 +47,13 @@ class StageTimer {
 class AheadChecks {
  public:
   AheadChecks(std::vector<int> order, int threads, std::function<bool(int)> f)
-      : order_(std::move(order)), f_(std::move(f)), result_(order_.size(), -1) {
+      : order_(std::move(order)), f_(std::move(f)), slots_(order_.size()) {
     const int cores = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
     const int count = std::min(static_cast<int>(order_.size()), threads > 0 ? threads : cores);
-    for (int t = 0; t < count; ++t) workers_.emplace_back([this] { Work(); });
+    try {
+      for (int t = 0; t < count; ++t) workers_.emplace_back([this] { Work(); });
+    } catch (const std::system_error&) {  // no thread to be had: those started do the work, or Get does
+    }
   }
   ~AheadChecks() { Stop(); }
   void Stop() {
@@ -63,36 +67,52 @@ class AheadChecks {
   AheadChecks(const AheadChecks&) = delete;
   AheadChecks& operator=(const AheadChecks&) = delete;
 
+  // f(i); what f(i) threw is rethrown here (and only for i).
   bool Get(int i) {
     const auto at = std::find(order_.begin(), order_.end(), i);
     if (at == order_.end()) return f_(i);
-    const size_t k = static_cast<size_t>(at - order_.begin());
+    Slot& slot = slots_[static_cast<size_t>(at - order_.begin())];
     std::unique_lock<std::mutex> lock(mutex_);
-    done_.wait(lock, [&] { return result_[k] >= 0 || failure_ || workers_.empty(); });
-    if (failure_) std::rethrow_exception(failure_);
-    if (result_[k] < 0) {  // stopped (or no thread) before it was checked
+    done_.wait(lock, [&] {
+      return slot.state == Slot::kDone || slot.state == Slot::kFailed || workers_.empty() ||
+             (stop_ && slot.state == Slot::kOpen);
+    });
+    if (slot.state == Slot::kFailed) std::rethrow_exception(slot.failure);
+    if (slot.state != Slot::kDone) {  // not taken by a thread before they stopped
       lock.unlock();
       return f_(i);
     }
-    return result_[k] == 1;
+    return slot.result;
   }
 
  private:
+  struct Slot {
+    enum State { kOpen, kTaken, kDone, kFailed };
+    State state = kOpen;
+    bool result = false;
+    std::exception_ptr failure;
+  };
   void Work() {
     for (;;) {
       size_t k = 0;
       {
         std::lock_guard<std::mutex> lock(mutex_);
-        if (stop_ || failure_ || next_ >= order_.size()) return;
+        if (stop_ || next_ >= order_.size()) return;
         k = next_++;
+        slots_[k].state = Slot::kTaken;
       }
+      bool ok = false;
+      std::exception_ptr failure;
       try {
-        const bool ok = f_(order_[k]);
-        std::lock_guard<std::mutex> lock(mutex_);
-        result_[k] = ok ? 1 : 0;
+        ok = f_(order_[k]);
       } catch (...) {
+        failure = std::current_exception();
+      }
+      {
         std::lock_guard<std::mutex> lock(mutex_);
-        if (!failure_) failure_ = std::current_exception();
+        slots_[k].result = ok;
+        slots_[k].failure = failure;
+        slots_[k].state = failure ? Slot::kFailed : Slot::kDone;
       }
       done_.notify_all();
     }
@@ -100,12 +120,11 @@ class AheadChecks {
 
   const std::vector<int> order_;
   const std::function<bool(int)> f_;
-  std::vector<int> result_;  // −1 not yet, 0 false, 1 true
+  std::vector<Slot> slots_;
   std::mutex mutex_;
   std::condition_variable done_;
   size_t next_ = 0;
   bool stop_ = false;
-  std::exception_ptr failure_;
   std::vector<std::thread> workers_;
 };
 

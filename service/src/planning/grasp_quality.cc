@@ -205,8 +205,11 @@ GraspQuality EvaluateWrenchHull(const Eigen::Ref<const Matrix6X>& W,
   const Matrix6X points = W;
   double q = -std::numeric_limits<double>::infinity();
   // The hull's largest facet offset (the origin's signed distance to the nearest facet, < 0
-  // inside); an empty string, or qhull's complaint.
-  auto hull = [&](const char* qhull_options) -> std::string {
+  // inside); an empty string, or qhull's complaint. With `verify`, a hull with a wrench above
+  // one of its facets' planes (by more than rounding) is refused too: qhull reports only the
+  // precision problems it detects, and without merging its output is not guaranteed convex.
+  const double above_tolerance = 1e-9 * std::max(1.0, points.cwiseAbs().maxCoeff());
+  auto hull = [&](const char* qhull_options, bool verify) -> std::string {
     std::ostringstream qhull_output;
     std::ostringstream qhull_errors;
     q = -std::numeric_limits<double>::infinity();
@@ -224,6 +227,13 @@ GraspQuality EvaluateWrenchHull(const Eigen::Ref<const Matrix6X>& W,
       for (const orgQhull::QhullFacet& facet : qhull.facetList()) {
         const orgQhull::QhullHyperplane plane = facet.hyperplane();
         if (!plane.isValid()) continue;
+        if (verify) {
+          const Eigen::Map<const Eigen::Matrix<double, 6, 1>> n(plane.coordinates());
+          const double above = (n.transpose() * points).maxCoeff() + plane.offset();
+          if (above > above_tolerance) {
+            return internal::Concat("a wrench lies ", above, " above a facet of the unmerged hull");
+          }
+        }
         if (plane.offset() > q) {
           q = plane.offset();
           result.weakest_direction = Eigen::Map<const Eigen::Matrix<double, 6, 1>>(plane.coordinates());
@@ -237,19 +247,21 @@ GraspQuality EvaluateWrenchHull(const Eigen::Ref<const Matrix6X>& W,
   };
   // Qs: search all points for the initial simplex (robust for near-degenerate sets); Q0: no
   // facet merging (qhull's default in 6-D merges nearly coplanar and non-convex facets as it
-  // goes: ~40 % of the hull's time). Wrenches that are nearly degenerate (contacts almost
-  // coplanar) then make qhull stop with a precision error (QH6115) rather than build a wrong
-  // hull (the merged hull stopped on some too: QH6271, QH6347 on grasps of the basket's
-  // handle); then the input
-  // is joggled (QJ: each coordinate moved by ~1e-11 of its size, qhull's fixed default seed, so
-  // the result is reproducible), which qhull does not refuse, and decides the same wherever the
-  // origin is not within that of the boundary. Measured against the merged hull ("Qs") on 2000
-  // sampled grasps of the basket: the same status for every one, ε within 6e-9, 9.0 vs 14.3 ms
-  // per hull (37 % joggled); where the origin is outside, the distance to the most separating
-  // facet differs where the merged hull had lumped many facets into few (70 against 1361).
-  std::string failed = hull("Qs Q0");
+  // goes: ~40 % of the hull's time). Without merging qhull reports only the precision problems
+  // it detects (QH6115 on nearly degenerate wrenches: contacts almost coplanar or 1e-10 m
+  // apart; the merged hull stopped on some too, QH6271 and QH6347 on grasps of the basket's
+  // handle) and its output is not guaranteed convex, so the hull is verified: no wrench above
+  // any facet's plane by more than rounding. A hull refused either way is built again of the
+  // joggled input (QJ: each coordinate moved by ~1e-11 of its size, more if qhull needs it,
+  // with its fixed default seed, so the result is reproducible; qhull's guaranteed route to a
+  // hull without precision errors, exact for the joggled wrenches), which decides the same
+  // wherever the origin is not within the joggle of the boundary. Measured against the merged hull ("Qs") on 2000 sampled grasps of the
+  // basket: the same status for every one, ε within 6e-9, 9.0 vs 14.3 ms per hull (37 %
+  // joggled); where the origin is outside, the distance to the most separating facet differs
+  // where the merged hull had lumped many facets into few (70 against 1361).
+  std::string failed = hull("Qs Q0", /*verify=*/true);
   if (!failed.empty()) {
-    const std::string again = hull("Qs QJ");
+    const std::string again = hull("Qs QJ", /*verify=*/false);
     if (!again.empty()) {
       result.status = GraspQualityStatus::kHullFailed;
       result.message = failed + "; joggled: " + again;

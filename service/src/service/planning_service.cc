@@ -160,7 +160,7 @@ class PlanningService::Impl {
   };
   std::shared_ptr<LiveJob> Register(const JobKey& key, std::shared_ptr<const PlanJob> job,
                                     const rtps::SampleIdentity& identity);
-  void Unregister(const JobKey& key);
+  void Unregister(const JobKey& key, const std::shared_ptr<LiveJob>& live);
   void RunJob(const PlanJob& job, const rtps::SampleIdentity& identity, const std::atomic<bool>& cancelled);
   void Answer(JobOutcome outcome, const std::string& request_id,
               const rtps::SampleIdentity& identity, Clock::time_point received);
@@ -364,9 +364,10 @@ std::shared_ptr<PlanningService::Impl::LiveJob> PlanningService::Impl::Register(
   return live;
 }
 
-void PlanningService::Impl::Unregister(const JobKey& key) {
+void PlanningService::Impl::Unregister(const JobKey& key, const std::shared_ptr<LiveJob>& live) {
   std::lock_guard<std::mutex> lock(jobs_mutex_);
-  jobs_.erase(key);
+  const auto it = jobs_.find(key);
+  if (it != jobs_.end() && it->second == live) jobs_.erase(it);  // (a resent request has its own)
 }
 
 void PlanningService::Impl::Accept(idl::PlanRequest* request_in, const dds::SampleInfo& info) {
@@ -395,17 +396,19 @@ void PlanningService::Impl::Accept(idl::PlanRequest* request_in, const dds::Samp
   task.run = [this, job, identity, key, live] {
     int queued = LiveJob::kQueued;
     if (live->state.compare_exchange_strong(queued, LiveJob::kRunning)) RunJob(*job, identity, live->cancelled);
-    Unregister(key);  // (a cancelled queued job was answered by the cancel)
+    Unregister(key, live);  // (a cancelled queued job was answered by the cancel)
   };
   task.abandon = [this, job, identity, key, live] {
-    Unregister(key);
+    Unregister(key, live);
     int queued = LiveJob::kQueued;
     if (!live->state.compare_exchange_strong(queued, LiveJob::kAnswered)) return;
     Answer(Rejection(JobStatus::kShuttingDown, "the service stopped before planning this request"),
            job->request_id, identity, job->received);
   };
   if (!pool_->TrySubmit(std::move(task))) {
-    Unregister(key);
+    Unregister(key, live);
+    int queued = LiveJob::kQueued;
+    if (!live->state.compare_exchange_strong(queued, LiveJob::kAnswered)) return;  // cancelled meanwhile
     if (pool_->stopping()) {
       Answer(Rejection(JobStatus::kShuttingDown, "the service is stopping"), job->request_id,
              identity, received);
