@@ -507,20 +507,28 @@ RunRecord RunBaseline(const Fixture& f, Group group, int run) {
   return r;
 }
 
+// The grasp check of PlanGrasp (TaskMapPlanOptions's grasp_check) on a scenario's object.
+const planning::GraspEvaluator& CheckEvaluator(const Fixture& f) {
+  static std::map<std::string, std::unique_ptr<planning::GraspEvaluator>> evaluators;
+  const models::Scenario& s = *f.scenario;
+  std::unique_ptr<planning::GraspEvaluator>& evaluator = evaluators[f.scenario_name];
+  if (!evaluator) {
+    models::KinematicState start(s.model);
+    start.Update(s.q_start);
+    evaluator = std::make_unique<planning::GraspEvaluator>(planning::ScenarioHandSpec(s),
+                                                           planning::GraspEvaluator::ObjectParts(start, s.object),
+                                                           planning::TaskMapPlanOptions().grasp_check);
+  }
+  return *evaluator;
+}
+
 // The grasp check of PlanGrasp (TaskMapPlanOptions's grasp_check and min_grasp_epsilon) at a
 // run's final posture.
 void CheckFinalGrasp(const Fixture& f, RunRecord* r) {
   if (!r->success || r->q_trajectory.cols() == 0) return;
-  static std::map<std::string, std::unique_ptr<planning::GraspEvaluator>> evaluators;
   const models::Scenario& s = *f.scenario;
-  std::unique_ptr<planning::GraspEvaluator>& evaluator = evaluators[f.scenario_name];
+  const planning::GraspEvaluator* evaluator = &CheckEvaluator(f);
   const planning::TaskMapPlanOptions map_options;
-  if (!evaluator) {
-    models::KinematicState start(s.model);
-    start.Update(s.q_start);
-    evaluator = std::make_unique<planning::GraspEvaluator>(
-        planning::ScenarioHandSpec(s), planning::GraspEvaluator::ObjectParts(start, s.object), map_options.grasp_check);
-  }
   models::KinematicState at(s.model);
   at.Update(r->q_trajectory.col(r->q_trajectory.cols() - 1));
   planning::GraspSample grasp;
@@ -700,13 +708,17 @@ nlohmann::json AlongTrajectory(const Fixture& f, const MapCosts& costs, const Ei
 
 // Quality over a rotation of the hand about its approach axis (+z of the palm) at a grasp of
 // the map: "raw" is the quality of the map sample nearest to the rotated pose (the map's own,
-// unsmoothed values), "smoothed" the Gaussian mixture (20) there, as the optimizer sees it.
+// unsmoothed values), "smoothed" the Gaussian mixture (20) there, as the optimizer sees it, and
+// "regrasp" (every kRegraspEvery-th angle) the quality of the grasp the hand makes when it
+// closes at the rotated pose (the grasp check; null where it makes none).
+constexpr int kRegraspEvery = 3;
 nlohmann::json OverRotation(const models::Scenario& s, const planning::TaskMap& map, const MapCosts& costs,
-                            int sample) {
+                            int sample, const planning::GraspEvaluator& evaluator) {
   const HandFeature feature = MakeHandFeature(s);
   const Eigen::Isometry3d X_OH = map.samples()[static_cast<size_t>(sample)].X_OH();
   nlohmann::json angle = nlohmann::json::array(), raw = nlohmann::json::array(), smooth = nlohmann::json::array(),
-                 dist = nlohmann::json::array();
+                 dist = nlohmann::json::array(), regrasp_angle = nlohmann::json::array(),
+                 regrasp = nlohmann::json::array();
   Eigen::VectorXd x = Eigen::VectorXd::Zero(s.task.dim());
   for (int i = 0; i <= 360; ++i) {
     const double a = -M_PI + 2.0 * M_PI * i / 360.0;
@@ -719,9 +731,19 @@ nlohmann::json OverRotation(const models::Scenario& s, const planning::TaskMap& 
     raw.push_back(map.samples()[static_cast<size_t>(costs.all_source[static_cast<size_t>(c)])].quality);
     smooth.push_back(costs.Quality(x));
     dist.push_back(std::sqrt(d2));
+    if (i % kRegraspEvery == 0) {
+      planning::GraspSample grasp;
+      regrasp_angle.push_back(a);
+      if (evaluator.Evaluate(X, &grasp).empty()) {
+        regrasp.push_back(grasp.quality.quality);
+      } else {
+        regrasp.push_back(nullptr);
+      }
+    }
   }
-  return {{"sample", sample}, {"angle_rad", angle}, {"raw_quality", raw}, {"smoothed_quality", smooth},
-          {"nearest_distance", dist}};
+  return {{"sample", sample},         {"angle_rad", angle},         {"raw_quality", raw},
+          {"smoothed_quality", smooth}, {"nearest_distance", dist}, {"regrasp_angle_rad", regrasp_angle},
+          {"regrasp_quality", regrasp}};
 }
 
 // The scene from above: every collision shape of the table and the basket, and the soles, in
@@ -837,7 +859,9 @@ void WriteResults(const std::string& path) {
       j["grasp_quality"] = r.quality;
       j["foot_drift_m"] = r.metrics.foot_drift_m;
       trajectories[key] = j;
-      if (r.method == "ours" && r.grasp_sample >= 0) fig["rotation"] = OverRotation(*f.scenario, *map, costs, r.grasp_sample);
+      if (r.method == "ours" && r.grasp_sample >= 0) {
+        fig["rotation"] = OverRotation(*f.scenario, *map, costs, r.grasp_sample, CheckEvaluator(f));
+      }
     }
     fig["trajectories"] = trajectories;
     figures[placement] = fig;

@@ -118,6 +118,11 @@ def fig4_rotation(results, out):
         deg = [math.degrees(a) for a in rot["angle_rad"]]
         ax.step(deg, rot["raw_quality"], where="mid", color="gray", label="raw (nearest map grasp)")
         ax.plot(deg, rot["smoothed_quality"], color="tab:blue", linewidth=2, label="smoothed (20)")
+        if "regrasp_quality" in rot:  # the hand closed at each rotated pose (the grasp check)
+            pts = [(math.degrees(a), q) for a, q in zip(rot["regrasp_angle_rad"], rot["regrasp_quality"]) if q is not None]
+            if pts:
+                ax.plot([p[0] for p in pts], [p[1] for p in pts], "o", color="tab:red", markersize=2.5,
+                        label="re-grasped (hand closed there)")
         ax.axhline(0.0, color="black", linewidth=0.5)
         ax.set_title(f"{placement}: about grasp {rot['sample']}'s approach axis")
         ax.set_xlabel("hand rotation [deg]")
