@@ -665,11 +665,11 @@ TEST_F(ServiceTest, BadOptionsAreRefusedNamingThem) {
 }
 
 // A client cancels its requests: the running one answers "cancelled" with the best motion so
-// far, well before its budget; the queued one is answered without planning; the service goes on
-// serving; a request that is not pending cannot be cancelled.
+// far, well before its budget; the queued one is answered without planning and frees its place
+// in the queue; the service goes on serving; a request that is not pending cannot be cancelled.
 TEST_F(ServiceTest, ClientCancelsItsRequests) {
   const int domain = DomainFor(12);
-  ServiceProcess service(domain, 1, 4);  // one worker: the second request waits in the queue
+  ServiceProcess service(domain, 1, 1);  // one worker and one place: the second request waits
   ASSERT_TRUE(service.started());
   PlanningClient client(OptionsFor(domain, "cancel-client"));
   ASSERT_TRUE(client.WaitForService(seconds(30)));
@@ -682,6 +682,7 @@ TEST_F(ServiceTest, ClientCancelsItsRequests) {
   };
   const auto sent = std::chrono::steady_clock::now();
   auto running = client.Plan(long_request("running"), seconds(90));
+  std::this_thread::sleep_for(std::chrono::milliseconds(200));  // taken by the worker
   auto queued = client.Plan(long_request("queued"), seconds(90));
   std::this_thread::sleep_for(std::chrono::milliseconds(200));
   EXPECT_TRUE(client.Cancel("queued"));
@@ -689,6 +690,8 @@ TEST_F(ServiceTest, ClientCancelsItsRequests) {
   EXPECT_EQ(q.status, ReplyStatus::kCancelled) << q.status_name << ": " << q.message;
   EXPECT_NE(q.message.find("before planning began"), std::string::npos) << q.message;
   EXPECT_EQ(q.q_trajectory.cols(), 0);
+  // The cancelled request's place in the queue is free again: the next one is taken, not "busy".
+  auto next = client.Plan(QuickRequest("next"), seconds(90));
   std::this_thread::sleep_for(std::chrono::milliseconds(800));
   EXPECT_TRUE(client.Cancel("running"));
   const ClientPlanReply r = running.get();
@@ -701,8 +704,8 @@ TEST_F(ServiceTest, ClientCancelsItsRequests) {
   EXPECT_LT(elapsed_s, 10.0);
   EXPECT_FALSE(client.Cancel("running")) << "resolved already";
   EXPECT_FALSE(client.Cancel("never-sent"));
-  const ClientPlanReply after = client.Plan(QuickRequest("after"), seconds(30)).get();
-  EXPECT_TRUE(Planned(after.status)) << after.status_name << ": " << after.message;
+  const ClientPlanReply n = next.get();
+  EXPECT_TRUE(Planned(n.status)) << n.status_name << ": " << n.message;
 }
 
 TEST_F(ServiceTest, TimeBudgetHonoured) {

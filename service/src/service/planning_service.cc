@@ -338,10 +338,11 @@ void PlanningService::Impl::TakeCancels(dds::DataReader* reader) {
     if (reader->take_next_sample(&cancel, &info) != ReturnCode_t::RETCODE_OK) return;
     if (!info.valid_data) continue;
     if (!cancel.service_id().empty() && cancel.service_id() != instance_id_) continue;  // not ours
+    const JobKey key{info.sample_identity.writer_guid().guidPrefix, cancel.request_id()};
     std::shared_ptr<LiveJob> live;
     {
       std::lock_guard<std::mutex> lock(jobs_mutex_);
-      const auto it = jobs_.find({info.sample_identity.writer_guid().guidPrefix, cancel.request_id()});
+      const auto it = jobs_.find(key);
       if (it != jobs_.end()) live = it->second;
     }
     if (!live) continue;  // not queued or running (answered already, or another's)
@@ -350,6 +351,8 @@ void PlanningService::Impl::TakeCancels(dds::DataReader* reader) {
     if (live->state.compare_exchange_strong(queued, LiveJob::kAnswered)) {
       Answer(Rejection(JobStatus::kCancelled, "cancelled by the client before planning began"),
              live->job->request_id, live->identity, live->job->received);
+      Unregister(key, live);
+      pool_->Purge();  // its place in the queue is free again
     }
   }
 }
@@ -398,6 +401,7 @@ void PlanningService::Impl::Accept(idl::PlanRequest* request_in, const dds::Samp
     if (live->state.compare_exchange_strong(queued, LiveJob::kRunning)) RunJob(*job, identity, live->cancelled);
     Unregister(key, live);  // (a cancelled queued job was answered by the cancel)
   };
+  task.dropped = [live] { return live->state.load() == LiveJob::kAnswered; };
   task.abandon = [this, job, identity, key, live] {
     Unregister(key, live);
     int queued = LiveJob::kQueued;

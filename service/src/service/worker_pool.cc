@@ -2,8 +2,10 @@
 
 #include <sched.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
+#include <iterator>
 
 #include "fg/models/error.h"
 
@@ -39,6 +41,18 @@ bool WorkerPool::TrySubmit(Task&& task) {
   }
   wake_.notify_one();
   return true;
+}
+
+void WorkerPool::Purge() {
+  std::deque<Task> dropped;  // destroyed outside the lock
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    const auto kept = std::stable_partition(queue_.begin(), queue_.end(),
+                                            [](const Task& t) { return !(t.dropped && t.dropped()); });
+    std::move(kept, queue_.end(), std::back_inserter(dropped));
+    queue_.erase(kept, queue_.end());
+    queued_ = static_cast<int>(queue_.size());
+  }
 }
 
 void WorkerPool::Stop() {

@@ -18,6 +18,9 @@ class WorkerPool {
   struct Task {
     std::function<void()> run;      ///< on a worker thread
     std::function<void()> abandon;  ///< instead of run, if the pool stops first
+    /// If set and true, the task is no longer wanted (e.g. its request was cancelled and
+    /// answered): Purge() drops it from the queue without running or abandoning it.
+    std::function<bool()> dropped;
   };
 
   /// `workers` ≥ 1 threads, at most `capacity` ≥ 1 tasks waiting.
@@ -31,6 +34,8 @@ class WorkerPool {
   bool TrySubmit(Task&& task);
   /// Abandons the queued tasks, waits for the running ones, joins the threads. Idempotent.
   void Stop();
+  /// Removes the queued tasks that are dropped(): they no longer take a place in the queue.
+  void Purge();
 
   /// True once Stop() began: running tasks should end early.
   bool stopping() const { return stopping_.load(); }
