@@ -6,6 +6,7 @@
 #include "cli_execute.h"
 
 #include "cli.h"
+#include "cli_cancel.h"
 #include "cli_json.h"
 
 #include <unistd.h>
@@ -180,8 +181,7 @@ int RunExecute(const ExecuteCommand& o) {
                     {"frame_id", request.cloud->frame_id}};
   }
 
-  const client::ClientPlanReply plan =
-      planner.Plan(request, Ms(o.time_budget_s + 30.0)).get();
+  const client::ClientPlanReply plan = PlanCancellable(&planner, request, Ms(o.time_budget_s + 30.0), "execute");
   out["plan"] = PlanJson(plan);
   if (!o.json) {
     std::cout << "plan " << o.scenario << " (" << o.placement << ") from the robot's state"

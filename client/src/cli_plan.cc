@@ -3,23 +3,19 @@
 // terms, iterations, clearance and timing: a readable summary or one JSON object, the same
 // JSON either way.
 
-#include <unistd.h>
-
-#include <atomic>
 #include <cerrno>
 #include <chrono>
-#include <csignal>
 #include <cmath>
 #include <cstdio>
 #include <cstring>
 #include <cstdlib>
 #include <fstream>
-#include <future>
 #include <iostream>
 #include <optional>
 #include <nlohmann/json.hpp>
 
 #include "cli.h"
+#include "cli_cancel.h"
 #include "cli_json.h"
 #include "cli_local.h"
 #include "fg/client/planning_client.h"
@@ -252,13 +248,6 @@ client::ClientPlanReply PlanLocal(const PlanCommand& o) {
   return reply;
 }
 
-// Ctrl-C while the service plans: the request is cancelled and its reply, the best motion so
-// far, is reported as any other; a second Ctrl-C exits at once.
-std::atomic<bool> g_interrupted{false};
-extern "C" void OnInterrupt(int) {
-  if (g_interrupted.exchange(true)) _exit(130);
-}
-
 client::ClientPlanReply PlanRemote(const PlanCommand& o) {
   // The request first: a bad option or cloud file is reported before DDS starts, and the
   // client's shared-memory segment is sized to it.
@@ -281,27 +270,9 @@ client::ClientPlanReply PlanRemote(const PlanCommand& o) {
   }
   const bool bar = o.progress && !o.json;
   const auto timeout = std::chrono::milliseconds(static_cast<int>((o.time_budget_s + 30.0) * 1000));
-  if (request.request_id.empty()) request.request_id = "fluentgrasp-cli-" + std::to_string(getpid());
-  struct sigaction interrupt = {}, previous = {};
-  interrupt.sa_handler = OnInterrupt;
-  interrupt.sa_flags = SA_RESTART;  // (it may land on any of Fast DDS's threads)
-  sigemptyset(&interrupt.sa_mask);
-  sigaction(SIGINT, &interrupt, &previous);
-  std::future<client::ClientPlanReply> pending =
-      planning_client.Plan(request, timeout, [&](const client::PlanProgress& p) {
-        if (bar) DrawProgress(p.iteration, p.max_iterations, p.total);
-      });
-  bool cancel_sent = false;
-  while (pending.wait_for(std::chrono::milliseconds(50)) != std::future_status::ready) {
-    if (g_interrupted.load() && !cancel_sent) {
-      cancel_sent = true;
-      if (bar) std::cerr << "\n";
-      std::cerr << "fluentgrasp plan: interrupted, cancelling the request (Ctrl-C again to quit at once)\n";
-      planning_client.Cancel(request.request_id);
-    }
-  }
-  reply = pending.get();
-  sigaction(SIGINT, &previous, nullptr);
+  reply = PlanCancellable(&planning_client, request, timeout, "plan", [&](const client::PlanProgress& p) {
+    if (bar) DrawProgress(p.iteration, p.max_iterations, p.total);
+  });
   if (bar) std::cerr << "\n";
   return reply;
 }

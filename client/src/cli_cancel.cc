@@ -1,0 +1,48 @@
+#include "cli_cancel.h"
+
+#include <unistd.h>
+
+#include <atomic>
+#include <csignal>
+#include <future>
+#include <iostream>
+#include <string>
+#include <utility>
+
+namespace fg::cli {
+namespace {
+
+std::atomic<bool> g_interrupted{false};
+static_assert(std::atomic<bool>::is_always_lock_free, "set from a signal handler");
+
+extern "C" void OnInterrupt(int) {
+  if (g_interrupted.exchange(true)) _exit(130);
+}
+
+}  // namespace
+
+client::ClientPlanReply PlanCancellable(client::PlanningClient* planner, client::ClientPlanRequest request,
+                                        std::chrono::milliseconds timeout, const char* command,
+                                        client::ProgressCallback progress) {
+  if (request.request_id.empty()) request.request_id = std::string("fluentgrasp-") + command + "-" + std::to_string(getpid());
+  g_interrupted.store(false);
+  struct sigaction interrupt = {}, previous = {};
+  interrupt.sa_handler = OnInterrupt;
+  interrupt.sa_flags = SA_RESTART;  // (it may land on any of Fast DDS's threads)
+  sigemptyset(&interrupt.sa_mask);
+  sigaction(SIGINT, &interrupt, &previous);
+  std::future<client::ClientPlanReply> pending = planner->Plan(request, timeout, std::move(progress));
+  bool cancel_sent = false;
+  while (pending.wait_for(std::chrono::milliseconds(50)) != std::future_status::ready) {
+    if (g_interrupted.load() && !cancel_sent) {
+      cancel_sent = true;
+      std::cerr << "\nfluentgrasp " << command << ": interrupted, cancelling the request (Ctrl-C again to quit at once)\n";
+      planner->Cancel(request.request_id);
+    }
+  }
+  client::ClientPlanReply reply = pending.get();
+  sigaction(SIGINT, &previous, nullptr);
+  return reply;
+}
+
+}  // namespace fg::cli
