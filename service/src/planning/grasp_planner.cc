@@ -358,15 +358,18 @@ GraspPlanResult PlanGrasp(const PlanningProblem& problem, std::shared_ptr<const 
       }
     }
     std::atomic<int64_t> optimize_ns{0}, check_ns{0};
+    // The palm frame in the object frame at posture q.
+    auto palm_in_object = [&](const Eigen::VectorXd& q) {
+      models::KinematicState at(scenario.model);
+      at.Update(q);
+      return Eigen::Isometry3d(at.X_WB(scenario.object).inverse() * at.X_WB(scenario.hand));
+    };
     auto check_grasp = [&](const Eigen::VectorXd& q_final) {
       FinalGrasp g;
       if (!evaluator) return g;
       const StageTimer timer(&check_ns);
-      models::KinematicState at(scenario.model);
-      at.Update(q_final);
-      const Eigen::Isometry3d X_OP = at.X_WB(scenario.object).inverse() * at.X_WB(scenario.hand);
       GraspSample grasp;
-      const std::string why = evaluator->Evaluate(X_OP, &grasp);
+      const std::string why = evaluator->Evaluate(palm_in_object(q_final), &grasp);
       g.checked = true;
       if (!why.empty()) {
         g.message = why;
@@ -386,11 +389,8 @@ GraspPlanResult PlanGrasp(const PlanningProblem& problem, std::shared_ptr<const 
     // (any grasp, force closure or not): the check without its scoring.
     auto touches = [&](const Eigen::VectorXd& q) {
       const StageTimer timer(&check_ns);
-      models::KinematicState at(scenario.model);
-      at.Update(q);
-      const Eigen::Isometry3d X_OP = at.X_WB(scenario.object).inverse() * at.X_WB(scenario.hand);
       GraspSample grasp;
-      return evaluator->Contacts(X_OP, &grasp).empty() && !grasp.contacts.empty();
+      return evaluator->Contacts(palm_in_object(q), &grasp).empty() && !grasp.contacts.empty();
     };
     // Whether a map grasp holds however the free roll of the 5-D hand task turns it: force
     // closure (by the evaluator) at the sampled roll and turned by ± roll_robustness_rad about

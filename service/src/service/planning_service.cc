@@ -157,6 +157,11 @@ class PlanningService::Impl {
     std::atomic<bool> cancelled{false};
     std::shared_ptr<const PlanJob> job;
     rtps::SampleIdentity identity;
+    // Leaves kQueued for `next`; false if it had left it already (run, or answered).
+    bool Leave(State next) {
+      int queued = kQueued;
+      return state.compare_exchange_strong(queued, next);
+    }
   };
   std::shared_ptr<LiveJob> Register(const JobKey& key, std::shared_ptr<const PlanJob> job,
                                     const rtps::SampleIdentity& identity);
@@ -347,8 +352,7 @@ void PlanningService::Impl::TakeCancels(dds::DataReader* reader) {
     }
     if (!live) continue;  // not queued or running (answered already, or another's)
     live->cancelled.store(true);
-    int queued = LiveJob::kQueued;
-    if (live->state.compare_exchange_strong(queued, LiveJob::kAnswered)) {
+    if (live->Leave(LiveJob::kAnswered)) {
       Answer(Rejection(JobStatus::kCancelled, "cancelled by the client before planning began"),
              live->job->request_id, live->identity, live->job->received);
       Unregister(key, live);
@@ -397,22 +401,19 @@ void PlanningService::Impl::Accept(idl::PlanRequest* request_in, const dds::Samp
   const std::shared_ptr<LiveJob> live = Register(key, job, identity);
   WorkerPool::Task task;
   task.run = [this, job, identity, key, live] {
-    int queued = LiveJob::kQueued;
-    if (live->state.compare_exchange_strong(queued, LiveJob::kRunning)) RunJob(*job, identity, live->cancelled);
+    if (live->Leave(LiveJob::kRunning)) RunJob(*job, identity, live->cancelled);
     Unregister(key, live);  // (a cancelled queued job was answered by the cancel)
   };
   task.dropped = [live] { return live->state.load() == LiveJob::kAnswered; };
   task.abandon = [this, job, identity, key, live] {
     Unregister(key, live);
-    int queued = LiveJob::kQueued;
-    if (!live->state.compare_exchange_strong(queued, LiveJob::kAnswered)) return;
+    if (!live->Leave(LiveJob::kAnswered)) return;
     Answer(Rejection(JobStatus::kShuttingDown, "the service stopped before planning this request"),
            job->request_id, identity, job->received);
   };
   if (!pool_->TrySubmit(std::move(task))) {
     Unregister(key, live);
-    int queued = LiveJob::kQueued;
-    if (!live->state.compare_exchange_strong(queued, LiveJob::kAnswered)) return;  // cancelled meanwhile
+    if (!live->Leave(LiveJob::kAnswered)) return;  // cancelled meanwhile
     if (pool_->stopping()) {
       Answer(Rejection(JobStatus::kShuttingDown, "the service is stopping"), job->request_id,
              identity, received);
