@@ -308,7 +308,7 @@ void AddPlanCommand(CLI::App* app, PlanCommand* o) {
       ->check(FiniteRange(0.1, 600.0));
   cmd->add_flag("--history", o->history, "Include the per-iteration cost history");
   cmd->add_flag("!--no-progress", o->progress, "No progress bar");
-  cmd->add_option("--trajectory-csv", o->trajectory_csv, "Write the joint trajectory (one row per step)");
+  cmd->add_option("--trajectory-csv", o->trajectory_csv, "Write the joint trajectory as CSV: a header row (time_s and the DoF names), then one row per step");
   cmd->add_option("--goal", o->goal,
                   "taskmap: choose the grasp from the object's task map with the motion; fixed: the reference grasp")
       ->check(CLI::IsMember({"taskmap", "fixed"}))
@@ -359,6 +359,13 @@ int RunPlan(const PlanCommand& o) {
     csv.close();
     std::remove(o.trajectory_csv.c_str());  // no trajectory: no file
   } else if (csv.is_open()) {
+    // A header row: the time column and the DoF each column holds (the model's order).
+    csv << "time_s";
+    for (int i = 0; i < reply.q_trajectory.rows(); ++i) {
+      csv << "," << (i < static_cast<int>(reply.dof_names.size()) ? reply.dof_names[static_cast<size_t>(i)]
+                                                               : "dof" + std::to_string(i));
+    }
+    csv << "\n";
     for (int t = 0; t < reply.q_trajectory.cols(); ++t) {
       csv << t * reply.dt_s;
       for (int i = 0; i < reply.q_trajectory.rows(); ++i) csv << "," << reply.q_trajectory(i, t);

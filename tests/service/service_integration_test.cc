@@ -13,6 +13,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <atomic>
 #include <chrono>
 #include <cmath>
@@ -23,6 +24,7 @@
 #include <map>
 #include <mutex>
 #include <set>
+#include <sstream>
 #include <string>
 #include <thread>
 #include <vector>
@@ -598,7 +600,8 @@ TEST_F(ServiceTest, CliPlansFromACloudFile) {
   EXPECT_TRUE(j["perception"]["target_found"].get<bool>()) << out;
 
   // --local: the service's own pipeline in the CLI's process, the same plan and perception.
-  const std::string local_out = fg::testing::RunCommand(cli + " --local --cloud " + file, &status);
+  const std::string csv_file = (dir / "q.csv").string();
+  const std::string local_out = fg::testing::RunCommand(cli + " --local --cloud " + file + " --trajectory-csv " + csv_file, &status);
   const nlohmann::json local = nlohmann::json::parse(local_out, nullptr, false);
   ASSERT_FALSE(local.is_discarded()) << local_out;
   EXPECT_EQ(local["status"], j["status"]) << local_out;
@@ -607,6 +610,25 @@ TEST_F(ServiceTest, CliPlansFromACloudFile) {
   EXPECT_EQ(local["service_id"], "local") << local_out;
   ASSERT_TRUE(local.contains("perception")) << local_out;
   EXPECT_EQ(local["perception"]["message"], j["perception"]["message"]) << local_out;
+  // The trajectory file: a header naming the time column and every DoF of the plan (as its
+  // final configuration does), then one row of as many numbers per control step.
+  ASSERT_EQ(local.value("trajectory_csv", ""), csv_file) << local_out;
+  {
+    std::ifstream in(csv_file);
+    std::string header, line;
+    ASSERT_TRUE(std::getline(in, header));
+    std::vector<std::string> columns;
+    for (std::stringstream cells(header); std::getline(cells, line, ',');) columns.push_back(line);
+    ASSERT_EQ(columns.size(), local["final_configuration"].size() + 1) << header;
+    EXPECT_EQ(columns[0], "time_s");
+    for (size_t i = 1; i < columns.size(); ++i) EXPECT_TRUE(local["final_configuration"].contains(columns[i])) << columns[i];
+    int rows = 0;
+    while (std::getline(in, line)) {
+      ++rows;
+      EXPECT_EQ(static_cast<size_t>(std::count(line.begin(), line.end(), ',')) + 1, columns.size()) << line;
+    }
+    EXPECT_EQ(rows, 301);  // 3 s at 10 ms, both ends
+  }
 
   for (const auto& [bad, why] : {std::pair{std::string("/nonexistent/scene.pcd"), std::string("/nonexistent/scene.pcd")},
                                  std::pair{empty_file, std::string("no finite point")}}) {
