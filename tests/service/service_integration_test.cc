@@ -730,6 +730,56 @@ TEST_F(ServiceTest, ClientCancelsItsRequests) {
   EXPECT_TRUE(Planned(n.status)) << n.status_name << ": " << n.message;
 }
 
+// A request waits for its object's task map while it is wanted and in time: one out of time and
+// one cancelled while the map is being built are answered then, not when the build ends, and
+// the build goes on: a later request plans with it, and it is in the store.
+TEST_F(ServiceTest, RequestsStopWaitingForATaskMapBeingBuilt) {
+  const int domain = DomainFor(7);
+  const std::filesystem::path store = std::filesystem::temp_directory_path() /
+                                      ("fg_build_wait_maps_" + std::to_string(getpid()));
+  std::filesystem::remove_all(store);
+  fg::testing::ChildProcess service({ServiceBinary(), "--domain", std::to_string(domain), "--workers", "2", "--queue",
+                                     "4", "--taskmap-dir", store.string()});
+  ASSERT_TRUE(service.started());
+  PlanningClient client(OptionsFor(domain, "build-wait-client"));
+  ASSERT_TRUE(client.WaitForService(seconds(30)));
+  auto map_request = [](const std::string& id, double budget_s) {
+    ClientPlanRequest r = QuickRequest(id);
+    r.options.goal = "taskmap";
+    r.options.max_iterations = 100;
+    r.options.time_budget_s = budget_s;
+    return r;
+  };
+  const auto sent = Clock::now();
+  auto late = client.Plan(map_request("late", 0.5), seconds(90));
+  auto dropped = client.Plan(map_request("dropped", 60.0), seconds(90));
+  std::this_thread::sleep_for(std::chrono::milliseconds(300));
+  EXPECT_TRUE(client.Cancel("dropped"));
+  const ClientPlanReply d = dropped.get();
+  const double dropped_s = Ms(Clock::now() - sent) / 1000.0;
+  const ClientPlanReply l = late.get();
+  const double late_s = Ms(Clock::now() - sent) / 1000.0;
+  const ClientPlanReply p = client.Plan(map_request("patient", 60.0), seconds(90)).get();
+  const double patient_s = Ms(Clock::now() - sent) / 1000.0;
+  std::printf("[ build ] cancelled answered at %.2f s, out of time at %.2f s, the next plan at %.2f s: %s\n",
+              dropped_s, late_s, patient_s, p.message.c_str());
+  EXPECT_EQ(d.status, ReplyStatus::kCancelled) << d.status_name << ": " << d.message;
+  EXPECT_NE(d.message.find("cancelled by the client while the task map of model:basket was being built"),
+            std::string::npos) << d.message;
+  EXPECT_LT(dropped_s, 0.3 + 1.5);
+  EXPECT_EQ(l.status, ReplyStatus::kTimeout) << l.status_name << ": " << l.message;
+  EXPECT_NE(l.message.find("ran out while the task map of model:basket was being built"), std::string::npos)
+      << l.message;
+  EXPECT_LT(late_s, 0.5 + 1.5);
+  EXPECT_EQ(l.q_trajectory.cols(), 0);
+  // The build went on for the request that has the time: it plans with the map.
+  EXPECT_TRUE(Planned(p.status)) << p.status_name << ": " << p.message;
+  EXPECT_TRUE(p.grasp.used_task_map);
+  EXPECT_GT(patient_s, late_s);
+  EXPECT_TRUE(std::filesystem::exists(store) && !std::filesystem::is_empty(store)) << "the map was not stored";
+  std::filesystem::remove_all(store);
+}
+
 TEST_F(ServiceTest, TimeBudgetHonoured) {
   const int domain = DomainFor(6);
   ServiceProcess service(domain, 1, 4);

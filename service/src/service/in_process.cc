@@ -10,7 +10,10 @@
 namespace fg::service {
 
 struct InProcessPlanner::Impl {
-  explicit Impl(std::filesystem::path directory) : task_maps(std::move(directory)) {}
+  // A map given up on by its request (out of time) is finished and stored before the process
+  // ends, as the reply says.
+  explicit Impl(std::filesystem::path directory)
+      : task_maps(std::move(directory), TaskMapCache::OnExit::kFinishBuilds) {}
   SceneCache scenes;
   TaskMapCache task_maps;
   JobRunner runner{&scenes, &task_maps};

@@ -443,7 +443,7 @@ JobOutcome JobRunner::Run(const PlanJob& job, const planning::CancelCallback& ca
     std::shared_ptr<const models::Scenario> scenario;  // the scene as modelled
     std::shared_ptr<const models::Scenario> planned_scene;  // and with what perception adds
     // The object's task map: in memory, from the store, or built now (and saved).
-    std::function<TaskMapCache::Entry()> find_map;
+    std::function<TaskMapCache::Entry(const TaskMapCache::GiveUp&)> find_map;
     if (job.scenario == kPerceivedScenario) {
       // A described robot in the scene its camera saw: the object nearest the hint and the
       // table are perceived, the rest of what the cloud holds becomes obstacles.
@@ -494,8 +494,8 @@ JobOutcome JobRunner::Run(const PlanJob& job, const planning::CancelCallback& ca
         out.perception->unmodelled_voxels = static_cast<int>(unmodelled->getNumLeafNodes());
         if (auto with = WithObstacles(scenario, unmodelled)) planned_scene = with;
       }
-      find_map = [this, object, hand = planning::ScenarioHandSpec(*scenario)] {
-        return task_maps_->Get(object.signature, object.shapes, hand);
+      find_map = [this, object, hand = planning::ScenarioHandSpec(*scenario)](const TaskMapCache::GiveUp& give_up) {
+        return task_maps_->Get(object.signature, object.shapes, hand, give_up);
       };
       out.taskmap_signature = object.signature;
     } else {
@@ -520,7 +520,9 @@ JobOutcome JobRunner::Run(const PlanJob& job, const planning::CancelCallback& ca
         out.timings_ms.push_back({"perception", out.perception->time_ms});
       }
       const planning::ObjectTaskMapSpec spec = planning::ModelObjectTaskMapSpec(s.model.body(s.object).name);
-      find_map = [this, spec, hand = planning::ScenarioHandSpec(s)] { return task_maps_->Get(spec, hand); };
+      find_map = [this, spec, hand = planning::ScenarioHandSpec(s)](const TaskMapCache::GiveUp& give_up) {
+        return task_maps_->Get(spec, hand, give_up);
+      };
       out.taskmap_signature = spec.signature;
     }
     const models::Scenario& s = *scenario;
@@ -533,7 +535,22 @@ JobOutcome JobRunner::Run(const PlanJob& job, const planning::CancelCallback& ca
     std::string store_note;  // a stored map not used, or one that could not be stored
     if (map_goal) {
       const Clock::time_point map_start = Clock::now();
-      const TaskMapCache::Entry entry = find_map();
+      // A map being loaded or built is waited for while the request is wanted and in time.
+      const Clock::time_point deadline =
+          job.received + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(budget_s));
+      const TaskMapCache::Entry entry =
+          find_map([&] { return (cancel && cancel()) || Clock::now() >= deadline; });
+      if (entry.gave_up) {
+        out.timings_ms.push_back({"taskmap", Ms(Clock::now() - map_start)});
+        const bool cancelled = cancel && cancel();
+        out.status = cancelled ? JobStatus::kCancelled : JobStatus::kTimeout;
+        out.message = std::string(cancelled ? "cancelled" : "the time budget of " + Fmt(budget_s) + " s ran out") +
+                      " while the task map of " + out.taskmap_signature + " was being built (" +
+                      Fmt(Seconds(Clock::now() - map_start)) +
+                      " s so far); not planned. The build goes on and is stored: the next request for this object "
+                      "finds it";
+        return out;
+      }
       map = entry.map;
       store_note = entry.store_note;
       out.taskmap_hit = entry.hit;

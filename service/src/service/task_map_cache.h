@@ -1,8 +1,12 @@
 #pragma once
 // The service's task maps: in memory once loaded, backed by the on-disk task-map store (one
-// file per object signature). A map missing from both is built (sampled and clustered) by the
-// first worker that needs it and saved; concurrent requests for it wait for that one build.
+// file per object signature). A map missing from both is built (sampled and clustered) and
+// saved on a thread of its own, started by the first request that needs it; that request and
+// any others for the same map wait for that one build, each as long as it wants: a request
+// cancelled or out of time while it waits stops waiting, and the build goes on to be stored
+// for the next one.
 
+#include <atomic>
 #include <filesystem>
 #include <functional>
 #include <future>
@@ -10,6 +14,7 @@
 #include <memory>
 #include <mutex>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include "fg/planning/grasp_sampler.h"
@@ -20,34 +25,67 @@ namespace fg::service {
 
 class TaskMapCache {
  public:
+  /// What the destructor does with a build still running: stop it (not stored; a service
+  /// shutting down) or let it finish and be stored (an in-process planner whose request gave
+  /// up on the map before its process ends).
+  enum class OnExit { kStopBuilds, kFinishBuilds };
+
   /// `directory`: the store; empty = planning::DefaultTaskMapDirectory().
-  explicit TaskMapCache(std::filesystem::path directory = {});
+  explicit TaskMapCache(std::filesystem::path directory = {}, OnExit on_exit = OnExit::kStopBuilds);
+  /// Waits for the lookups' threads, stopping the builds first unless kFinishBuilds.
+  ~TaskMapCache();
+  TaskMapCache(const TaskMapCache&) = delete;
+  TaskMapCache& operator=(const TaskMapCache&) = delete;
 
   struct Entry {
-    std::shared_ptr<const planning::TaskMap> map;
+    std::shared_ptr<const planning::TaskMap> map;  ///< null if the wait was given up
     bool hit = false;          ///< in memory or in the store; false: built for this request
     double build_ms = 0.0;     ///< when built
     std::string store_note;    ///< why a stored file was not used, or why a save failed
+    /// The wait ended because `give_up` said so, before the map was there (it is still being
+    /// loaded or built, and kept when done).
+    bool gave_up = false;
   };
+
+  /// Polled while a request waits for a map (every few milliseconds): true to stop waiting.
+  using GiveUp = std::function<bool()>;
 
   /// The map of a model object for `hand`.
   /// @throws InputError if the object has no recipe or its map cannot be built.
-  Entry Get(const planning::ObjectTaskMapSpec& object, const planning::HandSpec& hand);
+  Entry Get(const planning::ObjectTaskMapSpec& object, const planning::HandSpec& hand,
+            const GiveUp& give_up = nullptr);
   /// The map of a perceived object: its collision shapes in its own frame, by its signature.
   /// @throws InputError if its map cannot be built.
-  Entry Get(const std::string& signature, const std::vector<models::Shape>& shapes, const planning::HandSpec& hand);
+  Entry Get(const std::string& signature, const std::vector<models::Shape>& shapes, const planning::HandSpec& hand,
+            const GiveUp& give_up = nullptr);
 
   /// The signatures of the maps in memory.
   std::vector<std::string> Signatures() const;
   const std::filesystem::path& directory() const { return store_.directory(); }
 
  private:
-  Entry Get(const std::string& signature, const planning::HandSpec& hand,
-            const std::function<planning::TaskMap(const planning::TaskMapBuildOptions&)>& build);
+  // What the lookup found: the map and how it came (a hit, or built in build_ms).
+  struct Found {
+    std::shared_ptr<const planning::TaskMap> map;
+    bool hit = false;
+    double build_ms = 0.0;
+    std::string store_note;
+  };
+  using Build = std::function<planning::TaskMap(const planning::TaskMapBuildOptions&, const std::function<bool()>& cancel)>;
+  Entry Get(const std::string& signature, const planning::HandSpec& hand, Build build, const GiveUp& give_up);
+  void JoinFinishedLookups();  // with mutex_ held
+
+  struct Lookup {  // a thread loading or building one map
+    std::thread thread;
+    std::shared_ptr<std::atomic<bool>> done;
+  };
 
   planning::TaskMapStore store_;
   mutable std::mutex mutex_;
-  std::map<std::string, std::shared_future<std::shared_ptr<const planning::TaskMap>>> maps_;
+  std::map<std::string, std::shared_future<Found>> maps_;
+  std::vector<Lookup> lookups_;
+  OnExit on_exit_;
+  std::atomic<bool> stopping_{false};
 };
 
 }  // namespace fg::service
