@@ -3,13 +3,34 @@
 
 #include <gtest/gtest.h>
 
+#include <atomic>
 #include <cmath>
+#include <cstdlib>
 #include <iostream>
 #include <random>
 
 #include "fg/models/scenario.h"
 #include "fg/planning/planner.h"
 #include "fg/planning/rollout.h"
+#include "fg/planning/task_map_cost.h"
+
+// Counts heap allocations while g_count_allocations is set (the rollout's allocation guard
+// below): malloc itself, which Eigen's buffers and operator new both come from (glibc).
+namespace {
+std::atomic<bool> g_count_allocations{false};
+std::atomic<long> g_allocations{0};
+}  // namespace
+
+extern "C" void* __libc_malloc(std::size_t size);
+extern "C" void* __libc_realloc(void* p, std::size_t size);
+extern "C" void* malloc(std::size_t size) {
+  if (g_count_allocations.load(std::memory_order_relaxed)) ++g_allocations;
+  return __libc_malloc(size);
+}
+extern "C" void* realloc(void* p, std::size_t size) {
+  if (g_count_allocations.load(std::memory_order_relaxed)) ++g_allocations;
+  return __libc_realloc(p, size);
+}
 
 namespace fg::planning {
 namespace {
@@ -145,6 +166,96 @@ TEST(RolloutAbortTest, StopsOnlyWhereTheTotalWouldBeAbove) {
   const double total = unbounded.Forward(s.problem.q_start, s.attractors, false);
   EXPECT_EQ(unbounded.Forward(s.problem.q_start, s.attractors, false, 0.0), total);
   EXPECT_FALSE(unbounded.aborted());
+}
+
+}  // namespace
+}  // namespace fg::planning
+
+namespace fg::planning {
+namespace {
+
+// No allocation inside the rollout loop: once its buffers are sized by a first pass, a forward
+// pass (with gradient bookkeeping) and the backward passes of a grasp plan's rollout — every
+// term the planner adds, the task map's too — allocate nothing per step: a 3 s movement as
+// little as a 1 s one, and no more than the task map's k-d tree queries at the final step
+// (nanoflann sizes a buffer per query; three queries a forward pass), STYLE.md's guard.
+TEST(RolloutAllocationTest, PassesAllocateNothingPerStep) {
+  GradientSetup s = MakeSetup(1.0, 6);
+  // The task-map terms on a synthetic map around the start posture's hand pose.
+  const auto& task = s.scenario->task;
+  std::vector<int> rows;
+  for (const char* name : {"hand_position", "hand_axis"}) {
+    const int e = task.FindElement(name);
+    for (int i = 0; i < task.elements()[e].dim(); ++i) rows.push_back(task.offset(e) + i);
+  }
+  const Eigen::VectorXd x0 = s.rollout->TaskState(s.problem.q_start);
+  std::mt19937 rng(5);
+  std::normal_distribution<double> pos(0.0, 0.05), ang(0.0, 0.3);
+  TaskMapFeatures f;
+  f.rows = rows;
+  f.samples.resize(5, 200);
+  f.quality.resize(200);
+  for (int i = 0; i < 200; ++i) {
+    for (int r = 0; r < 5; ++r) f.samples(r, i) = x0[rows[r]] + (r < 3 ? pos(rng) : ang(rng));
+    f.quality[i] = -0.01 * (i % 7);
+  }
+  f.metric = (Eigen::VectorXd(5) << 1, 1, 1, 0.01, 0.01).finished();
+  auto index = std::make_shared<const TaskMapIndex>(f);
+  auto R_WS = std::make_shared<std::vector<Eigen::Matrix3d>>();
+  for (int i = 0; i < 200; ++i) R_WS->push_back(Eigen::AngleAxisd(0.01 * i, Eigen::Vector3d::UnitZ()).toRotationMatrix());
+  const models::KinematicModel& m = s.scenario->model;
+  auto collision = std::make_shared<const models::CollisionModel>(m, s.scenario->pairs);
+  // Allocations in two forward and four backward passes of a movement of `duration_s`.
+  auto count = [&](double duration_s) {
+    PlannerOptions options;
+    options.attractor.duration_s = duration_s;
+    options.attractor.num_attractors = 6;
+    options.controller.inverse_weights = Eigen::VectorXd::Ones(m.num_dofs());
+    for (const int finger : s.scenario->finger_dofs) options.controller.inverse_weights[finger] = 0.0;
+    std::vector<std::unique_ptr<CostTerm>> terms;
+    terms.push_back(std::make_unique<TargetCost>(task, s.problem.target_rows, s.problem.target,
+                                                 s.problem.target_row_weights, options.weights.target));
+    terms.push_back(std::make_unique<CollisionCost>(m, collision, options.weights.collision));
+    terms.push_back(std::make_unique<JointLimitCost>(m, 0.05, options.weights.joint_limits, options.controller.inverse_weights));
+    terms.push_back(std::make_unique<TrajectoryLengthCost>(options.weights.length));
+    terms.push_back(std::make_unique<FinalVelocityCost>(options.weights.final_velocity));
+    terms.push_back(std::make_unique<TaskMapProximityCost>(index, 1e4));
+    terms.push_back(std::make_unique<TaskMapQualityCost>(index, 0.01, 1e2));
+    terms.push_back(std::make_unique<TaskMapOrientationCost>(index, R_WS, s.scenario->hand, 10.0));
+    Rollout rollout(m, WholeBodyController(m, task, options.controller), options.attractor, std::move(terms));
+    Eigen::MatrixXd grad;
+    auto passes = [&](const Eigen::MatrixXd& attractors) {
+      const double c = rollout.Forward(s.problem.q_start, attractors, true);
+      rollout.Backward(GradientMode::kExact, &grad);
+      rollout.Backward(GradientMode::kFirstOrder, &grad);
+      return c;
+    };
+    passes(s.attractors);  // sizes what the passes keep
+    Eigen::MatrixXd moved = s.attractors;
+    moved.rightCols(moved.cols() - 1).array() += 0.01;
+    g_allocations = 0;
+    g_count_allocations = true;
+    const double c0 = passes(s.attractors);
+    const double c1 = passes(moved);
+    g_count_allocations = false;
+    EXPECT_TRUE(std::isfinite(c0) && std::isfinite(c1));
+    EXPECT_GT(rollout.term_values()[1], 0.0) << "the collision term is active";
+    EXPECT_GT(rollout.term_values()[5], 0.0) << "the proximity term is active";
+    return g_allocations.load();
+  };
+  const long short_run = count(1.0), long_run = count(3.0);
+  std::cout << "allocations in 2 forward + 4 backward passes: " << short_run << " (100 steps), " << long_run
+            << " (300 steps)\n";
+  EXPECT_EQ(long_run, short_run) << "allocations that grow with the steps";
+  EXPECT_LE(long_run, 2 * 3);
+  // The guard counts: a fresh gradient output is sized by a pass.
+  Eigen::MatrixXd fresh;
+  g_allocations = 0;
+  g_count_allocations = true;
+  s.rollout->Forward(s.problem.q_start, s.attractors, true);
+  s.rollout->Backward(GradientMode::kFirstOrder, &fresh);
+  g_count_allocations = false;
+  EXPECT_GT(g_allocations.load(), 0);
 }
 
 }  // namespace

@@ -205,16 +205,19 @@ double TrajectoryLengthCost::TransitionCost(int, int, double dt_s,
                                             const Eigen::Ref<const Eigen::VectorXd>& q_next,
                                             bool need_gradient, Eigen::Ref<Eigen::VectorXd> grad,
                                             Eigen::Ref<Eigen::VectorXd> grad_next) {
-  // ∫ q̇ᵀ M q̇ dt ≈ Σ (Δq)ᵀ M Δq / dt
-  const Eigen::VectorXd dq = q_next - q;
-  const Eigen::VectorXd Mdq =
-      dof_weights_.size() == dq.size() ? Eigen::VectorXd(dof_weights_.cwiseProduct(dq)) : dq;
+  // ∫ q̇ᵀ M q̇ dt ≈ Σ (Δq)ᵀ M Δq / dt (in the term's buffers: no allocation per step)
+  dq_ = q_next - q;
+  if (dof_weights_.size() == dq_.size()) {
+    Mdq_ = dof_weights_.cwiseProduct(dq_);
+  } else {
+    Mdq_ = dq_;
+  }
   if (need_gradient) {
     const double c = 2.0 * weight_ / dt_s;
-    grad -= c * Mdq;
-    grad_next += c * Mdq;
+    grad -= c * Mdq_;
+    grad_next += c * Mdq_;
   }
-  return weight_ * dq.dot(Mdq) / dt_s;
+  return weight_ * dq_.dot(Mdq_) / dt_s;
 }
 
 std::unique_ptr<CostTerm> TrajectoryLengthCost::Clone() const {
@@ -229,13 +232,13 @@ double FinalVelocityCost::TransitionCost(int t, int num_steps, double dt_s,
                                          bool need_gradient, Eigen::Ref<Eigen::VectorXd> grad,
                                          Eigen::Ref<Eigen::VectorXd> grad_next) {
   if (t != num_steps - 1) return 0.0;
-  const Eigen::VectorXd v = (q_next - q) / dt_s;
+  v_ = (q_next - q) / dt_s;
   if (need_gradient) {
     const double c = 2.0 * weight_ / dt_s;
-    grad -= c * v;
-    grad_next += c * v;
+    grad -= c * v_;
+    grad_next += c * v_;
   }
-  return weight_ * v.squaredNorm();
+  return weight_ * v_.squaredNorm();
 }
 
 std::unique_ptr<CostTerm> FinalVelocityCost::Clone() const {

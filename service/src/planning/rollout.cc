@@ -119,16 +119,22 @@ void Rollout::Backward(GradientMode mode, Eigen::MatrixXd* grad) {
   const double alpha = controller_.options().null_space_gain;
   const Eigen::VectorXd& P = controller_.inverse_weights();
   const Eigen::VectorXd& Hdiag = controller_.joint_limits().hessian_diagonal();
-  Eigen::MatrixXd nu(d, T_ + 1);  // ν_t = ∂C/∂x_{t+1} through q_{t+1}
-  nu.setZero();
-  Eigen::VectorXd lambda = dCdq_.col(T_);  // dC/dq_{t+1}
-  Eigen::VectorXd lambdaN(n), PlambdaN(n), g(n), contracted(n);
-  Eigen::MatrixXd G(d, n);
+  Eigen::MatrixXd& nu = nu_;  // ν_t = ∂C/∂x_{t+1} through q_{t+1}
+  nu.setZero(d, T_ + 1);
+  Eigen::VectorXd &lambda = lambda_, &lambdaN = lambdaN_, &PlambdaN = PlambdaN_, &g = g_, &contracted = contracted_;
+  lambda = dCdq_.col(T_);  // dC/dq_{t+1}
+  lambdaN.resize(n);
+  PlambdaN.resize(n);
+  g.resize(n);
+  contracted.resize(n);
+  Eigen::MatrixXd& G = G_;
+  G.resize(d, n);
   for (int t = T_ - 1; t >= 0; --t) {
     ControllerWorkspace& ws = steps_[t];
     // (A.12) ∂q_{t+1}/∂x_{t+1} = J#:  ν = J#ᵀ λ = A⁻¹ J W⁻¹ λ
     auto nu_t = nu.col(t);
-    nu_t.noalias() = ws.J * P.cwiseProduct(lambda);
+    PlambdaN = P.cwiseProduct(lambda);  // (W⁻¹ λ here; W⁻¹ λ_N below)
+    nu_t.noalias() = ws.J * PlambdaN;
     ws.SolveInPlace(nu_t);
     // (A.11)ᵀ λ: (I − J#J)ᵀλ − α ∂²H W⁻¹ (I − J#J)ᵀλ + [∂J# terms]
     lambdaN = lambda;
@@ -147,7 +153,8 @@ void Rollout::Backward(GradientMode mode, Eigen::MatrixXd* grad) {
     lambda = dCdq_.col(t) + g;  // (A.6)
   }
   // (A.7) dC/dx_t = ν_{t−1} + (1 − a + b) dC/dx_{t+1} − b dC/dx_{t+2}, t = T..1
-  Eigen::MatrixXd dCdx = Eigen::MatrixXd::Zero(d, T_ + 3);
+  Eigen::MatrixXd& dCdx = dCdx_;
+  dCdx.setZero(d, T_ + 3);
   for (int t = T_; t >= 1; --t) {
     dCdx.col(t) = nu.col(t - 1) + (1.0 - a + b) * dCdx.col(t + 1) - b * dCdx.col(t + 2);
   }

@@ -32,6 +32,7 @@ TaskMapIndex::TaskMapIndex(TaskMapFeatures features) : features_(std::move(featu
   const auto& f = features_;
   const int k = static_cast<int>(f.rows.size());
   FG_THROW_UNLESS(k > 0, "the task map has no feature rows");
+  FG_THROW_UNLESS(k <= kMaxDim, "the task map has ", k, " feature rows, at most ", kMaxDim, " are supported");
   FG_THROW_UNLESS(f.samples.rows() == k, "task map samples have ", f.samples.rows(),
                   " rows for ", k, " feature rows");
   FG_THROW_UNLESS(f.samples.cols() > 0, "the task map has no samples");
@@ -52,9 +53,16 @@ TaskMapIndex::TaskMapIndex(TaskMapFeatures features) : features_(std::move(featu
 
 TaskMapIndex::~TaskMapIndex() = default;
 
+namespace {
+
+// A feature scaled by √W_map, on the stack (the features are the hand task's few rows).
+using Scaled = Eigen::Matrix<double, Eigen::Dynamic, 1, 0, TaskMapIndex::kMaxDim, 1>;
+
+}  // namespace
+
 int TaskMapIndex::Nearest(const Eigen::Ref<const Eigen::VectorXd>& x, double* distance2) const {
   FG_DEMAND(x.size() == dim());
-  const Eigen::VectorXd q = sqrt_metric_.cwiseProduct(x);
+  const Scaled q = sqrt_metric_.cwiseProduct(x);
   size_t index = 0;
   double d2 = 0.0;
   tree_->index->knnSearch(q.data(), 1, &index, &d2);
@@ -65,8 +73,8 @@ int TaskMapIndex::Nearest(const Eigen::Ref<const Eigen::VectorXd>& x, double* di
 void TaskMapIndex::Within(const Eigen::Ref<const Eigen::VectorXd>& x, double radius,
                           std::vector<int>* out) const {
   FG_DEMAND(x.size() == dim());
-  const Eigen::VectorXd q = sqrt_metric_.cwiseProduct(x);
-  std::vector<std::pair<size_t, double>> hits;
+  const Scaled q = sqrt_metric_.cwiseProduct(x);
+  thread_local std::vector<std::pair<size_t, double>> hits;  // its capacity kept between calls
   tree_->index->radiusSearch(q.data(), radius * radius, hits, nanoflann::SearchParams(32, 0, false));
   out->clear();
   for (const auto& h : hits) out->push_back(static_cast<int>(h.first));
@@ -94,14 +102,14 @@ double TaskMapProximityCost::StepCost(const StepContext& ctx, Eigen::Ref<Eigen::
   double d2 = 0.0;
   nearest_ = index_->Nearest(x_, &d2);  // once per rollout
   const auto& f = index_->features();
-  const Eigen::VectorXd e = x_ - f.samples.col(nearest_);
+  e_ = x_ - f.samples.col(nearest_);
   if (ctx.need_gradient) {
     // (19) ∂g_p/∂x = 2 (x − x_map)ᵀ W_map;  (21) through the rows of J
     for (size_t i = 0; i < f.rows.size(); ++i) {
-      grad += (2.0 * weight_ * f.metric[i] * e[i]) * ctx.J->row(f.rows[i]).transpose();
+      grad += (2.0 * weight_ * f.metric[i] * e_[i]) * ctx.J->row(f.rows[i]).transpose();
     }
   }
-  return weight_ * e.dot(f.metric.cwiseProduct(e));  // (18)
+  return weight_ * e_.dot(f.metric.cwiseProduct(e_));  // (18)
 }
 
 std::unique_ptr<CostTerm> TaskMapProximityCost::Clone() const {
@@ -132,15 +140,17 @@ double TaskMapQualityCost::StepCost(const StepContext& ctx, Eigen::Ref<Eigen::Ve
   const int k = static_cast<int>(x_.size());
   // (20) g_q = Σ w_i f_i / Σ f_i;  ∇f_i = −f_i W (x − μ_i) / σ²
   double sum_f = 0.0, sum_wf = 0.0;
-  Eigen::VectorXd sum_df = Eigen::VectorXd::Zero(k), sum_wdf = Eigen::VectorXd::Zero(k);
+  Eigen::VectorXd &sum_df = sum_df_, &sum_wdf = sum_wdf_, &e = e_, &dfi = dfi_;
+  sum_df.setZero(k);
+  sum_wdf.setZero(k);
   const double inv_s2 = 1.0 / (sigma_ * sigma_);
   for (const int i : near_) {
-    const Eigen::VectorXd e = x_ - f.samples.col(i);
+    e = x_ - f.samples.col(i);
     const double fi = std::exp(-0.5 * e.dot(f.metric.cwiseProduct(e)) * inv_s2);
     sum_f += fi;
     sum_wf += f.quality[i] * fi;
     if (ctx.need_gradient) {
-      const Eigen::VectorXd dfi = -fi * inv_s2 * f.metric.cwiseProduct(e);
+      dfi = -fi * inv_s2 * f.metric.cwiseProduct(e);
       sum_df += dfi;
       sum_wdf += f.quality[i] * dfi;
     }
@@ -148,8 +158,8 @@ double TaskMapQualityCost::StepCost(const StepContext& ctx, Eigen::Ref<Eigen::Ve
   if (sum_f <= 0.0) return 0.0;
   value_ = sum_wf / sum_f;
   if (ctx.need_gradient) {
-    const Eigen::VectorXd dg = (sum_wdf * sum_f - sum_wf * sum_df) / (sum_f * sum_f);
-    for (int i = 0; i < k; ++i) grad += (weight_ * dg[i]) * ctx.J->row(f.rows[i]).transpose();
+    dfi = (sum_wdf * sum_f - sum_wf * sum_df) / (sum_f * sum_f);  // dg
+    for (int i = 0; i < k; ++i) grad += (weight_ * dfi[i]) * ctx.J->row(f.rows[i]).transpose();
   }
   return weight_ * value_;
 }

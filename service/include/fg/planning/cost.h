@@ -148,6 +148,7 @@ class TrajectoryLengthCost : public CostTerm {
  private:
   double weight_;
   Eigen::VectorXd dof_weights_;
+  Eigen::VectorXd dq_, Mdq_;  // per transition, sized once
 };
 
 /// h at the end: velocity at the last step, weight · ‖(q_T − q_{T−1}) / dt‖².
@@ -163,6 +164,7 @@ class FinalVelocityCost : public CostTerm {
 
  private:
   double weight_;
+  Eigen::VectorXd v_;  // sized once
 };
 
 }  // namespace fg::planning

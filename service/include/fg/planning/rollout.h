@@ -75,6 +75,9 @@ class Rollout {
   Eigen::MatrixXd dCdq_;                        // ∂C/∂q_t, n × (T+1)
   std::vector<double> term_values_;
   Eigen::VectorXd r_;
+  // Backward()'s buffers, sized once: ν (d × (T+1)), dC/dx (d × (T+3)), and per step.
+  Eigen::MatrixXd nu_, dCdx_, G_;
+  Eigen::VectorXd lambda_, lambdaN_, PlambdaN_, g_, contracted_;
   bool aborted_ = false;
 };
 

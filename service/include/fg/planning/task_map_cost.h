@@ -29,7 +29,10 @@ struct TaskMapFeatures {
 /// tree is the W_map distance. Immutable, shareable across threads.
 class TaskMapIndex {
  public:
-  /// @throws InputError for no samples, mismatched sizes, non-finite values, metric ≤ 0.
+  /// The most feature rows an index takes (a query is scaled on the stack).
+  static constexpr int kMaxDim = 16;
+  /// @throws InputError for no samples, mismatched sizes, more than kMaxDim rows, non-finite
+  /// values, metric ≤ 0.
   explicit TaskMapIndex(TaskMapFeatures features);
   ~TaskMapIndex();
   const TaskMapFeatures& features() const { return features_; }
@@ -63,7 +66,7 @@ class TaskMapProximityCost : public CostTerm {
   std::shared_ptr<const TaskMapIndex> index_;
   double weight_;
   int nearest_ = -1;
-  Eigen::VectorXd x_;
+  Eigen::VectorXd x_, e_;  // per rollout, sized once
 };
 
 /// (20) g_q = Σ w_i f_i / Σ f_i at t = T, f_i = exp(−½ d_i² / σ²) with d_i the W_map distance
@@ -86,7 +89,7 @@ class TaskMapQualityCost : public CostTerm {
   double sigma_, weight_;
   double value_ = 0.0;
   std::vector<int> near_;
-  Eigen::VectorXd x_;
+  Eigen::VectorXd x_, sum_df_, sum_wdf_, e_, dfi_;  // per rollout, sized once
 };
 
 /// The hand's full orientation against the nearest map sample's at t = T (beyond the paper:
