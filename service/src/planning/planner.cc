@@ -40,6 +40,9 @@ struct Objective {
   std::vector<int> rows;       // optimized task rows
   double forward_ms = 0.0, backward_ms = 0.0;
   int forwards = 0, backwards = 0;
+  // The variables of the last pass that ran to the end, and its cost: the rollout holds that motion.
+  Eigen::VectorXd last_v = Eigen::VectorXd();
+  double last_cost = 0.0;
 
   int size() const { return static_cast<int>(rows.size()) * (static_cast<int>(attractors.cols()) - 1); }
   Eigen::VectorXd Variables() const {
@@ -61,6 +64,12 @@ struct Objective {
     const double c = rollout->Forward(*q_start, attractors, gradient, abort_above);
     forward_ms += Ms(Clock::now() - t0);
     ++forwards;
+    if (rollout->aborted()) {
+      last_v.resize(0);
+    } else {
+      last_v = v;
+      last_cost = c;
+    }
     return c;
   }
   void Gradient(Eigen::VectorXd* g) {
@@ -103,8 +112,9 @@ struct Descent {
   }
 
   // One iteration. False if the line search found no descent (a local minimum); v and cost
-  // then stay, and the objective's last rollout is not at v.
-  bool Iterate(Objective& f) {
+  // then stay, and the objective's last rollout is not at v. Without `gradient_after` (the
+  // last iteration there is), the accepted point's gradient is not computed: g is then stale.
+  bool Iterate(Objective& f, bool gradient_after = true) {
     if (type == OptimizerType::kRprop) {
       // iRprop+ (Igel & Hüsken): per-coordinate steps grow while the gradient keeps its sign
       // and shrink when it flips; a flip after a cost increase takes that coordinate's last
@@ -128,8 +138,8 @@ struct Descent {
       }
       g_prev = g;
       previous_cost = cost;
-      cost = f.Value(v, true);
-      f.Gradient(&g);
+      cost = f.Value(v, gradient_after);
+      if (gradient_after) f.Gradient(&g);
       return true;
     }
     // L-BFGS two-loop recursion with a backtracking (Armijo) line search.
@@ -167,6 +177,11 @@ struct Descent {
       if (!accepted) t *= 0.5;
     }
     if (!accepted) return false;
+    if (!gradient_after) {
+      v = v_new;
+      cost = c_new;
+      return true;
+    }
     Eigen::VectorXd g_new;
     f.Gradient(&g_new);
     const Eigen::VectorXd s = v_new - v, y = g_new - g;
@@ -556,7 +571,9 @@ PlanResult Plan(const PlanningProblem& problem, const PlannerOptions& options_in
         stop = PlanStatus::kTimeout;
         break;
       }
-      const bool descended = descent.Iterate(*objective);
+      // The last iteration allowed needs no gradient after it, unless a coarse stage's end
+      // starts the fine stage from it (a fine stage starts with its own).
+      const bool descended = descent.Iterate(*objective, iteration < options.max_iterations);
       if (descended && descent.cost < best_cost) {
         best_cost = descent.cost;
         best = descent.v;
@@ -596,10 +613,13 @@ PlanResult Plan(const PlanningProblem& problem, const PlannerOptions& options_in
     for (const IterationRecord& rec : result.history) {
       if (rec.coarse) result.coarse_iterations = rec.iteration;
     }
-    // Final rollout of the best attractors, with every pair's distance for the true clearance.
+    // The motion of the best attractors with every pair's distance, for the true clearance:
+    // the fine rollout holds it if its last pass was at the best (the iterations' usual end),
+    // and only the collision term looks again; otherwise it is rolled out once more.
     auto* collision_term = static_cast<CollisionCost*>(rollout.terms()[1].get());
     collision_term->set_exact_clearance(true);
-    const double cost = fine.Value(best, false);
+    const bool holds_best = fine.last_v.size() == best.size() && fine.last_v == best;
+    const double cost = holds_best ? rollout.RescanStepCosts(1) : fine.Value(best, false);
     result.cost = cost;
     result.term_values = rollout.term_values();
     result.attractors = fine.attractors.rightCols(K);

@@ -113,6 +113,28 @@ double Rollout::Forward(const Eigen::Ref<const Eigen::VectorXd>& q_start,
   return total;
 }
 
+double Rollout::RescanStepCosts(size_t i) {
+  FG_DEMAND(i < terms_.size() && !aborted_);
+  CostTerm& term = *terms_[i];
+  term.BeginRollout();
+  StepContext ctx;
+  ctx.num_steps = T_;
+  ctx.dt_s = attractor_.dt_s;
+  ctx.need_gradient = false;
+  double value = 0.0;
+  for (int t = 0; t <= T_; ++t) {
+    ctx.t = t;
+    ctx.state = &states_[static_cast<size_t>(t)];
+    ctx.x = &steps_[t].x;
+    ctx.J = &steps_[t].J;
+    value += term.StepCost(ctx, dCdq_.col(t));  // no gradient is added without need_gradient
+  }
+  term_values_[i] = value;
+  double total = 0.0;
+  for (const double v : term_values_) total += v;
+  return total;
+}
+
 void Rollout::Backward(GradientMode mode, Eigen::MatrixXd* grad) {
   const int d = task_dim(), n = num_dofs(), K = attractor_.num_attractors;
   const double a = attractor_.a, b = attractor_.b;

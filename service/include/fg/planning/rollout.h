@@ -52,6 +52,11 @@ class Rollout {
                  double abort_above = std::numeric_limits<double>::infinity());
   /// Whether the last Forward() stopped early (abort_above).
   bool aborted() const { return aborted_; }
+  /// Evaluates the step costs of term `i` again over the last Forward()'s steps (which must
+  /// have run to the end) from the kinematics it kept, without the dynamics: the same motion
+  /// seen by a term whose settings changed (e.g. the collision term's exact clearance).
+  /// Updates term_values()[i]; @returns the new total.
+  double RescanStepCosts(size_t i);
   /// dC/dx*_1..K (d × K) of the last Forward(need_gradient = true).
   void Backward(GradientMode mode, Eigen::MatrixXd* grad);
 
