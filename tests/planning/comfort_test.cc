@@ -45,6 +45,42 @@ TEST(ComfortTest, RatesReachableAndUnreachableGoals) {
   }
 }
 
+// A goal out of reach is given up on once its residual stops falling fast enough to reach the
+// tolerance in the steps left (IkOptions::stall_window), long before the step limit; the
+// reachable goals come out the same to the bit as without giving up.
+TEST(ComfortTest, UnreachableGoalsAreGivenUpEarly) {
+  auto scenario = std::make_shared<const models::Scenario>(models::MakePaperBasketScenario("near"));
+  const PlanningProblem problem = MakeHandleTargetProblem(scenario);
+  GoalCandidate bar{"top bar", problem.target};
+  GoalCandidate lower = bar;
+  lower.name = "10 cm lower";
+  lower.target[2] -= 0.10;
+  GoalCandidate far = bar;
+  far.name = "1.5 m away";
+  far.target[0] += 1.5;
+  IkOptions patient;
+  patient.stall_window = 0;
+  const std::vector<ComfortResult> all = EvaluateEndStateComfort(problem, {bar, lower, far}, PlannerOptions{}, patient);
+  const std::vector<ComfortResult> r = EvaluateEndStateComfort(problem, {bar, lower, far}, PlannerOptions{});
+  ASSERT_EQ(r.size(), 3u);
+  std::cout << "out of reach: " << all[2].iterations << " steps without giving up, " << r[2].iterations
+            << " with: " << r[2].why << "\n";
+  EXPECT_EQ(all[2].iterations, IkOptions{}.max_iterations);
+  EXPECT_FALSE(r[2].reachable);
+  EXPECT_LT(r[2].iterations, IkOptions{}.max_iterations / 4);
+  EXPECT_NE(r[2].why.find("stopped falling"), std::string::npos) << r[2].why;
+  for (size_t i = 0; i < r.size(); ++i) {
+    if (!all[i].reachable) continue;
+    EXPECT_TRUE(r[i].reachable) << r[i].name << ": " << r[i].why;
+    EXPECT_EQ(r[i].iterations, all[i].iterations) << r[i].name;
+    EXPECT_EQ(r[i].q_goal, all[i].q_goal) << r[i].name;
+    EXPECT_EQ(r[i].comfort, all[i].comfort) << r[i].name;
+  }
+  IkOptions bad;
+  bad.stall_window = -1;
+  EXPECT_THROW(EvaluateEndStateComfort(problem, {bar}, PlannerOptions{}, bad), InputError);
+}
+
 TEST(ComfortTest, RejectsMisSizedCandidates) {
   auto scenario = std::make_shared<const models::Scenario>(models::MakePaperBasketScenario("near"));
   const PlanningProblem problem = MakeHandleTargetProblem(scenario);

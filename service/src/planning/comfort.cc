@@ -3,6 +3,7 @@
 #include <cmath>
 #include <limits>
 #include <memory>
+#include <vector>
 
 #include "fg/models/error.h"
 #include "parallel_for.h"
@@ -18,6 +19,7 @@ bool IkOptions::IsValid(std::string* why) const {
   if (!(gain > 0.0 && gain <= 1.0)) return fail("IK gain must be in (0, 1]");
   if (!(tolerance > 0.0)) return fail("IK tolerance must be > 0");
   if (threads < 0) return fail("IK threads must be ≥ 0 (0: every core)");
+  if (stall_window < 0) return fail("IK stall_window must be ≥ 0 (0: off)");
   return true;
 }
 
@@ -83,9 +85,24 @@ std::vector<ComfortResult> EvaluateEndStateComfort(const PlanningProblem& proble
       }
       return std::sqrt(s);
     };
+    // The last stall_window residuals (a ring), for the rate at which the residual falls.
+    std::vector<double> recent(static_cast<size_t>(ik.stall_window));
+    bool stalled = false;
     for (r.iterations = 0; r.iterations < ik.max_iterations; ++r.iterations) {
       r.residual = residual();
       if (r.residual < ik.tolerance) break;
+      if (ik.stall_window > 0) {
+        double& slot = recent[static_cast<size_t>(r.iterations % ik.stall_window)];
+        if (r.iterations >= ik.stall_window) {
+          const double fell = slot - r.residual;  // over the last stall_window steps
+          const double steps_needed = (r.residual - ik.tolerance) / fell * ik.stall_window;
+          if (!(fell > 0.0) || steps_needed > ik.max_iterations - r.iterations) {
+            stalled = true;
+            break;
+          }
+        }
+        slot = r.residual;
+      }
       const Eigen::VectorXd x_next = ws.x + ik.gain * scenario.task.Difference(goal, ws.x);
       controller->Step(q, x_next, &ws, q_next);
       if (!q_next.allFinite()) break;
@@ -113,8 +130,9 @@ std::vector<ComfortResult> EvaluateEndStateComfort(const PlanningProblem& proble
       if (P[i] > 0.0 && !base && model.dof(i).limited) r.comfort += q[i] * q[i];
     }
     if (r.residual >= ik.tolerance) {
-      r.why = "the inverse kinematics stops " + std::to_string(r.residual * 1000.0) +
-              " mm short of the goal";
+      r.why = "the inverse kinematics stops " + std::to_string(r.residual * 1000.0) + " mm short of the goal" +
+              (stalled ? " (its residual stopped falling fast enough, after " + std::to_string(r.iterations) + " steps)"
+                       : "");
     }
     for (int i = 0; i < n && r.why.empty(); ++i) {
       if (q[i] < model.lower_limits()[i] - 1e-6 || q[i] > model.upper_limits()[i] + 1e-6) {

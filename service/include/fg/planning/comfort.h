@@ -18,6 +18,12 @@ struct IkOptions {
   int max_iterations = 400;      ///< controller steps, ≥ 1
   double gain = 0.1;             ///< fraction of the remaining task error commanded per step, (0, 1]
   double tolerance = 5e-3;       ///< on the target rows' weighted residual [m, 0.1 rad ≙ 1 cm], > 0
+  /// Give up on a goal once, at the rate its residual fell over the last stall_window steps,
+  /// it would not reach the tolerance within max_iterations (a residual that stays, as for a
+  /// goal beyond the joint limits): an unreachable goal costs tens of steps, not all of them.
+  /// The rate of a residual still falling only slows, so a goal it gives up on stays out of
+  /// reach. ≥ 0; 0: every goal runs to max_iterations.
+  int stall_window = 20;
   int threads = 1;               ///< candidates solved at once, ≥ 0 (0: every core); the results do not depend on it
   bool IsValid(std::string* why) const;
 };
@@ -34,7 +40,7 @@ struct ComfortResult {
   std::string why;          ///< why not reachable, empty otherwise
   double comfort = 0.0;     ///< Σ q_i² over the joints the controller moves, base excluded [rad²]
   double residual = 0.0;    ///< final weighted target residual
-  int iterations = 0;
+  int iterations = 0;       ///< steps taken (fewer than the limit: converged, or given up on)
   Eigen::VectorXd q_goal;   ///< the goal posture
   Eigen::VectorXd x_goal;   ///< its task state: the initialization's goal
   double min_clearance_m = 0.0;  ///< of the goal posture (negative: it penetrates)
