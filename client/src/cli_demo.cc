@@ -14,6 +14,7 @@
 
 #include "cli.h"
 #include "cli_execute.h"
+#include "json_out.h"
 
 namespace fg::cli {
 namespace {
@@ -144,7 +145,7 @@ int RunDemo(const DemoCommand& o) {
                                 {"grasped", grasped},
                                 {"placements", total},
                                 {"runs", runs}}
-                     .dump()
+                     .dump(-1, ' ', false, fg::cli::kReplaceInvalidUtf8)
               << "\n";
   } else {
     std::cout << "== grasped and lifted at " << grasped << " of " << total << " placements\n";

@@ -24,6 +24,7 @@
 #include "fg/models/scenario.h"
 #include "fg/planning/planner.h"
 #include "fg/idl/wire.h"
+#include "json_out.h"
 
 namespace fg::cli {
 namespace {
@@ -125,7 +126,7 @@ int RunExecute(const ExecuteCommand& o) {
     out["message"] = message;
     out["error"] = {{"stage", stage}, {"message", message}};
     if (o.json) {
-      std::cout << out.dump() << "\n";
+      std::cout << out.dump(-1, ' ', false, fg::cli::kReplaceInvalidUtf8) << "\n";
     } else {
       std::cerr << "fluentgrasp execute: " << stage << ": " << message << "\n";
     }
@@ -203,7 +204,7 @@ int RunExecute(const ExecuteCommand& o) {
   out["status"] = client::ToString(result.status);
   out["message"] = result.message;
   if (o.json) {
-    std::cout << out.dump() << "\n";
+    std::cout << out.dump(-1, ' ', false, fg::cli::kReplaceInvalidUtf8) << "\n";
   } else {
     std::cout << "execute on " << result.robot << ": " << client::ToString(result.status) << "\n  "
               << result.message << "\n  grasped " << (result.grasped ? "yes" : "no")

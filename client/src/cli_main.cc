@@ -14,6 +14,7 @@
 #include "cli_execute.h"
 #include "dds_log.h"
 #include "fg/idl/wire.h"
+#include "json_out.h"
 
 namespace {
 
@@ -68,7 +69,7 @@ int Run(int argc, char** argv) {
   } catch (const CLI::ParseError& e) {
     // A refused option is an answer too: with --json, one object on stdout naming it.
     if (e.get_exit_code() != 0 && WantsJson(argc, argv)) {
-      std::cout << nlohmann::json{{"status", "invalid_options"}, {"message", e.what()}}.dump() << "\n";
+      std::cout << nlohmann::json{{"status", "invalid_options"}, {"message", e.what()}}.dump(-1, ' ', false, fg::cli::kReplaceInvalidUtf8) << "\n";
     }
     return app.exit(e);
   }
@@ -83,7 +84,7 @@ int Run(int argc, char** argv) {
     // (the demo picks a domain of its own; a --local plan uses none)
     if (sub->get_name() == "demo" || (local != nullptr && local->count() > 0)) continue;
     if (WantsJson(argc, argv)) {
-      std::cout << nlohmann::json{{"status", "invalid_options"}, {"message", domain_error}}.dump() << "\n";
+      std::cout << nlohmann::json{{"status", "invalid_options"}, {"message", domain_error}}.dump(-1, ' ', false, fg::cli::kReplaceInvalidUtf8) << "\n";
     }
     std::cerr << "fluentgrasp: " << domain_error << "\n";
     return 2;
@@ -97,7 +98,7 @@ int Run(int argc, char** argv) {
     if (app.got_subcommand("status")) return fg::cli::RunStatus(status);
     if (app.got_subcommand("demo")) return fg::cli::RunDemo(demo);
   } catch (const std::exception& e) {
-    if (WantsJson(argc, argv)) std::cout << nlohmann::json{{"status", "error"}, {"message", e.what()}}.dump() << "\n";
+    if (WantsJson(argc, argv)) std::cout << nlohmann::json{{"status", "error"}, {"message", e.what()}}.dump(-1, ' ', false, fg::cli::kReplaceInvalidUtf8) << "\n";
     std::cerr << "fluentgrasp: " << e.what() << "\n";
     return 1;
   }

@@ -9,6 +9,7 @@
 #include "fg/models/error.h"
 #include "fg/models/scenario.h"
 #include "fg/models/urdf_loader.h"
+#include "json_out.h"
 
 namespace fg::cli {
 
@@ -58,7 +59,7 @@ int RunModels(const ModelsCommand& o) {
   } catch (const InputError& e) {
     out = {{"status", "invalid_input"}, {"message", e.what()}};
     if (o.json) {
-      std::cout << out.dump() << "\n";
+      std::cout << out.dump(-1, ' ', false, fg::cli::kReplaceInvalidUtf8) << "\n";
     } else {
       std::cerr << "fluentgrasp: " << e.what() << "\n";
     }
@@ -101,7 +102,7 @@ int RunModels(const ModelsCommand& o) {
     out["start_min_clearance_m"] = min_clearance;
   }
   if (o.json) {
-    std::cout << out.dump() << "\n";
+    std::cout << out.dump(-1, ' ', false, fg::cli::kReplaceInvalidUtf8) << "\n";
     return 0;
   }
   std::cout << (from_scenario ? "scenario " + scenario.name + " (" + scenario.placement + ")"

@@ -9,6 +9,7 @@
 #include "cli.h"
 #include "fg/models/error.h"
 #include "fg/perception/perceive.h"
+#include "json_out.h"
 
 namespace fg::cli {
 namespace {
@@ -66,7 +67,7 @@ int RunPerceive(const PerceiveCommand& o) {
     out["status"] = "invalid_input";
     out["message"] = e.what();
     if (o.json) {
-      std::cout << out.dump() << "\n";
+      std::cout << out.dump(-1, ' ', false, fg::cli::kReplaceInvalidUtf8) << "\n";
     } else {
       std::cerr << "fluentgrasp: " << e.what() << "\n";
     }
@@ -79,6 +80,7 @@ int RunPerceive(const PerceiveCommand& o) {
   out["width"] = cloud.width;
   out["height"] = cloud.height;
   out["valid_points"] = result.counts.finite;
+  out["table_height_m"] = nullptr;  // null: no support plane found
   if (plane.found) {
     out["table_height_m"] = plane.height_m;
     out["plane_normal"] = Json(plane.plane.normal_W);
@@ -104,7 +106,7 @@ int RunPerceive(const PerceiveCommand& o) {
   out["obstacle_voxels"] = result.counts.obstacle_voxels;
   out["time_ms"] = result.timings.total_ms;
   if (o.json) {
-    std::cout << out.dump() << "\n";
+    std::cout << out.dump(-1, ' ', false, fg::cli::kReplaceInvalidUtf8) << "\n";
     return result.ok() ? 0 : 1;
   }
 

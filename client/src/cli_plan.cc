@@ -9,9 +9,11 @@
 #include <cstdio>
 #include <cstring>
 #include <cstdlib>
+#include <filesystem>
 #include <fstream>
 #include <iostream>
 #include <optional>
+#include <sstream>
 #include <nlohmann/json.hpp>
 
 #include "cli.h"
@@ -23,6 +25,7 @@
 #include "fg/models/robot_description.h"
 #include "fg/perception/point_cloud.h"
 #include "fg/idl/wire.h"
+#include "json_out.h"
 
 namespace fg::cli {
 namespace {
@@ -128,6 +131,9 @@ nlohmann::json ToJson(const client::ClientPlanReply& r, const PlanCommand& o) {
     out["taskmap"] = {{"signature", g.taskmap_signature},
                       {"cache_hit", g.taskmap_cache_hit},
                       {"build_time_ms", g.taskmap_build_ms}};
+  } else {  // no map was used (--goal fixed, or the request ended before one was): the keys stay
+    out["cluster"] = nullptr;
+    out["grasp_quality"] = nullptr;
   }
   out["goal"] = o.goal;
   if (o.history) {
@@ -264,7 +270,11 @@ client::ClientPlanReply PlanRemote(const PlanCommand& o) {
     reply.status = client::ReplyStatus::kNoService;
     reply.status_name = client::ToString(reply.status);
     reply.message = "no fluentgrasp-service answered on DDS domain " + std::to_string(o.domain) +
-                    " within " + std::to_string(o.wait_s) +
+                    " within " + [&] {
+                      std::ostringstream w;
+                      w << o.wait_s;
+                      return w.str();
+                    }() +
                     " s (start one, or plan in this process with --local)";
     return reply;
   }
@@ -338,14 +348,18 @@ void AddPlanCommand(CLI::App* app, PlanCommand* o) {
 }
 
 int RunPlan(const PlanCommand& o) {
-  // --trajectory-csv opened before planning: a path that cannot be written is refused at once.
-  std::ofstream csv;
+  // --trajectory-csv checked before planning (opened to append: nothing of a file already
+  // there is lost): a path that cannot be written is refused at once. It is written only if
+  // the plan has a trajectory; a file this command created is removed otherwise.
+  bool csv_existed = false;
   if (!o.trajectory_csv.empty()) {
-    csv.open(o.trajectory_csv);
-    if (!csv) {
+    std::error_code ec;
+    csv_existed = std::filesystem::exists(o.trajectory_csv, ec);
+    std::ofstream probe(o.trajectory_csv, std::ios::app);
+    if (!probe) {
       const std::string message = "cannot write --trajectory-csv '" + o.trajectory_csv + "': " + std::strerror(errno);
       if (o.json) {
-        std::cout << nlohmann::json{{"status", "invalid_options"}, {"message", message}}.dump() << "\n";
+        std::cout << nlohmann::json{{"status", "invalid_options"}, {"message", message}}.dump(-1, ' ', false, fg::cli::kReplaceInvalidUtf8) << "\n";
       } else {
         std::cerr << "fluentgrasp plan: " << message << "\n";
       }
@@ -355,10 +369,10 @@ int RunPlan(const PlanCommand& o) {
   const client::ClientPlanReply reply = o.local ? PlanLocal(o) : PlanRemote(o);
   nlohmann::json out = ToJson(reply, o);
   bool csv_failed = false;
-  if (csv.is_open() && reply.q_trajectory.cols() == 0) {
-    csv.close();
-    std::remove(o.trajectory_csv.c_str());  // no trajectory: no file
-  } else if (csv.is_open()) {
+  if (!o.trajectory_csv.empty() && reply.q_trajectory.cols() == 0) {
+    if (!csv_existed) std::remove(o.trajectory_csv.c_str());  // no trajectory: no file of ours
+  } else if (!o.trajectory_csv.empty()) {
+    std::ofstream csv(o.trajectory_csv, std::ios::trunc);
     // A header row: the time column and the DoF each column holds (the model's order).
     csv << "time_s";
     for (int i = 0; i < reply.q_trajectory.rows(); ++i) {
@@ -381,7 +395,7 @@ int RunPlan(const PlanCommand& o) {
     }
   }
   if (o.json) {
-    std::cout << out.dump() << "\n";
+    std::cout << out.dump(-1, ' ', false, fg::cli::kReplaceInvalidUtf8) << "\n";
   } else {
     const std::string what = o.robot_file.empty() ? o.scenario + " (" + o.placement + ")"
                                                   : "for " + reply.robot + " (" + o.robot_file + ") in the perceived scene";

@@ -4,6 +4,7 @@
 #include <chrono>
 #include <cstdlib>
 #include <iostream>
+#include <sstream>
 #include <nlohmann/json.hpp>
 #include <thread>
 
@@ -11,6 +12,7 @@
 #include "fg/client/planning_client.h"
 #include "fg/client/robot_client.h"
 #include "fg/idl/wire.h"
+#include "json_out.h"
 
 namespace fg::cli {
 
@@ -71,8 +73,16 @@ int RunStatus(const StatusCommand& o) {
     out["robot"] = nullptr;
   }
   out["status"] = services.empty() ? "no_service" : "success";
+  out["message"] = services.empty() ? "no fluentgrasp-service heartbeat on domain " + std::to_string(o.domain) + " within " +
+                                          [&] {
+                                            std::ostringstream w;
+                                            w << o.wait_s;
+                                            return w.str();
+                                          }() + " s"
+                                    : std::to_string(services.size()) + " planning service(s) on domain " +
+                                          std::to_string(o.domain);
   if (o.json) {
-    std::cout << out.dump() << "\n";
+    std::cout << out.dump(-1, ' ', false, fg::cli::kReplaceInvalidUtf8) << "\n";
   } else {
     std::cout << "DDS domain " << o.domain << ": " << services.size() << " planning service(s)\n";
     for (const client::ServiceInfo& s : services) {

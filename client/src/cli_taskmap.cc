@@ -9,6 +9,7 @@
 #include "cli.h"
 #include "fg/models/error.h"
 #include "fg/planning/task_map_builder.h"
+#include "json_out.h"
 
 namespace fg::cli {
 namespace {
@@ -113,7 +114,7 @@ int Build(const TaskMapCommand& o) {
       if (o.json) {
         nlohmann::json out = {{"status", "success"}, {"cache_hit", true}, {"path", store.PathFor(spec.signature, hand.name).string()},
                               {"build_time_ms", 0.0}, {"map", d}};
-        std::cout << out.dump() << "\n";
+        std::cout << out.dump(-1, ' ', false, fg::cli::kReplaceInvalidUtf8) << "\n";
       } else {
         std::cout << "in the store already (use --force to rebuild): " << store.PathFor(spec.signature, hand.name).string() << "\n";
         PrintSummary(d);
@@ -142,7 +143,7 @@ int Build(const TaskMapCommand& o) {
                           {"path", saved.path.string()},
                           {"build_time_ms", ms},
                           {"map", d}};
-    std::cout << out.dump() << "\n";
+    std::cout << out.dump(-1, ' ', false, fg::cli::kReplaceInvalidUtf8) << "\n";
   } else {
     PrintSummary(d);
     std::printf("built in %.0f ms; %s\n", ms,
@@ -157,7 +158,7 @@ int List(const TaskMapCommand& o) {
   if (std::filesystem::exists(store.directory(), error) && !std::filesystem::is_directory(store.directory(), error)) {
     const std::string message = "the task-map store '" + store.directory().string() + "' is not a directory";
     if (o.json) {
-      std::cout << nlohmann::json{{"status", "invalid_options"}, {"message", message}}.dump() << "\n";
+      std::cout << nlohmann::json{{"status", "invalid_options"}, {"message", message}}.dump(-1, ' ', false, fg::cli::kReplaceInvalidUtf8) << "\n";
     } else {
       std::cerr << "fluentgrasp taskmap list: " << message << "\n";
     }
@@ -175,7 +176,7 @@ int List(const TaskMapCommand& o) {
                     {"num_clusters", e.num_clusters}});
   }
   if (o.json) {
-    std::cout << nlohmann::json{{"status", "success"}, {"directory", store.directory().string()}, {"maps", list}}.dump()
+    std::cout << nlohmann::json{{"status", "success"}, {"directory", store.directory().string()}, {"maps", list}}.dump(-1, ' ', false, fg::cli::kReplaceInvalidUtf8)
               << "\n";
     return 0;
   }
@@ -201,7 +202,7 @@ int Show(const TaskMapCommand& o) {
   if (!loaded.status.ok()) {
     if (o.json) {
       std::cout << nlohmann::json{{"status", planning::ToString(loaded.status.code)},
-                                  {"message", loaded.status.message}}.dump()
+                                  {"message", loaded.status.message}}.dump(-1, ' ', false, fg::cli::kReplaceInvalidUtf8)
                 << "\n";
     } else {
       std::cerr << "fluentgrasp taskmap show: " << loaded.status.message << "\n";
@@ -213,7 +214,7 @@ int Show(const TaskMapCommand& o) {
     nlohmann::json out = d;
     out["status"] = "success";
     out["path"] = loaded.status.path.string();
-    std::cout << out.dump() << "\n";
+    std::cout << out.dump(-1, ' ', false, fg::cli::kReplaceInvalidUtf8) << "\n";
   } else {
     PrintSummary(d);
   }
@@ -261,7 +262,7 @@ int RunTaskMap(const TaskMapCommand& o) {
     return Show(o);
   } catch (const InputError& e) {
     if (o.json) {
-      std::cout << nlohmann::json{{"status", "invalid_input"}, {"message", e.what()}}.dump() << "\n";
+      std::cout << nlohmann::json{{"status", "invalid_input"}, {"message", e.what()}}.dump(-1, ' ', false, fg::cli::kReplaceInvalidUtf8) << "\n";
     } else {
       std::cerr << "fluentgrasp taskmap: " << e.what() << "\n";
     }

@@ -662,6 +662,45 @@ TEST_F(ServiceTest, BadOptionsAreRefusedNamingThem) {
     EXPECT_EQ(j.value("status", ""), "invalid_options") << args << ": " << out;
     EXPECT_NE(j.value("message", "").find(named), std::string::npos) << args << ": " << out;
   }
+  // Text that is not UTF-8 in an option's value is still one JSON object (it was an abort).
+  {
+    int status = 0;
+    const std::string out = fg::testing::RunCommand(cli + " plan --json --optimizer \"$(printf '\\377')\" 2>/dev/null", &status);
+    const nlohmann::json j = nlohmann::json::parse(out, nullptr, false);
+    ASSERT_FALSE(j.is_discarded()) << out;
+    EXPECT_EQ(j.value("status", ""), "invalid_options") << out;
+    EXPECT_NE(j.value("message", "").find("--optimizer"), std::string::npos) << out;
+    EXPECT_NE(status, 0);
+  }
+  // A plan that fails (no service on this domain) keeps the keys of its JSON and leaves a file
+  // already at the --trajectory-csv path as it was.
+  {
+    const std::filesystem::path kept = std::filesystem::temp_directory_path() /
+                                       ("fg_kept_" + std::to_string(getpid()) + ".csv");
+    { std::ofstream(kept) << "precious\n"; }
+    int status = 0;
+    const std::string out = fg::testing::RunCommand(cli + " plan --json --wait 0.3 --domain " + std::to_string(DomainFor(13)) +
+                                                        " --trajectory-csv " + kept.string() + " 2>/dev/null",
+                                                    &status);
+    const nlohmann::json j = nlohmann::json::parse(out, nullptr, false);
+    ASSERT_FALSE(j.is_discarded()) << out;
+    EXPECT_EQ(j.value("status", ""), "no_service") << out;
+    EXPECT_NE(status, 0);
+    for (const char* key : {"status", "message", "iterations", "plan_time_ms", "min_clearance_m", "costs", "cluster",
+                            "grasp_quality"}) {
+      EXPECT_TRUE(j.contains(key)) << key << " missing: " << out;
+    }
+    std::ifstream in(kept);
+    std::string line;
+    EXPECT_TRUE(std::getline(in, line) && line == "precious") << "the file was changed or removed";
+    std::filesystem::remove(kept);
+    const std::string status_out = fg::testing::RunCommand(
+        cli + " status --json --wait 0.3 --domain " + std::to_string(DomainFor(13)) + " 2>/dev/null", &status);
+    const nlohmann::json st = nlohmann::json::parse(status_out, nullptr, false);
+    ASSERT_FALSE(st.is_discarded()) << status_out;
+    EXPECT_EQ(st.value("status", ""), "no_service") << status_out;
+    EXPECT_NE(st.value("message", "").find("no fluentgrasp-service"), std::string::npos) << status_out;
+  }
   const std::filesystem::path config = std::filesystem::temp_directory_path() /
                                        ("fg_bad_config_" + std::to_string(getpid()) + ".toml");
   {

@@ -36,6 +36,7 @@
 #include "fg/idl/wire.h"
 #include "fg/models/error.h"
 #include "fg/perception/depth_camera.h"
+#include "../json_out.h"
 
 namespace fg::robot_sim {
 
@@ -332,7 +333,7 @@ void RobotSim::Impl::Report(const Queued& job, const ExecutionOutcome& o, double
                         {"steps", o.steps},
                         {"execution_time_s", o.execution_time_s},
                         {"wall_time_s", wall_s}};
-    std::cout << j.dump() << std::endl;
+    std::cout << j.dump(-1, ' ', false, fg::cli::kReplaceInvalidUtf8) << std::endl;
   } else {
     std::cout << "robot-sim " << robot() << ": " << job.order.request_id << " "
               << (o.success ? "success" : "failure") << " — " << o.message << "; " << o.collisions
