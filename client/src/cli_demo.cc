@@ -89,16 +89,21 @@ int RunDemo(const DemoCommand& o) {
   const std::string profile = !o.profile.empty() ? o.profile : std::string(FG_LOCALHOST_PROFILE);
   const int domain = o.domain >= 0 ? o.domain : 100 + static_cast<int>(getpid() % 100);
   std::ostream& log = o.json ? std::cerr : std::cout;
+  // A demo that cannot start says why: on stderr, and with --json as its one object.
+  auto refuse = [&](const std::string& message) {
+    std::cerr << "fluentgrasp demo: " << message << "\n";
+    if (o.json) {
+      std::cout << nlohmann::json{{"status", "invalid_options"}, {"message", message}}.dump(-1, ' ', false, fg::cli::kReplaceInvalidUtf8)
+                << "\n";
+    }
+    return 1;
+  };
   for (const char* name : {"fluentgrasp-service", "fluentgrasp-robot-sim"}) {
     if (!std::filesystem::exists(bin / name)) {
-      std::cerr << "fluentgrasp demo: " << (bin / name).string() << " is missing (build it beside fluentgrasp)\n";
-      return 1;
+      return refuse((bin / name).string() + " is missing (build it beside fluentgrasp)");
     }
   }
-  if (!std::filesystem::exists(profile)) {
-    std::cerr << "fluentgrasp demo: the DDS profile " << profile << " does not exist (give --profile)\n";
-    return 1;
-  }
+  if (!std::filesystem::exists(profile)) return refuse("the DDS profile " + profile + " does not exist (give --profile)");
   log << "== fluentgrasp demo on DDS domain " << domain << " (" << profile << ")\n" << std::flush;
   Child service(bin / "fluentgrasp-service", {"--domain", std::to_string(domain), "--profile", profile}, o.json);
   if (!service.started()) return 1;
@@ -121,11 +126,23 @@ int RunDemo(const DemoCommand& o) {
     if (o.json) {
       // execute prints one JSON object: capture it into this demo's one object.
       std::ostringstream captured;
-      std::streambuf* previous = std::cout.rdbuf(captured.rdbuf());
-      status = RunExecute(execute);
-      std::cout.rdbuf(previous);
+      std::string error;
+      {
+        // std::cout back on its own buffer however RunExecute leaves (an exception included).
+        struct Restore {
+          std::streambuf* previous;
+          ~Restore() { std::cout.rdbuf(previous); }
+        } restore{std::cout.rdbuf(captured.rdbuf())};
+        try {
+          status = RunExecute(execute);
+        } catch (const std::exception& e) {
+          status = 1;
+          error = e.what();
+        }
+      }
       nlohmann::json run = nlohmann::json::parse(captured.str(), nullptr, false);
       if (run.is_discarded()) run = {{"output", captured.str()}};
+      if (!error.empty()) run = {{"status", "error"}, {"message", error}};
       run["placement"] = placement;
       run["exit_code"] = status;
       runs.push_back(run);
