@@ -630,6 +630,16 @@ TEST_F(ServiceTest, CliPlansFromACloudFile) {
     EXPECT_EQ(rows, 301);  // 3 s at 10 ms, both ends
   }
 
+  // A budget shorter than the perception of the cloud: answered when it runs out, at the
+  // perception's next stage, not after it.
+  {
+    const std::string out = fg::testing::RunCommand(cli + " --cloud " + file + " --time-budget 0.02", &status);
+    const nlohmann::json t = nlohmann::json::parse(out, nullptr, false);
+    ASSERT_FALSE(t.is_discarded()) << out;
+    EXPECT_EQ(t.value("status", ""), "timeout") << out;
+    EXPECT_NE(t.value("message", "").find("while perceiving the cloud"), std::string::npos) << out;
+    EXPECT_EQ(t.value("iterations", -1), 0) << out;
+  }
   for (const auto& [bad, why] : {std::pair{std::string("/nonexistent/scene.pcd"), std::string("/nonexistent/scene.pcd")},
                                  std::pair{empty_file, std::string("no finite point")}}) {
     const std::string refused = fg::testing::RunCommand(cli + " --cloud " + bad, &status);

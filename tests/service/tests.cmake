@@ -26,6 +26,11 @@ fg_add_test(executor_test ${CMAKE_CURRENT_LIST_DIR}/../robot_sim/executor_test.c
 target_sources(executor_test PRIVATE ${CMAKE_CURRENT_LIST_DIR}/../../client/src/robot_sim/executor.cc)
 target_include_directories(executor_test PRIVATE ${CMAKE_CURRENT_LIST_DIR}/../../client/src/robot_sim)
 
+# The service's task-map cache alone (its source compiled in, as the executor's above).
+fg_add_test(task_map_cache_test ${CMAKE_CURRENT_LIST_DIR}/task_map_cache_test.cc fg::planning fg::models)
+target_sources(task_map_cache_test PRIVATE ${CMAKE_CURRENT_LIST_DIR}/../../service/src/service/task_map_cache.cc)
+target_include_directories(task_map_cache_test PRIVATE ${CMAKE_CURRENT_LIST_DIR}/../../service/src/service)
+
 # fluentgrasp-robot-sim with the service, fg::client's RobotClient and `fluentgrasp execute`.
 add_executable(robot_sim_test ${CMAKE_CURRENT_LIST_DIR}/robot_sim_test.cc)
 target_link_libraries(robot_sim_test PRIVATE fg::client GTest::gtest GTest::gtest_main

@@ -136,7 +136,8 @@ planning::PlanningProblem MakeProblem(const PlanJob& job,
 // links, which the camera sees too) are left out, as invalid points.
 perception::PerceptionResult PerceiveIn(const SceneCloud& c, const models::Scenario& s, const Eigen::VectorXd& q_start,
                                         const Eigen::Vector3d& hint_W, double max_hint_m,
-                                        const std::vector<Eigen::AlignedBox3d>& self_W = {}) {
+                                        const std::vector<Eigen::AlignedBox3d>& self_W,
+                                        const perception::CancelCallback& stop) {
   const int sensor = s.model.FindBody(c.frame_id);
   FG_THROW_UNLESS(sensor > 0, "cloud frame \"", c.frame_id, "\" names no body of scenario ", s.name,
                   " (the camera's is \"camera\")");
@@ -171,7 +172,7 @@ perception::PerceptionResult PerceiveIn(const SceneCloud& c, const models::Scena
   perception::PerceptionOptions options;
   options.target_hint_W = hint_W;
   options.max_hint_distance_m = max_hint_m;
-  return perception::Perceive(cloud, X_WS, options);
+  return perception::Perceive(cloud, X_WS, options, stop);
 }
 
 JobOutcome::Perception Summary(const perception::PerceptionResult& r, const Eigen::Vector3d& hint_W) {
@@ -196,13 +197,15 @@ JobOutcome::Perception Summary(const perception::PerceptionResult& r, const Eige
 
 // The scenario's modelled object in the cloud: the target is the object nearest it.
 JobOutcome::Perception PerceiveCloud(const SceneCloud& c, const models::Scenario& s, const Eigen::VectorXd& q_start,
-                                     std::shared_ptr<const octomap::OcTree>* obstacles) {
+                                     std::shared_ptr<const octomap::OcTree>* obstacles,
+                                     const perception::CancelCallback& stop, bool* stopped) {
   models::KinematicState state(s.model);
   state.Update(q_start);
   Eigen::Vector3d object_W = Eigen::Vector3d::Zero();
   for (const int b : s.object_bodies) object_W += state.X_WB(b).translation();
   object_W /= std::max<size_t>(1, s.object_bodies.size());
-  const perception::PerceptionResult r = PerceiveIn(c, s, q_start, object_W, 0.3);
+  const perception::PerceptionResult r = PerceiveIn(c, s, q_start, object_W, 0.3, {}, stop);
+  *stopped = r.status == perception::PerceptionStatus::kCancelled;
   *obstacles = r.obstacles;
   return Summary(r, object_W);
 }
@@ -432,6 +435,17 @@ JobOutcome JobRunner::Run(const PlanJob& job, const planning::CancelCallback& ca
   out.timings_ms.push_back({"accept", Ms(job.accepted - job.received)});
   out.timings_ms.push_back({"queue", Ms(start - job.accepted)});
   const double budget_s = job.options.time_budget_s;
+  // Long steps before the planner (perception, a task map being built) end when the request is
+  // cancelled or out of its budget.
+  const Clock::time_point deadline =
+      job.received + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(budget_s));
+  auto give_up = [&] { return (cancel && cancel()) || Clock::now() >= deadline; };
+  auto stopped_while = [&](const std::string& what, Clock::time_point since) {
+    const bool cancelled = cancel && cancel();
+    out.status = cancelled ? JobStatus::kCancelled : JobStatus::kTimeout;
+    out.message = std::string(cancelled ? "cancelled" : "the time budget of " + Fmt(budget_s) + " s ran out") +
+                  " while " + what + " (" + Fmt(Seconds(Clock::now() - since)) + " s so far); not planned";
+  };
   try {
     const double waited_s = Seconds(start - job.received);
     if (waited_s >= budget_s) {
@@ -468,10 +482,15 @@ JobOutcome JobRunner::Run(const PlanJob& job, const planning::CancelCallback& ca
       alone.model = models::MakeRobotModel(robot);
       alone.q_start = models::RobotStart(robot, alone.model);
       const Eigen::VectorXd q_sense = StartConfiguration(job, alone);
+      const Clock::time_point perceive_start = Clock::now();
       const perception::PerceptionResult r = PerceiveIn(*job.cloud, alone, q_sense, *job.target_hint_W, kHintRadius_m,
-                                                        ShapeBounds(alone, q_sense, kSelfFilterMargin_m));
+                                                        ShapeBounds(alone, q_sense, kSelfFilterMargin_m), give_up);
       out.perception = Summary(r, *job.target_hint_W);
       out.timings_ms.push_back({"perception", out.perception->time_ms});
+      if (r.status == perception::PerceptionStatus::kCancelled) {
+        stopped_while("perceiving the cloud", perceive_start);
+        return out;
+      }
       if (r.target < 0) {
         out.status = JobStatus::kTargetOutOfReach;
         out.message = "perception found no object within " + Fmt(kHintRadius_m) + " m of the target hint (" +
@@ -511,7 +530,14 @@ JobOutcome JobRunner::Run(const PlanJob& job, const planning::CancelCallback& ca
       if (job.cloud) {
         const Eigen::VectorXd q_start = StartConfiguration(job, s);
         std::shared_ptr<const octomap::OcTree> perceived;
-        out.perception = PerceiveCloud(*job.cloud, s, q_start, &perceived);
+        bool stopped = false;
+        const Clock::time_point perceive_start = Clock::now();
+        out.perception = PerceiveCloud(*job.cloud, s, q_start, &perceived, give_up, &stopped);
+        if (stopped) {
+          out.timings_ms.push_back({"perception", out.perception->time_ms});
+          stopped_while("perceiving the cloud", perceive_start);
+          return out;
+        }
         if (perceived) {
           const auto unmodelled = UnmodelledObstacles(*perceived, s, q_start, 0.03);
           out.perception->unmodelled_voxels = static_cast<int>(unmodelled->getNumLeafNodes());
@@ -536,19 +562,16 @@ JobOutcome JobRunner::Run(const PlanJob& job, const planning::CancelCallback& ca
     if (map_goal) {
       const Clock::time_point map_start = Clock::now();
       // A map being loaded or built is waited for while the request is wanted and in time.
-      const Clock::time_point deadline =
-          job.received + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(budget_s));
-      const TaskMapCache::Entry entry =
-          find_map([&] { return (cancel && cancel()) || Clock::now() >= deadline; });
+      const TaskMapCache::Entry entry = find_map(give_up);
+      if (!entry.busy.empty()) {
+        out.status = JobStatus::kBusy;
+        out.message = "the task map of " + out.taskmap_signature + " is not in memory and " + entry.busy;
+        return out;
+      }
       if (entry.gave_up) {
         out.timings_ms.push_back({"taskmap", Ms(Clock::now() - map_start)});
-        const bool cancelled = cancel && cancel();
-        out.status = cancelled ? JobStatus::kCancelled : JobStatus::kTimeout;
-        out.message = std::string(cancelled ? "cancelled" : "the time budget of " + Fmt(budget_s) + " s ran out") +
-                      " while the task map of " + out.taskmap_signature + " was being built (" +
-                      Fmt(Seconds(Clock::now() - map_start)) +
-                      " s so far); not planned. The build goes on and is stored: the next request for this object "
-                      "finds it";
+        stopped_while("the task map of " + out.taskmap_signature + " was being built", map_start);
+        out.message += ". The build goes on while the service runs and is stored: the next request for this object finds it";
         return out;
       }
       map = entry.map;

@@ -146,6 +146,7 @@ class PlanningService::Impl {
   void CreateEntities();
   void TakeRequests(dds::DataReader* reader);
   void TakeCancels(dds::DataReader* reader);
+  void TakeCancelsUnguarded(dds::DataReader* reader);
   void Accept(idl::PlanRequest* request, const dds::SampleInfo& info);
   // A queued or running request, by its sender's participant and request id. A cancel answers
   // a queued one at once (the worker then skips it) and sets the flag a running one's cancel
@@ -337,6 +338,18 @@ void PlanningService::Impl::TakeRequests(dds::DataReader* reader) {
 }
 
 void PlanningService::Impl::TakeCancels(dds::DataReader* reader) {
+  // Nothing may escape into the DDS listener's thread (std::terminate): a cancel that cannot
+  // be handled (out of memory) is logged and dropped; the request runs on.
+  try {
+    TakeCancelsUnguarded(reader);
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "fluentgrasp-service: a cancel was dropped: %s\n", e.what());
+  } catch (...) {
+    std::fprintf(stderr, "fluentgrasp-service: a cancel was dropped\n");
+  }
+}
+
+void PlanningService::Impl::TakeCancelsUnguarded(dds::DataReader* reader) {
   for (;;) {
     idl::PlanCancel cancel;
     dds::SampleInfo info;

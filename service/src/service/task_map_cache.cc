@@ -2,14 +2,29 @@
 
 #include <chrono>
 
+#include "fg/models/error.h"
+
 namespace fg::service {
 
-TaskMapCache::TaskMapCache(std::filesystem::path directory, OnExit on_exit)
-    : store_(directory.empty() ? planning::DefaultTaskMapDirectory() : std::move(directory)), on_exit_(on_exit) {}
+TaskMapCache::TaskMapCache(std::filesystem::path directory, OnExit on_exit, Limits limits)
+    : store_(directory.empty() ? planning::DefaultTaskMapDirectory() : std::move(directory)),
+      on_exit_(on_exit),
+      limits_(limits) {
+  FG_THROW_UNLESS(limits_.max_lookups >= 1 && limits_.max_builds >= 1 && limits_.max_maps >= 1,
+                  "task-map cache limits must be ≥ 1 (lookups ", limits_.max_lookups, ", builds ", limits_.max_builds,
+                  ", maps ", limits_.max_maps, ")");
+}
 
 TaskMapCache::~TaskMapCache() {
-  // A build in progress stops at its next check and is not stored, or is finished.
-  if (on_exit_ == OnExit::kStopBuilds) stopping_ = true;
+  // A build in progress stops at its next check and is not stored, or is finished; a lookup
+  // waiting for its turn to build gives up.
+  if (on_exit_ == OnExit::kStopBuilds) {
+    {
+      std::lock_guard<std::mutex> lock(build_mutex_);
+      stopping_ = true;
+    }
+    build_turn_.notify_all();
+  }
   std::vector<Lookup> lookups;
   {
     std::lock_guard<std::mutex> lock(mutex_);
@@ -47,56 +62,96 @@ void TaskMapCache::JoinFinishedLookups() {
   }
 }
 
+void TaskMapCache::EvictLeastRecentlyUsed() {
+  while (static_cast<int>(maps_.size()) > limits_.max_maps) {
+    auto oldest = maps_.end();
+    for (auto it = maps_.begin(); it != maps_.end(); ++it) {
+      const bool ready = it->second.future.wait_for(std::chrono::seconds(0)) == std::future_status::ready;
+      if (ready && (oldest == maps_.end() || it->second.last_used < oldest->second.last_used)) oldest = it;
+    }
+    if (oldest == maps_.end()) return;  // every map is still being looked up
+    maps_.erase(oldest);  // its waiters hold the future: the map lives on while they use it
+  }
+}
+
 TaskMapCache::Entry TaskMapCache::Get(const std::string& signature, const planning::HandSpec& hand, Build build,
                                       const GiveUp& give_up) {
   const std::string key = signature + "\n" + hand.name;
   std::shared_future<Found> future;
-  bool first = false;
+  std::shared_ptr<std::atomic<bool>> told;
+  Entry entry;
   {
     std::lock_guard<std::mutex> lock(mutex_);
     JoinFinishedLookups();
     const auto it = maps_.find(key);
     if (it != maps_.end()) {
-      future = it->second;
+      future = it->second.future;
+      told = it->second.told;
+      it->second.last_used = ++use_count_;
+    } else if (static_cast<int>(lookups_.size()) >= limits_.max_lookups) {
+      entry.busy = std::to_string(lookups_.size()) + " task maps are being loaded or built (at most " +
+                   std::to_string(limits_.max_lookups) + " at once); try again later";
+      return entry;
     } else {
       // The store's map, or one built and saved, on a thread of its own: whoever waits for it
       // may stop waiting, the lookup goes on.
       auto promise = std::make_shared<std::promise<Found>>();
       future = promise->get_future().share();
-      maps_.emplace(key, future);
-      first = true;
+      told = std::make_shared<std::atomic<bool>>(false);
       auto done = std::make_shared<std::atomic<bool>>(false);
-      lookups_.push_back(Lookup{std::thread([this, key, signature, hand, build = std::move(build), promise, done] {
-                                  try {
-                                    planning::TaskMapLookup lookup;
-                                    const planning::TaskMapBuildOptions options = planning::TaskMapBuildOptionsFor(hand);
-                                    Found found;
-                                    found.map = std::make_shared<const planning::TaskMap>(planning::FindOrBuildTaskMap(
-                                        store_, signature, hand.name,
-                                        [&] { return build(options, [this] { return stopping_.load(); }); },
-                                        &lookup, &options));
-                                    found.hit = lookup.cache_hit;
-                                    found.build_ms = lookup.build_time_ms;
-                                    if (lookup.rebuilt && lookup.load.code != planning::TaskMapStoreCode::kNotFound) {
-                                      found.store_note = lookup.load.message;
-                                    }
-                                    if (!lookup.save.ok()) {
-                                      found.store_note += (found.store_note.empty() ? "" : "; ") + lookup.save.message;
-                                    }
-                                    promise->set_value(std::move(found));
-                                  } catch (...) {
-                                    {
-                                      std::lock_guard<std::mutex> lock(mutex_);
-                                      maps_.erase(key);  // the next request tries again
-                                    }
-                                    promise->set_exception(std::current_exception());
-                                  }
-                                  *done = true;
-                                }),
-                                done});
+      lookups_.reserve(lookups_.size() + 1);  // the thread is kept once it exists
+      auto lookup = [this, key, signature, hand, build = std::move(build), promise, done, told] {
+        try {
+          planning::TaskMapLookup lookup;
+          const planning::TaskMapBuildOptions options = planning::TaskMapBuildOptionsFor(hand);
+          // A build (a miss) waits for its turn among Limits::max_builds; a load does not.
+          auto build_in_turn = [&] {
+            std::unique_lock<std::mutex> turn(build_mutex_);
+            build_turn_.wait(turn, [&] { return stopping_.load() || building_ < limits_.max_builds; });
+            FG_THROW_UNLESS(!stopping_.load(), "building the task map of \"", signature, "\" was cancelled");
+            ++building_;
+            turn.unlock();
+            struct Release {
+              TaskMapCache* cache;
+              ~Release() {
+                {
+                  std::lock_guard<std::mutex> lock(cache->build_mutex_);
+                  --cache->building_;
+                }
+                cache->build_turn_.notify_one();
+              }
+            } release{this};
+            return build(options, [this] { return stopping_.load(); });
+          };
+          Found found;
+          found.map = std::make_shared<const planning::TaskMap>(
+              planning::FindOrBuildTaskMap(store_, signature, hand.name, build_in_turn, &lookup, &options));
+          found.hit = lookup.cache_hit;
+          found.build_ms = lookup.build_time_ms;
+          if (lookup.rebuilt && lookup.load.code != planning::TaskMapStoreCode::kNotFound) {
+            found.store_note = lookup.load.message;
+          }
+          if (!lookup.save.ok()) found.store_note += (found.store_note.empty() ? "" : "; ") + lookup.save.message;
+          promise->set_value(std::move(found));
+        } catch (...) {
+          {
+            std::lock_guard<std::mutex> lock(mutex_);
+            const auto it = maps_.find(key);
+            if (it != maps_.end() && it->second.told == told) maps_.erase(it);  // this lookup's, not a later one's
+          }
+          promise->set_exception(std::current_exception());
+        }
+        *done = true;
+      };
+      try {
+        lookups_.push_back(Lookup{std::thread(std::move(lookup)), done});
+      } catch (const std::system_error& e) {  // no thread could be started
+        FG_THROW_UNLESS(false, "cannot look up the task map of \"", signature, "\": ", e.what());
+      }
+      maps_.emplace(key, Pending{future, told, ++use_count_});
+      EvictLeastRecentlyUsed();
     }
   }
-  Entry entry;
   if (give_up) {
     while (future.wait_for(std::chrono::milliseconds(10)) != std::future_status::ready) {
       if (give_up()) {
@@ -107,7 +162,8 @@ TaskMapCache::Entry TaskMapCache::Get(const std::string& signature, const planni
   }
   const Found& found = future.get();  // rethrows the lookup's error
   entry.map = found.map;
-  // A request that did not start the lookup found the map in memory (or waited for another's).
+  // The first request to receive the map is told how it came; the others found it in memory.
+  const bool first = !told->exchange(true);
   entry.hit = first ? found.hit : true;
   entry.build_ms = first ? found.build_ms : 0.0;
   if (first) entry.store_note = found.store_note;
@@ -117,8 +173,10 @@ TaskMapCache::Entry TaskMapCache::Get(const std::string& signature, const planni
 std::vector<std::string> TaskMapCache::Signatures() const {
   std::lock_guard<std::mutex> lock(mutex_);
   std::vector<std::string> out;
-  for (const auto& [key, future] : maps_) {
-    if (future.wait_for(std::chrono::seconds(0)) == std::future_status::ready) out.push_back(key.substr(0, key.find('\n')));
+  for (const auto& [key, pending] : maps_) {
+    if (pending.future.wait_for(std::chrono::seconds(0)) == std::future_status::ready) {
+      out.push_back(key.substr(0, key.find('\n')));
+    }
   }
   return out;
 }

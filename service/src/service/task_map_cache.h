@@ -4,9 +4,13 @@
 // saved on a thread of its own, started by the first request that needs it; that request and
 // any others for the same map wait for that one build, each as long as it wants: a request
 // cancelled or out of time while it waits stops waiting, and the build goes on to be stored
-// for the next one.
+// for the next one. Bounded: Limits says how many lookups may be under way (more are refused
+// as busy), how many of them build at once (the others wait their turn; a load from the store
+// does not), and how many maps stay in memory (the least recently used go first).
 
 #include <atomic>
+#include <condition_variable>
+#include <cstdint>
 #include <filesystem>
 #include <functional>
 #include <future>
@@ -23,6 +27,13 @@
 
 namespace fg::service {
 
+/// How much a TaskMapCache takes on at once.
+struct TaskMapCacheLimits {
+  int max_lookups = 16;  ///< loads and builds under way at once, ≥ 1; more are refused as busy
+  int max_builds = 1;    ///< of them building at once (each builds on every core), ≥ 1
+  int max_maps = 64;     ///< maps kept in memory, ≥ 1 (a stored map is loaded again in ms)
+};
+
 class TaskMapCache {
  public:
   /// What the destructor does with a build still running: stop it (not stored; a service
@@ -30,8 +41,11 @@ class TaskMapCache {
   /// up on the map before its process ends).
   enum class OnExit { kStopBuilds, kFinishBuilds };
 
+  using Limits = TaskMapCacheLimits;
+
   /// `directory`: the store; empty = planning::DefaultTaskMapDirectory().
-  explicit TaskMapCache(std::filesystem::path directory = {}, OnExit on_exit = OnExit::kStopBuilds);
+  explicit TaskMapCache(std::filesystem::path directory = {}, OnExit on_exit = OnExit::kStopBuilds,
+                        Limits limits = {});
   /// Waits for the lookups' threads, stopping the builds first unless kFinishBuilds.
   ~TaskMapCache();
   TaskMapCache(const TaskMapCache&) = delete;
@@ -45,6 +59,8 @@ class TaskMapCache {
     /// The wait ended because `give_up` said so, before the map was there (it is still being
     /// loaded or built, and kept when done).
     bool gave_up = false;
+    /// No lookup was started: Limits::max_lookups are under way (`busy` says so).
+    std::string busy;
   };
 
   /// Polled while a request waits for a map (every few milliseconds): true to stop waiting.
@@ -74,6 +90,7 @@ class TaskMapCache {
   using Build = std::function<planning::TaskMap(const planning::TaskMapBuildOptions&, const std::function<bool()>& cancel)>;
   Entry Get(const std::string& signature, const planning::HandSpec& hand, Build build, const GiveUp& give_up);
   void JoinFinishedLookups();  // with mutex_ held
+  void EvictLeastRecentlyUsed();  // with mutex_ held
 
   struct Lookup {  // a thread loading or building one map
     std::thread thread;
@@ -82,10 +99,23 @@ class TaskMapCache {
 
   planning::TaskMapStore store_;
   mutable std::mutex mutex_;
-  std::map<std::string, std::shared_future<Found>> maps_;
+  // A map's lookup, and whether a request was given how it came (hit or built): the first
+  // request to receive the map is, whichever started it.
+  struct Pending {
+    std::shared_future<Found> future;
+    std::shared_ptr<std::atomic<bool>> told;
+    std::uint64_t last_used = 0;  // use_count_ at its last Get
+  };
+  std::map<std::string, Pending> maps_;
+  std::uint64_t use_count_ = 0;
   std::vector<Lookup> lookups_;
   OnExit on_exit_;
+  Limits limits_;
   std::atomic<bool> stopping_{false};
+  // Builds running (≤ limits_.max_builds); a lookup that must build waits here for its turn.
+  std::mutex build_mutex_;
+  std::condition_variable build_turn_;
+  int building_ = 0;
 };
 
 }  // namespace fg::service

@@ -1,0 +1,72 @@
+// The service's task-map cache (its source compiled in: it is part of the service, not of a
+// library): a request stops waiting when it gives up while the lookup goes on, lookups beyond
+// the limit are refused as busy, and the least recently used map leaves memory first.
+
+#include "task_map_cache.h"
+
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <chrono>
+#include <filesystem>
+
+#include "fg/models/error.h"
+#include "fg/models/scenario.h"
+#include "fg/planning/grasp_planner.h"
+
+namespace fg::service {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+TEST(TaskMapCacheTest, BoundedLookupsGiveUpAndEviction) {
+  const std::filesystem::path store =
+      std::filesystem::temp_directory_path() / ("fg_task_map_cache_test_" + std::to_string(getpid()));
+  std::filesystem::remove_all(store);
+  const models::Scenario scene = models::MakeScenario("arm7-mug", "near");
+  const planning::HandSpec hand = planning::ScenarioHandSpec(scene);
+  const planning::ObjectTaskMapSpec mug = planning::ModelObjectTaskMapSpec("mug");
+  const planning::ObjectTaskMapSpec box = planning::ModelObjectTaskMapSpec("box");
+  TaskMapCacheLimits limits;
+  limits.max_lookups = 1;
+  limits.max_maps = 1;
+  {
+    TaskMapCache cache(store, TaskMapCache::OnExit::kStopBuilds, limits);
+    // A request that gives up after 50 ms: answered then, the build goes on.
+    const auto start = Clock::now();
+    const TaskMapCache::Entry hasty = cache.Get(mug, hand, [&] { return Clock::now() - start > std::chrono::milliseconds(50); });
+    const double waited_s = std::chrono::duration<double>(Clock::now() - start).count();
+    EXPECT_TRUE(hasty.gave_up);
+    EXPECT_EQ(hasty.map, nullptr);
+    EXPECT_LT(waited_s, 1.0);
+    // The one lookup allowed is under way: another object's is refused, saying why.
+    const TaskMapCache::Entry refused = cache.Get(box, hand, [] { return true; });
+    EXPECT_FALSE(refused.busy.empty());
+    EXPECT_EQ(refused.map, nullptr);
+    // The first request to receive the mug's map is told it was built.
+    const TaskMapCache::Entry patient = cache.Get(mug, hand);
+    ASSERT_NE(patient.map, nullptr);
+    EXPECT_FALSE(patient.hit);
+    EXPECT_GT(patient.build_ms, 0.0);
+    const double built_s = std::chrono::duration<double>(Clock::now() - start).count();
+    std::printf("[ cache ] gave up after %.3f s; the mug's map was built in %.2f s\n", waited_s, built_s);
+    EXPECT_GT(built_s, waited_s);
+    const TaskMapCache::Entry again = cache.Get(mug, hand);
+    EXPECT_TRUE(again.hit);
+    EXPECT_EQ(again.map, patient.map);  // the one in memory
+    // A second map in memory with room for one: the mug's leaves memory (it stays in the store).
+    const TaskMapCache::Entry boxes = cache.Get(box, hand);
+    ASSERT_NE(boxes.map, nullptr);
+    EXPECT_EQ(cache.Signatures(), std::vector<std::string>{box.signature});
+    const TaskMapCache::Entry reloaded = cache.Get(mug, hand);
+    ASSERT_NE(reloaded.map, nullptr);
+    EXPECT_TRUE(reloaded.hit) << "loaded from the store, not built again";
+    EXPECT_NE(reloaded.map, patient.map);
+  }
+  EXPECT_THROW(TaskMapCache(store, TaskMapCache::OnExit::kStopBuilds, TaskMapCacheLimits{0, 1, 1}), fg::InputError);
+  std::filesystem::remove_all(store);
+}
+
+}  // namespace
+}  // namespace fg::service
