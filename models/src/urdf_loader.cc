@@ -100,6 +100,10 @@ void CheckStructure(const std::string& xml, const std::string& source) {
                     "\"> is defined twice (line ", l->GetLineNum(), ")");
   }
   FG_THROW_UNLESS(!links.empty(), source, ": <robot> has no <link>");
+  // The tree is walked recursively when loaded: a bound far above any robot's link count.
+  constexpr size_t kMaxLinks = 4096;
+  FG_THROW_UNLESS(links.size() <= kMaxLinks, source, ": ", links.size(), " links, more than the ", kMaxLinks,
+                  " fluentgrasp loads");
   static const std::set<std::string> kTypes = {"revolute", "continuous", "prismatic",
                                                "fixed",    "floating",   "planar"};
   std::unordered_map<std::string, std::string> parent_of;  // child link → joint name
@@ -149,20 +153,29 @@ void CheckStructure(const std::string& xml, const std::string& source) {
     FG_THROW_UNLESS(false, source, ": ", roots.size(), " root links (", list,
                     "): a URDF must be one connected tree");
   }
-  // Follow parents from every link: a cycle would never reach the root.
+  // Follow parents from every link: a cycle would never reach the root. Each link is walked
+  // once (those known to reach the root end a walk), so a long chain costs its length.
+  std::unordered_map<std::string, std::string> parent_link_of;  // child link → parent link
+  for (auto* j = robot->FirstChildElement("joint"); j; j = j->NextSiblingElement("joint")) {
+    parent_link_of[j->FirstChildElement("child")->Attribute("link")] = j->FirstChildElement("parent")->Attribute("link");
+  }
+  std::unordered_map<std::string, char> reaches_root;  // 1: on the walk now, 2: reaches the root
   for (const std::string& l : links) {
-    std::string at = l;
-    for (size_t steps = 0; parent_of.count(at); ++steps) {
-      FG_THROW_UNLESS(steps <= links.size(), source, ": the joints above link \"", l,
-                      "\" form a loop");
-      const std::string joint = parent_of.at(at);
-      for (auto* j = robot->FirstChildElement("joint"); j; j = j->NextSiblingElement("joint")) {
-        if (joint == j->Attribute("name")) {
-          at = j->FirstChildElement("parent")->Attribute("link");
-          break;
-        }
+    std::vector<const std::string*> walk;
+    const std::string* at = &l;
+    for (;;) {
+      const auto seen = reaches_root.find(*at);
+      if (seen != reaches_root.end()) {
+        FG_THROW_UNLESS(seen->second == 2, source, ": the joints above link \"", l, "\" form a loop");
+        break;
       }
+      reaches_root[*at] = 1;
+      walk.push_back(at);
+      const auto up = parent_link_of.find(*at);
+      if (up == parent_link_of.end()) break;  // the root
+      at = &up->second;
     }
+    for (const std::string* w : walk) reaches_root[*w] = 2;
   }
 }
 

@@ -10,6 +10,8 @@
 #include <algorithm>
 #include <cctype>
 #include <cstring>
+#include <cstdlib>
+#include <filesystem>
 #include <fstream>
 #include <limits>
 #include <new>
@@ -120,6 +122,12 @@ PointCloud FromPcl(const pcl::PCLPointCloud2& cloud, const std::string& path) {
 }
 
 void CheckReadable(const std::string& path, const char* kind) {
+  // A directory opens as a stream too (and PCL's header reader then never ends), a FIFO blocks.
+  std::error_code ec;
+  const auto status = std::filesystem::status(path, ec);
+  FG_THROW_UNLESS(!ec && std::filesystem::exists(status), "cannot open ", kind, " file '", path, "': it does not exist");
+  FG_THROW_UNLESS(std::filesystem::is_regular_file(status), "cannot read ", kind, " file '", path, "': it is ",
+                  std::filesystem::is_directory(status) ? "a directory" : "not a regular file");
   std::ifstream in(path, std::ios::binary);
   FG_THROW_UNLESS(in.good(), "cannot open ", kind, " file '", path, "'");
 }
@@ -237,6 +245,34 @@ void CheckPcdHeader(const std::string& path) {
     FG_THROW_UNLESS(data_idx + points * 2 * values <= file_size + 1, "cannot read PCD file '",
                     path, "': truncated, its header declares ", points, " points but the file has ",
                     file_size - std::min<unsigned long long>(data_idx, file_size), " bytes of data");
+    // Each point a line of that many numbers (PCL's reader makes 0 of what is not one, and of
+    // a line cut short): a line that is not is named.
+    in.clear();
+    in.seekg(data_idx);
+    std::string line;
+    unsigned long long read_points = 0;
+    for (unsigned long long number = 1; read_points < points && std::getline(in, line); ++number) {
+      const char* c = line.c_str();
+      unsigned long long found = 0;
+      for (;;) {
+        while (*c == ' ' || *c == '\t' || *c == '\r') ++c;
+        if (*c == '\0') break;
+        char* end = nullptr;
+        std::strtod(c, &end);
+        const bool separated = end != c && (*end == '\0' || *end == ' ' || *end == '\t' || *end == '\r');
+        FG_THROW_UNLESS(separated, "cannot read PCD file '", path, "': data line ", number, " has '",
+                        std::string(c, std::min<size_t>(std::strcspn(c, " \t\r"), 24)),
+                        "' where a number is expected (values are separated by spaces)");
+        ++found;
+        c = end;
+      }
+      if (found == 0) continue;  // an empty line
+      FG_THROW_UNLESS(found == values, "cannot read PCD file '", path, "': data line ", number, " has ", found,
+                      " values, the header's fields have ", values);
+      ++read_points;
+    }
+    FG_THROW_UNLESS(read_points == points, "cannot read PCD file '", path, "': truncated, its header declares ",
+                    points, " points, the data has ", read_points);
   } else if (data_type == 1) {
     FG_THROW_UNLESS(data_idx + body <= file_size, "cannot read PCD file '", path,
                     "': truncated, the binary body needs ", body, " bytes after byte ", data_idx,

@@ -5,6 +5,7 @@
 
 #include <gtest/gtest.h>
 
+#include <fstream>
 #include <string>
 
 #include "fg/models/error.h"
@@ -34,6 +35,27 @@ void ExpectLoadError(const std::string& file, const std::vector<std::string>& pa
           << "message \"" << what << "\" does not mention \"" << part << "\"";
     }
   }
+}
+
+// A long chain loads in a time proportional to its length (the loop check walked up from every
+// link, scanning every joint at each step: 2000 links took over 30 s), and more links than
+// fluentgrasp loads are refused naming the count.
+TEST(UrdfLoaderTest, LongChainsLoadAndHugeTreesAreRefused) {
+  auto chain = [](int links) {
+    std::string urdf = "<robot name=\"chain\">\n";
+    for (int i = 0; i < links; ++i) urdf += "<link name=\"l" + std::to_string(i) + "\"/>\n";
+    for (int i = 1; i < links; ++i) {
+      urdf += "<joint name=\"j" + std::to_string(i) + "\" type=\"revolute\"><parent link=\"l" + std::to_string(i - 1) +
+              "\"/><child link=\"l" + std::to_string(i) +
+              "\"/><axis xyz=\"0 0 1\"/><limit lower=\"-1\" upper=\"1\" effort=\"1\" velocity=\"1\"/></joint>\n";
+    }
+    const std::string path = ::testing::TempDir() + "fg_chain_" + std::to_string(links) + ".urdf";
+    std::ofstream(path) << urdf << "</robot>\n";
+    return path;
+  };
+  const KinematicModel model = LoadUrdf(chain(2000));
+  EXPECT_EQ(model.num_dofs(), 1999);
+  ExpectLoadError(chain(4097), {"4097 links", "more than the 4096"});
 }
 
 TEST(UrdfLoaderTest, HumanoidHasThePapersStructure) {

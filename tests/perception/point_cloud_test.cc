@@ -6,6 +6,7 @@
 
 #include <cmath>
 #include <cstdio>
+#include <filesystem>
 #include <fstream>
 #include <random>
 #include <string>
@@ -212,6 +213,27 @@ void ExpectInputErrorNaming(const std::string& path, const std::string& what = "
 TEST(PointCloudTest, MissingFileIsAnInputErrorNamingIt) {
   ExpectInputErrorNaming(TempPath("does_not_exist.pcd"));
   ExpectInputErrorNaming(TempPath("does_not_exist.ply"));
+}
+
+// A directory named like a cloud (PCL's header reader never ended on it), and ASCII data lines
+// that are not numbers, or not as many as the fields (PCL made 0 of them): refused, naming why.
+TEST(PointCloudTest, DirectoriesAndBadAsciiLinesAreInputErrorsNamingThem) {
+  const std::string dir = TempPath("a_directory.pcd");
+  std::filesystem::create_directories(dir);
+  ExpectInputErrorNaming(dir, "a directory");
+  std::filesystem::remove(dir);
+  const std::string header = "VERSION 0.7\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nCOUNT 1 1 1\nWIDTH 3\nHEIGHT 1\n"
+                             "VIEWPOINT 0 0 0 1 0 0 0\nPOINTS 3\nDATA ascii\n";
+  const std::string commas = TempPath("commas.pcd");
+  WriteFile(commas, header + "0.1 0.2 0.3\n0.4,0.5,0.6\n0.7 0.8 0.9\n");
+  ExpectInputErrorNaming(commas, "data line 2 has '0.4,0.5,0.6'");
+  const std::string cut = TempPath("cut_line.pcd");
+  WriteFile(cut, header + "0.1 0.2 0.3\n0.4 0.5 0.6\n0.7 0.8");
+  ExpectInputErrorNaming(cut, "data line 3 has 2 values");
+  const std::string fine = TempPath("fine_ascii.pcd");
+  WriteFile(fine, header + "0.1 0.2 0.3\n\n0.4 0.5 nan\n0.7 0.8 0.9\n");
+  const PointCloud loaded = LoadPointCloud(fine);
+  EXPECT_EQ(loaded.points.size(), 3u);
 }
 
 TEST(PointCloudTest, CorruptFilesAreInputErrorsNamingThem) {
