@@ -285,4 +285,16 @@ RobotTopics CreateRobotTopics(eprosima::fastdds::dds::DomainParticipant* partici
   return topics;
 }
 
+std::string RobotAddress(const eprosima::fastrtps::rtps::GuidPrefix_t& participant) {
+  static const char* kHex = "0123456789abcdef";
+  std::string out = "guid:";
+  for (const auto byte : participant.value) {
+    out += kHex[(byte >> 4) & 0xf];
+    out += kHex[byte & 0xf];
+  }
+  return out;
+}
+
+bool IsRobotAddress(const std::string& robot) { return robot.rfind("guid:", 0) == 0; }
+
 }  // namespace fg::idl

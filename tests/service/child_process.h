@@ -41,6 +41,11 @@ class ChildProcess {
   bool running() const { return pid_ > 0 && !reaped_; }
   pid_t pid() const { return pid_; }
 
+  /// Reaps the process if it has exited (without waiting or signalling); @returns running().
+  bool Poll() {
+    if (running() && waitpid(pid_, &status_, WNOHANG) == pid_) reaped_ = true;
+    return running();
+  }
   void Signal(int signal) {
     if (running()) ::kill(pid_, signal);
   }

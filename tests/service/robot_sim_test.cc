@@ -200,6 +200,34 @@ TEST_F(RobotSimTest, BasketGraspExecutedSuccessfully) {
   }
 }
 
+// Two robots on one domain: a client hears the first whose state arrives and its orders reach
+// that one alone (they went to both, and the first report, perhaps the other's rejection, won).
+TEST_F(RobotSimTest, TwoRobotsOnADomainEachOrderReachesOne) {
+  const int domain = DomainFor(4);
+  ChildProcess service(ServiceArgs(domain));
+  std::vector<std::string> once = RobotArgs(domain, "0");
+  once.insert(once.end(), {"--exit-after", "1"});
+  ChildProcess first(once, /*quiet_stdout=*/true), second(once, /*quiet_stdout=*/true);
+  RobotClient client(RobotOptions(domain));
+  PlanningClient planner(PlanOptions(domain));
+  ASSERT_TRUE(client.WaitForRobot(seconds(30)));
+  ASSERT_TRUE(planner.WaitForService(seconds(30)));
+  std::this_thread::sleep_for(std::chrono::milliseconds(500));  // both robots heard by now
+  const RobotStateInfo state = *client.LatestState();
+  EXPECT_EQ(state.address.rfind("guid:", 0), 0u) << state.address;
+  const ClientPlanReply plan = QuickPlanFrom(&planner, state);
+  ASSERT_GT(plan.attractors.size(), 0) << plan.status_name << ": " << plan.message;
+  const ExecutionResult r = client.Execute(OrderFromPlan(plan), seconds(60)).get();
+  std::printf("[ two robots ] %s: %s\n", ToString(r.status), r.message.c_str());
+  EXPECT_TRUE(r.status == ExecutionStatus::kSuccess || r.status == ExecutionStatus::kFailed)
+      << ToString(r.status) << ": " << r.message;
+  EXPECT_EQ(r.message.find("not this robot"), std::string::npos) << r.message;
+  // The robot that executed exits after its one report; the other heard no order for it.
+  for (int i = 0; i < 200 && first.Poll() && second.Poll(); ++i) std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  std::this_thread::sleep_for(std::chrono::milliseconds(500));
+  EXPECT_NE(first.Poll(), second.Poll()) << "exactly one robot executed the order";
+}
+
 // Malformed and invalid execute requests are each answered with a failure that names the
 // problem; the robot keeps running and publishing.
 TEST_F(RobotSimTest, MalformedExecuteRequestsGetErrorReports) {
@@ -223,8 +251,6 @@ TEST_F(RobotSimTest, MalformedExecuteRequestsGetErrorReports) {
   std::vector<Case> cases;
   cases.push_back({"a NaN attractor", good, "is not finite"});
   cases.back().order.attractors(2, 3) = std::nan("");
-  cases.push_back({"another robot", good, "is not this robot"});
-  cases.back().order.robot = "arm7";
   cases.push_back({"a short task layout", good, "task layout has"});
   cases.back().order.task_layout.pop_back();
   cases.push_back({"attractors short of their layout", good, "attractors has"});
@@ -247,6 +273,15 @@ TEST_F(RobotSimTest, MalformedExecuteRequestsGetErrorReports) {
     EXPECT_FALSE(r.grasped) << c.what;
     EXPECT_EQ(r.execution_time_s, 0.0) << c.what << ": the robot moved";
   }
+  // An order for another robot than the client's (the first it heard): refused by the client,
+  // naming both; nothing is sent.
+  ExecuteOrder other = good;
+  other.robot = "arm7";
+  const ExecutionResult refused = client.Execute(other, seconds(30)).get();
+  EXPECT_EQ(refused.status, ExecutionStatus::kNoRobot) << refused.message;
+  EXPECT_NE(refused.message.find("the order is for robot \"arm7\"; this client's robot is \"humanoid\" (guid:"),
+            std::string::npos)
+      << refused.message;
   // Still alive, still publishing, still at rest.
   std::this_thread::sleep_for(milliseconds(200));
   const std::optional<RobotStateInfo> after = client.LatestState();
@@ -405,12 +440,13 @@ TEST_F(RobotSimTest, DescribedRobotPlansInItsCameraCloud) {
     EXPECT_GE(j["min_clearance_m"].get<double>(), 0.0) << out;
     EXPECT_EQ(j["taskmap"]["signature"], "box:60x100x160@10mm") << out;
   };
-  // The first request for the box builds its map (a few seconds) out of its own budget: with
-  // one second it times out saying so, and the map is stored for the next.
+  // The first request for the box needs its map built (a few seconds): with one second it times
+  // out while the build goes on, saying so, and the map is stored for the next.
   const std::string first = RunCommand(plan + " --local --hint 0.52,-0.05,0.7 --time-budget 1", &status);
   EXPECT_NE(status, 0) << first;
   EXPECT_NE(first.find("\"status\":\"timeout\""), std::string::npos) << first;
-  EXPECT_NE(first.find("was built for this request"), std::string::npos) << first;
+  EXPECT_NE(first.find("ran out while the task map of box:60x100x160@10mm was being built"), std::string::npos) << first;
+  EXPECT_NE(first.find("is stored"), std::string::npos) << first;
   const std::string local = RunCommand(plan + " --local --hint 0.52,-0.05,0.7", &status);
   const nlohmann::json l = nlohmann::json::parse(local, nullptr, false);
   ASSERT_FALSE(l.is_discarded()) << local;

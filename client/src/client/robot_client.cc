@@ -155,10 +155,13 @@ class RobotClient::Impl {
     void on_data_available(dds::DataReader* reader) override { impl_->Take(endpoint_, reader); }
     void on_subscription_matched(dds::DataReader*, const dds::SubscriptionMatchedStatus& s) override {
       impl_->Matched(endpoint_, s.current_count);
+      if (endpoint_ == kReport && s.current_count_change < 0) {
+        impl_->Lost(rtps::iHandle2GUID(s.last_publication_handle).guidPrefix, "it left (its report writer is gone)");
+      }
     }
     void on_liveliness_changed(dds::DataReader*, const dds::LivelinessChangedStatus& s) override {
       if (endpoint_ == kReport && (s.not_alive_count_change > 0 || s.alive_count_change < 0)) {
-        impl_->Lost("its liveliness was lost");
+        impl_->Lost(rtps::iHandle2GUID(s.last_publication_handle).guidPrefix, "its liveliness was lost");
       }
     }
 
@@ -178,7 +181,12 @@ class RobotClient::Impl {
   void Take(Endpoint endpoint, dds::DataReader* reader);
   void Matched(Endpoint endpoint, int count);
   void Lost(const std::string& why);
+  // The robot of participant `prefix` was lost: ours only if it is the one bound to.
+  void Lost(const rtps::GuidPrefix_t& prefix, const std::string& why);
   void LostLocked(const std::string& why);
+  // Whether a sample from participant `prefix` is of the robot this client is bound to (the
+  // first whose state arrived); with mutex_ held.
+  bool OursLocked(const rtps::GuidPrefix_t& prefix) const { return bound_.has_value() && *bound_ == prefix; }
   void ResolveLocked(std::map<std::string, Pending>::iterator it, ExecutionResult result);
   ExecutionResult Local(ExecutionStatus status, const std::string& id, std::string message) const;
   bool ReadyLocked() const;
@@ -203,6 +211,7 @@ class RobotClient::Impl {
   std::condition_variable changed_;
   int matched_[kEndpoints] = {0, 0, 0, 0};
   std::optional<RobotStateInfo> state_;
+  std::optional<rtps::GuidPrefix_t> bound_;  // the robot's participant, from its first state
   Clock::time_point state_time_;
   std::optional<PointCloud> cloud_;
   Clock::time_point cloud_time_;
@@ -322,6 +331,7 @@ std::future<ExecutionResult> RobotClient::Impl::Execute(const ExecuteOrder& orde
   const std::string id =
       !order.request_id.empty() ? order.request_id : name_ + "-exec-" + std::to_string(++next_id_);
   std::future<ExecutionResult> future;
+  std::string address;  // the bound robot's: the order reaches it only
   {
     std::lock_guard<std::mutex> lock(mutex_);
     std::promise<ExecutionResult> immediate;
@@ -336,6 +346,13 @@ std::future<ExecutionResult> RobotClient::Impl::Execute(const ExecuteOrder& orde
       immediate.set_value(Local(ExecutionStatus::kSendFailed, id, "request id \"" + id + "\" is already pending"));
       return immediate.get_future();
     }
+    if (!order.robot.empty() && order.robot != state_->robot && order.robot != state_->address) {
+      immediate.set_value(Local(ExecutionStatus::kNoRobot, id,
+                                "the order is for robot \"" + order.robot + "\"; this client's robot is \"" +
+                                    state_->robot + "\" (" + state_->address + ")"));
+      return immediate.get_future();
+    }
+    address = state_->address;
     Pending& p = pending_[id];
     p.sent = sent;
     p.deadline = sent + timeout;
@@ -344,7 +361,7 @@ std::future<ExecutionResult> RobotClient::Impl::Execute(const ExecuteOrder& orde
   idl::ExecuteRequest wire;
   wire.request_id(id);
   wire.client_id(name_);
-  wire.robot(order.robot);
+  wire.robot(address);
   wire.task_layout(order.task_layout);
   wire.num_attractors(static_cast<int32_t>(order.attractors.cols()));
   wire.dt_s(order.dt_s);
@@ -382,10 +399,14 @@ void RobotClient::Impl::Take(Endpoint endpoint, dds::DataReader* reader) {
         idl::ExecutionReport w;
         if (reader->take_next_sample(&w, &info) != ReturnCode_t::RETCODE_OK) return;
         if (!info.valid_data) continue;
-        // Another client's execution: not ours to resolve.
+        // Another client's execution, or another robot's answer: not ours to resolve.
         if (info.related_sample_identity.writer_guid() != writer_guid_ &&
             info.related_sample_identity != rtps::SampleIdentity::unknown()) {
           continue;
+        }
+        {
+          std::lock_guard<std::mutex> lock(mutex_);
+          if (!OursLocked(info.sample_identity.writer_guid().guidPrefix)) continue;
         }
         ExecutionResult r;
         r.status = w.success() ? ExecutionStatus::kSuccess : ExecutionStatus::kFailed;
@@ -414,8 +435,12 @@ void RobotClient::Impl::Take(Endpoint endpoint, dds::DataReader* reader) {
         s.qd = Eigen::Map<const Eigen::VectorXd>(w.qd().data(), static_cast<Eigen::Index>(w.qd().size()));
         s.executing = w.executing();
         s.request_id = w.request_id();
+        const rtps::GuidPrefix_t prefix = info.sample_identity.writer_guid().guidPrefix;
+        s.address = idl::RobotAddress(prefix);
         {
           std::lock_guard<std::mutex> lock(mutex_);
+          if (!bound_) bound_ = prefix;  // the first robot heard is this client's
+          if (!OursLocked(prefix)) continue;
           state_ = std::move(s);
           state_time_ = Clock::now();
           lost_ = false;
@@ -425,6 +450,10 @@ void RobotClient::Impl::Take(Endpoint endpoint, dds::DataReader* reader) {
         sensor_msgs::msg::PointCloud2 w;
         if (reader->take_next_sample(&w, &info) != ReturnCode_t::RETCODE_OK) return;
         if (!info.valid_data) continue;
+        {
+          std::lock_guard<std::mutex> lock(mutex_);
+          if (!OursLocked(info.sample_identity.writer_guid().guidPrefix)) continue;
+        }
         PointCloud c = CloudFromWire(&w);
         {
           std::lock_guard<std::mutex> lock(mutex_);
@@ -446,6 +475,15 @@ void RobotClient::Impl::Matched(Endpoint endpoint, int count) {
     std::lock_guard<std::mutex> lock(mutex_);
     matched_[endpoint] = count;
     if (endpoint == kReport && count == 0) LostLocked("it left (its report writer is gone)");
+  }
+  changed_.notify_all();
+}
+
+void RobotClient::Impl::Lost(const rtps::GuidPrefix_t& prefix, const std::string& why) {
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    if (bound_.has_value() && *bound_ != prefix) return;  // another robot of the domain
+    LostLocked(why);
   }
   changed_.notify_all();
 }

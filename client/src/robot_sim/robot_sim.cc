@@ -174,6 +174,7 @@ class RobotSim::Impl {
   Eigen::VectorXd home_;  // the start posture, looking at the object
 
   dds::DomainParticipant* participant_ = nullptr;
+  std::string address_;  // idl::RobotAddress of participant_: orders to it are this robot's
   dds::Publisher* publisher_ = nullptr;
   dds::Subscriber* subscriber_ = nullptr;
   dds::DataWriter* state_writer_ = nullptr;
@@ -228,6 +229,7 @@ void RobotSim::Impl::CreateEntities() {
   const idl::Participant p = idl::CreateParticipant(options_.domain_id, options_.profile_file,
                                                     options_.participant_profile, "fluentgrasp robot-sim " + robot());
   participant_ = p.participant;
+  address_ = idl::RobotAddress(participant_->guid().guidPrefix);
   publisher_ = p.publisher;
   subscriber_ = p.subscriber;
   const idl::RobotTopics topics = idl::CreateRobotTopics(participant_);
@@ -265,6 +267,11 @@ void RobotSim::Impl::TakeRequests(dds::DataReader* reader) {
     dds::SampleInfo info;
     if (reader->take_next_sample(&wire, &info) != ReturnCode_t::RETCODE_OK) return;
     if (!info.valid_data) continue;
+    // An order addressed to another robot of the domain is that one's: not answered here.
+    if (idl::IsRobotAddress(wire.robot())) {
+      if (wire.robot() != address_) continue;
+      wire.robot("");  // this robot, by its address
+    }
     Queued job{FromWire(wire), info.sample_identity, wire.client_id()};
     {
       std::lock_guard<std::mutex> lock(mutex_);

@@ -47,13 +47,16 @@ struct RobotStateInfo {
   Eigen::VectorXd qd;  ///< empty if unknown
   bool executing = false;
   std::string request_id;  ///< the plan being executed, "" if none
+  /// The robot's address on the domain ("guid:" and its participant's GUID prefix): orders
+  /// this client sends go to it alone.
+  std::string address;
   double age_s = 0.0;      ///< since it arrived
 };
 
 /// A plan for the robot, in the form of ClientPlanReply's movement.
 struct ExecuteOrder {
   std::string request_id;  ///< "" = the client makes a unique one
-  std::string robot;       ///< "" = any
+  std::string robot;       ///< "" = the client's robot; else its name or address, checked
   std::vector<std::string> task_layout;  ///< d components
   Eigen::MatrixXd attractors;            ///< d × K
   double dt_s = 0.0;
@@ -99,7 +102,9 @@ struct RobotClientOptions {
   bool IsValid(std::string* why) const;
 };
 
-/// A client of one robot (the first that is matched): thread-safe.
+/// A client of one robot, the first whose state arrives: its state, camera and reports only,
+/// and orders addressed to it alone (other robots on the domain are not heard and ignore them).
+/// Thread-safe.
 class RobotClient {
  public:
   /// @throws InputError for invalid options or profiles; std::runtime_error if a DDS entity

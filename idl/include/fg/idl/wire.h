@@ -11,6 +11,7 @@
 #include <fastdds/dds/publisher/Publisher.hpp>
 #include <fastdds/dds/subscriber/Subscriber.hpp>
 #include <fastdds/dds/topic/Topic.hpp>
+#include <fastdds/rtps/common/GuidPrefix_t.hpp>
 #include <fastdds/dds/publisher/qos/DataWriterQos.hpp>
 #include <fastdds/dds/subscriber/qos/DataReaderQos.hpp>
 #include <stdexcept>
@@ -150,5 +151,13 @@ struct RobotTopics {
 };
 /// @throws std::runtime_error naming the type or topic that could not be created.
 RobotTopics CreateRobotTopics(eprosima::fastdds::dds::DomainParticipant* participant);
+
+/// The address of one robot in an ExecuteRequest's `robot` field: "guid:" and its participant's
+/// GUID prefix in hex. A robot executes an order addressed to it, to its name, or to "" (any),
+/// and ignores one addressed to another robot's GUID (so a client bound to one robot of several
+/// on a domain reaches that one only).
+std::string RobotAddress(const eprosima::fastrtps::rtps::GuidPrefix_t& participant);
+/// Whether `robot` (an ExecuteRequest's field) is a RobotAddress.
+bool IsRobotAddress(const std::string& robot);
 
 }  // namespace fg::idl
