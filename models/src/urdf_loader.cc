@@ -228,8 +228,21 @@ class Loader {
  private:
   void AddLink(const urdf::Link& link, int parent, const urdf::Joint* joint,
                const Eigen::Isometry3d& X_PJ_root) {
+    // The ROS convention of a root link "world" (no mass, no shapes) fixing the robot: it is the
+    // model's world (or the body the URDF is attached to), its children hang from that.
+    if (joint == nullptr && options_.prefix + link.name == builder_->body(parent).name && !link.inertial &&
+        link.collision_array.empty()) {
+      FG_THROW_UNLESS(X_PJ_root.isApprox(Eigen::Isometry3d::Identity()), source_, ": the root link \"", link.name,
+                      "\" stands for the world, so the URDF cannot be placed elsewhere (its pose in the world is "
+                      "its joints' origins)");
+      for (const auto& child : link.child_links) AddLink(*child, parent, child->parent_joint.get(), X_PJ_root);
+      return;
+    }
     Body body;
     body.name = options_.prefix + link.name;
+    FG_THROW_UNLESS(builder_->FindBody(body.name) < 0, source_, ": <link name=\"", link.name, "\"> is named like the body \"",
+                    body.name, "\" the model already has (the world, or a scenario's table, object or camera): rename "
+                    "it, or load the URDF with a prefix");
     body.parent = parent;
     Dof dof;
     if (joint == nullptr) {
@@ -297,6 +310,7 @@ class Loader {
       AddLink(*child, index, child->parent_joint.get(), Eigen::Isometry3d::Identity());
     }
   }
+
 
   Shape MakeShape(const urdf::Link& link, const urdf::Collision& collision) {
     const Eigen::Isometry3d X_BS = ToIsometry(collision.origin);

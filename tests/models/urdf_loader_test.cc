@@ -58,6 +58,36 @@ TEST(UrdfLoaderTest, LongChainsLoadAndHugeTreesAreRefused) {
   ExpectLoadError(chain(4097), {"4097 links", "more than the 4096"});
 }
 
+// The ROS convention of a root link "world" (no mass, no shapes) fixing the robot: it is the
+// model's world, its child hangs from it by its own joint; a link named like a body the model
+// has already is refused naming it (it was "duplicate body name").
+TEST(UrdfLoaderTest, RootLinkWorldIsTheWorldAndNameClashesAreNamed) {
+  const std::string path = ::testing::TempDir() + "fg_world_root.urdf";
+  std::ofstream(path) << R"(<robot name="fixed_arm">
+  <link name="world"/>
+  <link name="base"/>
+  <link name="upper"/>
+  <joint name="bolted" type="fixed"><parent link="world"/><child link="base"/><origin xyz="0.5 0 0.2"/></joint>
+  <joint name="shoulder" type="revolute"><parent link="base"/><child link="upper"/><axis xyz="0 0 1"/>
+    <limit lower="-1" upper="1" effort="1" velocity="1"/></joint>
+</robot>)";
+  const KinematicModel model = LoadUrdf(path);
+  EXPECT_EQ(model.num_dofs(), 1);
+  const int base = model.FindBody("base");
+  ASSERT_GT(base, 0);
+  EXPECT_EQ(model.body(base).parent, 0) << "base hangs from the world";
+  KinematicState state(model);
+  state.Update(Eigen::VectorXd::Zero(1));
+  EXPECT_TRUE(state.X_WB(base).translation().isApprox(Eigen::Vector3d(0.5, 0, 0.2)));
+  const std::string clash = ::testing::TempDir() + "fg_world_clash.urdf";
+  std::ofstream(clash) << R"(<robot name="clash">
+  <link name="base"/>
+  <link name="world"><inertial><mass value="1"/><inertia ixx="1" iyy="1" izz="1" ixy="0" ixz="0" iyz="0"/></inertial></link>
+  <joint name="j" type="fixed"><parent link="base"/><child link="world"/></joint>
+</robot>)";
+  ExpectLoadError(clash, {"<link name=\"world\"> is named like the body \"world\"", "prefix"});
+}
+
 TEST(UrdfLoaderTest, HumanoidHasThePapersStructure) {
   UrdfOptions options;
   options.floating_base = true;
