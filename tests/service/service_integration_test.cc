@@ -33,6 +33,9 @@
 
 #include "child_process.h"
 #include "fg/client/planning_client.h"
+#include "fg/idl/wire.h"
+#include <fastdds/dds/domain/DomainParticipantFactory.hpp>
+#include <fastdds/dds/publisher/DataWriter.hpp>
 #include "fg/models/kinematics.h"
 #include "fg/models/scenario.h"
 #include "fg/perception/depth_camera.h"
@@ -827,6 +830,46 @@ TEST_F(ServiceTest, RequestsStopWaitingForATaskMapBeingBuilt) {
   EXPECT_GT(patient_s, late_s);
   EXPECT_TRUE(std::filesystem::exists(store) && !std::filesystem::is_empty(store)) << "the map was not stored";
   std::filesystem::remove_all(store);
+}
+
+// Rejections to a requester whose reply reader is not matched (a bare request writer) wait for
+// it off the DDS listener: they held it a second each, and with it every other client's
+// requests and cancels.
+TEST_F(ServiceTest, RejectionsToARequesterWithoutAReplyReaderHoldNoOneUp) {
+  namespace dds = eprosima::fastdds::dds;
+  const int domain = DomainFor(8);
+  ServiceProcess service(domain, 1, 4);
+  ASSERT_TRUE(service.started());
+  PlanningClient client(OptionsFor(domain, "prompt-client"));
+  ASSERT_TRUE(client.WaitForService(seconds(30)));
+  // A participant with a request writer and no reply reader; three requests without an id.
+  fg::idl::Participant bare = fg::idl::CreateParticipant(domain, LocalhostProfile(), "", "bare-writer");
+  const fg::idl::PlanTopics topics = fg::idl::CreatePlanTopics(bare.participant);
+  dds::DataWriter* writer = bare.publisher->create_datawriter(
+      topics.request, fg::idl::RequestWriterQos(bare.publisher->get_default_datawriter_qos()));
+  ASSERT_NE(writer, nullptr);
+  for (int i = 0; i < 50; ++i) {
+    dds::PublicationMatchedStatus matched;
+    writer->get_publication_matched_status(matched);
+    if (matched.current_count > 0) break;
+    std::this_thread::sleep_for(std::chrono::milliseconds(100));
+  }
+  for (int i = 0; i < 3; ++i) {
+    fg::idl::PlanRequest bad;  // no request id: malformed, rejected by the listener
+    writer->write(&bad);
+  }
+  // A rejection of this client's own (a malformed request) right behind them: answered at once.
+  ClientPlanRequest malformed = QuickRequest("prompt");
+  malformed.target_values = Eigen::VectorXd::Zero(2);
+  malformed.target_components = {"hand_position.x"};
+  const auto sent = Clock::now();
+  const ClientPlanReply r = client.Plan(malformed, seconds(30)).get();
+  const double waited_ms = Ms(Clock::now() - sent);
+  std::printf("[ listener ] a rejection behind three to a requester without a reply reader: %.0f ms\n", waited_ms);
+  EXPECT_EQ(r.status, ReplyStatus::kMalformedRequest) << r.status_name << ": " << r.message;
+  EXPECT_LT(waited_ms, 900.0);
+  bare.participant->delete_contained_entities();
+  dds::DomainParticipantFactory::get_instance()->delete_participant(bare.participant);
 }
 
 TEST_F(ServiceTest, TimeBudgetHonoured) {

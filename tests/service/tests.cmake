@@ -5,7 +5,7 @@ find_package(Threads REQUIRED)
 add_executable(service_integration_test ${CMAKE_CURRENT_LIST_DIR}/service_integration_test.cc)
 # Its own main(): registers the SHM clean-up environment, so no gtest_main.
 find_package(nlohmann_json 3 REQUIRED)
-target_link_libraries(service_integration_test PRIVATE fg::client fg::perception fg::models GTest::gtest
+target_link_libraries(service_integration_test PRIVATE fg::client fg::idl fg::perception fg::models GTest::gtest
                       nlohmann_json::nlohmann_json Threads::Threads)
 target_compile_features(service_integration_test PRIVATE cxx_std_17)
 target_compile_definitions(service_integration_test PRIVATE

@@ -8,6 +8,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <deque>
 #include <cmath>
 #include <condition_variable>
 #include <cstdio>
@@ -137,6 +138,7 @@ class PlanningService::Impl {
     explicit ReplyWriterListener(Impl* impl) : impl_(impl) {}
     void on_publication_matched(dds::DataWriter*, const dds::PublicationMatchedStatus& s) override {
       if (s.current_count_change > 0) impl_->ReplyReaderMatched(s.last_subscription_handle);
+      if (s.current_count_change < 0) impl_->ReplyReaderUnmatched(s.last_subscription_handle);
     }
 
    private:
@@ -168,11 +170,31 @@ class PlanningService::Impl {
                                     const rtps::SampleIdentity& identity);
   void Unregister(const JobKey& key, const std::shared_ptr<LiveJob>& live);
   void RunJob(const PlanJob& job, const rtps::SampleIdentity& identity, const std::atomic<bool>& cancelled);
+  // Who answers: a worker may wait for the requester's reply reader to be matched; the DDS
+  // listener (a rejection) must not, so its answer to a requester not matched yet is written
+  // by the late replier (RunLateReplies) instead.
+  enum class From { kWorker, kListener };
   void Answer(JobOutcome outcome, const std::string& request_id,
-              const rtps::SampleIdentity& identity, Clock::time_point received);
+              const rtps::SampleIdentity& identity, Clock::time_point received, From from = From::kWorker);
+  void WriteReply(idl::PlanReply* reply, const rtps::SampleIdentity& identity, JobStatus status,
+                  const std::string& message, Clock::time_point received);
+  void RunLateReplies();
+  struct LateReply {
+    idl::PlanReply reply;
+    rtps::SampleIdentity identity;
+    JobStatus status;
+    std::string message;
+    Clock::time_point received;
+  };
+  std::mutex late_mutex_;
+  std::condition_variable late_changed_;
+  std::deque<LateReply> late_;
+  bool late_stop_ = false;
+  std::thread late_replier_;
   void PublishProgress(const PlanJob& job, const planning::IterationRecord& record);
   void PublishStatus();
   void ReplyReaderMatched(const rtps::InstanceHandle_t& handle);
+  void ReplyReaderUnmatched(const rtps::InstanceHandle_t& handle);
   bool WaitForReplyReader(const rtps::GuidPrefix_t& prefix, std::chrono::milliseconds timeout);
 
   ServiceOptions options_;
@@ -231,6 +253,7 @@ PlanningService::Impl::Impl(ServiceOptions options) : options_(std::move(options
   }
   try {
     CreateEntities();
+    late_replier_ = std::thread([this] { RunLateReplies(); });
   } catch (...) {
     Shutdown();
     throw;
@@ -288,6 +311,12 @@ void PlanningService::Impl::Shutdown() {
     // running ones see the stop through their cancel check and answer "cancelled".
     stopping_.store(true);
     if (pool_) pool_->Stop();
+    {
+      std::lock_guard<std::mutex> lock(late_mutex_);
+      late_stop_ = true;  // what is queued is still written, then the replier ends
+    }
+    late_changed_.notify_all();
+    if (late_replier_.joinable()) late_replier_.join();
     if (participant_ != nullptr) {
       // Let the last replies reach their readers before the writers go.
       if (reply_writer_ != nullptr)
@@ -329,10 +358,10 @@ void PlanningService::Impl::TakeRequests(dds::DataReader* reader) {
     } catch (const std::exception& e) {
       Answer(Rejection(JobStatus::kInternalError,
                        std::string("internal error while accepting the request: ") + e.what()),
-             request.request_id(), info.sample_identity, Clock::now());
+             request.request_id(), info.sample_identity, Clock::now(), From::kListener);
     } catch (...) {
       Answer(Rejection(JobStatus::kInternalError, "internal error while accepting the request"),
-             request.request_id(), info.sample_identity, Clock::now());
+             request.request_id(), info.sample_identity, Clock::now(), From::kListener);
     }
   }
 }
@@ -367,7 +396,7 @@ void PlanningService::Impl::TakeCancelsUnguarded(dds::DataReader* reader) {
     live->cancelled.store(true);
     if (live->Leave(LiveJob::kAnswered)) {
       Answer(Rejection(JobStatus::kCancelled, "cancelled by the client before planning began"),
-             live->job->request_id, live->identity, live->job->received);
+             live->job->request_id, live->identity, live->job->received, From::kListener);
       Unregister(key, live);
       pool_->Purge();  // its place in the queue is free again
     }
@@ -398,13 +427,13 @@ void PlanningService::Impl::Accept(idl::PlanRequest* request_in, const dds::Samp
   const rtps::SampleIdentity identity = info.sample_identity;
   if (stopping_.load()) {
     Answer(Rejection(JobStatus::kShuttingDown, "the service is stopping"), request.request_id(),
-           identity, received);
+           identity, received, From::kListener);
     return;
   }
   Translation translation = TranslateRequest(request_in, limits_, defaults_, received);
   if (translation.status != JobStatus::kSuccess) {
     Answer(Rejection(translation.status, translation.message), request.request_id(), identity,
-           received);
+           received, From::kListener);
     return;
   }
   translation.job.accepted = Clock::now();
@@ -422,21 +451,21 @@ void PlanningService::Impl::Accept(idl::PlanRequest* request_in, const dds::Samp
     Unregister(key, live);
     if (!live->Leave(LiveJob::kAnswered)) return;
     Answer(Rejection(JobStatus::kShuttingDown, "the service stopped before planning this request"),
-           job->request_id, identity, job->received);
+           job->request_id, identity, job->received, From::kListener);
   };
   if (!pool_->TrySubmit(std::move(task))) {
     Unregister(key, live);
     if (!live->Leave(LiveJob::kAnswered)) return;  // cancelled meanwhile
     if (pool_->stopping()) {
       Answer(Rejection(JobStatus::kShuttingDown, "the service is stopping"), job->request_id,
-             identity, received);
+             identity, received, From::kListener);
       return;
     }
     ++rejected_;
     Answer(Rejection(JobStatus::kBusy, "all " + std::to_string(pool_->workers()) +
                                            " workers are busy and the queue is full (" +
                                            std::to_string(pool_->capacity()) + " requests)"),
-           job->request_id, identity, received);
+           job->request_id, identity, received, From::kListener);
   }
 }
 
@@ -466,7 +495,7 @@ void PlanningService::Impl::RunJob(const PlanJob& job, const rtps::SampleIdentit
 
 void PlanningService::Impl::Answer(JobOutcome outcome, const std::string& request_id,
                                    const rtps::SampleIdentity& identity,
-                                   Clock::time_point received) {
+                                   Clock::time_point received, From from) {
   try {
     idl::PlanReply reply;
     const Clock::time_point translate_start = Clock::now();
@@ -483,29 +512,64 @@ void PlanningService::Impl::Answer(JobOutcome outcome, const std::string& reques
       v.value(Ms(Clock::now() - received));
       return v;
     }());
-    // The requester's reply reader may be discovered a moment after its request writer.
-    if (!WaitForReplyReader(identity.writer_guid().guidPrefix, std::chrono::milliseconds(1000))) {
-      std::fprintf(stderr,
-                   "fluentgrasp-service: no reply reader of the requester of \"%s\" "
-                   "matched; replying anyway\n",
-                   request_id.c_str());
+    if (from == From::kListener && !WaitForReplyReader(identity.writer_guid().guidPrefix, std::chrono::milliseconds(0))) {
+      {
+        std::lock_guard<std::mutex> lock(late_mutex_);
+        if (!late_stop_) {
+          late_.push_back(LateReply{std::move(reply), identity, outcome.status, outcome.message, received});
+          late_changed_.notify_one();
+          return;
+        }
+      }
     }
-    rtps::WriteParams params;
-    params.related_sample_identity(identity);
-    if (!reply_writer_->write(&reply, params)) {
-      std::fprintf(stderr, "fluentgrasp-service: could not write the reply to \"%s\"\n",
-                   request_id.c_str());
-    }
-    ++answered_;
-    if (options_.verbose) {
-      std::fprintf(stderr, "fluentgrasp-service: %s -> %s (%.1f ms) %s\n", request_id.c_str(),
-                   ToString(outcome.status), Ms(Clock::now() - received), outcome.message.c_str());
-    }
+    WriteReply(&reply, identity, outcome.status, outcome.message, received);
   } catch (const std::exception& e) {
     std::fprintf(stderr, "fluentgrasp-service: could not answer \"%s\": %s\n", request_id.c_str(),
                  e.what());
   } catch (...) {
     std::fprintf(stderr, "fluentgrasp-service: could not answer \"%s\"\n", request_id.c_str());
+  }
+}
+
+void PlanningService::Impl::WriteReply(idl::PlanReply* reply, const rtps::SampleIdentity& identity,
+                                       JobStatus status, const std::string& message, Clock::time_point received) {
+  const std::string& request_id = reply->request_id();
+  // The requester's reply reader may be discovered a moment after its request writer.
+  if (!WaitForReplyReader(identity.writer_guid().guidPrefix, std::chrono::milliseconds(1000))) {
+    std::fprintf(stderr,
+                 "fluentgrasp-service: no reply reader of the requester of \"%s\" "
+                 "matched; replying anyway\n",
+                 request_id.c_str());
+  }
+  rtps::WriteParams params;
+  params.related_sample_identity(identity);
+  if (!reply_writer_->write(reply, params)) {
+    std::fprintf(stderr, "fluentgrasp-service: could not write the reply to \"%s\"\n", request_id.c_str());
+  }
+  ++answered_;
+  if (options_.verbose) {
+    std::fprintf(stderr, "fluentgrasp-service: %s -> %s (%.1f ms) %s\n", request_id.c_str(), ToString(status),
+                 Ms(Clock::now() - received), message.c_str());
+  }
+}
+
+// The listener's answers to requesters whose reply reader was not matched yet, in order, each
+// after waiting (up to a second) for that reader.
+void PlanningService::Impl::RunLateReplies() {
+  std::unique_lock<std::mutex> lock(late_mutex_);
+  for (;;) {
+    late_changed_.wait(lock, [this] { return late_stop_ || !late_.empty(); });
+    if (late_.empty()) return;  // stopped, all written
+    LateReply late = std::move(late_.front());
+    late_.pop_front();
+    lock.unlock();
+    try {
+      WriteReply(&late.reply, late.identity, late.status, late.message, late.received);
+    } catch (const std::exception& e) {
+      std::fprintf(stderr, "fluentgrasp-service: could not answer \"%s\": %s\n", late.reply.request_id().c_str(),
+                   e.what());
+    }
+    lock.lock();
   }
 }
 
@@ -555,6 +619,11 @@ void PlanningService::Impl::ReplyReaderMatched(const rtps::InstanceHandle_t& han
     reply_readers_.insert(rtps::iHandle2GUID(handle).guidPrefix);
   }
   matched_.notify_all();
+}
+
+void PlanningService::Impl::ReplyReaderUnmatched(const rtps::InstanceHandle_t& handle) {
+  std::lock_guard<std::mutex> lock(match_mutex_);
+  reply_readers_.erase(rtps::iHandle2GUID(handle).guidPrefix);  // a participant gone (one reader each)
 }
 
 bool PlanningService::Impl::WaitForReplyReader(const rtps::GuidPrefix_t& prefix,
