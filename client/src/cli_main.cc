@@ -5,6 +5,8 @@
 #include <cstdlib>
 #include <exception>
 #include <fastdds/dds/log/Log.hpp>
+#include <algorithm>
+#include <functional>
 #include <iostream>
 #include <nlohmann/json.hpp>
 #include <string>
@@ -64,6 +66,22 @@ int Run(int argc, char** argv) {
   fg::cli::AddStatusCommand(&app, &status);
   fg::cli::DemoCommand demo;
   fg::cli::AddDemoCommand(&app, &demo);
+  // A first word that is no subcommand is named (CLI11 says only "A subcommand is required").
+  const std::function<bool(const CLI::App*)> every = [](const CLI::App*) { return true; };
+  const std::vector<const CLI::App*> commands = static_cast<const CLI::App&>(app).get_subcommands(every);
+  const bool named = argc > 1 && std::any_of(commands.begin(), commands.end(),
+                                             [&](const CLI::App* sub) { return sub->check_name(argv[1]); });
+  if (argc > 1 && argv[1][0] != '-' && !named) {
+    std::string known;
+    for (const CLI::App* sub : commands) known += (known.empty() ? "" : ", ") + sub->get_name();
+    const std::string message = std::string("unknown subcommand '") + argv[1] + "' (known: " + known + ")";
+    if (WantsJson(argc, argv)) {
+      std::cout << nlohmann::json{{"status", "invalid_options"}, {"message", message}}.dump(-1, ' ', false, fg::cli::kReplaceInvalidUtf8)
+                << "\n";
+    }
+    std::cerr << "fluentgrasp: " << message << "\nRun with --help for more information.\n";
+    return 2;
+  }
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

@@ -675,6 +675,16 @@ TEST_F(ServiceTest, BadOptionsAreRefusedNamingThem) {
     EXPECT_EQ(j.value("status", ""), "invalid_options") << args << ": " << out;
     EXPECT_NE(j.value("message", "").find(named), std::string::npos) << args << ": " << out;
   }
+  // A first word that is no subcommand is named.
+  {
+    int status = 0;
+    const std::string out = fg::testing::RunCommand(cli + " frobnicate --json 2>/dev/null", &status);
+    const nlohmann::json j = nlohmann::json::parse(out, nullptr, false);
+    ASSERT_FALSE(j.is_discarded()) << out;
+    EXPECT_EQ(j.value("status", ""), "invalid_options") << out;
+    EXPECT_NE(j.value("message", "").find("unknown subcommand 'frobnicate'"), std::string::npos) << out;
+    EXPECT_NE(status, 0);
+  }
   // Text that is not UTF-8 in an option's value is still one JSON object (it was an abort).
   {
     int status = 0;
@@ -870,6 +880,26 @@ TEST_F(ServiceTest, RejectionsToARequesterWithoutAReplyReaderHoldNoOneUp) {
   EXPECT_LT(waited_ms, 900.0);
   bare.participant->delete_contained_entities();
   dds::DomainParticipantFactory::get_instance()->delete_participant(bare.participant);
+}
+
+// A reply that comes after its request timed out at the client is dropped, not taken for the
+// reply of a newer request sent under the same id (it resolved that one as a protocol error);
+// a timeout of milliseconds::max() is no timeout (it overflowed into an immediate one).
+TEST_F(ServiceTest, LateReplyIsNotTheNextRequestsOfItsId) {
+  const int domain = DomainFor(14);
+  ServiceProcess service(domain, 1, 4);
+  ASSERT_TRUE(service.started());
+  PlanningClient client(OptionsFor(domain, "late-client"));
+  ASSERT_TRUE(client.WaitForService(seconds(30)));
+  ClientPlanRequest slow = QuickRequest("same-id");
+  slow.options.max_iterations = 20;
+  slow.options.duration_s = 10.0;  // 1000 steps: most of a second per plan
+  const ClientPlanReply gone = client.Plan(slow, std::chrono::milliseconds(50)).get();
+  EXPECT_EQ(gone.status, ReplyStatus::kReplyTimeout) << gone.status_name << ": " << gone.message;
+  const ClientPlanReply again = client.Plan(slow, std::chrono::milliseconds::max()).get();
+  EXPECT_TRUE(Planned(again.status)) << again.status_name << ": " << again.message;
+  EXPECT_EQ(again.request_id, "same-id");
+  EXPECT_GE(client.stats().unmatched_replies, 1u) << "the first request's late reply";
 }
 
 TEST_F(ServiceTest, TimeBudgetHonoured) {

@@ -250,6 +250,10 @@ class PlanningClient::Impl {
   std::set<rtps::GuidPrefix_t> matched_[kEndpoints];  // remote participants per endpoint
   std::map<std::string, Pending> pending_;
   std::map<rtps::SampleIdentity, std::string> by_identity_;
+  // The highest sequence number of a request whose identity was recorded: a reply to one at or
+  // below it that is not in by_identity_ answers a request resolved already.
+  rtps::SequenceNumber_t last_recorded_;
+  int unrecorded_ = 0;  // requests being written, their identity not recorded yet
   ClientStats stats_;
 
   bool stop_ = false;
@@ -443,13 +447,17 @@ std::future<ClientPlanReply> PlanningClient::Impl::Plan(const ClientPlanRequest&
     }
     Pending& p = pending_[request_id];
     p.sent = sent;
-    p.deadline = sent + timeout;
+    // A timeout too long to add (milliseconds::max() for "no limit") waits without one.
+    p.deadline = timeout >= std::chrono::duration_cast<std::chrono::milliseconds>(Clock::time_point::max() - sent)
+                     ? Clock::time_point::max()
+                     : sent + std::max(timeout, std::chrono::milliseconds(0));
     p.service = best->first;
     p.service_id = best->second.info.instance_id;
     p.progress = std::move(progress);
     service_id = p.service_id;
     future = p.promise.get_future();
     progress = p.progress;  // for the flag below
+    ++unrecorded_;
   }
   try {
     idl::PlanRequest wire;
@@ -457,6 +465,7 @@ std::future<ClientPlanReply> PlanningClient::Impl::Plan(const ClientPlanRequest&
     rtps::WriteParams params;
     const bool written = request_writer_->write(&wire, params);
     std::lock_guard<std::mutex> lock(mutex_);
+    --unrecorded_;
     const auto it = pending_.find(request_id);
     if (it == pending_.end()) return future;  // already resolved (reply, loss, timeout)
     if (!written) {
@@ -467,9 +476,13 @@ std::future<ClientPlanReply> PlanningClient::Impl::Plan(const ClientPlanRequest&
       it->second.has_identity = true;
       it->second.identity = params.sample_identity();
       by_identity_[params.sample_identity()] = request_id;
+      if (last_recorded_ < params.sample_identity().sequence_number()) {
+        last_recorded_ = params.sample_identity().sequence_number();
+      }
     }
   } catch (const std::exception& e) {
     std::lock_guard<std::mutex> lock(mutex_);
+    --unrecorded_;  // (the write is all that throws after the count)
     const auto it = pending_.find(request_id);
     if (it != pending_.end()) {
       ResolveLocked(it, Local(ReplyStatus::kSendFailed, request_id,
@@ -521,6 +534,13 @@ void PlanningClient::Impl::TakeReplies(dds::DataReader* reader) {
     auto it = pending_.end();
     if (related.writer_guid() == writer_guid_) {
       const auto by_id = by_identity_.find(related);
+      if (by_id == by_identity_.end() && unrecorded_ == 0 && !(last_recorded_ < related.sequence_number())) {
+        // A request of ours that is resolved already (timed out, lost): a late reply, not one
+        // for a newer request that reuses its id (with no write whose identity is not known
+        // yet, no other request can be its own).
+        ++stats_.unmatched_replies;
+        continue;
+      }
       // Not recorded yet: the reply overtook the bookkeeping after write(); use the payload.
       it = pending_.find(by_id != by_identity_.end() ? by_id->second : wire.request_id());
     } else if (related == rtps::SampleIdentity::unknown()) {

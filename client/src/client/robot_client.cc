@@ -9,6 +9,7 @@
 #include <fastdds/rtps/common/WriteParams.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <atomic>
 #include <condition_variable>
 #include <cstdio>
@@ -355,7 +356,10 @@ std::future<ExecutionResult> RobotClient::Impl::Execute(const ExecuteOrder& orde
     address = state_->address;
     Pending& p = pending_[id];
     p.sent = sent;
-    p.deadline = sent + timeout;
+    // A timeout too long to add (milliseconds::max() for "no limit") waits without one.
+    p.deadline = timeout >= std::chrono::duration_cast<std::chrono::milliseconds>(Clock::time_point::max() - sent)
+                     ? Clock::time_point::max()
+                     : sent + std::max(timeout, std::chrono::milliseconds(0));
     future = p.promise.get_future();
   }
   idl::ExecuteRequest wire;
