@@ -37,7 +37,10 @@ client::ClientPlanReply PlanCancellable(client::PlanningClient* planner, client:
     if (g_interrupted.load() && !cancel_sent) {
       cancel_sent = true;
       std::cerr << "\nfluentgrasp " << command << ": interrupted, cancelling the request (Ctrl-C again to quit at once)\n";
-      planner->Cancel(request.request_id);
+      if (!planner->Cancel(request.request_id)) {
+        std::cerr << "fluentgrasp " << command << ": the cancel could not be sent (the service's cancel reader is not "
+                     "matched, or the request is answered already); waiting for the reply (Ctrl-C again to quit)\n";
+      }
     }
   }
   client::ClientPlanReply reply = pending.get();

@@ -43,7 +43,21 @@ int RunStatus(const StatusCommand& o) {
   client::RobotClient robot(robot_options);
   // Heartbeats come every 0.25 s by default; a robot's state is TRANSIENT_LOCAL.
   const auto wait = std::chrono::milliseconds(static_cast<int>(o.wait_s * 1000));
+  const auto start = std::chrono::steady_clock::now();
   planner.WaitForService(wait);
+  // Then on while more services are still being heard: until their number stays the same for
+  // a little over two heartbeats, within the wait.
+  size_t heard = planner.Services().size();
+  auto steady_since = std::chrono::steady_clock::now();
+  while (heard > 0 && std::chrono::steady_clock::now() - start < wait &&
+         std::chrono::steady_clock::now() - steady_since < std::chrono::milliseconds(600)) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+    const size_t now_heard = planner.Services().size();
+    if (now_heard != heard) {
+      heard = now_heard;
+      steady_since = std::chrono::steady_clock::now();
+    }
+  }
   robot.WaitForRobot(std::chrono::milliseconds(std::min<long>(wait.count(), 1000)));
   const std::vector<client::ServiceInfo> services = planner.Services();
   const std::optional<client::RobotStateInfo> state = robot.LatestState();

@@ -410,6 +410,22 @@ TEST_F(RobotSimTest, SavedCameraCloudFeedsThePlanner) {
                                              " --save-cloud /nonexistent/view.pcd 2>&1", &status);
   EXPECT_NE(status, 0) << refused;
   EXPECT_NE(refused.find("/nonexistent/view.pcd"), std::string::npos) << refused;
+  // With --json: one object, for the saved view and for a refusal (an option out of range).
+  const std::string saved_json = RunCommand(Env("FG_ROBOT_SIM_BINARY", FG_ROBOT_SIM_BINARY) +
+                                                " --placement far --json --save-cloud " + file + " 2>/dev/null", &status);
+  const nlohmann::json sj = nlohmann::json::parse(saved_json, nullptr, false);
+  ASSERT_FALSE(sj.is_discarded()) << saved_json;
+  EXPECT_EQ(sj.value("status", ""), "success") << saved_json;
+  EXPECT_GT(sj.value("points", 0), 0) << saved_json;
+  EXPECT_NE(sj.value("plan_command", "").find("--start "), std::string::npos) << saved_json;
+  std::filesystem::remove(file);
+  const std::string bad = RunCommand(Env("FG_ROBOT_SIM_BINARY", FG_ROBOT_SIM_BINARY) + " --json --proximity -1 2>/dev/null",
+                                     &status);
+  const nlohmann::json bj = nlohmann::json::parse(bad, nullptr, false);
+  ASSERT_FALSE(bj.is_discarded()) << bad;
+  EXPECT_NE(status, 0);
+  EXPECT_EQ(bj.value("status", ""), "invalid_options") << bad;
+  EXPECT_NE(bj.value("message", "").find("--proximity"), std::string::npos) << bad;
 }
 
 // A robot given by its description file (URDF, hand, camera, clearances) plans in the scene

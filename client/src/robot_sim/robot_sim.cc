@@ -317,7 +317,6 @@ void RobotSim::Impl::Report(const Queued& job, const ExecutionOutcome& o, double
   rtps::WriteParams params;
   params.related_sample_identity(job.identity);
   report_writer_->write(&r, params);
-  ++reports_;
   if (options_.json) {
     nlohmann::json j = {{"request_id", job.order.request_id},
                         {"client_id", job.client_id},
@@ -423,8 +422,12 @@ int RobotSim::Impl::Run(const std::atomic<bool>& stop) {
     try {
       outcome = executor_.Execute(job->order, q, [&](const Eigen::VectorXd& qt, const Eigen::VectorXd& qd) {
         if (step_s > 0.0) {
-          std::this_thread::sleep_until(
-              start + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(++steps * step_s)));
+          // In slices of at most 50 ms: a stop is seen however slow the speed.
+          const Clock::time_point due =
+              start + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(++steps * step_s));
+          while (!stop.load() && Clock::now() < due) {
+            std::this_thread::sleep_until(std::min(due, Clock::now() + std::chrono::milliseconds(50)));
+          }
         }
         PublishState(qt, qd, id);
         return !stop.load();
@@ -436,6 +439,7 @@ int RobotSim::Impl::Run(const std::atomic<bool>& stop) {
       code = 1;
     }
     Report(*job, outcome, std::chrono::duration<double>(Clock::now() - start).count());
+    ++reports_;  // an execution (the busy rejections above do not count toward exit_after)
     q = options_.reset ? home_ : outcome.final_q;
     PublishState(q, zero, "");
     next = Clock::now();

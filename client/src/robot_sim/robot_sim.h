@@ -21,7 +21,7 @@ struct RobotSimOptions {
   double camera_hz = 1.0;          ///< clouds per second, [0, 30]; 0 = no camera
   /// Execution speed: 1 = real time, k > 1 = k times faster, 0 = as fast as it computes.
   double speed = 1.0;
-  int exit_after = 0;    ///< exit after this many reports, ≥ 0; 0 = run until stopped
+  int exit_after = 0;    ///< exit after this many executions answered (not busy rejections), ≥ 0; 0 = never
   bool reset = true;     ///< back to the start posture (looking at the object) after each execution
   bool json = false;     ///< one JSON object per report on stdout instead of a line
   double liveliness_lease_s = 1.0;  ///< of the report writer [s], (0, 60]

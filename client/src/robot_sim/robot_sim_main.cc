@@ -6,10 +6,13 @@
 #include <csignal>
 #include <cstdio>
 #include <exception>
+#include <iostream>
+#include <nlohmann/json.hpp>
 #include <string>
 
 #include "../dds_log.h"
 #include "../finite_range.h"
+#include "../json_out.h"
 #include "fg/idl/wire.h"
 #include "fg/models/scenario.h"
 #include "robot_sim.h"
@@ -56,25 +59,39 @@ int main(int argc, char** argv) {
       ->capture_default_str()->check(CLI::Range(0, 1000000000));
   app.add_flag("!--no-reset", o.reset, "Stay where an execution ended (default: back to the start posture)");
   app.add_option("--proximity", o.executor.proximity_m, "Palm proximity sensor range [m]")
-      ->capture_default_str();
+      ->capture_default_str()->check(fg::cli::FiniteRange(1e-4, 0.5));
   app.add_option("--max-approach", o.executor.max_approach_m,
                  "Final approach along the palm axis after the plan, at most [m]")
-      ->capture_default_str();
+      ->capture_default_str()->check(fg::cli::FiniteRange(0.0, 0.5));
   bool centring = false;
   app.add_flag("--centring", centring, "After palm contact, slide the hand to centre the object on the palm before closing");
   app.add_option("--lift", o.executor.lift_m, "Lift after grasping [m]")
       ->capture_default_str()->check(fg::cli::FiniteRange(0.0, 1.0));
   app.add_option("--lease", o.liveliness_lease_s,
                  "Liveliness lease [s]: clients notice a dead robot after about this long")
-      ->capture_default_str();
+      ->capture_default_str()->check(fg::cli::FiniteRange(0.01, 60.0));
   app.add_flag("--json", o.json, "One JSON object per execution report on stdout");
   std::string save_cloud;
   app.add_option("--save-cloud", save_cloud,
                  "Write one camera cloud from the start posture to this file (.pcd or .ply) and "
                  "exit: the scene file for `fluentgrasp plan --cloud`");
+  // With --json a failure to start is one JSON object on stdout too (the reports are JSON lines).
+  auto json_wanted = [&] {
+    for (int i = 1; i < argc; ++i) {
+      if (std::string(argv[i]) == "--json") return true;
+    }
+    return false;
+  };
+  auto refuse = [&](const char* status, const std::string& message) {
+    if (json_wanted()) {
+      std::cout << nlohmann::json{{"status", status}, {"message", message}}.dump(-1, ' ', false, fg::cli::kReplaceInvalidUtf8)
+                << std::endl;
+    }
+  };
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
+    if (e.get_exit_code() != 0) refuse("invalid_options", e.what());
     return app.exit(e);
   }
   if (centring) o.executor.centre_on_palm = true;
@@ -85,19 +102,28 @@ int main(int argc, char** argv) {
       for (size_t i = 0; i < view.dof_names.size(); ++i) {
         start += (start.empty() ? "" : ",") + view.dof_names[i] + "=" + std::to_string(view.q[i]);
       }
-      std::printf("wrote %s: %d points from the camera; plan from it with\n  fluentgrasp plan --scenario %s "
-                  "--placement %s --cloud %s%s\n",
-                  save_cloud.c_str(), view.points, o.scenario.c_str(), o.placement.c_str(), save_cloud.c_str(),
-                  start.empty() ? "" : (" --start " + start).c_str());
+      const std::string command = "fluentgrasp plan --scenario " + o.scenario + " --placement " + o.placement +
+                                  " --cloud " + save_cloud + (start.empty() ? "" : " --start " + start);
+      if (o.json) {
+        std::cout << nlohmann::json{{"status", "success"}, {"path", save_cloud}, {"points", view.points},
+                                    {"start", start}, {"plan_command", command}}
+                         .dump(-1, ' ', false, fg::cli::kReplaceInvalidUtf8)
+                  << std::endl;
+      } else {
+        std::printf("wrote %s: %d points from the camera; plan from it with\n  %s\n", save_cloud.c_str(), view.points,
+                    command.c_str());
+      }
       return 0;
     } catch (const std::exception& e) {
       std::fprintf(stderr, "fluentgrasp-robot-sim: %s\n", e.what());
+      refuse("invalid_input", e.what());
       return 1;
     }
   }
 
   if (!domain_error.empty() && domain->count() == 0) {  // (a saved cloud needs no domain)
     std::fprintf(stderr, "fluentgrasp-robot-sim: %s\n", domain_error.c_str());
+    refuse("invalid_options", domain_error);
     return 2;
   }
   struct sigaction action = {};
@@ -116,6 +142,7 @@ int main(int argc, char** argv) {
     return code;
   } catch (const std::exception& e) {
     std::fprintf(stderr, "fluentgrasp-robot-sim: %s\n", e.what());
+    refuse("error", e.what());
     return 1;
   }
 }

@@ -409,7 +409,11 @@ std::shared_ptr<PlanningService::Impl::LiveJob> PlanningService::Impl::Register(
   live->job = std::move(job);
   live->identity = identity;
   std::lock_guard<std::mutex> lock(jobs_mutex_);
-  jobs_[key] = live;
+  // The same id again from the same participant: its client gave up on the first (a timeout),
+  // so that one is stopped — a cancel of the id reaches the newest only.
+  std::shared_ptr<LiveJob>& slot = jobs_[key];
+  if (slot) slot->cancelled.store(true);
+  slot = live;
   return live;
 }
 
