@@ -91,11 +91,26 @@ void CheckNames(const RobotDescription& robot, const KinematicModel& m) {
   NamedBody(m, robot, robot.palm_contact_link, "hand.palm_contact_link");
   FG_THROW_UNLESS(m.FindDof(robot.finger_joint) >= 0, "robot description ", robot.file, ": hand.finger_joint \"",
                   robot.finger_joint, "\" is no moving joint of ", robot.urdf);
-  for (const LinkClearance& l : robot.object_links) NamedBody(m, robot, l.link, "collision.object");
-  for (const LinkClearance& l : robot.table_links) NamedBody(m, robot, l.link, "collision.table");
-  for (const SelfPair& p : robot.self_pairs) {
-    NamedBody(m, robot, p.link_a, "collision.self");
-    NamedBody(m, robot, p.link_b, "collision.self");
+  // A link in a collision pair has a shape to collide with (else every plan is refused later,
+  // naming neither the file nor the field).
+  auto shaped = [&](const std::string& link, const std::string& field) {
+    const int b = NamedBody(m, robot, link, field.c_str());
+    FG_THROW_UNLESS(!m.body(b).collision.empty(), "robot description ", robot.file, ": ", field, " \"", link,
+                    "\" has no <collision> geometry in ", robot.urdf, " to keep a clearance with");
+  };
+  for (size_t i = 0; i < robot.object_links.size(); ++i) {
+    shaped(robot.object_links[i].link, "collision.object[" + std::to_string(i) + "]");
+  }
+  for (size_t i = 0; i < robot.table_links.size(); ++i) {
+    shaped(robot.table_links[i].link, "collision.table[" + std::to_string(i) + "]");
+  }
+  for (size_t i = 0; i < robot.self_pairs.size(); ++i) {
+    const SelfPair& p = robot.self_pairs[i];
+    const std::string field = "collision.self[" + std::to_string(i) + "]";
+    shaped(p.link_a, field);
+    shaped(p.link_b, field);
+    FG_THROW_UNLESS(p.link_a != p.link_b, "robot description ", robot.file, ": ", field, " pairs link \"", p.link_a,
+                    "\" with itself");
   }
   for (const auto& [joint, value] : robot.start) {
     const int dof = m.FindDof(joint);
@@ -160,9 +175,10 @@ RobotDescription LoadRobotDescription(const std::string& path) {
   robot.finger_joint = r.String(hand, "finger_joint", "hand");
   robot.palm_contact_link = r.String(hand, "palm_contact_link", "hand");
   robot.grasp_centre_P = r.Vector(r.Field(hand, "grasp_centre_m", "hand"), "hand.grasp_centre_m");
+  if (!(robot.grasp_centre_P.norm() <= 1.0)) r.Fail("hand.grasp_centre_m", "must be within 1 m of the palm frame");
   robot.grasp_axis_P = r.Vector(r.Field(hand, "grasp_axis", "hand"), "hand.grasp_axis");
-  if (!(robot.grasp_axis_P.norm() > 1e-6)) r.Fail("hand.grasp_axis", "must not be zero");
-  robot.grasp_axis_P.normalize();
+  robot.grasp_axis_P = robot.grasp_axis_P.stableNormalized();  // (a huge vector's norm overflows)
+  if (!(robot.grasp_axis_P.allFinite() && robot.grasp_axis_P.norm() > 0.5)) r.Fail("hand.grasp_axis", "must not be zero");
   if (j.contains("start")) {
     const Json& start = j["start"];
     if (!start.is_object()) r.Fail("start", "must be an object of joint: value");
@@ -176,6 +192,8 @@ RobotDescription LoadRobotDescription(const std::string& path) {
     if (camera.contains("parent")) robot.camera_parent = r.String(camera, "parent", "camera");
     const Eigen::Vector3d xyz = camera.contains("xyz") ? r.Vector(camera["xyz"], "camera.xyz") : Eigen::Vector3d::Zero();
     const Eigen::Vector3d rpy = camera.contains("rpy") ? r.Vector(camera["rpy"], "camera.rpy") : Eigen::Vector3d::Zero();
+    if (!(xyz.cwiseAbs().maxCoeff() <= 100.0)) r.Fail("camera.xyz", "must be within 100 m of the camera's parent");
+    if (!(rpy.cwiseAbs().maxCoeff() <= 2.0 * M_PI + 1e-9)) r.Fail("camera.rpy", "must be angles within ±2π rad");
     robot.X_PC = PoseFromXyzRpy(xyz, rpy);
   }
   const Json& collision = r.Field(j, "collision", "the file");

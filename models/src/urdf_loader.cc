@@ -267,8 +267,9 @@ class Loader {
         body.X_PJ.setIdentity();
       }
       if (body.joint_type != JointType::kFixed) {
-        FG_THROW_UNLESS(body.axis_J.norm() > 1e-9, source_, ": <joint name=\"", joint->name,
-                        "\"> has a zero <axis>");
+        FG_THROW_UNLESS(body.axis_J.allFinite() && body.axis_J.stableNorm() > 1e-9 &&
+                            body.axis_J.cwiseAbs().maxCoeff() < 1e100,
+                        source_, ": <joint name=\"", joint->name, "\"> has a zero, huge or non-finite <axis>");
         dof.name = body.joint_name;
         if (joint->limits) {
           dof.lower = joint->limits->lower;
@@ -277,6 +278,9 @@ class Loader {
           dof.effort = joint->limits->effort;
         }
         dof.limited = body.joint_type != JointType::kContinuous && joint->limits != nullptr;
+        FG_THROW_UNLESS(!dof.limited || (std::abs(dof.lower) <= 1e6 && std::abs(dof.upper) <= 1e6), source_,
+                        ": <joint name=\"", joint->name, "\"> has limits [", dof.lower, ", ", dof.upper,
+                        "] beyond ±1e6 (a joint without limits is continuous)");
         FG_THROW_UNLESS(!dof.limited || dof.lower <= dof.upper, source_, ": <joint name=\"",
                         joint->name, "\"> has lower limit ", dof.lower, " above upper limit ",
                         dof.upper);
@@ -402,6 +406,9 @@ class Loader {
   std::shared_ptr<const TriangleMesh> LoadMesh(const urdf::Link& link, const std::string& uri,
                                                const Eigen::Vector3d& scale) {
     const std::string path = ResolveUri(link, uri);
+    FG_THROW_UNLESS(scale.allFinite() && scale.cwiseAbs().minCoeff() > 1e-9 && scale.cwiseAbs().maxCoeff() <= 1e3, source_,
+                    ": <link name=\"", link.name, "\"> mesh \"", uri, "\" has scale (", scale.x(), ", ", scale.y(), ", ",
+                    scale.z(), "): each factor must be nonzero and within ±1000");
     const std::string key = path + "|" + std::to_string(scale.x()) + "," +
                             std::to_string(scale.y()) + "," + std::to_string(scale.z());
     const auto cached = meshes_.find(key);
@@ -436,6 +443,10 @@ class Loader {
           for (unsigned c = 0; c < node->mNumChildren; ++c) visit(node->mChildren[c], T);
         };
     visit(scene->mRootNode, aiMatrix4x4());
+    for (size_t v = 0; v < mesh->vertices.size(); ++v) {
+      FG_THROW_UNLESS(mesh->vertices[v].allFinite(), source_, ": <link name=\"", link.name, "\"> mesh \"", uri, "\" (",
+                      path, ") has vertex ", v, " that is not finite");
+    }
     FG_THROW_UNLESS(!mesh->triangles.empty(), source_, ": <link name=\"", link.name,
                     "\"> mesh \"", uri, "\" (", path, ") has no triangles");
     meshes_[key] = mesh;

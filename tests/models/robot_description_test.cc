@@ -127,6 +127,18 @@ TEST(RobotDescriptionTest, BrokenFilesAreRefusedNamingTheProblem) {
   EXPECT_NE(overflow.find("robot description"), std::string::npos) << overflow;
   EXPECT_NE(overflow.find("not JSON"), std::string::npos) << overflow;
   EXPECT_THROW(LoadRobotDescription("/nonexistent/robot.json"), InputError);
+  // Found at load, naming the field (they failed every plan later, naming neither file nor field):
+  // a link paired with itself, a link without shapes in a pair, values beyond sense.
+  const std::string self = ErrorOf(Arm7With("[\"link6\", \"base_link\", 0.03]", "[\"link6\", \"link6\", 0.03]"));
+  EXPECT_NE(self.find("collision.self[3] pairs link \"link6\" with itself"), std::string::npos) << self;
+  const std::string bare = ErrorOf(Arm7With("[\"link7\", 0.01], [\"link6\", 0.01]]", "[\"link7\", 0.01], [\"palm\", 0.01]]"));
+  EXPECT_NE(bare.find("collision.object[8] \"palm\" has no <collision> geometry"), std::string::npos) << bare;
+  const std::string centre = ErrorOf(Arm7With("\"grasp_centre_m\": [0.0, 0.0, 0.04]", "\"grasp_centre_m\": [1e300, 0.0, 0.04]"));
+  EXPECT_NE(centre.find("hand.grasp_centre_m: must be within 1 m"), std::string::npos) << centre;
+  const std::string far = ErrorOf(Arm7With("\"xyz\": [0.55, -1.0, 1.35]", "\"xyz\": [0.55, -1.0, 1e300]"));
+  EXPECT_NE(far.find("camera.xyz: must be within 100 m"), std::string::npos) << far;
+  const std::string turned = ErrorOf(Arm7With("\"rpy\": [-2.1566980930970288, 0.0, 0.0]", "\"rpy\": [1e300, 0.0, 0.0]"));
+  EXPECT_NE(turned.find("camera.rpy: must be angles"), std::string::npos) << turned;
 }
 
 }  // namespace

@@ -88,6 +88,31 @@ TEST(UrdfLoaderTest, RootLinkWorldIsTheWorldAndNameClashesAreNamed) {
   ExpectLoadError(clash, {"<link name=\"world\"> is named like the body \"world\"", "prefix"});
 }
 
+// Values a URDF may hold that no robot has are refused at load, naming the link or joint: a
+// mesh vertex that is not finite, a mesh scaled by 0 or beyond ±1000, joint limits beyond ±1e6,
+// an axis too large to normalize.
+TEST(UrdfLoaderTest, MeshesScalesLimitsAndAxesBeyondSenseAreRefused) {
+  const std::string dir = ::testing::TempDir();
+  std::ofstream(dir + "fg_nan.obj") << "v nan 0 0\nv 1 0 0\nv 0 1 0\nv 0 0 1\nf 1 2 3\nf 1 2 4\nf 1 3 4\nf 2 3 4\n";
+  std::ofstream(dir + "fg_tetra.obj") << "v 0 0 0\nv 1 0 0\nv 0 1 0\nv 0 0 1\nf 1 2 3\nf 1 2 4\nf 1 3 4\nf 2 3 4\n";
+  auto urdf = [&](const std::string& name, const std::string& mesh, const std::string& scale, const std::string& limit,
+                  const std::string& axis) {
+    const std::string path = dir + "fg_" + name + ".urdf";
+    std::ofstream(path) << "<robot name=\"r\"><link name=\"a\"/><link name=\"b\"><collision><geometry><mesh filename=\"" +
+                               mesh + "\" scale=\"" + scale + "\"/></geometry></collision></link>"
+                           "<joint name=\"j\" type=\"revolute\"><parent link=\"a\"/><child link=\"b\"/><axis xyz=\"" +
+                               axis + "\"/><limit lower=\"-" + limit + "\" upper=\"" + limit +
+                               "\" effort=\"1\" velocity=\"1\"/></joint></robot>";
+    return path;
+  };
+  EXPECT_NO_THROW(LoadUrdf(urdf("fine", "fg_tetra.obj", "1 1 1", "1", "0 0 1")));
+  ExpectLoadError(urdf("nan", "fg_nan.obj", "1 1 1", "1", "0 0 1"), {"<link name=\"b\">", "vertex 0 that is not finite"});
+  ExpectLoadError(urdf("flat", "fg_tetra.obj", "0 0 0", "1", "0 0 1"), {"<link name=\"b\">", "scale (0, 0, 0)"});
+  ExpectLoadError(urdf("huge", "fg_tetra.obj", "1e300 1 1", "1", "0 0 1"), {"within ±1000"});
+  ExpectLoadError(urdf("limits", "fg_tetra.obj", "1 1 1", "1e308", "0 0 1"), {"<joint name=\"j\">", "beyond ±1e6"});
+  ExpectLoadError(urdf("axis", "fg_tetra.obj", "1 1 1", "1", "1e200 1e200 0"), {"<joint name=\"j\">", "<axis>"});
+}
+
 TEST(UrdfLoaderTest, HumanoidHasThePapersStructure) {
   UrdfOptions options;
   options.floating_base = true;
