@@ -1,6 +1,7 @@
 #include "cli_demo.h"
 
 #include <signal.h>
+#include <sys/prctl.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -19,13 +20,17 @@
 namespace fg::cli {
 namespace {
 
-// A process started from a sibling executable, stopped (SIGTERM, then SIGKILL) when it goes.
+// A process started from a sibling executable, stopped (SIGTERM, then SIGKILL) when it goes,
+// and sent SIGTERM by the kernel if the demo itself ends first (killed, or a second Ctrl-C).
 class Child {
  public:
   Child(const std::filesystem::path& binary, std::vector<std::string> args, bool quiet) {
     args.insert(args.begin(), binary.string());
+    const pid_t demo = getpid();
     pid_ = fork();
     if (pid_ == 0) {
+      prctl(PR_SET_PDEATHSIG, SIGTERM);
+      if (getppid() != demo) _exit(1);  // the demo ended before the line above
       if (quiet) {
         if (FILE* null = std::fopen("/dev/null", "w")) dup2(fileno(null), STDOUT_FILENO);
       }
