@@ -48,4 +48,22 @@ client::ClientPlanReply PlanCancellable(client::PlanningClient* planner, client:
   return reply;
 }
 
+bool WaitInterruptibly(const std::function<bool(std::chrono::milliseconds)>& ready_within,
+                       std::chrono::milliseconds timeout, bool* interrupted) {
+  g_interrupted.store(false);
+  struct sigaction interrupt = {}, previous = {};
+  interrupt.sa_handler = OnInterrupt;
+  interrupt.sa_flags = SA_RESTART;
+  sigemptyset(&interrupt.sa_mask);
+  sigaction(SIGINT, &interrupt, &previous);
+  const auto deadline = std::chrono::steady_clock::now() + timeout;
+  bool ready = false;
+  while (!(ready = ready_within(std::chrono::milliseconds(50))) && !g_interrupted.load() &&
+         std::chrono::steady_clock::now() < deadline) {
+  }
+  *interrupted = g_interrupted.load();
+  sigaction(SIGINT, &previous, nullptr);
+  return ready;
+}
+
 }  // namespace fg::cli

@@ -149,11 +149,17 @@ int RunExecute(const ExecuteCommand& o) {
   plan_options.shm_segment_bytes = o.use_cloud ? 0 : SegmentFor(0);
   client::PlanningClient planner(plan_options);
 
-  if (!robot.WaitForRobot(Ms(o.wait_s))) {
+  // Ctrl-C while waiting ends the wait, and the command still answers.
+  bool interrupted = false;
+  if (!WaitInterruptibly([&](std::chrono::milliseconds slice) { return robot.WaitForRobot(slice); }, Ms(o.wait_s),
+                         &interrupted)) {
+    if (interrupted) return fail("robot", "interrupted (Ctrl-C) while waiting for a robot", "cancelled");
     return fail("robot", "no fluentgrasp-robot-sim answered on DDS domain " + std::to_string(o.domain) +
                              " within " + Seconds(o.wait_s));
   }
-  if (!planner.WaitForService(Ms(o.wait_s))) {
+  if (!WaitInterruptibly([&](std::chrono::milliseconds slice) { return planner.WaitForService(slice); }, Ms(o.wait_s),
+                         &interrupted)) {
+    if (interrupted) return fail("service", "interrupted (Ctrl-C) while waiting for a service", "cancelled");
     return fail("service", "no fluentgrasp-service answered on DDS domain " + std::to_string(o.domain) +
                                " within " + Seconds(o.wait_s));
   }

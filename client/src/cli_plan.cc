@@ -266,7 +266,16 @@ client::ClientPlanReply PlanRemote(const PlanCommand& o) {
   options.shm_segment_bytes = SegmentFor(request.cloud ? request.cloud->data.size() : 0);
   client::PlanningClient planning_client(options);
   client::ClientPlanReply reply;
-  if (!planning_client.WaitForService(std::chrono::milliseconds(static_cast<int>(o.wait_s * 1000)))) {
+  bool interrupted = false;
+  const bool found = WaitInterruptibly([&](std::chrono::milliseconds slice) { return planning_client.WaitForService(slice); },
+                                       std::chrono::milliseconds(static_cast<int>(o.wait_s * 1000)), &interrupted);
+  if (interrupted && !found) {
+    reply.status = client::ReplyStatus::kCancelled;
+    reply.status_name = client::ToString(reply.status);
+    reply.message = "interrupted (Ctrl-C) while waiting for a fluentgrasp-service; nothing was sent";
+    return reply;
+  }
+  if (!found) {
     reply.status = client::ReplyStatus::kNoService;
     reply.status_name = client::ToString(reply.status);
     reply.message = "no fluentgrasp-service answered on DDS domain " + std::to_string(o.domain) +

@@ -685,6 +685,19 @@ TEST_F(ServiceTest, BadOptionsAreRefusedNamingThem) {
     EXPECT_NE(j.value("message", "").find("unknown subcommand 'frobnicate'"), std::string::npos) << out;
     EXPECT_NE(status, 0);
   }
+  // Ctrl-C while waiting for a service ends the wait, not the process: one JSON object saying so.
+  {
+    int status = 0;
+    const std::string out = fg::testing::RunCommand(
+        "(" + cli + " plan --json --wait 20 --domain " + std::to_string(DomainFor(13)) +
+            " 2>/dev/null & p=$!; sleep 1; kill -INT $p; wait $p)",
+        &status);
+    const nlohmann::json j = nlohmann::json::parse(out, nullptr, false);
+    ASSERT_FALSE(j.is_discarded()) << out;
+    EXPECT_EQ(j.value("status", ""), "cancelled") << out;
+    EXPECT_NE(j.value("message", "").find("interrupted (Ctrl-C) while waiting"), std::string::npos) << out;
+    EXPECT_NE(status, 0);
+  }
   // Text that is not UTF-8 in an option's value is still one JSON object (it was an abort).
   {
     int status = 0;
