@@ -16,6 +16,7 @@
 #include "cli_execute.h"
 #include "dds_log.h"
 #include "fg/idl/wire.h"
+#include "fg/models/error.h"
 #include "json_out.h"
 
 namespace {
@@ -115,6 +116,13 @@ int Run(int argc, char** argv) {
     if (app.got_subcommand("taskmap")) return fg::cli::RunTaskMap(taskmap);
     if (app.got_subcommand("status")) return fg::cli::RunStatus(status);
     if (app.got_subcommand("demo")) return fg::cli::RunDemo(demo);
+  } catch (const fg::InputError& e) {  // a file or value given (a profile, a cloud, a URDF)
+    if (WantsJson(argc, argv)) {
+      std::cout << nlohmann::json{{"status", "invalid_input"}, {"message", e.what()}}.dump(-1, ' ', false, fg::cli::kReplaceInvalidUtf8)
+                << "\n";
+    }
+    std::cerr << "fluentgrasp: " << e.what() << "\n";
+    return 1;
   } catch (const std::exception& e) {
     if (WantsJson(argc, argv)) std::cout << nlohmann::json{{"status", "error"}, {"message", e.what()}}.dump(-1, ' ', false, fg::cli::kReplaceInvalidUtf8) << "\n";
     std::cerr << "fluentgrasp: " << e.what() << "\n";
