@@ -104,7 +104,7 @@ bool ServiceOptions::IsValid(std::string* why) const {
 
 class PlanningService::Impl {
  public:
-  explicit Impl(ServiceOptions options);
+  Impl(ServiceOptions options, const std::atomic<bool>* stop);
   ~Impl();
 
   void Run(const std::atomic<bool>& stop);
@@ -231,7 +231,7 @@ class PlanningService::Impl {
   std::once_flag shutdown_once_;
 };
 
-PlanningService::Impl::Impl(ServiceOptions options) : options_(std::move(options)) {
+PlanningService::Impl::Impl(ServiceOptions options, const std::atomic<bool>* stop) : options_(std::move(options)) {
   for (const std::string& file : options_.robot_files) {
     runner_.AddRobot(std::make_shared<const models::RobotDescription>(models::LoadRobotDescription(file)));
   }
@@ -247,9 +247,12 @@ PlanningService::Impl::Impl(ServiceOptions options) : options_(std::move(options
     const size_t slash = entry.find('/');
     FG_THROW_UNLESS(slash != std::string::npos && slash > 0 && slash + 1 < entry.size(), "preload entry \"", entry,
                     "\" is not scenario/placement (e.g. paper-basket/near)");
+    if (stop != nullptr && stop->load()) break;  // stopped while preloading: the rest on first use
     const SceneCache::Entry scene = cache_.Get(entry.substr(0, slash), entry.substr(slash + 1), {});
     const models::Scenario& s = *scene.scenario;
-    task_maps_.Get(planning::ModelObjectTaskMapSpec(s.model.body(s.object).name), planning::ScenarioHandSpec(s));
+    TaskMapCache::GiveUp give_up;
+    if (stop != nullptr) give_up = [stop] { return stop->load(); };
+    task_maps_.Get(planning::ModelObjectTaskMapSpec(s.model.body(s.object).name), planning::ScenarioHandSpec(s), give_up);
   }
   try {
     CreateEntities();
@@ -637,8 +640,8 @@ bool PlanningService::Impl::WaitForReplyReader(const rtps::GuidPrefix_t& prefix,
   return matched_.wait_for(lock, timeout, [&] { return reply_readers_.count(prefix) > 0; });
 }
 
-PlanningService::PlanningService(ServiceOptions options)
-    : impl_(std::make_unique<Impl>(std::move(options))) {}
+PlanningService::PlanningService(ServiceOptions options, const std::atomic<bool>* stop)
+    : impl_(std::make_unique<Impl>(std::move(options), stop)) {}
 
 PlanningService::~PlanningService() = default;
 

@@ -72,7 +72,7 @@ int main(int argc, char** argv) {
   sigaction(SIGTERM, &action, nullptr);
 
   try {
-    fg::service::PlanningService service(options);
+    fg::service::PlanningService service(options, &g_stop);  // a signal ends its preload too
     std::fprintf(stderr, "fluentgrasp-service %s: domain %d, %d workers, queue %d\n",
                  service.instance_id().c_str(), options.domain_id, service.workers(),
                  options.queue_capacity);

@@ -49,7 +49,9 @@ class PlanningService {
   /// requests are answered.
   /// @throws InputError if the options are invalid or the profile file or participant
   ///         profile cannot be loaded; std::runtime_error if a DDS entity cannot be created.
-  explicit PlanningService(ServiceOptions options);
+  /// `stop` (optional, e.g. set by a signal handler) ends the preload early: the maps not
+  /// loaded yet are loaded or built on first use instead.
+  explicit PlanningService(ServiceOptions options, const std::atomic<bool>* stop = nullptr);
   /// Stops: queued requests are answered "shutting_down", running ones are cancelled (and
   /// answered "cancelled" with their best so far), then the participant is deleted.
   ~PlanningService();
