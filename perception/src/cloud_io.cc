@@ -212,6 +212,19 @@ void CheckPcdHeader(const std::string& path) {
   }
   FG_THROW_UNLESS(rc >= 0, "cannot read PCD file '", path, "': not a valid PCD header");
   FG_THROW_UNLESS(data_idx > 0, "cannot read PCD file '", path, "': its header is truncated (no DATA line)");
+  {
+    // PCL reads any DATA word it does not know as ascii: a typo is named instead.
+    std::ifstream head(path, std::ios::binary);
+    std::string header_text(std::min<unsigned int>(data_idx, 1u << 16), '\0');
+    head.read(header_text.data(), static_cast<std::streamsize>(header_text.size()));
+    const size_t at = header_text.rfind("DATA ");
+    if (at != std::string::npos) {
+      std::string word = header_text.substr(at + 5, header_text.find_first_of("\r\n", at) - at - 5);
+      word.erase(word.find_last_not_of(" \t") + 1);
+      FG_THROW_UNLESS(word == "ascii" || word == "binary" || word == "binary_compressed", "cannot read PCD file '", path,
+                      "': DATA '", word.substr(0, 32), "' is none of ascii, binary, binary_compressed");
+    }
+  }
   FG_THROW_UNLESS(!header.fields.empty() && header.point_step > 0, "cannot read PCD file '", path,
                   "': its header declares no fields");
   // Each field a known type (SIZE and TYPE agree), COUNT ≥ 1, inside the point: a negative or

@@ -158,16 +158,23 @@ perception::PerceptionResult PerceiveIn(const SceneCloud& c, const models::Scena
   const Eigen::Isometry3d X_WS = state.X_WB(sensor);
   if (!self_W.empty()) {
     const Eigen::Vector3f nan = Eigen::Vector3f::Constant(std::numeric_limits<float>::quiet_NaN());
+    size_t finite = 0, cut = 0;
     for (Eigen::Vector3f& p : cloud.points) {
       if (!p.allFinite()) continue;
+      ++finite;
       const Eigen::Vector3d p_W = X_WS * p.cast<double>();
       for (const Eigen::AlignedBox3d& box : self_W) {
         if (box.contains(p_W)) {
           p = nan;
+          ++cut;
           break;
         }
       }
     }
+    // Every point on the robot itself: say so (perception would see only "NaN or infinite").
+    FG_THROW_UNLESS(finite == 0 || cut < finite, "every one of the cloud's ", finite,
+                    " finite points lies on the robot's own links (their collision shapes grown by ",
+                    kSelfFilterMargin_m * 1000.0, " mm): check the camera pose and the robot's shapes");
   }
   perception::PerceptionOptions options;
   options.target_hint_W = hint_W;
