@@ -228,6 +228,31 @@ TEST_F(RobotSimTest, TwoRobotsOnADomainEachOrderReachesOne) {
   EXPECT_NE(first.Poll(), second.Poll()) << "exactly one robot executed the order";
 }
 
+// A client whose robot is lost takes the next robot it hears that can take orders: a
+// restarted robot-sim (a new participant) was ignored for good before.
+TEST_F(RobotSimTest, ClientTakesTheNextRobotAfterItsOwnIsLost) {
+  const int domain = DomainFor(5);
+  RobotClient client(RobotOptions(domain));
+  std::string first_address;
+  {
+    ChildProcess first(RobotArgs(domain, "0"), /*quiet_stdout=*/true);
+    ASSERT_TRUE(client.WaitForRobot(seconds(30)));
+    first_address = client.LatestState()->address;
+    first.Kill(SIGKILL);
+  }
+  // Its liveliness lease (1 s) runs out: the client has no robot.
+  for (int i = 0; i < 100 && client.WaitForRobot(std::chrono::milliseconds(10)); ++i) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  }
+  EXPECT_FALSE(client.WaitForRobot(std::chrono::milliseconds(10)));
+  ChildProcess second(RobotArgs(domain, "0"), /*quiet_stdout=*/true);
+  ASSERT_TRUE(client.WaitForRobot(seconds(30))) << "the new robot is not taken";
+  const std::optional<RobotStateInfo> state = client.LatestState();
+  ASSERT_TRUE(state.has_value());
+  EXPECT_NE(state->address, first_address);
+  std::printf("[ rebind ] %s -> %s\n", first_address.c_str(), state->address.c_str());
+}
+
 // Malformed and invalid execute requests are each answered with a failure that names the
 // problem; the robot keeps running and publishing.
 TEST_F(RobotSimTest, MalformedExecuteRequestsGetErrorReports) {

@@ -23,6 +23,7 @@
 #include <fastdds/dds/subscriber/SampleInfo.hpp>
 #include <fastdds/dds/subscriber/Subscriber.hpp>
 #include <map>
+#include <set>
 #include <mutex>
 #include <stdexcept>
 #include <thread>
@@ -144,6 +145,7 @@ class RobotClient::Impl {
     explicit WriterListener(Impl* impl) : impl_(impl) {}
     void on_publication_matched(dds::DataWriter*, const dds::PublicationMatchedStatus& s) override {
       impl_->Matched(kExecute, s.current_count);
+      impl_->Participant(kExecute, rtps::iHandle2GUID(s.last_subscription_handle).guidPrefix, s.current_count_change);
     }
 
    private:
@@ -156,6 +158,9 @@ class RobotClient::Impl {
     void on_data_available(dds::DataReader* reader) override { impl_->Take(endpoint_, reader); }
     void on_subscription_matched(dds::DataReader*, const dds::SubscriptionMatchedStatus& s) override {
       impl_->Matched(endpoint_, s.current_count);
+      if (endpoint_ == kReport) {
+        impl_->Participant(kReport, rtps::iHandle2GUID(s.last_publication_handle).guidPrefix, s.current_count_change);
+      }
       if (endpoint_ == kReport && s.current_count_change < 0) {
         impl_->Lost(rtps::iHandle2GUID(s.last_publication_handle).guidPrefix, "it left (its report writer is gone)");
       }
@@ -182,6 +187,12 @@ class RobotClient::Impl {
   void Take(Endpoint endpoint, dds::DataReader* reader);
   void Matched(Endpoint endpoint, int count);
   void Lost(const std::string& why);
+  // A robot participant's execute reader or report writer matched (change > 0) or left.
+  void Participant(Endpoint endpoint, const rtps::GuidPrefix_t& prefix, int change);
+  // Whether the robot of participant `prefix` can take orders and report (with mutex_ held).
+  bool ReachableLocked(const rtps::GuidPrefix_t& prefix) const {
+    return execute_readers_.count(prefix) > 0 && report_writers_.count(prefix) > 0;
+  }
   // The robot of participant `prefix` was lost: ours only if it is the one bound to.
   void Lost(const rtps::GuidPrefix_t& prefix, const std::string& why);
   void LostLocked(const std::string& why);
@@ -213,6 +224,7 @@ class RobotClient::Impl {
   int matched_[kEndpoints] = {0, 0, 0, 0};
   std::optional<RobotStateInfo> state_;
   std::optional<rtps::GuidPrefix_t> bound_;  // the robot's participant, from its first state
+  std::set<rtps::GuidPrefix_t> execute_readers_, report_writers_;  // robots matched, by participant
   Clock::time_point state_time_;
   std::optional<PointCloud> cloud_;
   Clock::time_point cloud_time_;
@@ -296,7 +308,7 @@ void RobotClient::Impl::DeleteEntities() {
 }
 
 bool RobotClient::Impl::ReadyLocked() const {
-  return matched_[kExecute] > 0 && matched_[kReport] > 0 && state_.has_value() && !lost_;
+  return bound_.has_value() && ReachableLocked(*bound_) && state_.has_value() && !lost_;
 }
 
 bool RobotClient::Impl::WaitForRobot(std::chrono::milliseconds timeout) {
@@ -443,7 +455,9 @@ void RobotClient::Impl::Take(Endpoint endpoint, dds::DataReader* reader) {
         s.address = idl::RobotAddress(prefix);
         {
           std::lock_guard<std::mutex> lock(mutex_);
-          if (!bound_) bound_ = prefix;  // the first robot heard is this client's
+          // The first robot heard that can take orders and report is this client's (again
+          // after the one it had was lost).
+          if (!bound_ && ReachableLocked(prefix)) bound_ = prefix;
           if (!OursLocked(prefix)) continue;
           state_ = std::move(s);
           state_time_ = Clock::now();
@@ -483,6 +497,19 @@ void RobotClient::Impl::Matched(Endpoint endpoint, int count) {
   changed_.notify_all();
 }
 
+void RobotClient::Impl::Participant(Endpoint endpoint, const rtps::GuidPrefix_t& prefix, int change) {
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    std::set<rtps::GuidPrefix_t>& set = endpoint == kExecute ? execute_readers_ : report_writers_;
+    if (change > 0) set.insert(prefix);
+    if (change < 0) {
+      set.erase(prefix);
+      if (bound_.has_value() && *bound_ == prefix) LostLocked("it left (its endpoints are gone)");
+    }
+  }
+  changed_.notify_all();
+}
+
 void RobotClient::Impl::Lost(const rtps::GuidPrefix_t& prefix, const std::string& why) {
   {
     std::lock_guard<std::mutex> lock(mutex_);
@@ -502,6 +529,11 @@ void RobotClient::Impl::Lost(const std::string& why) {
 
 void RobotClient::Impl::LostLocked(const std::string& why) {
   lost_ = true;
+  // Unbound: the next robot heard that can take orders is this client's (a restarted robot-sim
+  // has a new participant).
+  bound_.reset();
+  state_.reset();
+  cloud_.reset();
   while (!pending_.empty()) {
     const auto it = pending_.begin();
     const std::string id = it->first;

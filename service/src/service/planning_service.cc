@@ -176,8 +176,10 @@ class PlanningService::Impl {
   enum class From { kWorker, kListener };
   void Answer(JobOutcome outcome, const std::string& request_id,
               const rtps::SampleIdentity& identity, Clock::time_point received, From from = From::kWorker);
+  // Waits up to `wait` for the requester's reply reader, then writes.
   void WriteReply(idl::PlanReply* reply, const rtps::SampleIdentity& identity, JobStatus status,
-                  const std::string& message, Clock::time_point received);
+                  const std::string& message, Clock::time_point received,
+                  std::chrono::milliseconds wait = std::chrono::milliseconds(1000));
   void RunLateReplies();
   struct LateReply {
     idl::PlanReply reply;
@@ -185,6 +187,7 @@ class PlanningService::Impl {
     JobStatus status;
     std::string message;
     Clock::time_point received;
+    Clock::time_point until;  // its reader is waited for up to here (a second after it was queued)
   };
   std::mutex late_mutex_;
   std::condition_variable late_changed_;
@@ -225,6 +228,8 @@ class PlanningService::Impl {
   std::mutex match_mutex_;
   std::condition_variable matched_;
   std::set<rtps::GuidPrefix_t> reply_readers_;  // participants whose reply reader matched
+  std::set<rtps::GuidPrefix_t> departed_;       // whose reply reader left (bounded, oldest first out)
+  std::deque<rtps::GuidPrefix_t> departed_order_;
 
   std::atomic<std::uint64_t> received_{0}, answered_{0}, rejected_{0};
   std::atomic<bool> stopping_{false};
@@ -522,14 +527,18 @@ void PlanningService::Impl::Answer(JobOutcome outcome, const std::string& reques
     if (from == From::kListener && !WaitForReplyReader(identity.writer_guid().guidPrefix, std::chrono::milliseconds(0))) {
       {
         std::lock_guard<std::mutex> lock(late_mutex_);
-        if (!late_stop_) {
-          late_.push_back(LateReply{std::move(reply), identity, outcome.status, outcome.message, received});
+        if (!late_stop_ && late_.size() < 1024) {  // (beyond that, written at once)
+          late_.push_back(LateReply{std::move(reply), identity, outcome.status, outcome.message, received,
+                                    Clock::now() + std::chrono::seconds(1)});
           late_changed_.notify_one();
           return;
         }
       }
     }
-    WriteReply(&reply, identity, outcome.status, outcome.message, received);
+    // (The listener while the service stops: no wait; the late replier is draining.)
+    WriteReply(&reply, identity, outcome.status, outcome.message, received,
+               from == From::kListener && stopping_.load() ? std::chrono::milliseconds(0)
+                                                           : std::chrono::milliseconds(1000));
   } catch (const std::exception& e) {
     std::fprintf(stderr, "fluentgrasp-service: could not answer \"%s\": %s\n", request_id.c_str(),
                  e.what());
@@ -539,10 +548,11 @@ void PlanningService::Impl::Answer(JobOutcome outcome, const std::string& reques
 }
 
 void PlanningService::Impl::WriteReply(idl::PlanReply* reply, const rtps::SampleIdentity& identity,
-                                       JobStatus status, const std::string& message, Clock::time_point received) {
+                                       JobStatus status, const std::string& message, Clock::time_point received,
+                                       std::chrono::milliseconds wait) {
   const std::string& request_id = reply->request_id();
   // The requester's reply reader may be discovered a moment after its request writer.
-  if (!WaitForReplyReader(identity.writer_guid().guidPrefix, std::chrono::milliseconds(1000))) {
+  if (!WaitForReplyReader(identity.writer_guid().guidPrefix, wait) && wait.count() > 0) {
     std::fprintf(stderr,
                  "fluentgrasp-service: no reply reader of the requester of \"%s\" "
                  "matched; replying anyway\n",
@@ -569,9 +579,14 @@ void PlanningService::Impl::RunLateReplies() {
     if (late_.empty()) return;  // stopped, all written
     LateReply late = std::move(late_.front());
     late_.pop_front();
+    // Its own second from when it was queued (not from now, behind the others); none once the
+    // service stops.
+    const auto wait = late_stop_ ? std::chrono::milliseconds(0)
+                                 : std::max(std::chrono::milliseconds(0),
+                                            std::chrono::duration_cast<std::chrono::milliseconds>(late.until - Clock::now()));
     lock.unlock();
     try {
-      WriteReply(&late.reply, late.identity, late.status, late.message, late.received);
+      WriteReply(&late.reply, late.identity, late.status, late.message, late.received, wait);
     } catch (const std::exception& e) {
       std::fprintf(stderr, "fluentgrasp-service: could not answer \"%s\": %s\n", late.reply.request_id().c_str(),
                    e.what());
@@ -624,20 +639,36 @@ void PlanningService::Impl::ReplyReaderMatched(const rtps::InstanceHandle_t& han
   {
     std::lock_guard<std::mutex> lock(match_mutex_);
     reply_readers_.insert(rtps::iHandle2GUID(handle).guidPrefix);
+    departed_.erase(rtps::iHandle2GUID(handle).guidPrefix);
   }
   matched_.notify_all();
 }
 
 void PlanningService::Impl::ReplyReaderUnmatched(const rtps::InstanceHandle_t& handle) {
-  std::lock_guard<std::mutex> lock(match_mutex_);
-  reply_readers_.erase(rtps::iHandle2GUID(handle).guidPrefix);  // a participant gone (one reader each)
+  const rtps::GuidPrefix_t prefix = rtps::iHandle2GUID(handle).guidPrefix;
+  {
+    std::lock_guard<std::mutex> lock(match_mutex_);
+    reply_readers_.erase(prefix);  // a participant gone (one reader each)
+    // Remembered as gone (the last few hundred): an answer to it is written at once, not after
+    // a second's wait for a reader that will not come back.
+    if (departed_.insert(prefix).second) {
+      departed_order_.push_back(prefix);
+      if (departed_order_.size() > 256) {
+        departed_.erase(departed_order_.front());
+        departed_order_.pop_front();
+      }
+    }
+  }
+  matched_.notify_all();
 }
 
 bool PlanningService::Impl::WaitForReplyReader(const rtps::GuidPrefix_t& prefix,
                                                std::chrono::milliseconds timeout) {
   if (prefix == rtps::GuidPrefix_t::unknown()) return true;  // nothing to wait for
   std::unique_lock<std::mutex> lock(match_mutex_);
-  return matched_.wait_for(lock, timeout, [&] { return reply_readers_.count(prefix) > 0; });
+  return matched_.wait_for(lock, timeout,
+                           [&] { return reply_readers_.count(prefix) > 0 || departed_.count(prefix) > 0; }) &&
+         reply_readers_.count(prefix) > 0;
 }
 
 PlanningService::PlanningService(ServiceOptions options, const std::atomic<bool>* stop)
