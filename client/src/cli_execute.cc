@@ -151,15 +151,17 @@ int RunExecute(const ExecuteCommand& o) {
 
   // Ctrl-C while waiting ends the wait, and the command still answers.
   bool interrupted = false;
-  if (!WaitInterruptibly([&](std::chrono::milliseconds slice) { return robot.WaitForRobot(slice); }, Ms(o.wait_s),
-                         &interrupted)) {
-    if (interrupted) return fail("robot", "interrupted (Ctrl-C) while waiting for a robot", "cancelled");
+  const bool robot_found = WaitInterruptibly([&](std::chrono::milliseconds slice) { return robot.WaitForRobot(slice); },
+                                             Ms(o.wait_s), &interrupted);
+  if (interrupted) return fail("robot", "interrupted (Ctrl-C) while waiting for a robot", "cancelled");
+  if (!robot_found) {
     return fail("robot", "no fluentgrasp-robot-sim answered on DDS domain " + std::to_string(o.domain) +
                              " within " + Seconds(o.wait_s));
   }
-  if (!WaitInterruptibly([&](std::chrono::milliseconds slice) { return planner.WaitForService(slice); }, Ms(o.wait_s),
-                         &interrupted)) {
-    if (interrupted) return fail("service", "interrupted (Ctrl-C) while waiting for a service", "cancelled");
+  const bool service_found = WaitInterruptibly(
+      [&](std::chrono::milliseconds slice) { return planner.WaitForService(slice); }, Ms(o.wait_s), &interrupted);
+  if (interrupted) return fail("service", "interrupted (Ctrl-C) while waiting for a service", "cancelled");
+  if (!service_found) {
     return fail("service", "no fluentgrasp-service answered on DDS domain " + std::to_string(o.domain) +
                                " within " + Seconds(o.wait_s));
   }

@@ -1,5 +1,7 @@
 #include "cli_local.h"
 
+#include <memory>
+
 #include "client/translation.h"
 #include "fg/service/in_process.h"
 
@@ -11,10 +13,13 @@ client::ClientPlanReply PlanInProcess(const client::ClientPlanRequest& request, 
   idl::PlanRequest wire;
   const std::string id = request.request_id.empty() ? "local" : request.request_id;
   client::TranslateRequest(request, id, "fluentgrasp-cli", "", static_cast<bool>(progress), &wire);
-  service::InProcessPlanner planner(taskmap_directory);
-  for (const std::string& file : robot_files) planner.AddRobot(file);
+  // Kept until the process ends: a task map the request gave up waiting for (its budget) is
+  // finished and stored then, after the reply is printed, not before it.
+  static std::unique_ptr<service::InProcessPlanner> planner;
+  planner = std::make_unique<service::InProcessPlanner>(taskmap_directory);
+  for (const std::string& file : robot_files) planner->AddRobot(file);
   idl::PlanReply reply;
-  planner.Plan(&wire, &reply, "local", progress);
+  planner->Plan(&wire, &reply, "local", progress);
   return client::TranslateReply(reply);
 }
 

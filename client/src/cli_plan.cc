@@ -269,7 +269,7 @@ client::ClientPlanReply PlanRemote(const PlanCommand& o) {
   bool interrupted = false;
   const bool found = WaitInterruptibly([&](std::chrono::milliseconds slice) { return planning_client.WaitForService(slice); },
                                        std::chrono::milliseconds(static_cast<int>(o.wait_s * 1000)), &interrupted);
-  if (interrupted && !found) {
+  if (interrupted) {  // (also when the service was found in the same slice: the user asked to stop)
     reply.status = client::ReplyStatus::kCancelled;
     reply.status_name = client::ToString(reply.status);
     reply.message = "interrupted (Ctrl-C) while waiting for a fluentgrasp-service; nothing was sent";
@@ -385,8 +385,14 @@ int RunPlan(const PlanCommand& o) {
     // A header row: the time column and the DoF each column holds (the model's order).
     csv << "time_s";
     for (int i = 0; i < reply.q_trajectory.rows(); ++i) {
-      csv << "," << (i < static_cast<int>(reply.dof_names.size()) ? reply.dof_names[static_cast<size_t>(i)]
-                                                               : "dof" + std::to_string(i));
+      std::string name = i < static_cast<int>(reply.dof_names.size()) ? reply.dof_names[static_cast<size_t>(i)]
+                                                                      : "dof" + std::to_string(i);
+      if (name.find_first_of(",\"\r\n") != std::string::npos) {  // quoted as RFC 4180 says
+        std::string quoted = "\"";
+        for (const char c : name) quoted += c == '"' ? std::string("\"\"") : std::string(1, c);
+        name = quoted + "\"";
+      }
+      csv << "," << name;
     }
     csv << "\n";
     for (int t = 0; t < reply.q_trajectory.cols(); ++t) {
@@ -438,6 +444,8 @@ int RunPlan(const PlanCommand& o) {
       }
     }
   }
+  // Out now: an in-process planner may still finish a task map before the process ends.
+  std::cout << std::flush;
   return reply.ok() && !csv_failed ? 0 : 1;
 }
 

@@ -221,6 +221,7 @@ void CheckPcdHeader(const std::string& path) {
     if (at != std::string::npos) {
       std::string word = header_text.substr(at + 5, header_text.find_first_of("\r\n", at) - at - 5);
       word.erase(word.find_last_not_of(" \t") + 1);
+      for (char& c : word) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));  // PCL's case too
       FG_THROW_UNLESS(word == "ascii" || word == "binary" || word == "binary_compressed", "cannot read PCD file '", path,
                       "': DATA '", word.substr(0, 32), "' is none of ascii, binary, binary_compressed");
     }

@@ -457,15 +457,21 @@ std::future<ClientPlanReply> PlanningClient::Impl::Plan(const ClientPlanRequest&
     service_id = p.service_id;
     future = p.promise.get_future();
     progress = p.progress;  // for the flag below
-    ++unrecorded_;
   }
+  bool counted = false;  // in unrecorded_ (from just before the write to its bookkeeping)
   try {
     idl::PlanRequest wire;
     TranslateRequest(request, request_id, name_, service_id, static_cast<bool>(progress), &wire);
     rtps::WriteParams params;
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      ++unrecorded_;
+      counted = true;
+    }
     const bool written = request_writer_->write(&wire, params);
     std::lock_guard<std::mutex> lock(mutex_);
     --unrecorded_;
+    counted = false;
     const auto it = pending_.find(request_id);
     if (it == pending_.end()) return future;  // already resolved (reply, loss, timeout)
     if (!written) {
@@ -482,7 +488,7 @@ std::future<ClientPlanReply> PlanningClient::Impl::Plan(const ClientPlanRequest&
     }
   } catch (const std::exception& e) {
     std::lock_guard<std::mutex> lock(mutex_);
-    --unrecorded_;  // (the write is all that throws after the count)
+    if (counted) --unrecorded_;
     const auto it = pending_.find(request_id);
     if (it != pending_.end()) {
       ResolveLocked(it, Local(ReplyStatus::kSendFailed, request_id,

@@ -578,7 +578,7 @@ JobOutcome JobRunner::Run(const PlanJob& job, const planning::CancelCallback& ca
       if (entry.gave_up) {
         out.timings_ms.push_back({"taskmap", Ms(Clock::now() - map_start)});
         stopped_while("the task map of " + out.taskmap_signature + " was being built", map_start);
-        out.message += ". The build goes on while the service runs and is stored: the next request for this object finds it";
+        out.message += ". The build goes on (in a service while it runs, in plan --local until the process ends) and is stored: the next request for this object finds it";
         return out;
       }
       map = entry.map;
