@@ -1,5 +1,6 @@
 #include "task_map_cache.h"
 
+#include <algorithm>
 #include <chrono>
 
 #include "fg/models/error.h"
@@ -105,12 +106,15 @@ TaskMapCache::Entry TaskMapCache::Get(const std::string& signature, const planni
           planning::TaskMapLookup lookup;
           const planning::TaskMapBuildOptions options = planning::TaskMapBuildOptionsFor(hand);
           // A build (a miss) waits for its turn among Limits::max_builds; a load does not.
+          double turn_ms = 0.0;  // waited for the turn: not build time
           auto build_in_turn = [&] {
+            const auto asked = std::chrono::steady_clock::now();
             std::unique_lock<std::mutex> turn(build_mutex_);
             build_turn_.wait(turn, [&] { return stopping_.load() || building_ < limits_.max_builds; });
             FG_THROW_UNLESS(!stopping_.load(), "building the task map of \"", signature, "\" was cancelled");
             ++building_;
             turn.unlock();
+            turn_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - asked).count();
             struct Release {
               TaskMapCache* cache;
               ~Release() {
@@ -127,7 +131,7 @@ TaskMapCache::Entry TaskMapCache::Get(const std::string& signature, const planni
           found.map = std::make_shared<const planning::TaskMap>(
               planning::FindOrBuildTaskMap(store_, signature, hand.name, build_in_turn, &lookup, &options));
           found.hit = lookup.cache_hit;
-          found.build_ms = lookup.build_time_ms;
+          found.build_ms = std::max(0.0, lookup.build_time_ms - turn_ms);
           if (lookup.rebuilt && lookup.load.code != planning::TaskMapStoreCode::kNotFound) {
             found.store_note = lookup.load.message;
           }
