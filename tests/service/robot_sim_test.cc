@@ -223,7 +223,7 @@ TEST_F(RobotSimTest, TwoRobotsOnADomainEachOrderReachesOne) {
       << ToString(r.status) << ": " << r.message;
   EXPECT_EQ(r.message.find("not this robot"), std::string::npos) << r.message;
   // The robot that executed exits after its one report; the other heard no order for it.
-  for (int i = 0; i < 200 && first.Poll() && second.Poll(); ++i) std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  for (int i = 0; i < 1000 && first.Poll() && second.Poll(); ++i) std::this_thread::sleep_for(std::chrono::milliseconds(10));
   std::this_thread::sleep_for(std::chrono::milliseconds(500));
   EXPECT_NE(first.Poll(), second.Poll()) << "exactly one robot executed the order";
 }

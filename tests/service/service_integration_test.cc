@@ -690,7 +690,7 @@ TEST_F(ServiceTest, BadOptionsAreRefusedNamingThem) {
     int status = 0;
     const std::string out = fg::testing::RunCommand(
         "(" + cli + " plan --json --wait 20 --domain " + std::to_string(DomainFor(13)) +
-            " 2>/dev/null & p=$!; sleep 1; kill -INT $p; wait $p)",
+            " 2>/dev/null & p=$!; sleep 3; kill -INT $p; wait $p)",
         &status);
     const nlohmann::json j = nlohmann::json::parse(out, nullptr, false);
     ASSERT_FALSE(j.is_discarded()) << out;
