@@ -10,9 +10,8 @@
 namespace fg::planning {
 namespace {
 
-TEST(ComfortTest, RatesReachableAndUnreachableGoals) {
-  auto scenario = std::make_shared<const models::Scenario>(models::MakePaperBasketScenario("near"));
-  const PlanningProblem problem = MakeHandleTargetProblem(scenario);
+// The handle's top bar, 10 cm below it, and 1.5 m away (out of reach).
+std::vector<GoalCandidate> ThreeGoals(const PlanningProblem& problem) {
   GoalCandidate bar{"top bar", problem.target};
   GoalCandidate lower = bar;
   lower.name = "10 cm lower";
@@ -20,7 +19,13 @@ TEST(ComfortTest, RatesReachableAndUnreachableGoals) {
   GoalCandidate far = bar;
   far.name = "1.5 m away";
   far.target[0] += 1.5;
-  const std::vector<ComfortResult> r = EvaluateEndStateComfort(problem, {bar, lower, far}, PlannerOptions{});
+  return {bar, lower, far};
+}
+
+TEST(ComfortTest, RatesReachableAndUnreachableGoals) {
+  auto scenario = std::make_shared<const models::Scenario>(models::MakePaperBasketScenario("near"));
+  const PlanningProblem problem = MakeHandleTargetProblem(scenario);
+  const std::vector<ComfortResult> r = EvaluateEndStateComfort(problem, ThreeGoals(problem), PlannerOptions{});
   ASSERT_EQ(r.size(), 3u);
   for (const auto& c : r) {
     std::cout << c.name << ": reachable " << c.reachable << ", comfort " << c.comfort << ", residual "
@@ -51,17 +56,11 @@ TEST(ComfortTest, RatesReachableAndUnreachableGoals) {
 TEST(ComfortTest, UnreachableGoalsAreGivenUpEarly) {
   auto scenario = std::make_shared<const models::Scenario>(models::MakePaperBasketScenario("near"));
   const PlanningProblem problem = MakeHandleTargetProblem(scenario);
-  GoalCandidate bar{"top bar", problem.target};
-  GoalCandidate lower = bar;
-  lower.name = "10 cm lower";
-  lower.target[2] -= 0.10;
-  GoalCandidate far = bar;
-  far.name = "1.5 m away";
-  far.target[0] += 1.5;
+  const std::vector<GoalCandidate> goals = ThreeGoals(problem);
   IkOptions patient;
   patient.stall_window = 0;
-  const std::vector<ComfortResult> all = EvaluateEndStateComfort(problem, {bar, lower, far}, PlannerOptions{}, patient);
-  const std::vector<ComfortResult> r = EvaluateEndStateComfort(problem, {bar, lower, far}, PlannerOptions{});
+  const std::vector<ComfortResult> all = EvaluateEndStateComfort(problem, goals, PlannerOptions{}, patient);
+  const std::vector<ComfortResult> r = EvaluateEndStateComfort(problem, goals, PlannerOptions{});
   ASSERT_EQ(r.size(), 3u);
   std::cout << "out of reach: " << all[2].iterations << " steps without giving up, " << r[2].iterations
             << " with: " << r[2].why << "\n";
@@ -78,7 +77,7 @@ TEST(ComfortTest, UnreachableGoalsAreGivenUpEarly) {
   }
   IkOptions bad;
   bad.stall_window = -1;
-  EXPECT_THROW(EvaluateEndStateComfort(problem, {bar}, PlannerOptions{}, bad), InputError);
+  EXPECT_THROW(EvaluateEndStateComfort(problem, {goals[0]}, PlannerOptions{}, bad), InputError);
 }
 
 TEST(ComfortTest, RejectsMisSizedCandidates) {

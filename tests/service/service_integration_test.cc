@@ -661,81 +661,54 @@ TEST_F(ServiceTest, CliPlansFromACloudFile) {
 // not know instead of ignoring it.
 TEST_F(ServiceTest, BadOptionsAreRefusedNamingThem) {
   const std::string cli = Env("FG_CLI_BINARY", FG_CLI_BINARY);
+  // Runs `command`: it must fail (a non-zero exit) answering one JSON object of `status` whose
+  // message mentions `mentions`; the object is returned for more checks.
+  auto answers = [](const std::string& command, const std::string& status, const std::string& mentions) {
+    int exit_status = 0;
+    const std::string out = fg::testing::RunCommand(command, &exit_status);
+    const nlohmann::json j = nlohmann::json::parse(out, nullptr, false);
+    EXPECT_FALSE(j.is_discarded()) << command << ": " << out;
+    if (j.is_discarded()) return j;
+    EXPECT_NE(exit_status, 0) << command;
+    EXPECT_EQ(j.value("status", ""), status) << command << ": " << out;
+    EXPECT_NE(j.value("message", "").find(mentions), std::string::npos) << command << ": " << out;
+    return j;
+  };
   for (const auto& [args, named] : {std::pair{std::string("plan --time-budget nan --goal fixed --json"), std::string("--time-budget")},
                                     std::pair{std::string("plan --wait -1 --json"), std::string("--wait")},
                                     std::pair{std::string("plan --tolerance nan --local --json"), std::string("--tolerance")},
                                     std::pair{std::string("plan --local --goal fixed --max-iterations 1 --trajectory-csv "
                                                           "/nonexistent/dir/q.csv --json"),
                                               std::string("/nonexistent/dir/q.csv")}}) {
-    int status = 0;
-    const std::string out = fg::testing::RunCommand(cli + " " + args + " 2>/dev/null", &status);
-    const nlohmann::json j = nlohmann::json::parse(out, nullptr, false);
-    ASSERT_FALSE(j.is_discarded()) << args << ": " << out;
-    EXPECT_NE(status, 0) << args;
-    EXPECT_EQ(j.value("status", ""), "invalid_options") << args << ": " << out;
-    EXPECT_NE(j.value("message", "").find(named), std::string::npos) << args << ": " << out;
+    answers(cli + " " + args + " 2>/dev/null", "invalid_options", named);
   }
   // A first word that is no subcommand is named.
-  {
-    int status = 0;
-    const std::string out = fg::testing::RunCommand(cli + " frobnicate --json 2>/dev/null", &status);
-    const nlohmann::json j = nlohmann::json::parse(out, nullptr, false);
-    ASSERT_FALSE(j.is_discarded()) << out;
-    EXPECT_EQ(j.value("status", ""), "invalid_options") << out;
-    EXPECT_NE(j.value("message", "").find("unknown subcommand 'frobnicate'"), std::string::npos) << out;
-    EXPECT_NE(status, 0);
-  }
+  answers(cli + " frobnicate --json 2>/dev/null", "invalid_options", "unknown subcommand 'frobnicate'");
   // Ctrl-C while waiting for a service ends the wait, not the process: one JSON object saying so.
-  {
-    int status = 0;
-    const std::string out = fg::testing::RunCommand(
-        "(" + cli + " plan --json --wait 20 --domain " + std::to_string(DomainFor(13)) +
-            " 2>/dev/null & p=$!; sleep 3; kill -INT $p; wait $p)",
-        &status);
-    const nlohmann::json j = nlohmann::json::parse(out, nullptr, false);
-    ASSERT_FALSE(j.is_discarded()) << out;
-    EXPECT_EQ(j.value("status", ""), "cancelled") << out;
-    EXPECT_NE(j.value("message", "").find("interrupted (Ctrl-C) while waiting"), std::string::npos) << out;
-    EXPECT_NE(status, 0);
-  }
+  answers("(" + cli + " plan --json --wait 20 --domain " + std::to_string(DomainFor(13)) +
+              " 2>/dev/null & p=$!; sleep 3; kill -INT $p; wait $p)",
+          "cancelled", "interrupted (Ctrl-C) while waiting");
   // Text that is not UTF-8 in an option's value is still one JSON object (it was an abort).
-  {
-    int status = 0;
-    const std::string out = fg::testing::RunCommand(cli + " plan --json --optimizer \"$(printf '\\377')\" 2>/dev/null", &status);
-    const nlohmann::json j = nlohmann::json::parse(out, nullptr, false);
-    ASSERT_FALSE(j.is_discarded()) << out;
-    EXPECT_EQ(j.value("status", ""), "invalid_options") << out;
-    EXPECT_NE(j.value("message", "").find("--optimizer"), std::string::npos) << out;
-    EXPECT_NE(status, 0);
-  }
+  answers(cli + " plan --json --optimizer \"$(printf '\\377')\" 2>/dev/null", "invalid_options", "--optimizer");
   // A plan that fails (no service on this domain) keeps the keys of its JSON and leaves a file
   // already at the --trajectory-csv path as it was.
   {
     const std::filesystem::path kept = std::filesystem::temp_directory_path() /
                                        ("fg_kept_" + std::to_string(getpid()) + ".csv");
     { std::ofstream(kept) << "precious\n"; }
-    int status = 0;
-    const std::string out = fg::testing::RunCommand(cli + " plan --json --wait 0.3 --domain " + std::to_string(DomainFor(13)) +
-                                                        " --trajectory-csv " + kept.string() + " 2>/dev/null",
-                                                    &status);
-    const nlohmann::json j = nlohmann::json::parse(out, nullptr, false);
-    ASSERT_FALSE(j.is_discarded()) << out;
-    EXPECT_EQ(j.value("status", ""), "no_service") << out;
-    EXPECT_NE(status, 0);
+    const nlohmann::json j = answers(cli + " plan --json --wait 0.3 --domain " + std::to_string(DomainFor(13)) +
+                                         " --trajectory-csv " + kept.string() + " 2>/dev/null",
+                                     "no_service", "no fluentgrasp-service answered");
     for (const char* key : {"status", "message", "iterations", "plan_time_ms", "min_clearance_m", "costs", "cluster",
                             "grasp_quality"}) {
-      EXPECT_TRUE(j.contains(key)) << key << " missing: " << out;
+      EXPECT_TRUE(j.contains(key)) << key << " missing: " << j.dump();
     }
     std::ifstream in(kept);
     std::string line;
     EXPECT_TRUE(std::getline(in, line) && line == "precious") << "the file was changed or removed";
     std::filesystem::remove(kept);
-    const std::string status_out = fg::testing::RunCommand(
-        cli + " status --json --wait 0.3 --domain " + std::to_string(DomainFor(13)) + " 2>/dev/null", &status);
-    const nlohmann::json st = nlohmann::json::parse(status_out, nullptr, false);
-    ASSERT_FALSE(st.is_discarded()) << status_out;
-    EXPECT_EQ(st.value("status", ""), "no_service") << status_out;
-    EXPECT_NE(st.value("message", "").find("no fluentgrasp-service"), std::string::npos) << status_out;
+    answers(cli + " status --json --wait 0.3 --domain " + std::to_string(DomainFor(13)) + " 2>/dev/null", "no_service",
+            "no fluentgrasp-service");
   }
   const std::filesystem::path config = std::filesystem::temp_directory_path() /
                                        ("fg_bad_config_" + std::to_string(getpid()) + ".toml");
