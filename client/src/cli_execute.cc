@@ -183,6 +183,7 @@ int RunExecute(const ExecuteCommand& o) {
                                 " (is its --camera-hz 0?)");
     }
     request.cloud = robot.LatestCloud();
+    if (!request.cloud) return fail("camera", "the robot was lost before its camera cloud was read");
     out["cloud"] = {{"width", request.cloud->width},
                     {"height", request.cloud->height},
                     {"bytes", request.cloud->data.size()},
@@ -207,7 +208,10 @@ int RunExecute(const ExecuteCommand& o) {
                 plan.status_name);
   }
 
-  const client::ExecutionResult result = robot.Execute(plan, Ms(o.timeout_s)).get();
+  // To the robot planned from (the client may have taken another since, if it was lost).
+  client::ExecuteOrder order = client::OrderFromPlan(plan);
+  order.robot = state->address;
+  const client::ExecutionResult result = robot.Execute(order, Ms(o.timeout_s)).get();
   out["execution"] = ExecutionJson(result);
   out["status"] = client::ToString(result.status);
   out["message"] = result.message;

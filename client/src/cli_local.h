@@ -19,4 +19,9 @@ client::ClientPlanReply PlanInProcess(const client::ClientPlanRequest& request, 
                                       const std::vector<std::string>& robot_files,
                                       const std::function<void(int, double)>& progress);
 
+/// Ends the in-process planner of the last PlanInProcess(): a task-map build its request gave
+/// up waiting for is finished and stored first. The CLI calls it after printing the reply (it
+/// leaves through _Exit, which would drop the build).
+void FinishInProcessPlanning();
+
 }  // namespace fg::cli

@@ -444,8 +444,9 @@ int RunPlan(const PlanCommand& o) {
       }
     }
   }
-  // Out now: an in-process planner may still finish a task map before the process ends.
+  // Out now, then an in-process planner finishes a task map it was building.
   std::cout << std::flush;
+  if (o.local) FinishInProcessPlanning();
   return reply.ok() && !csv_failed ? 0 : 1;
 }
 

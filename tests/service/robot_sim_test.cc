@@ -493,6 +493,7 @@ TEST_F(RobotSimTest, DescribedRobotPlansInItsCameraCloud) {
   ASSERT_FALSE(l.is_discarded()) << local;
   EXPECT_EQ(status, 0) << local;
   check(l, local);
+  EXPECT_TRUE(l["taskmap"]["cache_hit"].get<bool>()) << "the first run's build was not stored: " << local;
 
   const int domain = DomainFor(9);
   std::vector<std::string> args = ServiceArgs(domain);

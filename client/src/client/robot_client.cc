@@ -475,6 +475,7 @@ void RobotClient::Impl::Take(Endpoint endpoint, dds::DataReader* reader) {
         PointCloud c = CloudFromWire(&w);
         {
           std::lock_guard<std::mutex> lock(mutex_);
+          if (!OursLocked(info.sample_identity.writer_guid().guidPrefix)) continue;  // (lost meanwhile)
           cloud_ = std::move(c);
           cloud_time_ = Clock::now();
         }

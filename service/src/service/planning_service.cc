@@ -535,10 +535,10 @@ void PlanningService::Impl::Answer(JobOutcome outcome, const std::string& reques
         }
       }
     }
-    // (The listener while the service stops: no wait; the late replier is draining.)
+    // (The listener never waits here: its reader is matched, or the service stops, or the late
+    // queue is full.)
     WriteReply(&reply, identity, outcome.status, outcome.message, received,
-               from == From::kListener && stopping_.load() ? std::chrono::milliseconds(0)
-                                                           : std::chrono::milliseconds(1000));
+               from == From::kListener ? std::chrono::milliseconds(0) : std::chrono::milliseconds(1000));
   } catch (const std::exception& e) {
     std::fprintf(stderr, "fluentgrasp-service: could not answer \"%s\": %s\n", request_id.c_str(),
                  e.what());
