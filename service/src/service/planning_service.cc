@@ -638,8 +638,11 @@ void PlanningService::Impl::PublishStatus() {
 void PlanningService::Impl::ReplyReaderMatched(const rtps::InstanceHandle_t& handle) {
   {
     std::lock_guard<std::mutex> lock(match_mutex_);
-    reply_readers_.insert(rtps::iHandle2GUID(handle).guidPrefix);
-    departed_.erase(rtps::iHandle2GUID(handle).guidPrefix);
+    const rtps::GuidPrefix_t prefix = rtps::iHandle2GUID(handle).guidPrefix;
+    reply_readers_.insert(prefix);
+    if (departed_.erase(prefix) > 0) {  // back: forgotten as departed, in the order list too
+      departed_order_.erase(std::remove(departed_order_.begin(), departed_order_.end(), prefix), departed_order_.end());
+    }
   }
   matched_.notify_all();
 }
@@ -649,8 +652,8 @@ void PlanningService::Impl::ReplyReaderUnmatched(const rtps::InstanceHandle_t& h
   {
     std::lock_guard<std::mutex> lock(match_mutex_);
     reply_readers_.erase(prefix);  // a participant gone (one reader each)
-    // Remembered as gone (the last few hundred): an answer to it is written at once, not after
-    // a second's wait for a reader that will not come back.
+    // Remembered as gone (the last few hundred): an answer to it waits a moment only, not a
+    // second for a reader that may not come back.
     if (departed_.insert(prefix).second) {
       departed_order_.push_back(prefix);
       if (departed_order_.size() > 256) {
@@ -666,9 +669,9 @@ bool PlanningService::Impl::WaitForReplyReader(const rtps::GuidPrefix_t& prefix,
                                                std::chrono::milliseconds timeout) {
   if (prefix == rtps::GuidPrefix_t::unknown()) return true;  // nothing to wait for
   std::unique_lock<std::mutex> lock(match_mutex_);
-  return matched_.wait_for(lock, timeout,
-                           [&] { return reply_readers_.count(prefix) > 0 || departed_.count(prefix) > 0; }) &&
-         reply_readers_.count(prefix) > 0;
+  // A requester whose reader left is given a moment only (it may be back, after a lease ran out).
+  const auto wait = departed_.count(prefix) > 0 ? std::min(timeout, std::chrono::milliseconds(100)) : timeout;
+  return matched_.wait_for(lock, wait, [&] { return reply_readers_.count(prefix) > 0; });
 }
 
 PlanningService::PlanningService(ServiceOptions options, const std::atomic<bool>* stop)
