@@ -253,7 +253,7 @@ class PlanningClient::Impl {
   // The highest sequence number of a request whose identity was recorded: a reply to one at or
   // below it that is not in by_identity_ answers a request resolved already.
   rtps::SequenceNumber_t last_recorded_;
-  int unrecorded_ = 0;  // requests being written, their identity not recorded yet
+  std::mutex write_mutex_;  // request writes one at a time (taken before mutex_)
   ClientStats stats_;
 
   bool stop_ = false;
@@ -458,20 +458,19 @@ std::future<ClientPlanReply> PlanningClient::Impl::Plan(const ClientPlanRequest&
     future = p.promise.get_future();
     progress = p.progress;  // for the flag below
   }
-  bool counted = false;  // in unrecorded_ (from just before the write to its bookkeeping)
   try {
     idl::PlanRequest wire;
     TranslateRequest(request, request_id, name_, service_id, static_cast<bool>(progress), &wire);
     rtps::WriteParams params;
-    {
-      std::lock_guard<std::mutex> lock(mutex_);
-      ++unrecorded_;
-      counted = true;
-    }
+    // One write at a time, its sequence number recorded before the next: a reply to a sequence
+    // number at or below the last recorded that is not pending answers a request resolved
+    // already; only the one write in flight can be answered before it is recorded.
+    std::lock_guard<std::mutex> one_write(write_mutex_);
     const bool written = request_writer_->write(&wire, params);
     std::lock_guard<std::mutex> lock(mutex_);
-    --unrecorded_;
-    counted = false;
+    if (written && last_recorded_ < params.sample_identity().sequence_number()) {
+      last_recorded_ = params.sample_identity().sequence_number();
+    }
     const auto it = pending_.find(request_id);
     if (it == pending_.end()) return future;  // already resolved (reply, loss, timeout)
     if (!written) {
@@ -482,13 +481,9 @@ std::future<ClientPlanReply> PlanningClient::Impl::Plan(const ClientPlanRequest&
       it->second.has_identity = true;
       it->second.identity = params.sample_identity();
       by_identity_[params.sample_identity()] = request_id;
-      if (last_recorded_ < params.sample_identity().sequence_number()) {
-        last_recorded_ = params.sample_identity().sequence_number();
-      }
     }
   } catch (const std::exception& e) {
     std::lock_guard<std::mutex> lock(mutex_);
-    if (counted) --unrecorded_;
     const auto it = pending_.find(request_id);
     if (it != pending_.end()) {
       ResolveLocked(it, Local(ReplyStatus::kSendFailed, request_id,
@@ -540,10 +535,10 @@ void PlanningClient::Impl::TakeReplies(dds::DataReader* reader) {
     auto it = pending_.end();
     if (related.writer_guid() == writer_guid_) {
       const auto by_id = by_identity_.find(related);
-      if (by_id == by_identity_.end() && unrecorded_ == 0 && !(last_recorded_ < related.sequence_number())) {
+      if (by_id == by_identity_.end() && !(last_recorded_ < related.sequence_number())) {
         // A request of ours that is resolved already (timed out, lost): a late reply, not one
-        // for a newer request that reuses its id (with no write whose identity is not known
-        // yet, no other request can be its own).
+        // for a newer request that reuses its id (the write in flight, if any, has a higher
+        // sequence number).
         ++stats_.unmatched_replies;
         continue;
       }
