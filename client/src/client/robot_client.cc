@@ -225,6 +225,7 @@ class RobotClient::Impl {
   std::optional<RobotStateInfo> state_;
   std::optional<rtps::GuidPrefix_t> bound_;  // the robot's participant, from its first state
   std::set<rtps::GuidPrefix_t> execute_readers_, report_writers_;  // robots matched, by participant
+  std::map<rtps::GuidPrefix_t, RobotStateInfo> heard_;  // last states of robots not bound (yet)
   Clock::time_point state_time_;
   std::optional<PointCloud> cloud_;
   Clock::time_point cloud_time_;
@@ -457,8 +458,16 @@ void RobotClient::Impl::Take(Endpoint endpoint, dds::DataReader* reader) {
           std::lock_guard<std::mutex> lock(mutex_);
           // The first robot heard that can take orders and report is this client's (again
           // after the one it had was lost).
-          if (!bound_ && ReachableLocked(prefix)) bound_ = prefix;
-          if (!OursLocked(prefix)) continue;
+          if (!bound_ && ReachableLocked(prefix)) {
+            bound_ = prefix;
+            heard_.clear();
+          }
+          if (!OursLocked(prefix)) {
+            // Kept for when its endpoints match (a robot that publishes seldom binds then,
+            // not a period later); a few robots at most.
+            if (!bound_ && (heard_.count(prefix) > 0 || heard_.size() < 16)) heard_[prefix] = std::move(s);
+            continue;
+          }
           state_ = std::move(s);
           state_time_ = Clock::now();
           lost_ = false;
@@ -503,8 +512,18 @@ void RobotClient::Impl::Participant(Endpoint endpoint, const rtps::GuidPrefix_t&
     std::lock_guard<std::mutex> lock(mutex_);
     std::set<rtps::GuidPrefix_t>& set = endpoint == kExecute ? execute_readers_ : report_writers_;
     if (change > 0) set.insert(prefix);
+    // A robot heard before it could take orders is bound once it can, with its last state.
+    const auto heard = heard_.find(prefix);
+    if (change > 0 && !bound_ && ReachableLocked(prefix) && heard != heard_.end()) {
+      bound_ = prefix;
+      state_ = std::move(heard->second);
+      state_time_ = Clock::now();
+      lost_ = false;
+      heard_.clear();
+    }
     if (change < 0) {
       set.erase(prefix);
+      heard_.erase(prefix);
       if (bound_.has_value() && *bound_ == prefix) LostLocked("it left (its endpoints are gone)");
     }
   }
@@ -532,6 +551,7 @@ void RobotClient::Impl::LostLocked(const std::string& why) {
   lost_ = true;
   // Unbound: the next robot heard that can take orders is this client's (a restarted robot-sim
   // has a new participant).
+  if (bound_) heard_.erase(*bound_);
   bound_.reset();
   state_.reset();
   cloud_.reset();
