@@ -12,6 +12,7 @@
 #include <unistd.h>
 
 #include <chrono>
+#include <future>
 #include <cmath>
 #include <cstdlib>
 #include <cstring>
@@ -211,7 +212,16 @@ int RunExecute(const ExecuteCommand& o) {
   // To the robot planned from (the client may have taken another since, if it was lost).
   client::ExecuteOrder order = client::OrderFromPlan(plan);
   order.robot = state->address;
-  const client::ExecutionResult result = robot.Execute(order, Ms(o.timeout_s)).get();
+  std::future<client::ExecutionResult> executing = robot.Execute(order, Ms(o.timeout_s));
+  // Ctrl-C while the robot executes ends the wait (the command answers); the robot goes on.
+  const bool reported = WaitInterruptibly(
+      [&](std::chrono::milliseconds slice) { return executing.wait_for(slice) == std::future_status::ready; },
+      Ms(o.timeout_s + 5.0), &interrupted);
+  if (interrupted && !reported) {
+    return fail("execution", "interrupted (Ctrl-C) while the robot executes the plan; it goes on (an execution is not "
+                             "cancelled), its report is not awaited", "cancelled");
+  }
+  const client::ExecutionResult result = executing.get();
   out["execution"] = ExecutionJson(result);
   out["status"] = client::ToString(result.status);
   out["message"] = result.message;
