@@ -19,18 +19,32 @@ extern "C" void OnInterrupt(int) {
   if (g_interrupted.exchange(true)) _exit(130);
 }
 
+// Ctrl-C sets g_interrupted (a second one exits) while this lives; the previous handler after.
+class InterruptWatch {
+ public:
+  InterruptWatch() {
+    g_interrupted.store(false);
+    struct sigaction interrupt = {};
+    interrupt.sa_handler = OnInterrupt;
+    interrupt.sa_flags = SA_RESTART;  // (it may land on any of Fast DDS's threads)
+    sigemptyset(&interrupt.sa_mask);
+    sigaction(SIGINT, &interrupt, &previous_);
+  }
+  ~InterruptWatch() { sigaction(SIGINT, &previous_, nullptr); }
+  InterruptWatch(const InterruptWatch&) = delete;
+  InterruptWatch& operator=(const InterruptWatch&) = delete;
+
+ private:
+  struct sigaction previous_ = {};
+};
+
 }  // namespace
 
 client::ClientPlanReply PlanCancellable(client::PlanningClient* planner, client::ClientPlanRequest request,
                                         std::chrono::milliseconds timeout, const char* command,
                                         client::ProgressCallback progress) {
   if (request.request_id.empty()) request.request_id = std::string("fluentgrasp-") + command + "-" + std::to_string(getpid());
-  g_interrupted.store(false);
-  struct sigaction interrupt = {}, previous = {};
-  interrupt.sa_handler = OnInterrupt;
-  interrupt.sa_flags = SA_RESTART;  // (it may land on any of Fast DDS's threads)
-  sigemptyset(&interrupt.sa_mask);
-  sigaction(SIGINT, &interrupt, &previous);
+  const InterruptWatch watch;
   std::future<client::ClientPlanReply> pending = planner->Plan(request, timeout, std::move(progress));
   bool cancel_sent = false;
   while (pending.wait_for(std::chrono::milliseconds(50)) != std::future_status::ready) {
@@ -43,26 +57,18 @@ client::ClientPlanReply PlanCancellable(client::PlanningClient* planner, client:
       }
     }
   }
-  client::ClientPlanReply reply = pending.get();
-  sigaction(SIGINT, &previous, nullptr);
-  return reply;
+  return pending.get();
 }
 
 bool WaitInterruptibly(const std::function<bool(std::chrono::milliseconds)>& ready_within,
                        std::chrono::milliseconds timeout, bool* interrupted) {
-  g_interrupted.store(false);
-  struct sigaction interrupt = {}, previous = {};
-  interrupt.sa_handler = OnInterrupt;
-  interrupt.sa_flags = SA_RESTART;
-  sigemptyset(&interrupt.sa_mask);
-  sigaction(SIGINT, &interrupt, &previous);
+  const InterruptWatch watch;
   const auto deadline = std::chrono::steady_clock::now() + timeout;
   bool ready = false;
   while (!(ready = ready_within(std::chrono::milliseconds(50))) && !g_interrupted.load() &&
          std::chrono::steady_clock::now() < deadline) {
   }
   *interrupted = g_interrupted.load();
-  sigaction(SIGINT, &previous, nullptr);
   return ready;
 }
 

@@ -158,11 +158,8 @@ class RobotClient::Impl {
     void on_data_available(dds::DataReader* reader) override { impl_->Take(endpoint_, reader); }
     void on_subscription_matched(dds::DataReader*, const dds::SubscriptionMatchedStatus& s) override {
       impl_->Matched(endpoint_, s.current_count);
-      if (endpoint_ == kReport) {
+      if (endpoint_ == kReport) {  // (a bound robot that leaves is lost there)
         impl_->Participant(kReport, rtps::iHandle2GUID(s.last_publication_handle).guidPrefix, s.current_count_change);
-      }
-      if (endpoint_ == kReport && s.current_count_change < 0) {
-        impl_->Lost(rtps::iHandle2GUID(s.last_publication_handle).guidPrefix, "it left (its report writer is gone)");
       }
     }
     void on_liveliness_changed(dds::DataReader*, const dds::LivelinessChangedStatus& s) override {
@@ -186,7 +183,6 @@ class RobotClient::Impl {
   void DeleteEntities();
   void Take(Endpoint endpoint, dds::DataReader* reader);
   void Matched(Endpoint endpoint, int count);
-  void Lost(const std::string& why);
   // A robot participant's execute reader or report writer matched (change > 0) or left.
   void Participant(Endpoint endpoint, const rtps::GuidPrefix_t& prefix, int change);
   // Whether the robot of participant `prefix` can take orders and report (with mutex_ held).
@@ -534,14 +530,6 @@ void RobotClient::Impl::Lost(const rtps::GuidPrefix_t& prefix, const std::string
   {
     std::lock_guard<std::mutex> lock(mutex_);
     if (bound_.has_value() && *bound_ != prefix) return;  // another robot of the domain
-    LostLocked(why);
-  }
-  changed_.notify_all();
-}
-
-void RobotClient::Impl::Lost(const std::string& why) {
-  {
-    std::lock_guard<std::mutex> lock(mutex_);
     LostLocked(why);
   }
   changed_.notify_all();
