@@ -136,6 +136,9 @@ TaskMapCache::Entry TaskMapCache::Get(const std::string& signature, const planni
             found.store_note = lookup.load.message;
           }
           if (!lookup.save.ok()) found.store_note += (found.store_note.empty() ? "" : "; ") + lookup.save.message;
+          // Done before the map is handed out: a request that got it and asks for the next
+          // map must not find this lookup still counted as under way (it was answered busy).
+          *done = true;
           promise->set_value(std::move(found));
         } catch (...) {
           {
@@ -143,9 +146,9 @@ TaskMapCache::Entry TaskMapCache::Get(const std::string& signature, const planni
             const auto it = maps_.find(key);
             if (it != maps_.end() && it->second.told == told) maps_.erase(it);  // this lookup's, not a later one's
           }
+          *done = true;
           promise->set_exception(std::current_exception());
         }
-        *done = true;
       };
       try {
         lookups_.push_back(Lookup{std::thread(std::move(lookup)), done});
