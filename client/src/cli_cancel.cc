@@ -2,8 +2,10 @@
 
 #include <unistd.h>
 
+#include <algorithm>
 #include <atomic>
 #include <csignal>
+#include <cstring>
 #include <future>
 #include <iostream>
 #include <string>
@@ -15,40 +17,76 @@ namespace {
 std::atomic<bool> g_interrupted{false};
 static_assert(std::atomic<bool>::is_always_lock_free, "set from a signal handler");
 
+// What the handler writes before it quits on a second Ctrl-C: set before it is installed,
+// unchanged while it is.
+char g_quit_line[256] = {0};
+std::atomic<size_t> g_quit_length{0};
+static_assert(std::atomic<size_t>::is_always_lock_free, "read in a signal handler");
+
+int g_depth = 0;  // InterruptScopes alive
+struct sigaction g_previous = {};
+
 extern "C" void OnInterrupt(int) {
-  if (g_interrupted.exchange(true)) _exit(130);
+  if (!g_interrupted.exchange(true)) return;
+  // (write(2) and _exit(2) are async-signal-safe; the line is one write.)
+  const size_t length = g_quit_length.exchange(0);
+  if (length > 0) {
+    const ssize_t written = write(STDOUT_FILENO, g_quit_line, length);
+    (void)written;
+  }
+  _exit(130);
 }
 
-// Ctrl-C sets g_interrupted (a second one exits) while this lives; the previous handler after.
-class InterruptWatch {
- public:
-  InterruptWatch() {
-    g_interrupted.store(false);
-    struct sigaction interrupt = {};
-    interrupt.sa_handler = OnInterrupt;
-    interrupt.sa_flags = SA_RESTART;  // (it may land on any of Fast DDS's threads)
-    sigemptyset(&interrupt.sa_mask);
-    sigaction(SIGINT, &interrupt, &previous_);
-  }
-  ~InterruptWatch() { sigaction(SIGINT, &previous_, nullptr); }
-  InterruptWatch(const InterruptWatch&) = delete;
-  InterruptWatch& operator=(const InterruptWatch&) = delete;
-
- private:
-  struct sigaction previous_ = {};
-};
-
 }  // namespace
+
+InterruptScope::InterruptScope(const char* second_interrupt_line) {
+  if (g_depth++ > 0) return;
+  g_interrupted.store(false);
+  g_quit_length.store(0);
+  if (second_interrupt_line != nullptr) {
+    const size_t length = std::min(std::strlen(second_interrupt_line), sizeof(g_quit_line) - 1);
+    std::memcpy(g_quit_line, second_interrupt_line, length);
+    g_quit_length.store(length);
+  }
+  struct sigaction interrupt = {};
+  interrupt.sa_handler = OnInterrupt;
+  interrupt.sa_flags = SA_RESTART;  // (it may land on any of Fast DDS's threads)
+  sigemptyset(&interrupt.sa_mask);
+  sigaction(SIGINT, &interrupt, &g_previous);
+}
+
+InterruptScope::~InterruptScope() {
+  if (--g_depth > 0) return;
+  sigaction(SIGINT, &g_previous, nullptr);
+}
+
+bool Interrupted() { return g_interrupted.load(); }
+
+void WillAnswer() {
+  if (g_depth == 1) g_quit_length.store(0);
+}
+
+const char* QuitLine() {
+  return "{\"status\": \"cancelled\", \"message\": \"interrupted twice (Ctrl-C): quit at once\"}\n";
+}
 
 client::ClientPlanReply PlanCancellable(client::PlanningClient* planner, client::ClientPlanRequest request,
                                         std::chrono::milliseconds timeout, const char* command,
                                         client::ProgressCallback progress) {
   if (request.request_id.empty()) request.request_id = std::string("fluentgrasp-") + command + "-" + std::to_string(getpid());
-  const InterruptWatch watch;
+  const InterruptScope scope;
+  if (Interrupted()) {  // a Ctrl-C in the command before its request: nothing is sent
+    client::ClientPlanReply reply;
+    reply.request_id = request.request_id;
+    reply.status = client::ReplyStatus::kCancelled;
+    reply.status_name = client::ToString(reply.status);
+    reply.message = "interrupted (Ctrl-C) before the request was sent; nothing was sent";
+    return reply;
+  }
   std::future<client::ClientPlanReply> pending = planner->Plan(request, timeout, std::move(progress));
   bool cancel_sent = false;
   while (pending.wait_for(std::chrono::milliseconds(50)) != std::future_status::ready) {
-    if (g_interrupted.load() && !cancel_sent) {
+    if (Interrupted() && !cancel_sent) {
       cancel_sent = true;
       std::cerr << "\nfluentgrasp " << command << ": interrupted, cancelling the request (Ctrl-C again to quit at once)\n";
       if (!planner->Cancel(request.request_id)) {
@@ -62,13 +100,13 @@ client::ClientPlanReply PlanCancellable(client::PlanningClient* planner, client:
 
 bool WaitInterruptibly(const std::function<bool(std::chrono::milliseconds)>& ready_within,
                        std::chrono::milliseconds timeout, bool* interrupted) {
-  const InterruptWatch watch;
+  const InterruptScope scope;
   const auto deadline = std::chrono::steady_clock::now() + timeout;
   bool ready = false;
-  while (!(ready = ready_within(std::chrono::milliseconds(50))) && !g_interrupted.load() &&
+  while (!Interrupted() && !(ready = ready_within(std::chrono::milliseconds(50))) &&
          std::chrono::steady_clock::now() < deadline) {
   }
-  *interrupted = g_interrupted.load();
+  *interrupted = Interrupted();
   return ready;
 }
 

@@ -14,6 +14,7 @@
 #include <thread>
 
 #include "cli.h"
+#include "cli_cancel.h"
 #include "cli_execute.h"
 #include "json_out.h"
 
@@ -109,6 +110,8 @@ int RunDemo(const DemoCommand& o) {
     }
   }
   if (!std::filesystem::exists(profile)) return refuse("the DDS profile " + profile + " does not exist (give --profile)");
+  // Ctrl-C ends the placement under way (its execute answers) and the demo after it.
+  const InterruptScope interrupts(o.json ? QuitLine() : nullptr);
   log << "== fluentgrasp demo on DDS domain " << domain << " (" << profile << ")\n" << std::flush;
   Child service(bin / "fluentgrasp-service", {"--domain", std::to_string(domain), "--profile", profile}, o.json);
   if (!service.started()) return 1;
@@ -156,13 +159,15 @@ int RunDemo(const DemoCommand& o) {
     }
     robot.Stop();
     grasped += status == 0 ? 1 : 0;
+    if (Interrupted()) break;
   }
   service.Stop();
   const int rc = std::system("fastdds shm clean >/dev/null 2>&1");  // fastdds-tools may be absent
   (void)rc;
   const int total = static_cast<int>(o.placements.size());
+  WillAnswer();
   if (o.json) {
-    std::cout << nlohmann::json{{"status", grasped > 0 ? "success" : "nothing_grasped"},
+    std::cout << nlohmann::json{{"status", Interrupted() ? "cancelled" : grasped > 0 ? "success" : "nothing_grasped"},
                                 {"domain", domain},
                                 {"grasped", grasped},
                                 {"placements", total},
@@ -170,9 +175,10 @@ int RunDemo(const DemoCommand& o) {
                      .dump(-1, ' ', false, fg::cli::kReplaceInvalidUtf8)
               << "\n";
   } else {
-    std::cout << "== grasped and lifted at " << grasped << " of " << total << " placements\n";
+    std::cout << "== grasped and lifted at " << grasped << " of " << total << " placements"
+              << (Interrupted() ? " (interrupted: Ctrl-C)" : "") << "\n";
   }
-  return grasped > 0 ? 0 : 1;
+  return grasped > 0 && !Interrupted() ? 0 : 1;
 }
 
 }  // namespace fg::cli

@@ -118,6 +118,8 @@ void AddExecuteCommand(CLI::App* app, ExecuteCommand* o) {
 }
 
 int RunExecute(const ExecuteCommand& o) {
+  // Ctrl-C from here on ends the command's wait and it answers (cli_cancel.h).
+  const InterruptScope interrupts(o.json ? QuitLine() : nullptr);
   nlohmann::json out = {{"scenario", o.scenario}, {"placement", o.placement}};
   // The error's name for "status": no_robot, no_service, no_cloud, or the plan's own status.
   auto fail = [&](const std::string& stage, const std::string& message, std::string status = "") {
@@ -126,6 +128,7 @@ int RunExecute(const ExecuteCommand& o) {
     out["status"] = status;
     out["message"] = message;
     out["error"] = {{"stage", stage}, {"message", message}};
+    WillAnswer();
     if (o.json) {
       std::cout << out.dump(-1, ' ', false, fg::cli::kReplaceInvalidUtf8) << "\n";
     } else {
@@ -179,9 +182,14 @@ int RunExecute(const ExecuteCommand& o) {
   request.options.goal = o.goal;
   request.options.all_clusters = o.all_clusters;
   if (o.use_cloud) {
-    if (!robot.LatestCloud() && !robot.WaitForCloud(Ms(o.wait_s))) {
-      return fail("camera", "no camera cloud from the robot within " + Seconds(o.wait_s) +
-                                " (is its --camera-hz 0?)");
+    if (!robot.LatestCloud()) {
+      const bool heard = WaitInterruptibly(
+          [&](std::chrono::milliseconds slice) { return robot.WaitForCloud(slice); }, Ms(o.wait_s), &interrupted);
+      if (interrupted) return fail("camera", "interrupted (Ctrl-C) while waiting for the robot's camera cloud", "cancelled");
+      if (!heard) {
+        return fail("camera", "no camera cloud from the robot within " + Seconds(o.wait_s) +
+                                  " (is its --camera-hz 0?)");
+      }
     }
     request.cloud = robot.LatestCloud();
     if (!request.cloud) return fail("camera", "the robot was lost before its camera cloud was read");
@@ -225,6 +233,7 @@ int RunExecute(const ExecuteCommand& o) {
   out["execution"] = ExecutionJson(result);
   out["status"] = client::ToString(result.status);
   out["message"] = result.message;
+  WillAnswer();
   if (o.json) {
     std::cout << out.dump(-1, ' ', false, fg::cli::kReplaceInvalidUtf8) << "\n";
   } else {

@@ -16,7 +16,8 @@ void FinishInProcessPlanning() { planner.reset(); }
 
 client::ClientPlanReply PlanInProcess(const client::ClientPlanRequest& request, const std::string& taskmap_directory,
                                       const std::vector<std::string>& robot_files,
-                                      const std::function<void(int, double)>& progress) {
+                                      const std::function<void(int, double)>& progress,
+                                      const std::function<bool()>& cancel) {
   idl::PlanRequest wire;
   const std::string id = request.request_id.empty() ? "local" : request.request_id;
   client::TranslateRequest(request, id, "fluentgrasp-cli", "", static_cast<bool>(progress), &wire);
@@ -25,7 +26,7 @@ client::ClientPlanReply PlanInProcess(const client::ClientPlanRequest& request, 
   planner = std::make_unique<service::InProcessPlanner>(taskmap_directory);
   for (const std::string& file : robot_files) planner->AddRobot(file);
   idl::PlanReply reply;
-  planner->Plan(&wire, &reply, "local", progress);
+  planner->Plan(&wire, &reply, "local", progress, cancel);
   return client::TranslateReply(reply);
 }
 

@@ -12,12 +12,14 @@
 namespace fg::cli {
 
 /// The reply the service would give to `request`; `taskmap_directory` the store ("" = the
-/// default); `progress(iteration, total cost)` per iteration if set.
+/// default); `progress(iteration, total cost)` per iteration if set; `cancel()` true stops it
+/// (the best motion so far, status cancelled).
 /// `robot_files`: robot descriptions for the scenario "perceived".
 /// @throws InputError for a robot description that does not load.
 client::ClientPlanReply PlanInProcess(const client::ClientPlanRequest& request, const std::string& taskmap_directory,
                                       const std::vector<std::string>& robot_files,
-                                      const std::function<void(int, double)>& progress);
+                                      const std::function<void(int, double)>& progress,
+                                      const std::function<bool()>& cancel = nullptr);
 
 /// Ends the in-process planner of the last PlanInProcess(): a task-map build its request gave
 /// up waiting for is finished and stored first. The CLI calls it after printing the reply (it

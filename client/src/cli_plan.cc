@@ -247,9 +247,21 @@ client::ClientPlanReply PlanLocal(const PlanCommand& o) {
   const bool bar = o.progress && !o.json;
   const std::vector<std::string> robots = o.robot_file.empty() ? std::vector<std::string>{}
                                                                 : std::vector<std::string>{o.robot_file};
-  client::ClientPlanReply reply = PlanInProcess(request, o.taskmap_dir, robots, [&](int iteration, double total) {
-    if (bar) DrawProgress(iteration, o.max_iterations, total);
-  });
+  // A Ctrl-C stops the plan at its next check (the best motion so far), as a cancel does.
+  bool told = false;
+  const auto cancel = [&] {
+    if (!Interrupted()) return false;
+    if (!told) {
+      told = true;
+      std::cerr << "\nfluentgrasp plan: interrupted, stopping the plan (Ctrl-C again to quit at once)\n";
+    }
+    return true;
+  };
+  client::ClientPlanReply reply = PlanInProcess(
+      request, o.taskmap_dir, robots, [&](int iteration, double total) {
+        if (bar) DrawProgress(iteration, o.max_iterations, total);
+      },
+      cancel);
   if (bar) std::cerr << "\n";
   return reply;
 }
@@ -357,6 +369,8 @@ void AddPlanCommand(CLI::App* app, PlanCommand* o) {
 }
 
 int RunPlan(const PlanCommand& o) {
+  // Ctrl-C from here on stops the plan and the command answers (cli_cancel.h).
+  const InterruptScope interrupts(o.json ? QuitLine() : nullptr);
   // --trajectory-csv checked before planning (opened to append: nothing of a file already
   // there is lost): a path that cannot be written is refused at once. It is written only if
   // the plan has a trajectory; a file this command created is removed otherwise.
@@ -367,6 +381,7 @@ int RunPlan(const PlanCommand& o) {
     std::ofstream probe(o.trajectory_csv, std::ios::app);
     if (!probe) {
       const std::string message = "cannot write --trajectory-csv '" + o.trajectory_csv + "': " + std::strerror(errno);
+      WillAnswer();
       if (o.json) {
         std::cout << nlohmann::json{{"status", "invalid_options"}, {"message", message}}.dump(-1, ' ', false, fg::cli::kReplaceInvalidUtf8) << "\n";
       } else {
@@ -409,6 +424,7 @@ int RunPlan(const PlanCommand& o) {
       out["trajectory_csv"] = o.trajectory_csv;
     }
   }
+  WillAnswer();
   if (o.json) {
     std::cout << out.dump(-1, ' ', false, fg::cli::kReplaceInvalidUtf8) << "\n";
   } else {

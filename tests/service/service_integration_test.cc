@@ -20,6 +20,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <limits>
 #include <map>
 #include <mutex>
@@ -688,6 +689,38 @@ TEST_F(ServiceTest, BadOptionsAreRefusedNamingThem) {
   answers("(" + cli + " plan --json --wait 20 --domain " + std::to_string(DomainFor(13)) +
               " 2>/dev/null & p=$!; sleep 3; kill -INT $p; wait $p)",
           "cancelled", "interrupted (Ctrl-C) while waiting");
+  // Two Ctrl-C at once: still exactly one JSON object (the command's answer, or the line the
+  // second one quits with), never none and never two.
+  {
+    int exit_status = 0;
+    const std::string out = fg::testing::RunCommand(
+        "(" + cli + " plan --json --wait 20 --domain " + std::to_string(DomainFor(13)) +
+            " 2>/dev/null & p=$!; sleep 3; kill -INT $p; kill -INT $p; wait $p)",
+        &exit_status);
+    EXPECT_EQ(std::count(out.begin(), out.end(), '\n'), 1) << out;
+    const nlohmann::json j = nlohmann::json::parse(out, nullptr, false);
+    ASSERT_FALSE(j.is_discarded()) << out;
+    EXPECT_EQ(j.value("status", ""), "cancelled") << out;
+    EXPECT_NE(exit_status, 0) << out;
+  }
+  // Ctrl-C during a plan in this process stops it at its next iteration (it is under way once
+  // the progress bar shows) and the command answers; it killed the CLI.
+  {
+    const std::filesystem::path err = std::filesystem::temp_directory_path() /
+                                      ("fg_interrupt_" + std::to_string(getpid()) + ".err");
+    int exit_status = 0;
+    const std::string out = fg::testing::RunCommand(
+        "(" + cli + " plan --local --goal fixed 2>" + err.string() +
+            " & p=$!; for i in $(seq 1000); do grep -q iteration " + err.string() +
+            " && break; sleep 0.01; done; kill -INT $p; wait $p)",
+        &exit_status);
+    EXPECT_NE(out.find("by local: cancelled"), std::string::npos) << out;
+    EXPECT_NE(exit_status, 0) << out;
+    std::ifstream in(err);
+    const std::string stderr_text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    EXPECT_NE(stderr_text.find("interrupted, stopping the plan"), std::string::npos) << stderr_text;
+    std::filesystem::remove(err);
+  }
   // Text that is not UTF-8 in an option's value is still one JSON object (it was an abort).
   answers(cli + " plan --json --optimizer \"$(printf '\\377')\" 2>/dev/null", "invalid_options", "--optimizer");
   // A plan that fails (no service on this domain) keeps the keys of its JSON and leaves a file

@@ -25,7 +25,8 @@ InProcessPlanner::InProcessPlanner(std::filesystem::path taskmap_directory)
 InProcessPlanner::~InProcessPlanner() = default;
 
 void InProcessPlanner::Plan(idl::PlanRequest* request, idl::PlanReply* reply, const std::string& service_id,
-                            const std::function<void(int, double)>& progress) {
+                            const std::function<void(int, double)>& progress,
+                            const std::function<bool()>& cancel) {
   const Clock::time_point received = Clock::now();
   const std::string request_id = request->request_id();
   JobOutcome outcome;
@@ -39,7 +40,7 @@ void InProcessPlanner::Plan(idl::PlanRequest* request, idl::PlanReply* reply, co
       on_iteration = [&](const planning::IterationRecord& r) { progress(r.iteration, r.total); };
     }
     try {
-      outcome = impl_->runner.Run(translation.job, nullptr, on_iteration);
+      outcome = impl_->runner.Run(translation.job, cancel, on_iteration);
     } catch (const std::exception& e) {
       outcome = Rejection(JobStatus::kInternalError, std::string("internal error: ") + e.what());
     }

@@ -24,10 +24,12 @@ class InProcessPlanner {
 
   /// The reply to `request` (its cloud's bytes are moved out), as fluentgrasp-service would
   /// send it, its service id `service_id`. `progress(iteration, total cost)` per optimizer
-  /// iteration when the request asks for progress. Never throws for bad input: the reply
-  /// carries the error status and names the problem.
+  /// iteration when the request asks for progress; `cancel()`, polled as the service polls a
+  /// client's cancel, true stops it (the best motion so far, status cancelled). Never throws
+  /// for bad input: the reply carries the error status and names the problem.
   void Plan(idl::PlanRequest* request, idl::PlanReply* reply, const std::string& service_id = "local",
-            const std::function<void(int, double)>& progress = nullptr);
+            const std::function<void(int, double)>& progress = nullptr,
+            const std::function<bool()>& cancel = nullptr);
 
   /// Loads a robot description file for requests of the scenario "perceived" (before Plan).
   /// @returns the robot's name. @throws InputError naming what is wrong with the file.
