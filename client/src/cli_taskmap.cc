@@ -1,6 +1,7 @@
 // `fluentgrasp taskmap build|list|show`: builds an object's task map (sampled grasps scored by
 // force closure, clustered) into the store, lists the store, shows one map.
 
+#include <cmath>
 #include <chrono>
 #include <filesystem>
 #include <iostream>
@@ -43,12 +44,14 @@ nlohmann::json Describe(const planning::TaskMap& map, bool samples) {
   nlohmann::json clusters = nlohmann::json::array();
   for (int c = 0; c < map.num_clusters(); ++c) {
     const planning::TaskMapCluster& k = map.clusters()[static_cast<size_t>(c)];
-    const auto& best = map.samples()[static_cast<size_t>(k.best_sample)];
+    // (A map may leave a cluster's best sample unnamed: −1.)
+    const nlohmann::json best_quality =
+        k.best_sample >= 0 ? nlohmann::json(map.samples()[static_cast<size_t>(k.best_sample)].quality) : nlohmann::json();
     clusters.push_back({{"index", c},
                         {"size", k.size},
                         {"mean_position_m", {k.p_mean_OH.x(), k.p_mean_OH.y(), k.p_mean_OH.z()}},
                         {"best_sample", k.best_sample},
-                        {"best_quality", best.quality},
+                        {"best_quality", best_quality},
                         {"num_force_closure", ClosureCount(map, c)},
                         {"medoid_sample", k.medoid_sample}});
   }
@@ -79,7 +82,8 @@ void PrintSummary(const nlohmann::json& d) {
     const auto& p = c["mean_position_m"];
     std::printf("  cluster %d: %4d grasps, mean (%.3f, %.3f, %.3f) m, %d force closure, best quality %.4g\n",
                 c["index"].get<int>(), c["size"].get<int>(), p[0].get<double>(), p[1].get<double>(),
-                p[2].get<double>(), c["num_force_closure"].get<int>(), c["best_quality"].get<double>());
+                p[2].get<double>(), c["num_force_closure"].get<int>(),
+                c["best_quality"].is_number() ? c["best_quality"].get<double>() : std::nan(""));
   }
 }
 

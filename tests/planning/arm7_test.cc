@@ -4,9 +4,15 @@
 
 #include <gtest/gtest.h>
 
-#include <algorithm>
-#include <iostream>
+#include <unistd.h>
 
+#include <algorithm>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <iterator>
+
+#include "fg/models/error.h"
 #include "fg/models/kinematics.h"
 #include "fg/models/scenario.h"
 #include "fg/models/urdf_loader.h"
@@ -61,6 +67,65 @@ TEST(Arm7Test, TaskMapRollChecksAreTheArm7PlannersOwn) {
   EXPECT_FALSE(TaskMapFits(*map, humanoid_centre, &why));
   EXPECT_NE(why.find("grasp centre"), std::string::npos) << why;
   EXPECT_TRUE(TaskMapFits(*map, build, &why)) << why;
+  // Nor one of another hand of the same name, or sampled with other contact settings (a
+  // `taskmap build --contact-tolerance 0.05` map was the service's from then on).
+  TaskMapBuildOptions other_hand = build;
+  other_hand.hand_digest ^= 1;
+  EXPECT_FALSE(TaskMapFits(*map, other_hand, &why));
+  EXPECT_NE(why.find("another hand"), std::string::npos) << why;
+  TaskMapBuildOptions other_contacts = build;
+  other_contacts.sampler.contact_tolerance_m = 0.05;
+  EXPECT_FALSE(TaskMapFits(*map, other_contacts, &why));
+  EXPECT_NE(why.find("sampler settings"), std::string::npos) << why;
+}
+
+// Grasps too few for a cluster of the clustering's minimum size make no map (one was stored
+// and every later plan of the object failed on it with "no cluster").
+TEST(Arm7Test, TooFewGraspsForAClusterMakeNoMap) {
+  TaskMapBuildOptions build = TaskMapBuildOptionsFor(Arm7Hand());
+  build.sampler.num_samples = 5;  // < min_cluster_size 10
+  try {
+    BuildTaskMap(Arm7Hand(), ModelObjectTaskMapSpec("mug"), build);
+    ADD_FAILURE() << "a map of 5 grasps was made";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("too few grasps for a task map"), std::string::npos) << e.what();
+  }
+}
+
+// The hand's digest sees the hand's own links (a longer finger) and nothing else of its file
+// (the arm's links, comments), nor where the file is.
+TEST(Arm7Test, HandDigestSeesTheHandAndOnlyTheHand) {
+  std::ifstream in(Arm7Hand().urdf);
+  const std::string urdf((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  ASSERT_FALSE(urdf.empty());
+  const std::filesystem::path dir = std::filesystem::temp_directory_path() / ("fg_hand_digest_" + std::to_string(getpid()));
+  std::filesystem::create_directories(dir);
+  auto digest_of = [&](const std::string& text, const std::string& name) {
+    const std::filesystem::path file = dir / name;
+    std::ofstream(file) << text;
+    HandSpec hand = Arm7Hand();
+    hand.urdf = file.string();
+    return HandDigest(hand);
+  };
+  const std::uint64_t original = HandDigest(Arm7Hand());
+  EXPECT_EQ(digest_of(urdf, "copy.urdf"), original);
+  // The arm's first mass and a comment changed: the same hand.
+  std::string arm_edit = urdf;
+  const size_t mass = arm_edit.find("<mass value=\"");
+  ASSERT_NE(mass, std::string::npos);
+  arm_edit.insert(mass + 13, "1");
+  arm_edit.insert(arm_edit.find("<robot"), "<!-- edited -->\n");
+  EXPECT_LT(mass, urdf.find("<link name=\"hand\""));  // (the edit is outside the hand)
+  EXPECT_EQ(digest_of(arm_edit, "arm_edit.urdf"), original);
+  // A distal finger segment's collision cylinder 1 cm longer: another hand.
+  std::string finger_edit = urdf;
+  const size_t link = finger_edit.find("<link name=\"finger_1_distal\">");
+  const size_t collision = finger_edit.find("<collision", link);
+  const size_t length = finger_edit.find("length=\"0.04\"", collision);
+  ASSERT_TRUE(link != std::string::npos && collision != std::string::npos && length != std::string::npos);
+  finger_edit.replace(length, std::string("length=\"0.04\"").size(), "length=\"0.05\"");
+  EXPECT_NE(digest_of(finger_edit, "finger_edit.urdf"), original);
+  std::filesystem::remove_all(dir);
 }
 
 // Sampling the mug with the arm7 hand (seed 1, 200 grasps): most attempts give a grasp (the

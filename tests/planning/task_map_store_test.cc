@@ -3,6 +3,7 @@
 // version, another signature), plus concurrent saves and hostile signatures.
 
 #include <gtest/gtest.h>
+#include <sys/stat.h>
 #include <unistd.h>
 
 #include <atomic>
@@ -383,6 +384,14 @@ TEST_F(TaskMapStoreTest, ForeignFileIsDetected) {
   fs::remove(path);
   fs::create_directories(path);
   EXPECT_EQ(store.Load("foreign", kHand).status.code, TaskMapStoreCode::kIoError);
+  // So is a FIFO there, at once (its open blocked until a writer came: a lookup hung).
+  fs::remove(path);
+  ASSERT_EQ(mkfifo(path.c_str(), 0600), 0);
+  const TaskMapLoadResult fifo = store.Load("foreign", kHand);
+  EXPECT_EQ(fifo.status.code, TaskMapStoreCode::kIoError);
+  EXPECT_NE(fifo.status.message.find("not a regular file"), std::string::npos) << fifo.status.message;
+  EXPECT_EQ(store.List().size(), 1u);  // listed with its error, not waited on
+  fs::remove(path);
 }
 
 TEST_F(TaskMapStoreTest, OtherVersionIsDetected) {

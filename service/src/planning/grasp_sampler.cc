@@ -4,6 +4,7 @@
 #include <atomic>
 #include <chrono>
 #include <cmath>
+#include <filesystem>
 #include <limits>
 #include <map>
 #include <mutex>
@@ -399,6 +400,110 @@ GraspSamplingResult Sample(const Scene& scene, const GraspSamplerOptions& o,
                            std::chrono::steady_clock::time_point start);
 
 }  // namespace
+
+namespace {
+
+// FNV-1a over the bytes of what is mixed in.
+class Digest {
+ public:
+  void Bytes(const void* data, size_t n) {
+    const auto* p = static_cast<const unsigned char*>(data);
+    for (size_t i = 0; i < n; ++i) h_ = (h_ ^ p[i]) * 1099511628211ull;
+  }
+  void Int(std::int64_t v) { Bytes(&v, sizeof(v)); }
+  void Real(double v) { Bytes(&v, sizeof(v)); }
+  void Text(const std::string& s) {
+    Int(static_cast<std::int64_t>(s.size()));
+    Bytes(s.data(), s.size());
+  }
+  void Vector(const Eigen::Vector3d& v) {
+    for (int i = 0; i < 3; ++i) Real(v[i]);
+  }
+  void Pose(const Eigen::Isometry3d& X) {
+    for (int i = 0; i < 12; ++i) Real(X.matrix().data()[i]);
+  }
+  std::uint64_t value() const { return h_ & 0x7fffffffffffffffull; }
+
+ private:
+  std::uint64_t h_ = 1469598103934665603ull;
+};
+
+std::uint64_t ComputeHandDigest(const HandSpec& hand) {
+  models::ModelBuilder builder;
+  models::UrdfOptions options;
+  options.floating_base = true;
+  options.root_link = hand.root_link;
+  models::AddUrdf(hand.urdf, options, &builder);
+  const models::KinematicModel m = std::move(builder).Build();
+  Digest d;
+  d.Text(hand.root_link);
+  d.Text(hand.palm_link);
+  d.Text(hand.finger_dof);
+  d.Text(hand.palm_body);
+  d.Vector(hand.grasp_point_H);
+  for (const models::Body& b : m.bodies()) {
+    d.Text(b.name);
+    d.Int(b.parent);
+    d.Int(static_cast<std::int64_t>(b.joint_type));
+    d.Pose(b.X_PJ);
+    d.Vector(b.axis_J);
+    d.Int(b.dof);
+    d.Real(b.multiplier);
+    d.Real(b.offset);
+    d.Int(static_cast<std::int64_t>(b.collision.size()));
+    for (const models::Shape& s : b.collision) {
+      d.Int(static_cast<std::int64_t>(s.type));
+      d.Real(s.radius);
+      d.Real(s.length);
+      d.Vector(s.box_size);
+      d.Pose(s.X_BS);
+      if (s.mesh) {
+        d.Int(static_cast<std::int64_t>(s.mesh->vertices.size()));
+        for (const Eigen::Vector3d& v : s.mesh->vertices) d.Vector(v);
+        for (const Eigen::Vector3i& t : s.mesh->triangles) {
+          for (int i = 0; i < 3; ++i) d.Int(t[i]);
+        }
+      }
+    }
+  }
+  for (const models::Dof& f : m.dofs()) {
+    d.Text(f.name);
+    d.Int(f.limited ? 1 : 0);
+    d.Real(f.lower);
+    d.Real(f.upper);
+  }
+  return d.value();
+}
+
+}  // namespace
+
+std::uint64_t HandDigest(const HandSpec& hand) {
+  // Keyed by the file as it is now (a changed file is read again) and the names.
+  std::error_code ec;
+  const auto size = std::filesystem::file_size(hand.urdf, ec);
+  const auto time = std::filesystem::last_write_time(hand.urdf, ec);
+  Digest key;
+  key.Text(hand.urdf);
+  key.Int(ec ? -1 : static_cast<std::int64_t>(size));
+  key.Int(ec ? -1 : static_cast<std::int64_t>(time.time_since_epoch().count()));
+  key.Text(hand.root_link);
+  key.Text(hand.palm_link);
+  key.Text(hand.finger_dof);
+  key.Text(hand.palm_body);
+  key.Vector(hand.grasp_point_H);
+  static std::mutex mutex;
+  static std::map<std::uint64_t, std::uint64_t> known;
+  {
+    std::lock_guard<std::mutex> lock(mutex);
+    const auto it = known.find(key.value());
+    if (it != known.end()) return it->second;
+  }
+  const std::uint64_t digest = ComputeHandDigest(hand);
+  std::lock_guard<std::mutex> lock(mutex);
+  if (known.size() >= 256) known.clear();  // (a long-running service meeting many hand files)
+  known[key.value()] = digest;
+  return digest;
+}
 
 HandSpec HumanoidRightHand() {
   HandSpec hand;

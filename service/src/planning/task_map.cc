@@ -334,7 +334,8 @@ std::string ErrnoText(int error) {
 
 // Reads a whole file; kNotFound if it does not exist.
 TaskMapStoreStatus ReadFile(const std::filesystem::path& path, std::string* bytes) {
-  const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
+  // O_NONBLOCK: a FIFO (or a device) at the path must not block the open; it is refused below.
+  const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC | O_NONBLOCK);
   if (fd < 0) {
     const int error = errno;
     if (error == ENOENT) {

@@ -38,6 +38,10 @@ TaskMapHeader MakeHeader(const HandSpec& hand, const std::string& signature,
   header.parameters.counters.emplace_back("sampler_model", SamplerModel(options));
   header.parameters.counters.emplace_back("cluster_feature",
                                           static_cast<std::int64_t>(options.cluster_feature));
+  // What TaskMapFits compares beyond the parameters: the hand and the sampler's settings.
+  header.parameters.counters.emplace_back("hand_digest", static_cast<std::int64_t>(HandDigest(hand)));
+  header.parameters.counters.emplace_back("sampler_recipe",
+                                          static_cast<std::int64_t>(SamplerRecipeDigest(options)));
   return header;
 }
 
@@ -49,6 +53,30 @@ std::int64_t Counter(const TaskMap& map, const std::string& name) {
 }
 
 }  // namespace
+
+std::uint64_t SamplerRecipeDigest(const TaskMapBuildOptions& options) {
+  const GraspSamplerOptions& s = options.sampler;
+  std::uint64_t h = 1469598103934665603ull;  // FNV-1a
+  auto bytes = [&](const void* data, size_t n) {
+    const auto* p = static_cast<const unsigned char*>(data);
+    for (size_t i = 0; i < n; ++i) h = (h ^ p[i]) * 1099511628211ull;
+  };
+  auto real = [&](double v) { bytes(&v, sizeof(v)); };
+  auto integer = [&](std::int64_t v) { bytes(&v, sizeof(v)); };
+  real(s.contact_tolerance_m);
+  real(s.max_penetration_m);
+  real(s.retract_step_m);
+  real(s.max_retract_m);
+  real(s.finger_step_rad);
+  integer(s.max_attempts);
+  integer(s.adaptive_fingers ? 1 : 0);
+  for (int i = 0; i < 3; ++i) real(options.grasp_point_H[i]);
+  for (int i = 0; i < 3; ++i) real(options.grasp_axis_H[i]);
+  real(options.roll_check_rad);
+  integer(options.roll_checks_per_cluster);
+  real(options.roll_check_torsional_friction_m);
+  return h & 0x7fffffffffffffffull;
+}
 
 bool TaskMapFits(const TaskMap& map, const TaskMapBuildOptions& options, std::string* why) {
   auto fail = [&](const std::string& m) {
@@ -65,6 +93,15 @@ bool TaskMapFits(const TaskMap& map, const TaskMapBuildOptions& options, std::st
     return fail("clustered on another feature");
   }
   if (p.roll_check.roll_rad != options.roll_check_rad) return fail("with other roll checks");
+  if (options.hand_digest != 0 &&
+      Counter(map, "hand_digest") != static_cast<std::int64_t>(options.hand_digest)) {
+    return fail("for another hand named \"" + map.hand_name() + "\" (its links, joints or shapes differ)");
+  }
+  if (Counter(map, "sampler_recipe") != static_cast<std::int64_t>(SamplerRecipeDigest(options))) {
+    return fail("with other sampler settings (contact tolerance, penetration, retraction, finger steps, "
+                "attempts, grasp centre or axis, roll checks)");
+  }
+  if (map.num_clusters() == 0) return fail("without a cluster");
   if (options.roll_check_rad > 0.0 && (p.roll_check.point_H - options.grasp_point_H).norm() > 1e-9) {
     return fail("with roll checks about another grasp centre");
   }
@@ -74,6 +111,7 @@ bool TaskMapFits(const TaskMap& map, const TaskMapBuildOptions& options, std::st
 TaskMapBuildOptions TaskMapBuildOptionsFor(const HandSpec& hand) {
   TaskMapBuildOptions options;
   options.grasp_point_H = hand.grasp_point_H;
+  options.hand_digest = HandDigest(hand);
   return options;
 }
 
@@ -192,10 +230,14 @@ TaskMap MakeTaskMap(const HandSpec& hand, const std::string& signature,
   }
   const TaskMap raw =
       TaskMap::Create(MakeHeader(hand, signature, sampling, options), std::move(samples), {});
-  if (options.cluster_feature == GraspClusterFeature::kContacts) {
-    return ClusterTaskMapByContacts(raw, options.clustering);
-  }
-  return ClusterTaskMap(raw, options.clustering, nullptr, options.grasp_point_H, options.grasp_axis_H);
+  TaskMap map = options.cluster_feature == GraspClusterFeature::kContacts
+                    ? ClusterTaskMapByContacts(raw, options.clustering)
+                    : ClusterTaskMap(raw, options.clustering, nullptr, options.grasp_point_H, options.grasp_axis_H);
+  // A map without a cluster offers the planner nothing to aim at: not a map to store.
+  FG_THROW_UNLESS(map.num_clusters() > 0, "the ", map.num_samples(), " valid grasps of ", sampling.attempts,
+                  " attempts on object \"", signature, "\" form no cluster of ", options.clustering.min_cluster_size,
+                  " or more: too few grasps for a task map");
+  return map;
 }
 
 TaskMap BuildTaskMap(const HandSpec& hand, const ObjectTaskMapSpec& object,

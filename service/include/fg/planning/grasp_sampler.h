@@ -9,6 +9,7 @@
 /// generator, and the first N valid attempts by index are kept.
 
 #include <Eigen/Geometry>
+#include <cstdint>
 #include <functional>
 #include <map>
 #include <memory>
@@ -34,6 +35,15 @@ struct HandSpec {
   /// scenario's hand task): 3.5 cm ahead of the humanoid's palm, 4 cm ahead of the arm7's.
   Eigen::Vector3d grasp_point_H = Eigen::Vector3d(0.0, 0.0, 0.035);
 };
+
+/// A fingerprint of the hand as the sampler models it: the joints, limits and collision shapes
+/// (a mesh's vertices too) of the bodies under `root_link`, and the palm, finger and grasp
+/// centre `hand` names. The same for the same hand whichever file holds it, and whatever the
+/// rest of that file holds; another for a hand changed in any of these. A stored task map
+/// records it (TaskMapBuildOptions::hand_digest) and is rebuilt for another hand of its name.
+/// Kept per file (path, size, time) once computed. Thread-safe.
+/// @returns a value < 2⁶³. @throws InputError as models::AddUrdf for a hand that does not load.
+std::uint64_t HandDigest(const HandSpec& hand);
 
 /// The paper's humanoid hand (right).
 HandSpec HumanoidRightHand();

@@ -56,7 +56,16 @@ struct TaskMapBuildOptions {
   double roll_check_rad = 0.35;
   int roll_checks_per_cluster = 24;
   double roll_check_torsional_friction_m = 0.005;
+  /// HandDigest of the hand the map is for (TaskMapBuildOptionsFor sets it): TaskMapFits
+  /// refuses a stored map of another hand of the same name. 0: not checked.
+  std::uint64_t hand_digest = 0;
 };
+
+/// A fingerprint of the settings that shape a map's samples beyond those TaskMapParameters
+/// holds: the sampler's contact tolerance, penetration, retraction and finger steps, attempts
+/// and finger coupling, the grasp centre and axis, the roll checks (the bodies sampled are the
+/// object's recipe's, which its signature names). < 2⁶³.
+std::uint64_t SamplerRecipeDigest(const TaskMapBuildOptions& options);
 
 /// A known object's map recipe: its URDF, the bodies the hand starts in, and its signature
 /// ("model:<name>"; perceived objects use perception's signatures instead).
