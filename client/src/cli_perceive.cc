@@ -36,7 +36,8 @@ void AddPerceiveCommand(CLI::App* app, PerceiveCommand* o) {
       ->delimiter(',')
       ->expected(3);
   cmd->add_option("--sensor-pose", o->sensor_pose,
-                  "x,y,z [m],roll,pitch,yaw [rad] of the sensor in the world (default: identity)")
+                  "x,y,z [m],roll,pitch,yaw [rad] of the sensor in the world, whose z is up: the support plane is "
+                  "then one facing +z (within 20 degrees); default: the sensor frame, any plane")
       ->delimiter(',')
       ->expected(6);
   cmd->add_flag("--json", o->json, "Print one JSON object instead of a summary");
@@ -60,6 +61,7 @@ int RunPerceive(const PerceiveCommand& o) {
           Eigen::Vector3d(o.sensor_pose[3], o.sensor_pose[4], o.sensor_pose[5]));
     }
     perception::PerceptionOptions options;
+    if (!o.sensor_pose.empty()) options.plane_axis_W = Eigen::Vector3d::UnitZ();  // a wall is no table
     if (!o.hint.empty()) options.target_hint_W = Eigen::Vector3d(o.hint[0], o.hint[1], o.hint[2]);
     cloud = perception::LoadPointCloud(o.cloud);
     result = perception::Perceive(cloud, X_WS, options);

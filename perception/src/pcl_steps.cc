@@ -71,6 +71,24 @@ PlaneRansac SegmentPlane(const std::vector<Eigen::Vector3f>& points, double dist
                          int max_iterations, const Eigen::Vector3d& axis_W, double max_tilt_rad) {
   PlaneRansac result;
   if (points.size() < 3) return result;
+  {
+    // Points along one line (or at one point) span no plane: every RANSAC sample would be
+    // degenerate (and PCL says so on stderr for each).
+    Eigen::Vector3d mean = Eigen::Vector3d::Zero();
+    for (const Eigen::Vector3f& p : points) mean += p.cast<double>();
+    mean /= static_cast<double>(points.size());
+    Eigen::Matrix3d covariance = Eigen::Matrix3d::Zero();
+    for (const Eigen::Vector3f& p : points) {
+      const Eigen::Vector3d d = p.cast<double>() - mean;
+      covariance.noalias() += d * d.transpose();
+    }
+    covariance /= static_cast<double>(points.size());
+    const Eigen::Vector3d spread = Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(covariance, Eigen::EigenvaluesOnly).eigenvalues();
+    if (!(std::sqrt(std::max(spread[1], 0.0)) > 0.25 * distance_m)) {
+      result.collinear = true;
+      return result;
+    }
+  }
   // What pcl::SACSegmentation does for RANSAC with optimized coefficients, with its one model
   // and one estimator instead of all of them: the model deterministic (its fixed seed), RANSAC
   // to probability 0.99, then a least-squares refit to the inliers and the inliers selected again.

@@ -18,6 +18,7 @@ struct PlaneRansac {
   bool found = false;
   Eigen::Vector4d coefficients = Eigen::Vector4d(0, 0, 1, 0);  // (a, b, c) unit
   std::vector<int> inliers;                                    // ascending
+  bool collinear = false;  // the points lie along a line (or at a point): no plane was sought
 };
 
 // The plane with most inliers within distance_m, by RANSAC (pcl::SACSegmentation with refined

@@ -344,6 +344,10 @@ PerceptionResult Perceive(const PointCloud& cloud_S, const Eigen::Isometry3d& X_
   const int found_inliers = ransac.found ? static_cast<int>(ransac.inliers.size()) : 0;
   if (found_inliers < needed) {
     r.timings.plane_ms = MsSince(t0);
+    if (ransac.collinear) {
+      return finish(PerceptionStatus::kNoPlane, "no plane: the " + std::to_string(cloud.size()) +
+                                                    " voxels lie along one line (or at one point)");
+    }
     return finish(PerceptionStatus::kNoPlane,
                   "no plane: the best has " + std::to_string(found_inliers) + " of " +
                       std::to_string(cloud.size()) + " voxels within " +
@@ -434,23 +438,31 @@ PerceptionResult Perceive(const PointCloud& cloud_S, const Eigen::Isometry3d& X_
                                               options.cluster_max_voxels);
   if (options.merge_nested_clusters && clusters.size() > 1) {
     // Largest first: a cluster whose footprint centre (on the plane) lies in the footprint
-    // rectangle of an earlier, larger cluster joins it. The centre of an object standing
-    // beside another is outside the other's rectangle.
+    // rectangle of an earlier, larger cluster, and whose heights over the plane reach to within
+    // attach_distance_m of that one's, joins it. The centre of an object standing beside
+    // another is outside the other's rectangle; a shelf or a lamp well above an object is not
+    // part of it (it stays apart, to be an obstacle).
     std::vector<std::vector<Eigen::Vector2d>> hulls;
     std::vector<Rectangle2D> rects;
+    std::vector<std::pair<double, double>> heights;  // lowest and highest over the plane
     std::vector<std::vector<int>> merged;
     for (std::vector<int>& c : clusters) {
       std::vector<Eigen::Vector2d> uv;
       uv.reserve(c.size());
       Eigen::Vector2d mean = Eigen::Vector2d::Zero();
+      std::pair<double, double> h{std::numeric_limits<double>::infinity(), -std::numeric_limits<double>::infinity()};
       for (int i : c) {
         uv.push_back(to_uv(above_points[i]));
         mean += uv.back();
+        const double z = support.plane.SignedDistance(above_points[i].cast<double>());
+        h = {std::min(h.first, z), std::max(h.second, z)};
       }
       mean /= static_cast<double>(c.size());
       size_t into = merged.size();
       for (size_t m = 0; m < merged.size(); ++m) {
-        if (InsideRectangle(rects[m], mean)) {
+        const bool near_in_height = h.first <= heights[m].second + options.attach_distance_m &&
+                                    heights[m].first <= h.second + options.attach_distance_m;
+        if (near_in_height && InsideRectangle(rects[m], mean)) {
           into = m;
           break;
         }
@@ -459,17 +471,20 @@ PerceptionResult Perceive(const PointCloud& cloud_S, const Eigen::Isometry3d& X_
         merged.push_back(std::move(c));
         hulls.push_back(ConvexHull2D(std::move(uv)));
         rects.push_back(MinAreaRectangle(hulls.back()));
+        heights.push_back(h);
       } else {
         merged[into].insert(merged[into].end(), c.begin(), c.end());
         uv.insert(uv.end(), hulls[into].begin(), hulls[into].end());
         hulls[into] = ConvexHull2D(std::move(uv));
         rects[into] = MinAreaRectangle(hulls[into]);
+        heights[into] = {std::min(heights[into].first, h.first), std::max(heights[into].second, h.second)};
       }
     }
     clusters = std::move(merged);
     std::stable_sort(clusters.begin(), clusters.end(),
                      [](const auto& a, const auto& b) { return a.size() > b.size(); });
   }
+  std::vector<std::vector<int>> floating;  // clusters that neither stand nor attach
   {
     // Clusters that float above the plane join the nearest standing one, or are obstacles.
     const size_t m = clusters.size();
@@ -482,6 +497,7 @@ PerceptionResult Perceive(const PointCloud& cloud_S, const Eigen::Isometry3d& X_
       standing[k] = lowest <= options.standing_gap_m;
     }
     std::vector<std::vector<int>> kept_clusters;
+    floating.clear();
     std::vector<int> index_of(m, -1);
     for (size_t k = 0; k < m; ++k) {
       if (standing[k]) {
@@ -504,6 +520,8 @@ PerceptionResult Perceive(const PointCloud& cloud_S, const Eigen::Isometry3d& X_
       if (into >= 0 && best <= options.attach_distance_m) {
         std::vector<int>& target = kept_clusters[into];
         target.insert(target.end(), clusters[k].begin(), clusters[k].end());
+      } else {
+        floating.push_back(clusters[k]);  // an obstacle; a hint may point at it (below)
       }
     }
     clusters = std::move(kept_clusters);
@@ -548,7 +566,29 @@ PerceptionResult Perceive(const PointCloud& cloud_S, const Eigen::Isometry3d& X_
         }
       }
     }
-    if (best <= options.max_hint_distance_m) {
+    // Nearer the hint than any object: something that does not stand on the plane (an object
+    // whose foot the view hides, or a shelf, a lamp): not the object to grasp; say so rather
+    // than take the next object.
+    double floating_best = std::numeric_limits<double>::infinity();
+    double floating_lowest = std::numeric_limits<double>::infinity();
+    for (const std::vector<int>& c : floating) {
+      double d = std::numeric_limits<double>::infinity(), lowest = std::numeric_limits<double>::infinity();
+      for (int i : c) {
+        d = std::min(d, static_cast<double>((above_points[i] - hint).norm()));
+        lowest = std::min(lowest, support.plane.SignedDistance(above_points[i].cast<double>()));
+      }
+      if (d < floating_best) {
+        floating_best = d;
+        floating_lowest = lowest;
+      }
+    }
+    if (floating_best < best && floating_best <= options.max_hint_distance_m) {
+      status = PerceptionStatus::kTargetNotFound;
+      message = "what is nearest the hint " + Vec(*options.target_hint_W) + " (" + Fmt(floating_best) +
+                " m away) does not stand on the plane: its lowest point is " + Fmt(floating_lowest) +
+                " m above it (an object whose foot is hidden from the sensor, or something held above the "
+                "table); it is kept as an obstacle, not taken for the object to grasp";
+    } else if (best <= options.max_hint_distance_m) {
       r.target = best_k;
     } else {
       status = PerceptionStatus::kTargetNotFound;

@@ -439,6 +439,101 @@ TEST(BadCloudTest, FewerPointsThanTheMinimum) {
   EXPECT_EQ(r2.status, PerceptionStatus::kTooFewPoints) << r2.message;
 }
 
+// Synthetic scenes of sampled surfaces, in the world; the sensor 1.5 m above the origin.
+class SurfaceScene {
+ public:
+  // The rectangle centre ± u/2 ± v/2, a point every `step`.
+  void Rect(const Eigen::Vector3d& center, const Eigen::Vector3d& u, const Eigen::Vector3d& v, double step = 0.005) {
+    const int nu = static_cast<int>(u.norm() / step), nv = static_cast<int>(v.norm() / step);
+    for (int i = 0; i <= nu; ++i) {
+      for (int j = 0; j <= nv; ++j) {
+        const Eigen::Vector3d p = center + (i / double(nu) - 0.5) * u + (j / double(nv) - 0.5) * v;
+        points_W_.push_back(p.cast<float>());
+      }
+    }
+  }
+  // A box's top and four sides between heights z0 and z1, centred at (x, y), edge `a`.
+  void Box(double x, double y, double a, double z0, double z1) {
+    const double h = z1 - z0, zc = 0.5 * (z0 + z1);
+    Rect({x, y, z1}, {a, 0, 0}, {0, a, 0});
+    Rect({x - a / 2, y, zc}, {0, a, 0}, {0, 0, h});
+    Rect({x + a / 2, y, zc}, {0, a, 0}, {0, 0, h});
+    Rect({x, y - a / 2, zc}, {a, 0, 0}, {0, 0, h});
+    Rect({x, y + a / 2, zc}, {a, 0, 0}, {0, 0, h});
+  }
+  void Table() { Rect({0.8, 0.0, 0.7}, {1.0, 0, 0}, {0, 1.0, 0}); }
+  Eigen::Isometry3d X_WS() const { return Eigen::Isometry3d(Eigen::Translation3d(0, 0, 1.5)); }
+  PointCloud Cloud() const {
+    std::vector<Eigen::Vector3f> p_S;
+    for (const Eigen::Vector3f& p : points_W_) p_S.push_back(p - Eigen::Vector3f(0, 0, 1.5f));
+    return PointCloud::Unorganized(p_S);
+  }
+
+ private:
+  std::vector<Eigen::Vector3f> points_W_;
+};
+
+// A plate 15 cm above a box's top (a shelf, a lamp) is an obstacle, not part of the box: it
+// was merged into it (a 25 cm "box" of the plate's footprint) and vanished from the obstacles.
+TEST(SurfaceSceneTest, SomethingWellAboveAnObjectIsAnObstacleNotPartOfIt) {
+  SurfaceScene scene;
+  scene.Table();
+  scene.Box(0.8, 0.0, 0.10, 0.7, 0.8);
+  scene.Rect({0.8, 0.0, 0.95}, {0.2, 0, 0}, {0, 0.2, 0});
+  const PerceptionResult r = Perceive(scene.Cloud(), scene.X_WS(), WithHint({0.8, 0.0, 0.75}));
+  ASSERT_EQ(r.status, PerceptionStatus::kSuccess) << r.message;
+  ASSERT_EQ(r.objects.size(), 1u);
+  EXPECT_NEAR(r.target_object().dims_m.z(), 0.10, 0.01) << r.target_object().dims_m.transpose();
+  EXPECT_NEAR(r.target_object().dims_m.x(), 0.10, 0.01) << r.target_object().dims_m.transpose();
+  ASSERT_TRUE(r.obstacles != nullptr);
+  int plate_cells = 0;  // occupied cells at the plate's height (it covers ~400 of 1 cm²)
+  for (auto it = r.obstacles->begin_leafs(); it != r.obstacles->end_leafs(); ++it) {
+    plate_cells += r.obstacles->isNodeOccupied(*it) && std::abs(it.getZ() - 0.95) < 0.02 ? 1 : 0;
+  }
+  EXPECT_GT(plate_cells, 300) << "the plate is no obstacle";
+}
+
+// A hint at an object whose foot the view hides (it floats, to the pipeline) is answered
+// target_not_found naming that, not with the next object standing nearby.
+TEST(SurfaceSceneTest, HintAtAnObjectWithAHiddenFootIsNotTakenForAnother) {
+  SurfaceScene scene;
+  scene.Table();
+  scene.Box(0.65, 0.0, 0.10, 0.7, 0.8);   // in front, whole
+  scene.Box(0.80, 0.0, 0.10, 0.83, 1.0);  // behind, its lowest 13 cm hidden
+  const PerceptionResult r = Perceive(scene.Cloud(), scene.X_WS(), WithHint({0.80, 0.0, 0.95}));
+  EXPECT_EQ(r.status, PerceptionStatus::kTargetNotFound) << r.message;
+  EXPECT_EQ(r.target, -1);
+  EXPECT_NE(r.message.find("does not stand on the plane"), std::string::npos) << r.message;
+  // The front box is still found by a hint at it.
+  const PerceptionResult front = Perceive(scene.Cloud(), scene.X_WS(), WithHint({0.65, 0.0, 0.75}));
+  ASSERT_EQ(front.status, PerceptionStatus::kSuccess) << front.message;
+  EXPECT_NEAR(front.target_object().center_W.x(), 0.65, 0.01);
+}
+
+// With the world's up given, a wall bigger than the table is not taken for the support.
+TEST(SurfaceSceneTest, PlaneAxisKeepsAWallFromBeingTheTable) {
+  SurfaceScene scene;
+  scene.Table();
+  scene.Box(0.8, 0.0, 0.10, 0.7, 0.9);
+  scene.Rect({1.4, 0.0, 1.0}, {0, 3.0, 0}, {0, 0, 2.0});
+  PerceptionOptions options = WithHint({0.8, 0.0, 0.8});
+  options.plane_axis_W = Eigen::Vector3d::UnitZ();
+  const PerceptionResult r = Perceive(scene.Cloud(), scene.X_WS(), options);
+  ASSERT_EQ(r.status, PerceptionStatus::kSuccess) << r.message;
+  EXPECT_NEAR(r.support.height_m, 0.7, 0.005);
+  EXPECT_NEAR(r.target_object().dims_m.z(), 0.20, 0.015);
+}
+
+// Points along a line span no plane: said so, without a RANSAC sample (PCL wrote a line on
+// stderr for each degenerate one, ~700 here).
+TEST(BadCloudTest, PointsAlongALine) {
+  std::vector<Eigen::Vector3f> line;
+  for (int i = 0; i < 2000; ++i) line.emplace_back(0.001f * i, 0.0005f * i, 1.0f);
+  const PerceptionResult r = Perceive(PointCloud::Unorganized(line), Eigen::Isometry3d::Identity());
+  EXPECT_EQ(r.status, PerceptionStatus::kNoPlane) << r.message;
+  EXPECT_NE(r.message.find("along one line"), std::string::npos) << r.message;
+}
+
 TEST(BadCloudTest, AllPointsIdentical) {
   const PointCloud cloud = PointCloud::Unorganized(
       std::vector<Eigen::Vector3f>(5000, Eigen::Vector3f(0.1f, -0.2f, 1.3f)));

@@ -177,6 +177,9 @@ perception::PerceptionResult PerceiveIn(const SceneCloud& c, const models::Scena
                     kSelfFilterMargin_m * 1000.0, " mm): check the camera pose and the robot's shapes");
   }
   perception::PerceptionOptions options;
+  // The world's z is up (the scenarios', URDF's convention): the table faces it, a wall or the
+  // floor seen beside it is not the support plane.
+  options.plane_axis_W = Eigen::Vector3d::UnitZ();
   options.target_hint_W = hint_W;
   options.max_hint_distance_m = max_hint_m;
   return perception::Perceive(cloud, X_WS, options, stop);
