@@ -24,7 +24,7 @@ std::atomic<size_t> g_quit_length{0};
 static_assert(std::atomic<size_t>::is_always_lock_free, "read in a signal handler");
 
 int g_depth = 0;  // InterruptScopes alive
-struct sigaction g_previous = {};
+struct sigaction g_previous_int = {}, g_previous_term = {};
 
 extern "C" void OnInterrupt(int) {
   if (!g_interrupted.exchange(true)) return;
@@ -52,12 +52,14 @@ InterruptScope::InterruptScope(const char* second_interrupt_line) {
   interrupt.sa_handler = OnInterrupt;
   interrupt.sa_flags = SA_RESTART;  // (it may land on any of Fast DDS's threads)
   sigemptyset(&interrupt.sa_mask);
-  sigaction(SIGINT, &interrupt, &g_previous);
+  sigaction(SIGINT, &interrupt, &g_previous_int);
+  sigaction(SIGTERM, &interrupt, &g_previous_term);  // (kill, a service manager): the same
 }
 
 InterruptScope::~InterruptScope() {
   if (--g_depth > 0) return;
-  sigaction(SIGINT, &g_previous, nullptr);
+  sigaction(SIGINT, &g_previous_int, nullptr);
+  sigaction(SIGTERM, &g_previous_term, nullptr);
 }
 
 bool Interrupted() { return g_interrupted.load(); }

@@ -9,7 +9,8 @@
 
 namespace fg::cli {
 
-/// While one lives, a Ctrl-C sets Interrupted() instead of ending the process — in the gaps
+/// While one lives, a Ctrl-C (SIGINT, and SIGTERM alike) sets Interrupted() instead of ending
+/// the process — in the gaps
 /// between the waits below too, where the next one sees it — and a second Ctrl-C exits at once
 /// (status 130), writing `second_interrupt_line` to stdout first if given (a --json command's
 /// one object). Scopes nest: the outermost installs the handler, clears the flag and names the

@@ -167,7 +167,10 @@ int RunDemo(const DemoCommand& o) {
   const int total = static_cast<int>(o.placements.size());
   WillAnswer();
   if (o.json) {
-    std::cout << nlohmann::json{{"status", Interrupted() ? "cancelled" : grasped > 0 ? "success" : "nothing_grasped"},
+    std::cout << nlohmann::json{{"status", Interrupted()      ? "cancelled"
+                                           : grasped == total ? "success"
+                                           : grasped > 0      ? "partly_grasped"
+                                                              : "nothing_grasped"},
                                 {"domain", domain},
                                 {"grasped", grasped},
                                 {"placements", total},
@@ -178,7 +181,7 @@ int RunDemo(const DemoCommand& o) {
     std::cout << "== grasped and lifted at " << grasped << " of " << total << " placements"
               << (Interrupted() ? " (interrupted: Ctrl-C)" : "") << "\n";
   }
-  return grasped > 0 && !Interrupted() ? 0 : 1;
+  return grasped == total && !Interrupted() ? 0 : 1;  // every placement, or a failure
 }
 
 }  // namespace fg::cli

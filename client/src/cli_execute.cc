@@ -19,9 +19,11 @@
 #include <iostream>
 #include <nlohmann/json.hpp>
 #include <sstream>
+#include <thread>
 
 #include "fg/client/planning_client.h"
 #include "fg/client/robot_client.h"
+#include "fg/models/error.h"
 #include "fg/models/scenario.h"
 #include "fg/planning/planner.h"
 #include "fg/idl/wire.h"
@@ -84,7 +86,9 @@ nlohmann::json ExecutionJson(const client::ExecutionResult& r) {
           {"min_clearance_m", r.min_clearance_m},
           {"min_clearance_pair", r.min_clearance_pair},
           {"grasped", r.grasped},
-          {"force_closure", r.force_closure},
+          // As in the plan's JSON and the robot-sim's: whether the grasp closes; its ε apart.
+          {"force_closure", r.force_closure > 0.0},
+          {"epsilon", r.force_closure},
           {"execution_time_s", r.execution_time_s},
           {"round_trip_ms", r.round_trip_ms}};
 }
@@ -143,6 +147,13 @@ int RunExecute(const ExecuteCommand& o) {
   const std::string name = "fluentgrasp-cli-" + std::to_string(getpid());
   robot_options.name = name;
   robot_options.subscribe_camera = o.use_cloud;
+  // A robot of the scenario's kind: another robot-sim on the domain (an arm beside a humanoid)
+  // is not this command's.
+  try {
+    robot_options.robot = models::ScenarioRobot(o.scenario);
+  } catch (const InputError& e) {
+    return fail("options", e.what(), "invalid_options");
+  }
   robot_options.shm_segment_bytes = SegmentFor(0);  // execute requests only
   client::RobotClient robot(robot_options);
   client::ClientOptions plan_options;
@@ -169,8 +180,22 @@ int RunExecute(const ExecuteCommand& o) {
     return fail("service", "no fluentgrasp-service answered on DDS domain " + std::to_string(o.domain) +
                                " within " + Seconds(o.wait_s));
   }
+  // A robot still executing an order (another client's) moves on: planned from where it stops.
+  bool idle = WaitInterruptibly(
+      [&](std::chrono::milliseconds slice) {
+        const std::optional<client::RobotStateInfo> s = robot.LatestState();
+        if (s && !s->executing) return true;
+        std::this_thread::sleep_for(slice);
+        return false;
+      },
+      Ms(o.wait_s), &interrupted);
+  if (interrupted) return fail("robot", "interrupted (Ctrl-C) while waiting for the robot to finish its execution", "cancelled");
   const std::optional<client::RobotStateInfo> state = robot.LatestState();
   if (!state) return fail("robot", "the robot's state is gone");
+  if (!idle) {
+    return fail("robot", "the robot is still executing " + (state->request_id.empty() ? std::string("an order") : "\"" + state->request_id + "\"") +
+                             " after " + Seconds(o.wait_s) + " (--wait)", "robot_busy");
+  }
   client::ClientPlanRequest request;
   request.scenario = o.scenario;
   request.placement = o.placement;
@@ -207,6 +232,11 @@ int RunExecute(const ExecuteCommand& o) {
               << (o.use_cloud ? " and camera cloud" : "") << ": " << out["plan"]["status"].get<std::string>()
               << ", " << plan.iterations << " iterations, " << plan.plan_time_ms << " ms, min clearance "
               << plan.min_clearance_m * 1000.0 << " mm\n  " << plan.message << "\n";
+  }
+  // Ctrl-C while planning (or since): nothing is sent to the robot, whatever came back.
+  if (Interrupted()) {
+    return fail("plan", "interrupted (Ctrl-C) while planning; nothing was sent to the robot (" + plan.message + ")",
+                "cancelled");
   }
   if (plan.attractors.size() == 0) return fail("plan", "no plan to execute: " + plan.message, plan.status_name);
   // A plan that did not succeed (timeout, in collision, off the map …) is not sent to the robot

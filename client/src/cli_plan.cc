@@ -321,10 +321,10 @@ void AddPlanCommand(CLI::App* app, PlanCommand* o) {
   cmd->add_option("--max-iterations", o->max_iterations, "Iteration limit")->check(CLI::Range(1, 100000));
   cmd->add_option("--tolerance", o->tolerance,
                   "Stop when the best cost fell by less than this fraction over 10 iterations (default 0.01)")
-      ->check(FiniteRange(0.0, 1.0));
+      ->check(PositiveUpTo(1.0, "the service's default, 0.01"));
   cmd->add_option("--absolute-tolerance", o->absolute_tolerance,
                   "... or when it fell by less than this (in cost units) over those iterations (default 0.1)")
-      ->check(FiniteRange(0.0, 1e9));
+      ->check(PositiveUpTo(1e9, "the service's default, 0.1"));
   cmd->add_option("--coarse-factor", o->coarse_factor,
                   "First optimize on a rollout at this many times the control step (default 4; 1: off)")
       ->check(CLI::Range(1, 100));

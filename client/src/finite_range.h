@@ -29,4 +29,26 @@ inline CLI::Validator FiniteRange(double lo, double hi) {
       "FLOAT in " + range);
 }
 
+/// A finite number in (0, hi]: for options whose 0 on the wire means "the service's default"
+/// (a 0 given would silently be that default, not 0).
+inline CLI::Validator PositiveUpTo(double hi, const std::string& zero_means) {
+  auto fmt = [](double v) {
+    char buffer[32];
+    std::snprintf(buffer, sizeof buffer, "%g", v);
+    return std::string(buffer);
+  };
+  const std::string range = "(0, " + fmt(hi) + "]";
+  return CLI::Validator(
+      [hi, range, zero_means](std::string& input) -> std::string {
+        double v = 0.0;
+        if (!CLI::detail::lexical_cast(input, v) || !std::isfinite(v)) {
+          return "'" + input + "' is not a finite number";
+        }
+        if (v == 0.0) return "0 is not allowed (a request's 0 means " + zero_means + "); give a small value instead, e.g. 1e-12";
+        if (v < 0.0 || v > hi) return input + " is outside " + range;
+        return std::string();
+      },
+      "FLOAT in " + range);
+}
+
 }  // namespace fg::cli

@@ -146,6 +146,13 @@ void ThrowUnknownScenario(const std::string& name) {
 
 }  // namespace
 
+std::string ScenarioRobot(const std::string& name) {
+  if (name == "paper-basket") return "humanoid";
+  if (!Arm7Object(name).empty()) return "arm7";
+  ThrowUnknownScenario(name);
+  return {};
+}
+
 std::vector<std::string> ScenarioPlacements(const std::string& name) {
   if (name == "paper-basket") return PaperBasketPlacements();
   if (!Arm7Object(name).empty()) return Arm7Placements();

@@ -85,7 +85,9 @@ TEST(ControllerTest, TaskRowsDependOnlyOnTheirRowDofs) {
       std::vector<bool> in(static_cast<size_t>(n), false);
       for (const int k : s.task.row_dofs(i)) in[static_cast<size_t>(k)] = true;
       for (int k = 0; k < n; ++k) {
-        if (!in[static_cast<size_t>(k)]) EXPECT_EQ(J(i, k), 0.0) << "row " << i << ", DoF " << m.dof(k).name;
+        if (!in[static_cast<size_t>(k)]) {
+          EXPECT_EQ(J(i, k), 0.0) << "row " << i << ", DoF " << m.dof(k).name;
+        }
       }
     }
   }

@@ -96,6 +96,14 @@ TEST(ExecutorTest, InvalidOrdersAreRejectedWithoutMoving) {
   bad.dt_s = 1e-9;  // 3e9 steps: refused, not run
   EXPECT_NE(executor.Validate(bad, Near()->q_start).find("steps, more than 60000"), std::string::npos);
   bad = good;
+  // A reach within the cap, but the approach, grasp and lift after it at that step would run
+  // some 3 million steps more (minutes of a blocked robot): refused too.
+  bad.dt_s = 1e-6;
+  bad.duration_s = 0.05;
+  EXPECT_NE(executor.Validate(bad, Near()->q_start).find("with the approach, grasp and lift after the reach"),
+            std::string::npos)
+      << executor.Validate(bad, Near()->q_start);
+  bad = good;
   bad.target_object = "handle_top";  // known: accepted
   EXPECT_EQ(executor.Validate(bad, Near()->q_start), "");
 
@@ -109,6 +117,8 @@ TEST(ExecutorTest, InvalidOrdersAreRejectedWithoutMoving) {
   EXPECT_NE(out.message.find("dt_s"), std::string::npos) << out.message;
   EXPECT_EQ(steps, 0);
   EXPECT_EQ(out.final_q, Near()->q_start);
+  // No step, no clearance measured: not 0 (which reads as touching).
+  EXPECT_FALSE(std::isfinite(out.min_clearance_m)) << out.min_clearance_m;
 }
 
 TEST(ExecutorTest, AbortingStopsTheExecution) {
@@ -167,6 +177,17 @@ TEST(ExecutorTest, TheRobotGraspsWhatThePlannersCheckPredicts) {
           << "check: " << r.final_grasp.message << "; robot: " << e.message;
       EXPECT_NEAR(e.epsilon, -r.final_grasp.quality, 0.03) << "check: " << r.final_grasp.message << "; robot: " << e.message;
       EXPECT_EQ(e.grasped, r.final_grasp.force_closure) << e.message;
+      if (r.final_grasp.force_closure && holding == 0) {
+        // Without a lift asked for, the closure alone: said so, not "grasped and lifted".
+        ExecutorOptions no_lift;
+        no_lift.lift_m = 0.0;
+        const ExecutionOutcome held = Executor(scenario, no_lift).Execute(
+            order, scenario->q_start, [](const Eigen::VectorXd&, const Eigen::VectorXd&) { return true; });
+        EXPECT_TRUE(held.grasped && held.success) << held.message;
+        EXPECT_NEAR(held.lifted_m, 0.0, 2e-3) << held.message;
+        EXPECT_EQ(held.message.find("lifted"), std::string::npos) << held.message;
+        EXPECT_NE(held.message.find("no lift asked for"), std::string::npos) << held.message;
+      }
       (r.final_grasp.force_closure ? holding : not_holding) += 1;
     }
   }

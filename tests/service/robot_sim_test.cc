@@ -186,13 +186,14 @@ TEST_F(RobotSimTest, BasketGraspExecutedSuccessfully) {
   EXPECT_EQ(e["status"], "success") << e["message"];
   EXPECT_TRUE(e["grasped"].get<bool>()) << e["message"];
   EXPECT_EQ(e["collisions"].get<int>(), 0) << e["message"];
-  EXPECT_GT(e["force_closure"].get<double>(), 0.0) << e["message"];
+  EXPECT_GT(e["epsilon"].get<double>(), 0.0) << e["message"];
+  EXPECT_TRUE(e["force_closure"].get<bool>()) << e["message"];
   // The grasp the robot makes is the one the planner's check predicted: ε within a third
   // (measured 1 %, 3 %, 23 % off at near, far, left; the whole-body controller's null-space
   // motion during the final approach turns the palm by ~0.005 rad).
   const double predicted = -j["plan"]["final_grasp"]["quality"].get<double>();
-  std::cout << "basket " << placement << ": predicted ε " << predicted << ", executed " << e["force_closure"].get<double>() << "\n";
-  EXPECT_NEAR(e["force_closure"].get<double>(), predicted, predicted / 3.0) << e["message"];
+  std::cout << "basket " << placement << ": predicted ε " << predicted << ", executed " << e["epsilon"].get<double>() << "\n";
+  EXPECT_NEAR(e["epsilon"].get<double>(), predicted, predicted / 3.0) << e["message"];
   EXPECT_GT(e["min_clearance_m"].get<double>(), 0.0) << e["message"];
   EXPECT_GT(e["execution_time_s"].get<double>(), 3.0) << "the 3 s reach, the approach, the grasp and the lift";
   EXPECT_EQ(WEXITSTATUS(status), 0) << out;
@@ -226,6 +227,63 @@ TEST_F(RobotSimTest, TwoRobotsOnADomainEachOrderReachesOne) {
   for (int i = 0; i < 1000 && first.Poll() && second.Poll(); ++i) std::this_thread::sleep_for(std::chrono::milliseconds(10));
   std::this_thread::sleep_for(std::chrono::milliseconds(500));
   EXPECT_NE(first.Poll(), second.Poll()) << "exactly one robot executed the order";
+}
+
+// A client bound to a kind of robot (RobotClientOptions::robot, as `execute --scenario` binds)
+// takes only a robot of that name: with a humanoid and an arm7 on one domain `execute
+// --scenario arm7-mug` took whichever it heard first and failed on the humanoid.
+TEST_F(RobotSimTest, AClientOfOneKindOfRobotBindsOnlyToThatKind) {
+  const int domain = DomainFor(6);
+  ChildProcess humanoid(RobotArgs(domain, "0"), /*quiet_stdout=*/true);
+  ChildProcess arm(RobotArgs(domain, "0", "near", "arm7-mug"), /*quiet_stdout=*/true);
+  for (const std::string kind : {"arm7", "humanoid"}) {
+    RobotClientOptions options = RobotOptions(domain);
+    options.robot = kind;
+    RobotClient client(options);
+    ASSERT_TRUE(client.WaitForRobot(seconds(30))) << kind;
+    for (int i = 0; i < 10; ++i) {  // and stays bound to it
+      EXPECT_EQ(client.LatestState()->robot, kind);
+      std::this_thread::sleep_for(milliseconds(50));
+    }
+  }
+}
+
+// A robot that executes slowly (--speed 0.01: a control step a second) with a slow state rate
+// is not taken for lost while it executes: it was reported lost a second into the order (its
+// state silent while a step waited), and at once when the order went out 2 s after its last
+// state. Orders beyond its queue are refused at once. Killed, it is reported lost as before.
+TEST_F(RobotSimTest, ASlowRobotIsNotLostWhileItExecutes) {
+  const int domain = DomainFor(7);
+  ChildProcess service(ServiceArgs(domain));
+  std::vector<std::string> args = RobotArgs(domain, "0.01");
+  args.insert(args.end(), {"--rate-hz", "0.5"});
+  ChildProcess robot(args, /*quiet_stdout=*/true);
+  RobotClient client(RobotOptions(domain));
+  PlanningClient planner(PlanOptions(domain));
+  ASSERT_TRUE(client.WaitForRobot(seconds(30)));
+  ASSERT_TRUE(planner.WaitForService(seconds(30)));
+  const ClientPlanReply plan = QuickPlanFrom(&planner, *client.LatestState());
+  ASSERT_GT(plan.attractors.size(), 0) << plan.status_name << ": " << plan.message;
+  std::future<ExecutionResult> future = client.Execute(plan, seconds(120));
+  ASSERT_EQ(future.wait_for(seconds(3)), std::future_status::timeout)
+      << "resolved while the robot executes: " << future.get().message;
+  // 17 more orders: 16 are queued behind it, the last is refused at once (it was refused only
+  // when the execution under way ended, minutes later here).
+  std::vector<std::future<ExecutionResult>> more;
+  for (int i = 0; i < 17; ++i) more.push_back(client.Execute(plan, seconds(120)));
+  std::this_thread::sleep_for(seconds(2));
+  int refused = 0;
+  for (auto& f : more) {
+    if (f.wait_for(milliseconds(0)) != std::future_status::ready) continue;
+    const ExecutionResult r = f.get();
+    EXPECT_EQ(r.status, ExecutionStatus::kFailed) << r.message;
+    EXPECT_NE(r.message.find("the robot is busy"), std::string::npos) << r.message;
+    ++refused;
+  }
+  EXPECT_EQ(refused, 1);
+  robot.Kill(SIGKILL);
+  ASSERT_EQ(future.wait_for(seconds(5)), std::future_status::ready);
+  EXPECT_EQ(future.get().status, ExecutionStatus::kRobotLost);
 }
 
 // A client whose robot is lost takes the next robot it hears that can take orders: a
@@ -395,10 +453,11 @@ TEST_F(RobotSimTest, Arm7MugGraspExecutedSuccessfully) {
   EXPECT_EQ(e["robot"], "arm7") << e["message"];
   EXPECT_TRUE(e["grasped"].get<bool>()) << e["message"];
   EXPECT_EQ(e["collisions"].get<int>(), 0) << e["message"];
-  EXPECT_GT(e["force_closure"].get<double>(), 0.0) << e["message"];
+  EXPECT_GT(e["epsilon"].get<double>(), 0.0) << e["message"];
+  EXPECT_TRUE(e["force_closure"].get<bool>()) << e["message"];
   const double predicted = -j["plan"]["final_grasp"]["quality"].get<double>();  // measured 0.2243 → 0.2233
-  std::cout << "arm7 mug: predicted ε " << predicted << ", executed " << e["force_closure"].get<double>() << "\n";
-  EXPECT_NEAR(e["force_closure"].get<double>(), predicted, predicted / 3.0) << e["message"];
+  std::cout << "arm7 mug: predicted ε " << predicted << ", executed " << e["epsilon"].get<double>() << "\n";
+  EXPECT_NEAR(e["epsilon"].get<double>(), predicted, predicted / 3.0) << e["message"];
   EXPECT_GT(e["min_clearance_m"].get<double>(), 0.0) << e["message"];
   EXPECT_EQ(WEXITSTATUS(status), 0) << out;
   EXPECT_TRUE(robot.running()) << "the robot-sim died";

@@ -450,6 +450,7 @@ void RobotClient::Impl::Take(Endpoint endpoint, dds::DataReader* reader) {
         s.request_id = w.request_id();
         const rtps::GuidPrefix_t prefix = info.sample_identity.writer_guid().guidPrefix;
         s.address = idl::RobotAddress(prefix);
+        if (!options_.robot.empty() && s.robot != options_.robot) continue;  // another kind of robot
         {
           std::lock_guard<std::mutex> lock(mutex_);
           // The first robot heard that can take orders and report is this client's (again
@@ -561,9 +562,13 @@ void RobotClient::Impl::Watch() {
     changed_.wait_for(lock, std::chrono::milliseconds(20));
     if (stop_) break;
     const Clock::time_point now = Clock::now();
-    if (!pending_.empty() && state_ && !lost_ && now - state_time_ > silence) {
-      LostLocked("its state has been silent for " +
-                 std::to_string(static_cast<int>(Ms(now - state_time_))) + " ms");
+    // Silent since the last state or the last order, whichever is later: a robot of a slow
+    // state rate is not lost the moment an order goes out.
+    Clock::time_point heard = state_time_;
+    for (const auto& [id, p] : pending_) heard = std::max(heard, p.sent);
+    if (!pending_.empty() && state_ && !lost_ && now - heard > silence) {
+      LostLocked("its state has been silent for " + std::to_string(static_cast<int>(Ms(now - state_time_))) +
+                 " ms, " + std::to_string(static_cast<int>(Ms(now - heard))) + " ms since the last order");
     }
     for (auto it = pending_.begin(); it != pending_.end();) {
       const auto next = std::next(it);

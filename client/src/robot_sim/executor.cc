@@ -205,6 +205,18 @@ std::string Executor::Validate(const ExecuteOrder& o, const Eigen::VectorXd& q_n
   if (steps > kMaxSteps) {
     return "duration_s / dt_s = " + std::to_string(steps) + " steps, more than " + std::to_string(kMaxSteps);
   }
+  {
+    // The phases after the reach run at the order's step too: the final approach, the
+    // settling, the fingers closing (at most π), the lift.
+    const double after_s = options_.max_approach_m / options_.approach_speed_m_s + 2.0 * options_.settle_s +
+                           M_PI / options_.finger_speed_rad_s + options_.lift_duration_s;
+    const long total = steps + std::lround(after_s / o.dt_s);
+    if (total > kMaxSteps) {
+      return "dt_s " + std::to_string(o.dt_s) + " makes " + std::to_string(total) +
+             " steps with the approach, grasp and lift after the reach (" + std::to_string(steps) +
+             " for the reach), more than " + std::to_string(kMaxSteps) + "; the planner's step is 0.01 s";
+    }
+  }
   const size_t expected = layout.size() * static_cast<size_t>(o.num_attractors);
   if (o.attractors.size() != expected) {
     return "attractors has " + std::to_string(o.attractors.size()) + " values, expected d × K = " +
@@ -569,15 +581,17 @@ ExecutionOutcome Executor::Execute(const ExecuteOrder& order, const Eigen::Vecto
     }
   }
   run.out.lifted_m = run.state.X_WB(s.hand).translation().z() - p_palm_grasp.z();
-  run.out.grasped = run.out.lifted_m >= 0.8 * options_.lift_m;
+  // Lifted by most of lift_m; with no lift asked for (lift_m 0), the closure alone.
+  run.out.grasped = options_.lift_m > 0.0 ? run.out.lifted_m >= 0.8 * options_.lift_m : true;
   const bool clean = run.out.max_penetration_m <= options_.max_penetration_m;
   run.out.success = run.out.grasped && clean;
   std::ostringstream why;
-  why << (run.out.success ? "grasped and lifted" : "failed") << ": the sensor fired with the palm "
+  why << (run.out.success ? (options_.lift_m > 0.0 ? "grasped and lifted" : "grasped (no lift asked for)") : "failed")
+      << ": the sensor fired with the palm "
       << Mm(run.out.palm_distance_m) << " from the object, palm contact after a final approach of "
       << Mm(run.out.approach_m) << ", fingers at "
-      << finger << " rad, " << contacts.size() << " contacts, force closure ε " << run.out.epsilon
-      << ", lifted " << Mm(run.out.lifted_m);
+      << finger << " rad, " << contacts.size() << " contacts, force closure ε " << run.out.epsilon;
+  if (options_.lift_m > 0.0) why << ", lifted " << Mm(run.out.lifted_m);
   if (!clean) why << "; penetration " << Mm(run.out.max_penetration_m) << " beyond the tolerance";
   if (!run.out.grasped) why << "; the lift fell short of " << Mm(options_.lift_m);
   return finish(why.str());

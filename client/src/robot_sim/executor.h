@@ -81,7 +81,9 @@ struct ExecutionOutcome {
   std::string message;
   int collisions = 0;             ///< contact events: a pair going from apart to penetrating
   double max_penetration_m = 0.0;
-  double min_clearance_m = 0.0;   ///< minimum signed distance over the watched pairs and steps
+  /// Minimum signed distance over the watched pairs and steps; +∞ if none was measured (a
+  /// refused order: reported as −1, "unknown").
+  double min_clearance_m = std::numeric_limits<double>::infinity();
   std::string min_clearance_pair;
   bool proximity_fired = false;
   double approach_m = 0.0;        ///< travelled in the final approach [m]
@@ -92,7 +94,7 @@ struct ExecutionOutcome {
   std::vector<std::string> contact_pairs;  ///< "hand body/object body" per contact
   bool force_closure = false;
   double epsilon = 0.0;           ///< Ferrari–Canny ε of the contacts (0 without closure)
-  bool grasped = false;           ///< closure and the object lifted with the hand
+  bool grasped = false;           ///< closure and the object lifted with the hand (lift_m > 0)
   double lifted_m = 0.0;
   int steps = 0;
   double execution_time_s = 0.0;  ///< simulated time (steps × dt)

@@ -153,7 +153,16 @@ class RobotSim::Impl {
   class ExecuteListener : public dds::DataReaderListener {
    public:
     explicit ExecuteListener(Impl* impl) : impl_(impl) {}
-    void on_data_available(dds::DataReader* reader) override { impl_->TakeRequests(reader); }
+    void on_data_available(dds::DataReader* reader) override {
+      // Nothing may escape into Fast DDS's thread (std::terminate): logged, the robot runs on.
+      try {
+        impl_->TakeRequests(reader);
+      } catch (const std::exception& e) {
+        std::fprintf(stderr, "fluentgrasp-robot-sim: an execute request was dropped: %s\n", e.what());
+      } catch (...) {
+        std::fprintf(stderr, "fluentgrasp-robot-sim: an execute request was dropped\n");
+      }
+    }
 
    private:
     Impl* impl_;
@@ -186,7 +195,7 @@ class RobotSim::Impl {
   std::mutex mutex_;
   std::condition_variable changed_;
   std::deque<Queued> queue_;
-  std::vector<Queued> rejected_;  // beyond kMaxQueued: answered by the control thread
+  std::mutex report_mutex_;  // Report() from the control thread and the listener's refusals
   Eigen::VectorXd q_;             // the robot's configuration (for the camera)
   bool stop_camera_ = false;
   std::thread camera_;
@@ -273,15 +282,19 @@ void RobotSim::Impl::TakeRequests(dds::DataReader* reader) {
       wire.robot("");  // this robot, by its address
     }
     Queued job{FromWire(wire), info.sample_identity, wire.client_id()};
+    ExecutionOutcome busy;
     {
       std::lock_guard<std::mutex> lock(mutex_);
       if (queue_.size() < kMaxQueued) {
         queue_.push_back(std::move(job));
-      } else {
-        rejected_.push_back(std::move(job));
+        changed_.notify_all();
+        continue;
       }
+      busy.final_q = q_;
     }
-    changed_.notify_all();
+    // Beyond the queue: refused at once, not when the execution under way ends.
+    busy.message = "the robot is busy: " + std::to_string(kMaxQueued) + " executions are queued";
+    Report(job, busy, 0.0);
   }
 }
 
@@ -301,6 +314,7 @@ void RobotSim::Impl::PublishState(const Eigen::VectorXd& q, const Eigen::VectorX
 }
 
 void RobotSim::Impl::Report(const Queued& job, const ExecutionOutcome& o, double wall_s) {
+  const std::lock_guard<std::mutex> lock(report_mutex_);
   idl::ExecutionReport r;
   Stamp(&r.header(), "world");
   r.request_id(job.order.request_id);
@@ -385,21 +399,13 @@ int RobotSim::Impl::Run(const std::atomic<bool>& stop) {
   int code = 0;
   Clock::time_point next = Clock::now();
   while (!stop.load() && (options_.exit_after == 0 || reports_ < options_.exit_after)) {
-    std::vector<Queued> rejected;
     std::optional<Queued> job;
     {
       std::unique_lock<std::mutex> lock(mutex_);
-      rejected.swap(rejected_);
       if (!queue_.empty()) {
         job = std::move(queue_.front());
         queue_.pop_front();
       }
-    }
-    for (const Queued& r : rejected) {
-      ExecutionOutcome busy;
-      busy.final_q = q;
-      busy.message = "the robot is busy: " + std::to_string(kMaxQueued) + " executions are queued";
-      Report(r, busy, 0.0);
     }
     if (!job) {
       // Idle: the state at the control rate; a request (or the stop flag, every 50 ms) wakes
@@ -410,7 +416,7 @@ int RobotSim::Impl::Run(const std::atomic<bool>& stop) {
       }
       std::unique_lock<std::mutex> lock(mutex_);
       changed_.wait_until(lock, std::min(next, Clock::now() + std::chrono::milliseconds(50)),
-                          [this] { return !queue_.empty() || !rejected_.empty(); });
+                          [this] { return !queue_.empty(); });
       continue;
     }
     const Clock::time_point start = Clock::now();
@@ -419,6 +425,11 @@ int RobotSim::Impl::Run(const std::atomic<bool>& stop) {
     const std::string& id = job->order.request_id;
     int steps = 0;
     ExecutionOutcome outcome;
+    // The posture last published and when: published again while a slow step waits, so the
+    // robot is not silent to its client (which takes a robot silent for a second for lost).
+    Eigen::VectorXd held_q = q, held_qd = zero;
+    Clock::time_point published = Clock::now();
+    PublishState(q, zero, id);  // taken: executing
     try {
       outcome = executor_.Execute(job->order, q, [&](const Eigen::VectorXd& qt, const Eigen::VectorXd& qd) {
         if (step_s > 0.0) {
@@ -427,9 +438,16 @@ int RobotSim::Impl::Run(const std::atomic<bool>& stop) {
               start + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(++steps * step_s));
           while (!stop.load() && Clock::now() < due) {
             std::this_thread::sleep_until(std::min(due, Clock::now() + std::chrono::milliseconds(50)));
+            if (Clock::now() - published > std::chrono::milliseconds(250)) {
+              PublishState(held_q, held_qd, id);
+              published = Clock::now();
+            }
           }
         }
         PublishState(qt, qd, id);
+        published = Clock::now();
+        held_q = qt;
+        held_qd = qd;
         return !stop.load();
       });
     } catch (const std::exception& e) {

@@ -65,7 +65,7 @@ int main(int argc, char** argv) {
       ->capture_default_str()->check(fg::cli::FiniteRange(0.0, 0.5));
   bool centring = false;
   app.add_flag("--centring", centring, "After palm contact, slide the hand to centre the object on the palm before closing");
-  app.add_option("--lift", o.executor.lift_m, "Lift after grasping [m]")
+  app.add_option("--lift", o.executor.lift_m, "Lift after grasping [m]; 0: none (success is then the force closure alone)")
       ->capture_default_str()->check(fg::cli::FiniteRange(0.0, 1.0));
   app.add_option("--lease", o.liveliness_lease_s,
                  "Liveliness lease [s]: clients notice a dead robot after about this long")

@@ -96,6 +96,9 @@ struct RobotClientOptions {
   /// A robot whose state is silent this long [s] while executing counts as lost, > 0.
   double robot_silence_s = 1.0;
   bool subscribe_camera = true;  ///< keep the latest camera cloud
+  /// Bind only to a robot of this name (RobotState::robot, e.g. "arm7"); "" = the first robot
+  /// heard, whatever it is. Robots of other names on the domain are not heard.
+  std::string robot;
   /// The shared-memory segment this client's execute requests are written into [bytes], as
   /// ClientOptions::shm_segment_bytes (0 = the profile's).
   std::uint32_t shm_segment_bytes = 0;

@@ -85,6 +85,9 @@ Scenario MakeArm7Scenario(const std::string& object, const std::string& placemen
 /// Names MakeScenario() accepts: "paper-basket" (the default), "arm7-mug", "arm7-box",
 /// "arm7-cylinder".
 std::vector<std::string> ScenarioNames();
+/// The robot scenario `name` has ("humanoid", "arm7": its URDF's name, RobotState::robot).
+/// @throws InputError for an unknown name.
+std::string ScenarioRobot(const std::string& name);
 /// The placements scenario `name` knows. @throws InputError for an unknown name.
 std::vector<std::string> ScenarioPlacements(const std::string& name);
 /// A scenario by name. @throws InputError for an unknown name or placement.
