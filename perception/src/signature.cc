@@ -102,6 +102,13 @@ ObjectSignature ComputeSignature(const ObjectEstimate& estimate, const Signature
 
 std::vector<std::string> CandidateSignatures(PrimitiveType type, const Eigen::Vector3d& size_m,
                                              const SignatureOptions& options) {
+  std::vector<std::string> keys;
+  for (const ObjectSignature& s : CandidateSignatureSet(type, size_m, options)) keys.push_back(s.key);
+  return keys;
+}
+
+std::vector<ObjectSignature> CandidateSignatureSet(PrimitiveType type, const Eigen::Vector3d& size_m,
+                                                   const SignatureOptions& options) {
   Check(size_m, options);
   const std::vector<double> dims = KeyDimensions(type, size_m);
   // Per dimension: its bucket, and the neighbour across a bucket edge within the margin.
@@ -126,12 +133,21 @@ std::vector<std::string> CandidateSignatures(PrimitiveType type, const Eigen::Ve
     }
     combos = std::move(next);
   }
-  std::vector<std::string> keys;
+  std::vector<ObjectSignature> out;
   for (const std::vector<int>& q : combos) {  // the first combination is the key itself
-    const std::string key = FormatKey(type, q, options.bucket_m);
-    if (std::find(keys.begin(), keys.end(), key) == keys.end()) keys.push_back(key);
+    ObjectSignature s;
+    s.type = type;
+    s.buckets = q;
+    s.key = FormatKey(type, q, options.bucket_m);
+    s.hash = Fnv1a(s.key);
+    const bool seen = std::any_of(out.begin(), out.end(), [&](const ObjectSignature& o) { return o.key == s.key; });
+    if (!seen) out.push_back(std::move(s));
   }
-  return keys;
+  return out;
+}
+
+std::vector<ObjectSignature> CandidateSignatureSet(const ObjectEstimate& estimate, const SignatureOptions& options) {
+  return CandidateSignatureSet(estimate.primitive.type, estimate.primitive.size_m, options);
 }
 
 std::vector<std::string> CandidateSignatures(const ObjectEstimate& estimate,

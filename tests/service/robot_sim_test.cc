@@ -24,6 +24,10 @@
 #include "child_process.h"
 #include "fg/client/planning_client.h"
 #include "fg/client/robot_client.h"
+#include "fg/models/robot_description.h"
+#include "fg/planning/grasp_sampler.h"
+#include "fg/planning/task_map.h"
+#include "fg/planning/task_map_builder.h"
 
 namespace fg::client {
 namespace {
@@ -599,6 +603,48 @@ TEST_F(RobotSimTest, DescribedRobotPlansInItsCameraCloud) {
   EXPECT_NE(status, 0) << unknown;
   EXPECT_NE(unknown.find("unknown robot"), std::string::npos) << unknown;
   std::filesystem::remove(cloud);
+}
+
+// A perceived object whose estimate lies near a signature's bucket edge (the arm7's box: 62 /
+// 99 / 162 mm, key box:60x100x160) takes the stored map of a neighbouring signature
+// (box:70x100x160, as another view may have seen it) instead of building its own: the lookup
+// signature.h promises (rule 3), which the service did not make.
+TEST_F(RobotSimTest, DescribedRobotTakesANeighbouringSignaturesMap) {
+  const std::filesystem::path dir =
+      std::filesystem::temp_directory_path() / ("fg_neighbour_maps_" + std::to_string(getpid()));
+  std::filesystem::remove_all(dir);
+  const std::string cloud = (dir / "box.pcd").string();
+  std::filesystem::create_directories(dir);
+  int status = 0;
+  const std::string saved = RunCommand(Env("FG_ROBOT_SIM_BINARY", FG_ROBOT_SIM_BINARY) +
+                                           " --scenario arm7-box --placement near --save-cloud " + cloud, &status);
+  ASSERT_EQ(status, 0) << saved;
+  const std::string robot_file = std::string(FG_ROBOTS_DIR) + "/arm7.json";
+  {
+    // The neighbour's map, as the service builds one: the box at its signature's dimensions.
+    const models::RobotDescription robot = models::LoadRobotDescription(robot_file);
+    models::PerceivedScene scene;
+    models::Shape box = models::Shape::Box(Eigen::Vector3d(0.07, 0.10, 0.16));
+    box.name = "object";
+    scene.object_shapes = {box};
+    const planning::HandSpec hand = planning::ScenarioHandSpec(models::MakeRobotScenario(robot, scene));
+    const planning::TaskMap map = planning::BuildTaskMap(hand, scene.object_shapes, "box:70x100x160@10mm",
+                                                         planning::TaskMapBuildOptionsFor(hand));
+    ASSERT_TRUE(planning::TaskMapStore(dir / "maps").Save(map).ok());
+  }
+  const std::string out = RunCommand(Env("FG_CLI_BINARY", FG_CLI_BINARY) + " plan --local --robot " + robot_file +
+                                         " --cloud " + cloud + " --hint 0.52,-0.05,0.7 --json --no-progress --taskmap-dir " +
+                                         (dir / "maps").string(),
+                                     &status);
+  const nlohmann::json j = nlohmann::json::parse(out, nullptr, false);
+  ASSERT_FALSE(j.is_discarded()) << out;
+  EXPECT_EQ(j["perception"]["target_signature"], "box:60x100x160@10mm") << out;
+  EXPECT_EQ(j["taskmap"]["signature"], "box:70x100x160@10mm") << out;
+  EXPECT_TRUE(j["taskmap"]["cache_hit"].get<bool>()) << out;
+  EXPECT_NE(j["perception"]["message"].get<std::string>().find("neighbouring signature"), std::string::npos) << out;
+  EXPECT_FALSE(std::filesystem::exists(planning::TaskMapStore(dir / "maps").PathFor("box:60x100x160@10mm", "arm7_hand")))
+      << "a map was built for the key";
+  std::filesystem::remove_all(dir);
 }
 
 // Real sensor data: the Kinect scene of PCL's test data (a milk carton between a detergent and a

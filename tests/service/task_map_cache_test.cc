@@ -64,6 +64,20 @@ TEST(TaskMapCacheTest, BoundedLookupsGiveUpAndEviction) {
     EXPECT_TRUE(reloaded.hit) << "loaded from the store, not built again";
     EXPECT_NE(reloaded.map, patient.map);
   }
+  {
+    // Find never builds: a map that is nowhere is null at once (and stays nowhere); one in the
+    // store is loaded and kept in memory, the one later lookups get.
+    TaskMapCache cache(store);
+    const auto start = Clock::now();
+    EXPECT_EQ(cache.Find("cylinder:d50xh100@10mm", hand), nullptr);
+    EXPECT_LT(std::chrono::duration<double>(Clock::now() - start).count(), 0.5);
+    EXPECT_FALSE(std::filesystem::exists(planning::TaskMapStore(store).PathFor("cylinder:d50xh100@10mm", hand.name)));
+    const std::shared_ptr<const planning::TaskMap> found = cache.Find(mug.signature, hand);
+    ASSERT_NE(found, nullptr);
+    EXPECT_EQ(found->object_signature(), mug.signature);
+    EXPECT_EQ(cache.Find(mug.signature, hand), found);
+    EXPECT_EQ(cache.Get(mug, hand).map, found);
+  }
   EXPECT_THROW(TaskMapCache(store, TaskMapCache::OnExit::kStopBuilds, TaskMapCacheLimits{0, 1, 1}), fg::InputError);
   std::filesystem::remove_all(store);
 }

@@ -230,9 +230,9 @@ struct PerceivedObject {
   std::string signature;
 };
 
-PerceivedObject ObjectOf(const perception::ObjectEstimate& t) {
+// `sig`: the estimate's signature or one of its candidates (perception/signature.h rule 3).
+PerceivedObject ObjectOf(const perception::ObjectEstimate& t, const perception::ObjectSignature& sig) {
   const perception::SignatureOptions options;
-  const perception::ObjectSignature sig = perception::ComputeSignature(t, options);
   PerceivedObject o;
   o.signature = sig.key;
   o.X_WO = t.primitive.X_WP;
@@ -509,21 +509,40 @@ JobOutcome JobRunner::Run(const PlanJob& job, const planning::CancelCallback& ca
                       std::to_string(r.objects.size()) + " object(s) seen";
         return out;
       }
-      const PerceivedObject object = ObjectOf(r.target_object());
-      models::PerceivedScene scene;
-      scene.object_shapes = object.shapes;
-      scene.X_WO = object.X_WO;
-      scene.object_signature = object.signature;
-      scene.has_table = r.support.found;
-      if (scene.has_table) scene.table = r.support.collision_box;
-      scenario = std::make_shared<const models::Scenario>(models::MakeRobotScenario(robot, scene));
+      // The estimate's signature, or — when its map is neither in memory nor stored — a
+      // neighbouring one's whose map is (a dimension near a bucket edge falls either way in
+      // two views: perception/signature.h rule 3), before a map is built for it.
+      const std::vector<perception::ObjectSignature> candidates = perception::CandidateSignatureSet(r.target_object());
+      PerceivedObject object = ObjectOf(r.target_object(), candidates.front());
+      auto scenario_of = [&](const PerceivedObject& o) {
+        models::PerceivedScene scene;
+        scene.object_shapes = o.shapes;
+        scene.X_WO = o.X_WO;
+        scene.object_signature = o.signature;
+        scene.has_table = r.support.found;
+        if (scene.has_table) scene.table = r.support.collision_box;
+        return std::make_shared<const models::Scenario>(models::MakeRobotScenario(robot, scene));
+      };
+      scenario = scenario_of(object);
+      const planning::HandSpec hand = planning::ScenarioHandSpec(*scenario);
+      if (candidates.size() > 1 && task_maps_->Find(object.signature, hand) == nullptr) {
+        for (size_t c = 1; c < candidates.size(); ++c) {
+          const auto& buckets = candidates[c].buckets;
+          if (*std::min_element(buckets.begin(), buckets.end()) < 1) continue;  // (no object of 0 mm)
+          if (task_maps_->Find(candidates[c].key, hand) == nullptr) continue;
+          object = ObjectOf(r.target_object(), candidates[c]);
+          scenario = scenario_of(object);
+          out.perception->message += "; the task map of the neighbouring signature " + object.signature + " is used";
+          break;
+        }
+      }
       planned_scene = scenario;
       if (r.obstacles) {
         const auto unmodelled = UnmodelledObstacles(*r.obstacles, *scenario, q_sense, 0.03);
         out.perception->unmodelled_voxels = static_cast<int>(unmodelled->getNumLeafNodes());
         if (auto with = WithObstacles(scenario, unmodelled)) planned_scene = with;
       }
-      find_map = [this, object, hand = planning::ScenarioHandSpec(*scenario)](const TaskMapCache::GiveUp& give_up) {
+      find_map = [this, object, hand](const TaskMapCache::GiveUp& give_up) {
         return task_maps_->Get(object.signature, object.shapes, hand, give_up);
       };
       out.taskmap_signature = object.signature;

@@ -177,6 +177,41 @@ TaskMapCache::Entry TaskMapCache::Get(const std::string& signature, const planni
   return entry;
 }
 
+std::shared_ptr<const planning::TaskMap> TaskMapCache::Find(const std::string& signature,
+                                                            const planning::HandSpec& hand) {
+  const std::string key = signature + "\n" + hand.name;
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    const auto it = maps_.find(key);
+    if (it != maps_.end()) {
+      if (it->second.future.wait_for(std::chrono::seconds(0)) != std::future_status::ready) return nullptr;
+      try {
+        auto map = it->second.future.get().map;
+        it->second.last_used = ++use_count_;
+        return map;
+      } catch (...) {
+        return nullptr;  // (its lookup failed; the entry is being removed)
+      }
+    }
+  }
+  planning::TaskMapLoadResult loaded = store_.Load(signature, hand.name);
+  if (!loaded.status.ok() || !planning::TaskMapFits(*loaded.map, planning::TaskMapBuildOptionsFor(hand), nullptr)) {
+    return nullptr;
+  }
+  auto map = std::make_shared<const planning::TaskMap>(std::move(*loaded.map));
+  std::promise<Found> promise;
+  Found found;
+  found.map = map;
+  found.hit = true;
+  promise.set_value(std::move(found));
+  std::lock_guard<std::mutex> lock(mutex_);
+  if (maps_.count(key) == 0) {  // (a lookup of its own may have started meanwhile: that one stays)
+    maps_.emplace(key, Pending{promise.get_future().share(), std::make_shared<std::atomic<bool>>(false), ++use_count_});
+    EvictLeastRecentlyUsed();
+  }
+  return map;
+}
+
 std::vector<std::string> TaskMapCache::Signatures() const {
   std::lock_guard<std::mutex> lock(mutex_);
   std::vector<std::string> out;

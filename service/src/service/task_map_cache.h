@@ -75,6 +75,12 @@ class TaskMapCache {
   Entry Get(const std::string& signature, const std::vector<models::Shape>& shapes, const planning::HandSpec& hand,
             const GiveUp& give_up = nullptr);
 
+  /// The map of `signature` for `hand` if there is one — in memory, or in the store and fitting
+  /// the hand and the build options (then kept in memory) — never building one; null if not
+  /// (also while it is still being loaded or built). For a perceived object seen near a
+  /// signature's bucket edge: a neighbouring signature's map is used before one is built.
+  std::shared_ptr<const planning::TaskMap> Find(const std::string& signature, const planning::HandSpec& hand);
+
   /// The signatures of the maps in memory.
   std::vector<std::string> Signatures() const;
   const std::filesystem::path& directory() const { return store_.directory(); }

@@ -57,6 +57,11 @@ ObjectSignature ComputeSignature(const ObjectEstimate& estimate,
 /// The key first, then the keys with dimensions near a bucket edge moved across it (rule 3).
 std::vector<std::string> CandidateSignatures(PrimitiveType type, const Eigen::Vector3d& size_m,
                                              const SignatureOptions& options = {});
+/// The same candidates as whole signatures (their buckets: the dimensions each stands for).
+std::vector<ObjectSignature> CandidateSignatureSet(PrimitiveType type, const Eigen::Vector3d& size_m,
+                                                   const SignatureOptions& options = {});
+std::vector<ObjectSignature> CandidateSignatureSet(const ObjectEstimate& estimate,
+                                                   const SignatureOptions& options = {});
 std::vector<std::string> CandidateSignatures(const ObjectEstimate& estimate,
                                              const SignatureOptions& options = {});
 
