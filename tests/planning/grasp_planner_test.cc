@@ -523,6 +523,13 @@ TEST(GraspPlannerTest, BadInputIsAStatusNotACrash) {
   r = PlanGrasp(problem, std::make_shared<const TaskMap>(ClusterTaskMapByContacts(BasketMap(), huge)), TaskMapPlanOptions{}, options);
   EXPECT_EQ(r.plan.status, PlanStatus::kTargetOutOfReach);
   EXPECT_NE(r.plan.message.find("no cluster"), std::string::npos) << r.plan.message;
+  // A start in collision is that, as with a fixed target (the comfort IK called it an
+  // unreachable grasp: "the goal posture penetrates …").
+  PlanningProblem walked = problem;
+  walked.q_start[walked.scenario->model.DofIndex("base_x")] += 0.5;  // into the table
+  r = PlanGrasp(walked, std::make_shared<const TaskMap>(BasketMap()), TaskMapPlanOptions{}, options);
+  EXPECT_EQ(r.plan.status, PlanStatus::kStartInCollision) << r.plan.message;
+  EXPECT_NE(r.plan.message.find("start posture penetrates"), std::string::npos) << r.plan.message;
 }
 
 }  // namespace

@@ -158,6 +158,34 @@ TEST(PlannerTest, StartInCollisionIsReported) {
   EXPECT_NE(r.message.find("penetrates pair"), std::string::npos) << r.message;
 }
 
+// A start a little beyond a joint's limit (as encoders report it; the service accepts 0.05)
+// answers for moving farther, not for where it starts: the left arm's shoulder 0.04 rad over,
+// the reach with the right arm succeeds (it was not_converged, "exceeds its limit by 0.04").
+TEST(PlannerTest, AStartBeyondALimitIsNotTheMotionsExcess) {
+  PlanningProblem problem = MakeHandleTargetProblem(Basket());
+  const models::KinematicModel& m = problem.scenario->model;
+  const int yaw = m.DofIndex("l_shoulder_yaw");
+  problem.q_start[yaw] = m.dof(yaw).upper + 0.04;
+  const PlanResult r = Plan(problem, PlannerOptions{});
+  EXPECT_EQ(r.status, PlanStatus::kSuccess) << r.message;
+  EXPECT_EQ(r.message.find("exceeds its limit"), std::string::npos) << r.message;
+}
+
+// One attractor and a pregrasp: no room for the pregrasp between (its split read a 0 / 0 and
+// started the reference at the pregrasp): straight from the start to the goal.
+TEST(PlannerTest, OneAttractorGoesStraightToTheGoal) {
+  const PlanningProblem problem = MakeHandleTargetProblem(Basket());
+  ASSERT_GT(problem.x_pregrasp.size(), 0);
+  PlannerOptions options;
+  options.attractor.num_attractors = 1;
+  options.max_iterations = 3;
+  const PlanResult r = Plan(problem, options);
+  ASSERT_GT(r.q_trajectory.cols(), 1) << r.message;
+  EXPECT_TRUE(r.attractors.allFinite());
+  EXPECT_TRUE(r.q_trajectory.allFinite());
+  EXPECT_LT((r.q_trajectory.col(0) - problem.q_start).cwiseAbs().maxCoeff(), 1e-12);
+}
+
 TEST(PlannerTest, TargetOutOfReachIsReported) {
   PlanningProblem problem = MakeHandleTargetProblem(Basket());
   problem.target[0] += 3.0;  // 3 m beyond the basket

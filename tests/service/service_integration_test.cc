@@ -678,11 +678,17 @@ TEST_F(ServiceTest, BadOptionsAreRefusedNamingThem) {
   for (const auto& [args, named] : {std::pair{std::string("plan --time-budget nan --goal fixed --json"), std::string("--time-budget")},
                                     std::pair{std::string("plan --wait -1 --json"), std::string("--wait")},
                                     std::pair{std::string("plan --tolerance nan --local --json"), std::string("--tolerance")},
+                                    std::pair{std::string("plan --tolerance 0 --local --json"), std::string("0 is not allowed")},
                                     std::pair{std::string("plan --local --goal fixed --max-iterations 1 --trajectory-csv "
                                                           "/nonexistent/dir/q.csv --json"),
                                               std::string("/nonexistent/dir/q.csv")}}) {
     answers(cli + " " + args + " 2>/dev/null", "invalid_options", named);
   }
+  // Weights the planner cannot use are refused naming why: one that would do nothing (target,
+  // with the task map as the goal), one that overflows the costs.
+  answers(cli + " plan --local --json --weight target=1000 2>/dev/null", "invalid_options", "would do nothing");
+  answers(cli + " plan --local --json --goal fixed --weight collision=1e308 2>/dev/null", "invalid_options",
+          "it must be in [0, 1e6]");
   // A first word that is no subcommand is named.
   answers(cli + " frobnicate --json 2>/dev/null", "invalid_options", "unknown subcommand 'frobnicate'");
   // Ctrl-C while waiting for a service ends the wait, not the process: one JSON object saying so.

@@ -47,3 +47,8 @@ add_dependencies(robot_sim_test fluentgrasp-service fluentgrasp-robot-sim fluent
 set_target_properties(robot_sim_test PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/tests)
 add_test(NAME robot_sim_test COMMAND robot_sim_test)
 set_tests_properties(robot_sim_test PROPERTIES TIMEOUT 300 RUN_SERIAL TRUE LABELS "integration;dds")
+
+# The service's scene cache alone (its source compiled in).
+fg_add_test(scene_cache_test ${CMAKE_CURRENT_LIST_DIR}/scene_cache_test.cc fg::planning fg::models)
+target_sources(scene_cache_test PRIVATE ${CMAKE_CURRENT_LIST_DIR}/../../service/src/service/scene_cache.cc)
+target_include_directories(scene_cache_test PRIVATE ${CMAKE_CURRENT_LIST_DIR}/../../service/src/service)

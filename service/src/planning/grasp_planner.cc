@@ -318,6 +318,24 @@ GraspPlanResult PlanGrasp(const PlanningProblem& problem, std::shared_ptr<const 
     return out;
   }
   const models::Scenario& scenario = *problem.scenario;
+  // One budget for the whole request: each motion gets what is left of it (a fallback or a
+  // repair got the whole budget again), and no repair or fallback starts once it is spent.
+  const auto deadline = start + std::chrono::duration_cast<std::chrono::steady_clock::duration>(
+                                    std::chrono::duration<double>(options.time_budget_s));
+  auto out_of_time = [&] { return std::chrono::steady_clock::now() >= deadline; };
+  bool budget_cut = false;  // a repair or fallback was left out for the budget
+  auto with_rest_of_budget = [&] {
+    PlannerOptions o = options;
+    o.time_budget_s = std::max(1e-3, std::chrono::duration<double>(deadline - std::chrono::steady_clock::now()).count());
+    return o;
+  };
+  // A start in collision is that, not an unreachable grasp (the comfort IK would say so first).
+  if (problem.q_start.size() == scenario.model.num_dofs() && problem.q_start.allFinite()) {
+    if (std::string penetrates = StartPenetration(problem); !penetrates.empty()) {
+      out.plan = Failed(PlanStatus::kStartInCollision, penetrates);
+      return out;
+    }
+  }
   try {
     const Eigen::VectorXd metric = map_options.metric.size() == 5 ? map_options.metric : DefaultMetric();
     int closures = 0;
@@ -571,7 +589,7 @@ GraspPlanResult PlanGrasp(const PlanningProblem& problem, std::shared_ptr<const 
     auto plan_from = [&](int sample, const ProgressCallback& cb) {
       ++motions_planned;  // plan_all_clusters plans on several threads
       const StageTimer timer(&optimize_ns);
-      return Plan(problem_from(sample), options, cancel, cb);
+      return Plan(problem_from(sample), with_rest_of_budget(), cancel, cb);
     };
     // The roll repair (TaskMapPlanOptions::roll_repair_weight): the turn about the grasp axis
     // at which the motion's final palm pose holds with a step's margin to either side (or
@@ -581,6 +599,10 @@ GraspPlanResult PlanGrasp(const PlanningProblem& problem, std::shared_ptr<const 
                            RollRepair* repair) -> std::optional<PlanResult> {
       if (!evaluator || map_options.roll_repair_weight <= 0.0 || failed.q_trajectory.cols() == 0 ||
           failed.attractors.cols() == 0) {
+        return std::nullopt;
+      }
+      if (out_of_time() || (cancel && cancel())) {
+        budget_cut = out_of_time();
         return std::nullopt;
       }
       models::KinematicState at(scenario.model);
@@ -609,6 +631,7 @@ GraspPlanResult PlanGrasp(const PlanningProblem& problem, std::shared_ptr<const 
       auto holds_at = [&](int i) {
         auto it = holds.find(i);
         if (it != holds.end()) return it->second;
+        if (out_of_time() || (cancel && cancel())) return false;  // the search ends unfound
         const StageTimer timer(&check_ns);
         return holds[i] = ahead.Get(i);
       };
@@ -632,7 +655,10 @@ GraspPlanResult PlanGrasp(const PlanningProblem& problem, std::shared_ptr<const 
         }
       }
       ahead.Stop();  // no more checks beside the optimization below
-      if (!found) return std::nullopt;
+      if (!found) {
+        budget_cut = budget_cut || out_of_time();
+        return std::nullopt;
+      }
       repair->turn_rad = *found;
       PlanningProblem p = problem_from(sample);
       p.initial_attractors = failed.attractors;
@@ -662,7 +688,7 @@ GraspPlanResult PlanGrasp(const PlanningProblem& problem, std::shared_ptr<const 
       ++out.roll_repairs;
       PlanResult again = [&] {
         const StageTimer timer(&optimize_ns);
-        return Plan(p, options, cancel, cb);
+        return Plan(p, with_rest_of_budget(), cancel, cb);
       }();
       if (again.q_trajectory.cols() > 0) {  // how far from the checked pose it ended
         models::KinematicState end(scenario.model);
@@ -709,6 +735,12 @@ GraspPlanResult PlanGrasp(const PlanningProblem& problem, std::shared_ptr<const 
       const int column = proximity_index->Nearest(f, &d2);
       co->map_distance = std::sqrt(d2);
       co->grasp_sample = proximity_map.source[static_cast<size_t>(column)];
+      // A motion cut short (the budget, a cancel) is the best so far as it is: its grasp is not
+      // checked after the time is up (a check takes up to ~0.1 s where the hand ends far off).
+      if (r.status == PlanStatus::kTimeout || r.status == PlanStatus::kCancelled) {
+        co->final_grasp.message = "not checked: the motion was cut short";
+        return;
+      }
       co->final_grasp = check_grasp(r.q_trajectory.col(r.q_trajectory.cols() - 1));
     };
 
@@ -762,7 +794,7 @@ GraspPlanResult PlanGrasp(const PlanningProblem& problem, std::shared_ptr<const 
       auto next_candidate = [&](size_t* pos) -> std::optional<size_t> {
         while (*pos < order.size()) {
           const size_t i = order[(*pos)++];
-          if (evaluator && goal_checks < kMaxGoalChecks) {
+          if (evaluator && goal_checks < kMaxGoalChecks && !out_of_time()) {
             ++goal_checks;
             ++out.goal_checks;
             if (!touches(comfort[i].q_goal)) {
@@ -779,6 +811,10 @@ GraspPlanResult PlanGrasp(const PlanningProblem& problem, std::shared_ptr<const 
       };
       size_t pos = 0;
       for (int k = 0; k <= map_options.max_fallbacks; ++k) {
+        if (k > 0 && (out_of_time() || (cancel && cancel()))) {  // the first motion runs whatever is left
+          budget_cut = out_of_time();
+          break;
+        }
         const std::optional<size_t> next = next_candidate(&pos);
         if (!next) break;
         const int c = candidate_cluster[*next], sample = candidate_sample[*next];
@@ -881,7 +917,13 @@ GraspPlanResult PlanGrasp(const PlanningProblem& problem, std::shared_ptr<const 
                                                        " rad about the grasp axis)"
                                                  : "");
     const bool off_map = out.map_distance > map_options.manifold_tolerance;
-    if (out.plan.status == PlanStatus::kSuccess && out.final_grasp.checked && !out.final_grasp.holds) {
+    const bool holds = out.final_grasp.checked ? out.final_grasp.holds : !off_map;
+    if (out.plan.status == PlanStatus::kSuccess && !holds && budget_cut) {
+      // Spent before the repair or the next candidate that might have held: the best so far.
+      out.plan.status = PlanStatus::kTimeout;
+      out.plan.message = "time budget reached before a repair or another candidate, best so far: " + where + "; " +
+                         out.plan.message;
+    } else if (out.plan.status == PlanStatus::kSuccess && out.final_grasp.checked && !out.final_grasp.holds) {
       out.plan.status = PlanStatus::kTargetNotReached;
       out.plan.message = "no candidate's final posture holds a grasp (force closure by ε ≥ " + Fmt(map_options.min_grasp_epsilon) + "): " + where + "; " + out.plan.message;
     } else if (out.plan.status == PlanStatus::kSuccess && off_map && !out.final_grasp.checked) {

@@ -201,13 +201,17 @@ struct Descent {
 };
 
 // The largest excess of a joint beyond its limits along a trajectory (n × (T+1)), 0 if none;
-// *dof receives the joint (−1 if none).
+// *dof receives the joint (−1 if none). A start already beyond a limit (the service accepts
+// one a little over, as a robot's encoders report it) moves that limit out to it: the motion
+// answers for going farther, not for where it starts.
 double LimitExcess(const models::KinematicModel& model, const Eigen::MatrixXd& q, int* dof) {
   double worst = 0.0;
   if (dof != nullptr) *dof = -1;
   for (int t = 0; t < q.cols(); ++t) {
     for (int i = 0; i < model.num_dofs(); ++i) {
-      const double over = std::max(model.lower_limits()[i] - q(i, t), q(i, t) - model.upper_limits()[i]);
+      const double lower = std::min(model.lower_limits()[i], q(i, 0));
+      const double upper = std::max(model.upper_limits()[i], q(i, 0));
+      const double over = std::max(lower - q(i, t), q(i, t) - upper);
       if (over > worst) {
         worst = over;
         if (dof != nullptr) *dof = i;
@@ -321,16 +325,42 @@ PlanningProblem MakeHandleTargetProblem(std::shared_ptr<const models::Scenario> 
   // The pregrasp: 6 cm back along the approach.
   p.x_pregrasp = x;
   p.x_pregrasp.segment<3>(scenario->task.offset(position)) -= kPregraspDistance_m * (X_WO.linear().transpose() * approach_W);
+  p.optimized_rows = StandingRows(*scenario);
+  return p;
+}
+
+std::vector<int> StandingRows(const models::Scenario& scenario) {
   // The feet stay planted: their attractors are held at the start (not optimized).
   const char* held[] = {"l_foot_position", "l_foot_orientation", "r_foot_position", "r_foot_orientation"};
-  for (int e = 0; e < static_cast<int>(scenario->task.elements().size()); ++e) {
-    const std::string& name = scenario->task.elements()[static_cast<size_t>(e)].name;
+  std::vector<int> rows;
+  for (int e = 0; e < static_cast<int>(scenario.task.elements().size()); ++e) {
+    const std::string& name = scenario.task.elements()[static_cast<size_t>(e)].name;
     if (std::find(std::begin(held), std::end(held), name) != std::end(held)) continue;
-    for (int i = 0; i < scenario->task.elements()[static_cast<size_t>(e)].dim(); ++i) {
-      p.optimized_rows.push_back(scenario->task.offset(e) + i);
+    for (int i = 0; i < scenario.task.elements()[static_cast<size_t>(e)].dim(); ++i) {
+      rows.push_back(scenario.task.offset(e) + i);
     }
   }
-  return p;
+  return rows;
+}
+
+std::string StartPenetration(const PlanningProblem& problem) {
+  const models::Scenario& scenario = *problem.scenario;
+  const bool shared = scenario.collision != nullptr &&
+                      scenario.collision->num_pairs() == static_cast<int>(scenario.pairs.size()) &&
+                      scenario.collision->num_bodies() == scenario.model.num_bodies();
+  const auto collision = shared ? scenario.collision
+                                : std::make_shared<const models::CollisionModel>(scenario.model, scenario.pairs);
+  models::KinematicState state(scenario.model);
+  state.Update(problem.q_start);
+  // (A query with cutoff 0 computes only what penetrates.)
+  for (int i = 0; i < collision->num_pairs(); ++i) {
+    const models::PairDistance d = collision->ComputeDistance(state, i, 0.0);
+    if (d.distance_m < 0.0) {
+      return "the start posture penetrates pair " + collision->pair(i).name + " by " + Fmt(-d.distance_m * 1000.0) +
+             " mm";
+    }
+  }
+  return "";
 }
 
 PlanResult Plan(const PlanningProblem& problem, const PlannerOptions& options_in,
@@ -375,14 +405,8 @@ PlanResult Plan(const PlanningProblem& problem, const PlannerOptions& options_in
     models::KinematicState state(model);
     state.Update(problem.q_start);
     // Start in collision: a penetrating pair at q_start cannot be planned out of reliably.
-    // (A query with cutoff 0 computes only what penetrates.)
-    for (int i = 0; i < collision->num_pairs(); ++i) {
-      const models::PairDistance d = collision->ComputeDistance(state, i, 0.0);
-      if (d.distance_m < 0.0) {
-        return Fail(PlanStatus::kStartInCollision,
-                    "the start posture penetrates pair " + collision->pair(i).name + " by " +
-                        Fmt(-d.distance_m * 1000.0) + " mm");
-      }
+    if (std::string why = StartPenetration(problem); !why.empty()) {
+      return Fail(PlanStatus::kStartInCollision, std::move(why));
     }
     // Target out of reach: farther from the first joint of the effector's chain than the chain
     // can stretch, with 0.5 m for leaning and stepping of the base.
@@ -483,7 +507,8 @@ PlanResult Plan(const PlanningProblem& problem, const PlannerOptions& options_in
       }
     }
     Eigen::MatrixXd initial = LinearAttractors(x_start, x_goal, K);
-    if (problem.x_pregrasp.size() > 0) {
+    // (One attractor goes straight to the goal: no room for the pregrasp between.)
+    if (problem.x_pregrasp.size() > 0 && K >= 2) {
       if (problem.x_pregrasp.size() != x_start.size() || !problem.x_pregrasp.allFinite()) {
         return Fail(PlanStatus::kInvalidInput, "pregrasp task state has " + std::to_string(problem.x_pregrasp.size()) +
                                                    " entries (or a non-finite one) for a " +

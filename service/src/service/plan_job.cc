@@ -106,6 +106,14 @@ planning::PlanningProblem MakeProblem(const PlanJob& job,
     }
     p.target = job.target_values;
     p.target_row_weights = job.target_weights;
+    // The feet stay where they stand unless the target names them (as with a grasp target).
+    p.optimized_rows = planning::StandingRows(s);
+    for (const int row : p.target_rows) {
+      if (std::find(p.optimized_rows.begin(), p.optimized_rows.end(), row) == p.optimized_rows.end()) {
+        p.optimized_rows.clear();  // a foot is a target: every row moves
+        break;
+      }
+    }
     *target_components = job.target_components;
     return p;
   }

@@ -49,6 +49,23 @@ SceneCache::Entry SceneCache::Get(const std::string& scenario, const std::string
       const models::Body& b = moved.model.body(body);
       FG_THROW_UNLESS(b.parent == 0 && b.joint_type == models::JointType::kFixed, "body \"", o.name,
                       "\" is not an object fixed to the world (objects: ", movable, ")");
+      if (body == moved.object) {
+        // The reference grasp turns with the object: its axis along the object's (the bar
+        // stays the bar), its approach the scenario's (from the robot's side) made
+        // perpendicular to that axis — or from above where the axis points along it (a bar
+        // turned toward the robot). (Its point is in the object's frame already.)
+        const Eigen::Matrix3d turn = o.X_WO.linear() * b.X_PJ.linear().transpose();
+        models::ReferenceGrasp& g = moved.reference_grasp;
+        g.axis_W = (turn * g.axis_W).normalized();
+        const Eigen::Vector3d choices[] = {g.approach_W, -Eigen::Vector3d::UnitZ(), turn * g.approach_W};
+        for (const Eigen::Vector3d& from : choices) {
+          const Eigen::Vector3d across = from - from.dot(g.axis_W) * g.axis_W;
+          if (across.norm() > 0.3) {
+            g.approach_W = across.normalized();
+            break;
+          }
+        }
+      }
       moved.model = moved.model.WithFixedJointPose(o.name, o.X_WO);
     }
     return moved;

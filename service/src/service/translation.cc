@@ -206,9 +206,14 @@ void TranslateOptions(const idl::PlanOptions& o, const RequestLimits& limits,
     BadOption(weight != nullptr, "options.weights: unknown cost term \"", w.name(),
               "\" (known: target, collision, joint_limits, length, final_velocity)");
     BadOption(weighted.insert(w.name()).second, "options.weights: ", w.name(), " given twice");
-    BadOption(w.value() >= 0.0, "options.weights ", w.name(), " is ", Fmt(w.value()), "; it must be ≥ 0");
+    // (Beyond 1e6 the costs reach 1e300 and overflow the optimizer's arithmetic.)
+    BadOption(w.value() >= 0.0 && w.value() <= 1e6, "options.weights ", w.name(), " is ", Fmt(w.value()),
+              "; it must be in [0, 1e6]");
     *weight = w.value();
   }
+  BadOption(!(weighted.count("target") > 0 && job->use_task_map && job->target_components.empty()),
+            "options.weights: target weighs an explicit target (target.components, or goal \"fixed\"); with the "
+            "task map as the goal the map's own terms pull the hand to a grasp, and this weight would do nothing");
 }
 
 void Translate(idl::PlanRequest* request, const RequestLimits& limits,
@@ -256,10 +261,14 @@ void Translate(idl::PlanRequest* request, const RequestLimits& limits,
             target.weights().size(), " weights for ", n_components, " components (or none)");
   CheckFinite(target.values(), "target.values");
   CheckFinite(target.weights(), "target.weights");
+  bool any_weight = target.weights().empty();
   for (size_t i = 0; i < target.weights().size(); ++i) {
     Malformed(target.weights()[i] >= 0.0, "target.weights[", i, "] is ", Fmt(target.weights()[i]),
               "; weights must be ≥ 0");
+    any_weight = any_weight || target.weights()[i] > 0.0;
   }
+  // All zero: no target at all, and every motion would "reach" it.
+  Malformed(any_weight || n_components == 0, "target.weights are all 0: at least one component must weigh");
   for (const std::string& c : target.components()) {
     CheckString(c, "target.components[]", limits);
   }

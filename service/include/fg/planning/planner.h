@@ -165,6 +165,15 @@ using ProgressCallback = std::function<void(const IterationRecord&)>;
 PlanResult Plan(const PlanningProblem& problem, const PlannerOptions& options,
                 const CancelCallback& cancel = nullptr, const ProgressCallback& progress = nullptr);
 
+/// The task rows a plan optimizes by default (PlanningProblem::optimized_rows): every row but
+/// the feet's, whose attractors stay at the start (a humanoid keeps standing where it stands).
+std::vector<int> StandingRows(const models::Scenario& scenario);
+
+/// Why a motion cannot start at the problem's start posture: its first penetrating pair and
+/// by how much ("the start posture penetrates pair …"), or "" if none penetrates. (Plan() and
+/// PlanGrasp() answer kStartInCollision with it before anything else.)
+std::string StartPenetration(const PlanningProblem& problem);
+
 /// How far back from a grasp along its approach the initialization's pregrasp lies [m].
 inline constexpr double kPregraspDistance_m = 0.06;
 
