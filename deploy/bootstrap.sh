@@ -30,6 +30,11 @@ if [ "${FG_SKIP_APT:-0}" != 1 ]; then
   for p in "${packages[@]}"; do
     dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
   done
+  if [ ${#missing[@]} -gt 0 ] && [ "$(id -u)" != 0 ]; then
+    echo "deploy/bootstrap.sh: ${#missing[@]} Debian packages are missing (${missing[*]}); installing them" \
+         "needs root: run this as root (or sudo), or install them and run with FG_SKIP_APT=1" >&2
+    exit 1
+  fi
   if [ ${#missing[@]} -gt 0 ]; then
     echo "== installing ${#missing[@]} Debian packages: ${missing[*]}"
     export DEBIAN_FRONTEND=noninteractive

@@ -6,7 +6,7 @@
 # runs `fluentgrasp execute`: the robot's state and camera cloud → the service (perception, a
 # grasp chosen from the task map with the motion) → the attractors executed by the robot → its
 # report (grasped and lifted, collisions, clearance, force closure). Everything is stopped and
-# its shared memory cleaned at the end; the demo fails only if no placement was grasped.
+# its shared memory cleaned at the end; the demo fails unless every placement was grasped.
 # Then a robot given by its description file (deploy/robots/arm7.json: URDF, hand, camera,
 # clearances) instead of a scenario: its camera's cloud of a box on a table is perceived, the
 # box's task map built for its signature, and the grasp planned.
@@ -27,4 +27,5 @@ echo "== a robot of your own: deploy/robots/arm7.json, planning from its camera'
 cloud=$(mktemp --suffix=.pcd)
 trap 'rm -f "$cloud"' EXIT
 "$bin/fluentgrasp-robot-sim" --scenario arm7-box --placement near --save-cloud "$cloud" >/dev/null
-"$bin/fluentgrasp" plan --local --robot "$top/deploy/robots/arm7.json" --cloud "$cloud" --hint 0.52,-0.05,0.7 --no-progress
+"$bin/fluentgrasp" plan --local --robot "$top/deploy/robots/arm7.json" --cloud "$cloud" --hint 0.52,-0.05,0.7 --no-progress \
+    --time-budget 60  # (the box's task map is built on first use: a few seconds)

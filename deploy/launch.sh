@@ -14,35 +14,59 @@ domain=${FG_DOMAIN_ID:-0}
 profile="$top/deploy/profiles/localhost.xml"
 mkdir -p "$run"
 
-running() { [ -f "$run/$1.pid" ] && kill -0 "$(cat "$run/$1.pid")" 2>/dev/null; }
+# Running: the pid file names a live process that is ours (a stale file may name another's).
+running() {
+  local pid
+  [ -f "$run/$1.pid" ] || return 1
+  pid=$(cat "$run/$1.pid")
+  kill -0 "$pid" 2>/dev/null && tr '\0' ' ' < "/proc/$pid/cmdline" 2>/dev/null | grep -q "fluentgrasp-$2"
+}
+
+# After starting: still running a moment later, or its log's last lines and a failure.
+check_started() {
+  local name=$1 what=$2
+  sleep 1
+  if ! running "$name" "$what"; then
+    echo "fluentgrasp-$what did not stay up; the end of $run/$name.log:" >&2
+    tail -n 5 "$run/$name.log" >&2
+    rm -f "$run/$name.pid"
+    return 1
+  fi
+}
 
 start() {
   local placement=${1:-near}
-  if running service; then
+  if running service service; then
     echo "fluentgrasp-service already running (pid $(cat "$run/service.pid"))"
   else
+    # The task-map store the CLI uses too (its default: $FLUENTGRASP_TASKMAP_DIR, else
+    # $XDG_CACHE_HOME/fluentgrasp/taskmaps, else ~/.cache/fluentgrasp/taskmaps), not the
+    # configuration's system directory.
+    local store=${FLUENTGRASP_TASKMAP_DIR:-${XDG_CACHE_HOME:-$HOME/.cache}/fluentgrasp/taskmaps}
     (cd "$top" && exec "$bin/fluentgrasp-service" --config "$top/deploy/fluentgrasp-service.toml" \
-        --domain "$domain" --profile "$profile" \
-        --taskmap-dir "${FLUENTGRASP_TASKMAP_DIR:-$HOME/.cache/fluentgrasp/taskmaps}") \
+        --domain "$domain" --profile "$profile" --taskmap-dir "$store") \
         > "$run/service.log" 2>&1 &
     echo $! > "$run/service.pid"
-    echo "fluentgrasp-service started (pid $!, domain $domain, log $run/service.log)"
+    check_started service service || exit 1
+    echo "fluentgrasp-service started (pid $(cat "$run/service.pid"), domain $domain, log $run/service.log)"
   fi
-  if running robot; then
+  if running robot robot-sim; then
     echo "fluentgrasp-robot-sim already running (pid $(cat "$run/robot.pid"))"
   else
     "$bin/fluentgrasp-robot-sim" --domain "$domain" --profile "$profile" --placement "$placement" \
         > "$run/robot.log" 2>&1 &
     echo $! > "$run/robot.pid"
-    echo "fluentgrasp-robot-sim started (pid $!, basket $placement, log $run/robot.log)"
+    check_started robot robot-sim || exit 1
+    echo "fluentgrasp-robot-sim started (pid $(cat "$run/robot.pid"), basket $placement, log $run/robot.log)"
   fi
 }
 
 stop() {
-  for name in robot service; do
-    if running "$name"; then
+  for pair in robot:robot-sim service:service; do
+    local name=${pair%%:*} what=${pair#*:}
+    if running "$name" "$what"; then
       kill "$(cat "$run/$name.pid")" 2>/dev/null || true
-      for _ in $(seq 50); do running "$name" || break; sleep 0.1; done
+      for _ in $(seq 50); do running "$name" "$what" || break; sleep 0.1; done
       echo "stopped $name"
     fi
     rm -f "$run/$name.pid"

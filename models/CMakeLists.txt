@@ -30,7 +30,9 @@ target_link_libraries(fg_models
   PUBLIC Eigen3::Eigen
   PRIVATE ${urdfdom_LIBRARIES} tinyxml2::tinyxml2 assimp::assimp fcl ${OCTOMAP_LIBRARIES}
           ${console_bridge_LIBRARIES} nlohmann_json::nlohmann_json)
-target_compile_definitions(fg_models PRIVATE FG_MODELS_DIR="${FG_MODELS_DIR}")
+# The source tree's models, else (an installed build, the source gone) the installed copy.
+target_compile_definitions(fg_models PRIVATE FG_MODELS_DIR="${FG_MODELS_DIR}"
+  FG_INSTALLED_MODELS_DIR="${CMAKE_INSTALL_FULL_DATADIR}/fluentgrasp/models")
 
 install(TARGETS fg_models EXPORT fluentgraspTargets
   LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR} ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR})

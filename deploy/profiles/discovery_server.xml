@@ -14,8 +14,10 @@
     -i 0` would use; clients name the server by it.
   - It listens on UDPv4 127.0.0.1:11811. For a LAN, replace 127.0.0.1 with the address of
     this host (here and in discovery_server_client.xml), or 0.0.0.0 for all interfaces here.
-  - Domain 0: the server and all its clients must share a domain id (the service's and the
-    clients' domain option default to 0).
+  - Domains: with a discovery server the domain id does not separate systems (Fast DDS 2.9
+    matches the server's clients whatever their domain: measured, a service on domain 205 was
+    listed by `fluentgrasp status --domain 0`). Keep everyone at domain 0, and give each
+    system its own server (another GUID prefix and port, in both files).
   - A second, redundant server is another copy of this profile with its own prefix (e.g.
     ...4d.42) and port; list both in the clients' discoveryServersList.
 -->

@@ -16,7 +16,8 @@
     LAN, replace 127.0.0.1 with the server host's address (as in discovery_server.xml).
   - The default transports (SHM on one host, UDPv4 between hosts); SHM segments of 32 MiB for
     point clouds, as in localhost.xml.
-  - Domain: the server runs in domain 0; keep the service's and the clients' domain at 0.
+  - Domain: the server runs in domain 0; keep the service's and the clients' domain at 0. The
+    domain id does not separate two systems sharing one server: give each its own server.
   The endpoints' reliability, history, durability and liveliness are set by the code (the
   request/reply protocol depends on them) and are not taken from this file.
 -->

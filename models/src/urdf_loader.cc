@@ -23,6 +23,9 @@
 #ifndef FG_MODELS_DIR
 #define FG_MODELS_DIR "models"
 #endif
+#ifndef FG_INSTALLED_MODELS_DIR
+#define FG_INSTALLED_MODELS_DIR "/usr/local/share/fluentgrasp/models"
+#endif
 
 namespace fg::models {
 namespace {
@@ -545,7 +548,19 @@ KinematicModel LoadUrdf(const std::string& path, const UrdfOptions& options) {
 
 std::string ModelsDirectory() {
   const char* env = std::getenv("FG_MODELS_DIR");
-  return env != nullptr ? std::string(env) : std::string(FG_MODELS_DIR);
+  if (env != nullptr && *env != '\0') return env;
+  // The build's source tree; an installed build run where that tree is gone: the copy
+  // installed beside the executable (<prefix>/bin/../share/fluentgrasp/models), else the
+  // install prefix's it was configured with.
+  std::error_code ec;
+  if (fs::is_directory(fs::path(FG_MODELS_DIR) / "urdf", ec)) return FG_MODELS_DIR;
+  const fs::path exe = fs::read_symlink("/proc/self/exe", ec);
+  if (!ec) {
+    const fs::path beside = exe.parent_path().parent_path() / "share" / "fluentgrasp" / "models";
+    if (fs::is_directory(beside / "urdf", ec)) return beside.string();
+  }
+  if (fs::is_directory(fs::path(FG_INSTALLED_MODELS_DIR) / "urdf", ec)) return FG_INSTALLED_MODELS_DIR;
+  return FG_MODELS_DIR;  // (its "no such file" names where the models were looked for)
 }
 
 std::vector<std::string> ModelNames() {

@@ -761,6 +761,23 @@ TEST_F(ServiceTest, BadOptionsAreRefusedNamingThem) {
   std::filesystem::remove(config);
   EXPECT_NE(status, 0) << out;
   EXPECT_NE(out.find("frobnicate"), std::string::npos) << out;
+  {
+    // The shipped configuration, the service started elsewhere (as a system unit is): its
+    // relative paths are the file's directory's (the profile was "File does not exist").
+    const std::string shipped = std::string(FG_DEPLOY_DIR) + "/fluentgrasp-service.toml";
+    const std::filesystem::path log = std::filesystem::temp_directory_path() / ("fg_config_" + std::to_string(getpid()) + ".log");
+    const std::string started = fg::testing::RunCommand(
+        "cd / && (" + ServiceBinary() + " --config " + shipped + " --domain " + std::to_string(DomainFor(11)) +
+            " --preload paper-basket/near --taskmap-dir " +
+            (std::filesystem::temp_directory_path() / ("fg_config_maps_" + std::to_string(getpid()))).string() + " > " +
+            log.string() + " 2>&1 & p=$!; for i in $(seq 300); do grep -q 'workers, queue' " + log.string() +
+            " && break; kill -0 $p 2>/dev/null || break; sleep 0.05; done; kill -INT $p; wait $p; cat " + log.string() + ")",
+        &status);
+    std::filesystem::remove(log);
+    EXPECT_NE(started.find("workers, queue"), std::string::npos) << started;
+    EXPECT_EQ(started.find("does not exist"), std::string::npos) << started;
+    std::filesystem::remove_all(std::filesystem::temp_directory_path() / ("fg_config_maps_" + std::to_string(getpid())));
+  }
   // $FG_DOMAIN_ID is every executable's --domain default: a value that is not a domain id is
   // refused naming the variable (it was read as domain 0), and --help still answers.
   for (const std::string& command : {ServiceBinary(), cli + " status --json"}) {

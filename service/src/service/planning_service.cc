@@ -112,6 +112,7 @@ class PlanningService::Impl {
 
   const std::string& instance_id() const { return instance_id_; }
   int workers() const { return pool_ ? pool_->workers() : 0; }
+  const std::filesystem::path& taskmap_directory() const { return task_maps_.directory(); }
 
  private:
   // Takes requests as they arrive (on a Fast DDS thread).
@@ -684,5 +685,7 @@ void PlanningService::Run(const std::atomic<bool>& stop) { impl_->Run(stop); }
 const std::string& PlanningService::instance_id() const { return impl_->instance_id(); }
 
 int PlanningService::workers() const { return impl_->workers(); }
+
+const std::filesystem::path& PlanningService::taskmap_directory() const { return impl_->taskmap_directory(); }
 
 }  // namespace fg::service

@@ -1,11 +1,17 @@
 // fluentgrasp-service — the planning service over DDS. Thin main: parse the options, build the
 // service, stop it on SIGINT or SIGTERM, return an exit code (0 after a clean stop).
 
+#include <unistd.h>
+
 #include <CLI/CLI.hpp>
 #include <atomic>
+#include <cerrno>
 #include <csignal>
 #include <cstdio>
+#include <cstring>
 #include <exception>
+#include <filesystem>
+#include <string>
 
 #include "fg/idl/wire.h"
 #include "fg/service/planning_service.h"
@@ -16,6 +22,41 @@ std::atomic<bool> g_stop{false};
 static_assert(std::atomic<bool>::is_always_lock_free, "set from a signal handler");
 
 extern "C" void OnSignal(int) { g_stop.store(true); }
+
+// Whether argv gives option `name` ("--profile x" or "--profile=x").
+bool OnCommandLine(int argc, char** argv, const std::string& name) {
+  for (int i = 1; i < argc; ++i) {
+    const std::string a = argv[i];
+    if (a == name || a.compare(0, name.size() + 1, name + "=") == 0) return true;
+  }
+  return false;
+}
+
+// The directory of the --config file argv names, or empty.
+std::filesystem::path ConfigDirectory(int argc, char** argv) {
+  for (int i = 1; i < argc; ++i) {
+    const std::string a = argv[i];
+    if (a == "--config" && i + 1 < argc) return std::filesystem::absolute(argv[i + 1]).parent_path();
+    if (a.compare(0, 9, "--config=") == 0) return std::filesystem::absolute(a.substr(9)).parent_path();
+  }
+  return {};
+}
+
+// A relative path the configuration file gives is taken from the file's own directory (so
+// /etc/fluentgrasp/service.toml's "profiles/localhost.xml" is /etc/fluentgrasp/profiles/…
+// wherever the service starts); one the command line gives, from the working directory.
+CLI::Validator FromConfigDirectory(int argc, char** argv, const std::string& name) {
+  const std::filesystem::path dir = ConfigDirectory(argc, argv);
+  const bool given = OnCommandLine(argc, argv, name);
+  return CLI::Validator(
+      [dir, given](std::string& value) {
+        if (!given && !dir.empty() && !value.empty() && std::filesystem::path(value).is_relative()) {
+          value = (dir / value).lexically_normal().string();
+        }
+        return std::string();
+      },
+      "");
+}
 
 }  // namespace
 
@@ -32,7 +73,8 @@ int main(int argc, char** argv) {
   CLI::Option* domain = app.add_option("--domain", options.domain_id, "DDS domain id [0, 232] (default $FG_DOMAIN_ID or 0)")
                             ->check(CLI::Range(0, 232));
   app.add_option("--profile", options.profile_file,
-                 "Fast DDS XML profiles file (e.g. deploy/profiles/localhost.xml)")
+                 "Fast DDS XML profiles file (e.g. deploy/profiles/localhost.xml; in --config: relative to its directory)")
+      ->transform(FromConfigDirectory(argc, argv, "--profile"))
       ->check(CLI::ExistingFile);
   app.add_option("--participant-profile", options.participant_profile,
                  "participant profile in the XML (default with --profile: fluentgrasp)");
@@ -51,9 +93,11 @@ int main(int argc, char** argv) {
                  "scenes to load before serving, scenario/placement (e.g. paper-basket/near), with their task maps");
   app.add_option("--robot", options.robot_files,
                  "robot description file (JSON, e.g. deploy/robots/arm7.json) for scenario \"perceived\"; repeatable")
+      ->transform(FromConfigDirectory(argc, argv, "--robot"))
       ->check(CLI::ExistingFile);
   app.add_option("--taskmap-dir", options.taskmap_directory,
-                 "task-map store (default: $FLUENTGRASP_TASKMAP_DIR or ~/.cache/fluentgrasp/taskmaps)");
+                 "task-map store (default: $FLUENTGRASP_TASKMAP_DIR or ~/.cache/fluentgrasp/taskmaps)")
+      ->transform(FromConfigDirectory(argc, argv, "--taskmap-dir"));
   app.add_flag("--verbose", options.verbose, "one line per request on stderr");
   try {
     app.parse(argc, argv);
@@ -76,6 +120,18 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "fluentgrasp-service %s: domain %d, %d workers, queue %d\n",
                  service.instance_id().c_str(), options.domain_id, service.workers(),
                  options.queue_capacity);
+    {
+      // A store it cannot write keeps no map it builds: said now, not in a request's note.
+      const std::filesystem::path& store = service.taskmap_directory();
+      std::error_code ec;
+      std::filesystem::create_directories(store, ec);
+      if (ec || access(store.c_str(), W_OK) != 0) {
+        std::fprintf(stderr,
+                     "fluentgrasp-service: warning: the task-map store %s cannot be written (%s): maps built "
+                     "are kept in memory only (give --taskmap-dir)\n",
+                     store.c_str(), ec ? ec.message().c_str() : std::strerror(errno));
+      }
+    }
     service.Run(g_stop);
     std::fprintf(stderr, "fluentgrasp-service %s: stopped\n", service.instance_id().c_str());
   } catch (const std::exception& e) {

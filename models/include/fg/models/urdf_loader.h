@@ -52,7 +52,9 @@ void AddUrdfString(const std::string& xml, const std::string& source_name,
 /// Loads one URDF as a model of its own. @throws InputError as AddUrdf.
 KinematicModel LoadUrdf(const std::string& path, const UrdfOptions& options = {});
 
-/// Directory of the models shipped with fluentgrasp (models/ in the source tree).
+/// Directory of the models shipped with fluentgrasp: $FG_MODELS_DIR if set, else models/ in
+/// the source tree it was built from, else (installed, that tree gone) the installed copy,
+/// <prefix>/share/fluentgrasp/models.
 std::string ModelsDirectory();
 /// Path of a shipped URDF by model name: "humanoid", "arm7", "table", "basket", "mug", "box",
 /// "cylinder". @throws InputError for an unknown name, listing the known ones.

@@ -8,6 +8,7 @@
 
 #include <atomic>
 #include <memory>
+#include <filesystem>
 #include <string>
 #include <vector>
 
@@ -64,6 +65,8 @@ class PlanningService {
 
   const std::string& instance_id() const;
   int workers() const;
+  /// The task-map store it reads and writes.
+  const std::filesystem::path& taskmap_directory() const;
 
  private:
   class Impl;
