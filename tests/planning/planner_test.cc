@@ -5,6 +5,9 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cstdio>
+
 #include <iostream>
 #include <limits>
 
@@ -203,6 +206,23 @@ TEST(PlannerTest, TimeBudgetReturnsBestSoFar) {
   EXPECT_EQ(r.q_trajectory.cols(), options.attractor.num_steps() + 1);
   EXPECT_LE(r.cost, r.history.front().total);
   EXPECT_LT(r.plan_time_ms, 2000.0);
+}
+
+// A long movement (60 s, 6000 steps: ~0.1 s a rollout) keeps a short budget too: the line
+// search tries no step past it and no fine stage starts past it (an iteration ran up to twenty
+// rollouts unchecked). Printed: how far past the budget it answered.
+TEST(PlannerTest, TimeBudgetHoldsForALongMovement) {
+  const PlanningProblem problem = MakeHandleTargetProblem(Basket());
+  PlannerOptions options;
+  options.attractor.duration_s = 60.0;
+  options.time_budget_s = 0.2;
+  const PlanResult r = Plan(problem, options);
+  EXPECT_EQ(r.status, PlanStatus::kTimeout) << r.message;
+  std::printf("[ budget ] 0.2 s for a 60 s movement: answered after %.0f ms, %d iterations, %d + %d passes\n",
+              r.plan_time_ms, r.iterations, r.coarse_forward_passes, r.forward_passes);
+  // The set-up, the pass under way when the budget ran out and the final rollout: a few
+  // rollouts past it, not tens.
+  EXPECT_LT(r.plan_time_ms, 200.0 + 8 * std::max(1.0, r.forward_ms)) << r.forward_ms << " ms a fine pass";
 }
 
 TEST(PlannerTest, CancelStopsTheOptimization) {

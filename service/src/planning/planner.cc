@@ -114,7 +114,10 @@ struct Descent {
   // One iteration. False if the line search found no descent (a local minimum); v and cost
   // then stay, and the objective's last rollout is not at v. Without `gradient_after` (the
   // last iteration there is), the accepted point's gradient is not computed: g is then stale.
-  bool Iterate(Objective& f, bool gradient_after = true) {
+  // `deadline`: the line search tries no further step once it has passed (a long movement's
+  // rollout takes ~0.1 s, twenty of them would overrun a budget by seconds).
+  bool Iterate(Objective& f, bool gradient_after = true,
+               Clock::time_point deadline = Clock::time_point::max()) {
     if (type == OptimizerType::kRprop) {
       // iRprop+ (Igel & Hüsken): per-coordinate steps grow while the gradient keeps its sign
       // and shrink when it flips; a flip after a cost increase takes that coordinate's last
@@ -168,6 +171,7 @@ struct Descent {
     Eigen::VectorXd v_new;
     bool accepted = false;
     for (int ls = 0; ls < 20 && !accepted; ++ls) {
+      if (ls > 0 && Clock::now() >= deadline) break;
       v_new = v + t * dir;
       // A trial's rollout stops once it is sure to miss the sufficient decrease (the same
       // trials are accepted; rejected ones cost less).
@@ -598,10 +602,14 @@ PlanResult Plan(const PlanningProblem& problem, const PlannerOptions& options_in
       }
       // The last iteration allowed needs no gradient after it, unless a coarse stage's end
       // starts the fine stage from it (a fine stage starts with its own).
-      const bool descended = descent.Iterate(*objective, iteration < options.max_iterations);
+      const bool descended = descent.Iterate(*objective, iteration < options.max_iterations, deadline);
       if (descended && descent.cost < best_cost) {
         best_cost = descent.cost;
         best = descent.v;
+      }
+      if (!descended && Clock::now() >= deadline) {  // the line search was cut short: not a minimum
+        stop = PlanStatus::kTimeout;
+        break;
       }
       if (!descended) {
         // No descent along the direction: a local minimum of this stage.
@@ -628,6 +636,10 @@ PlanResult Plan(const PlanningProblem& problem, const PlannerOptions& options_in
                                                       options.absolute_tolerance);
       }
       if (objective == &rough && (stage_done || 2 * iteration >= options.max_iterations)) {
+        if (Clock::now() >= deadline) {  // no time for the fine stage: the coarse best, rolled out fine
+          stop = PlanStatus::kTimeout;
+          break;
+        }
         refine();
       } else if (stage_done) {
         converged = true;
