@@ -22,6 +22,10 @@ find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 set(FG_MODELS_DIR ${CMAKE_CURRENT_SOURCE_DIR}/models)
 set(FG_TESTS_DATA_DIR ${CMAKE_CURRENT_SOURCE_DIR}/tests/data)
 set(FG_SHARED_DATA_DIR ${CMAKE_CURRENT_SOURCE_DIR}/../shared/data)
+if(NOT EXISTS ${FG_SHARED_DATA_DIR}/milk_cartoon_all_small_clorox.pcd)
+  message(WARNING "The real sensor data the tests read is not at ${FG_SHARED_DATA_DIR} (the workplace's "
+                  "shared/ folder beside this checkout): the Kinect-scene tests will fail. The demo does not need it.")
+endif()
 
 add_compile_options(-Wall -Wextra -Wno-deprecated-declarations)
 
