@@ -93,6 +93,9 @@ bool TaskMapFits(const TaskMap& map, const TaskMapBuildOptions& options, std::st
     return fail("clustered on another feature");
   }
   if (p.roll_check.roll_rad != options.roll_check_rad) return fail("with other roll checks");
+  if (Counter(map, "hand_digest") < 0 || Counter(map, "sampler_recipe") < 0) {
+    return fail("by an earlier version, which recorded neither the hand nor the sampler's settings");
+  }
   if (options.hand_digest != 0 &&
       Counter(map, "hand_digest") != static_cast<std::int64_t>(options.hand_digest)) {
     return fail("for another hand named \"" + map.hand_name() + "\" (its links, joints or shapes differ)");
