@@ -22,6 +22,12 @@ static_assert(std::atomic<bool>::is_always_lock_free, "set from a signal handler
 char g_quit_line[256] = {0};
 std::atomic<size_t> g_quit_length{0};
 static_assert(std::atomic<size_t>::is_always_lock_free, "read in a signal handler");
+// Where the command's answer is: a second Ctrl-C writes the quit line and exits (kArmed),
+// waits for the answer to be out (kAnswering: recorded, acted on by Answer), or just exits.
+enum Phase : int { kArmed, kAnswering, kAnswered };
+std::atomic<int> g_phase{kArmed};
+std::atomic<bool> g_quit_asked{false};
+static_assert(std::atomic<int>::is_always_lock_free, "read in a signal handler");
 
 int g_depth = 0;  // InterruptScopes alive
 struct sigaction g_previous_int = {}, g_previous_term = {};
@@ -29,7 +35,12 @@ struct sigaction g_previous_int = {}, g_previous_term = {};
 extern "C" void OnInterrupt(int) {
   if (!g_interrupted.exchange(true)) return;
   // (write(2) and _exit(2) are async-signal-safe; the line is one write.)
-  const size_t length = g_quit_length.exchange(0);
+  const int phase = g_phase.load();
+  if (phase == kAnswering) {
+    g_quit_asked.store(true);  // the answer is being printed: it goes out first
+    return;
+  }
+  const size_t length = phase == kArmed ? g_quit_length.exchange(0) : 0;
   if (length > 0) {
     const ssize_t written = write(STDOUT_FILENO, g_quit_line, length);
     (void)written;
@@ -42,6 +53,8 @@ extern "C" void OnInterrupt(int) {
 InterruptScope::InterruptScope(const char* second_interrupt_line) {
   if (g_depth++ > 0) return;
   g_interrupted.store(false);
+  g_quit_asked.store(false);
+  g_phase.store(kArmed);
   g_quit_length.store(0);
   if (second_interrupt_line != nullptr) {
     const size_t length = std::min(std::strlen(second_interrupt_line), sizeof(g_quit_line) - 1);
@@ -64,8 +77,14 @@ InterruptScope::~InterruptScope() {
 
 bool Interrupted() { return g_interrupted.load(); }
 
-void WillAnswer() {
-  if (g_depth == 1) g_quit_length.store(0);
+void Answer(const std::function<void()>& print) {
+  const bool guarded = g_depth == 1;
+  if (guarded) g_phase.store(kAnswering);
+  print();
+  std::cout << std::flush;
+  if (!guarded) return;
+  g_phase.store(kAnswered);
+  if (g_quit_asked.load()) _exit(130);  // a second Ctrl-C came while it was printed: now it is out
 }
 
 const char* QuitLine() {

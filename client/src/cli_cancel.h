@@ -26,10 +26,11 @@ class InterruptScope {
 /// Whether a Ctrl-C came in the current (outermost) InterruptScope.
 bool Interrupted();
 
-/// The command prints its answer now: a second Ctrl-C writes no line of its own after it (the
-/// output stays one object). Only the outermost scope's command counts (`demo`'s, not that of
-/// the `execute` it runs inside its own answer).
-void WillAnswer();
+/// Prints the command's answer with `print` and flushes it: a second Ctrl-C meanwhile waits
+/// for it to be out (then quits), one after it quits at once — never a second object, never
+/// none. Only the outermost scope's command's answer is guarded so (`demo`'s, not that of the
+/// `execute` it runs inside its own answer: that one is printed as it comes).
+void Answer(const std::function<void()>& print);
 
 /// The one JSON line a --json command prints when a second Ctrl-C quits it.
 const char* QuitLine();

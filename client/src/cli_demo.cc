@@ -32,6 +32,9 @@ class Child {
     if (pid_ == 0) {
       prctl(PR_SET_PDEATHSIG, SIGTERM);
       if (getppid() != demo) _exit(1);  // the demo ended before the line above
+      // A group of its own: a terminal's Ctrl-C goes to the demo alone, which finishes the
+      // placement under way and stops this process itself (else it stopped in mid-execution).
+      setpgid(0, 0);
       if (quiet) {
         if (FILE* null = std::fopen("/dev/null", "w")) dup2(fileno(null), STDOUT_FILENO);
       }
@@ -165,22 +168,23 @@ int RunDemo(const DemoCommand& o) {
   const int rc = std::system("fastdds shm clean >/dev/null 2>&1");  // fastdds-tools may be absent
   (void)rc;
   const int total = static_cast<int>(o.placements.size());
-  WillAnswer();
-  if (o.json) {
-    std::cout << nlohmann::json{{"status", Interrupted()      ? "cancelled"
-                                           : grasped == total ? "success"
-                                           : grasped > 0      ? "partly_grasped"
-                                                              : "nothing_grasped"},
-                                {"domain", domain},
-                                {"grasped", grasped},
-                                {"placements", total},
-                                {"runs", runs}}
-                     .dump(-1, ' ', false, fg::cli::kReplaceInvalidUtf8)
-              << "\n";
-  } else {
-    std::cout << "== grasped and lifted at " << grasped << " of " << total << " placements"
-              << (Interrupted() ? " (interrupted: Ctrl-C)" : "") << "\n";
-  }
+  Answer([&] {
+    if (o.json) {
+      std::cout << nlohmann::json{{"status", Interrupted()      ? "cancelled"
+                                             : grasped == total ? "success"
+                                             : grasped > 0      ? "partly_grasped"
+                                                                : "nothing_grasped"},
+                                  {"domain", domain},
+                                  {"grasped", grasped},
+                                  {"placements", total},
+                                  {"runs", runs}}
+                       .dump(-1, ' ', false, fg::cli::kReplaceInvalidUtf8)
+                << "\n";
+    } else {
+      std::cout << "== grasped and lifted at " << grasped << " of " << total << " placements"
+                << (Interrupted() ? " (interrupted: Ctrl-C)" : "") << "\n";
+    }
+  });
   return grasped == total && !Interrupted() ? 0 : 1;  // every placement, or a failure
 }
 

@@ -127,17 +127,21 @@ int RunExecute(const ExecuteCommand& o) {
   nlohmann::json out = {{"scenario", o.scenario}, {"placement", o.placement}};
   // The error's name for "status": no_robot, no_service, no_cloud, or the plan's own status.
   auto fail = [&](const std::string& stage, const std::string& message, std::string status = "") {
-    if (status.empty()) status = stage == "robot" ? "no_robot" : stage == "service" ? "no_service"
-                                 : stage == "camera" ? "no_cloud" : stage + "_failed";
+    if (status.empty())
+      status = stage == "robot"     ? "no_robot"
+               : stage == "service" ? "no_service"
+               : stage == "camera"  ? "no_cloud"
+                                    : stage + "_failed";
     out["status"] = status;
     out["message"] = message;
     out["error"] = {{"stage", stage}, {"message", message}};
-    WillAnswer();
-    if (o.json) {
-      std::cout << out.dump(-1, ' ', false, fg::cli::kReplaceInvalidUtf8) << "\n";
-    } else {
-      std::cerr << "fluentgrasp execute: " << stage << ": " << message << "\n";
-    }
+    Answer([&] {
+      if (o.json) {
+        std::cout << out.dump(-1, ' ', false, fg::cli::kReplaceInvalidUtf8) << "\n";
+      } else {
+        std::cerr << "fluentgrasp execute: " << stage << ": " << message << "\n";
+      }
+    });
     return 1;
   };
   client::RobotClientOptions robot_options;
@@ -166,19 +170,23 @@ int RunExecute(const ExecuteCommand& o) {
 
   // Ctrl-C while waiting ends the wait, and the command still answers.
   bool interrupted = false;
-  const bool robot_found = WaitInterruptibly([&](std::chrono::milliseconds slice) { return robot.WaitForRobot(slice); },
-                                             Ms(o.wait_s), &interrupted);
-  if (interrupted) return fail("robot", "interrupted (Ctrl-C) while waiting for a robot", "cancelled");
+  const bool robot_found =
+      WaitInterruptibly([&](std::chrono::milliseconds slice) { return robot.WaitForRobot(slice); },
+                        Ms(o.wait_s), &interrupted);
+  if (interrupted)
+    return fail("robot", "interrupted (Ctrl-C) while waiting for a robot", "cancelled");
   if (!robot_found) {
-    return fail("robot", "no fluentgrasp-robot-sim answered on DDS domain " + std::to_string(o.domain) +
-                             " within " + Seconds(o.wait_s));
+    return fail("robot", "no fluentgrasp-robot-sim answered on DDS domain " +
+                             std::to_string(o.domain) + " within " + Seconds(o.wait_s));
   }
   const bool service_found = WaitInterruptibly(
-      [&](std::chrono::milliseconds slice) { return planner.WaitForService(slice); }, Ms(o.wait_s), &interrupted);
-  if (interrupted) return fail("service", "interrupted (Ctrl-C) while waiting for a service", "cancelled");
+      [&](std::chrono::milliseconds slice) { return planner.WaitForService(slice); }, Ms(o.wait_s),
+      &interrupted);
+  if (interrupted)
+    return fail("service", "interrupted (Ctrl-C) while waiting for a service", "cancelled");
   if (!service_found) {
-    return fail("service", "no fluentgrasp-service answered on DDS domain " + std::to_string(o.domain) +
-                               " within " + Seconds(o.wait_s));
+    return fail("service", "no fluentgrasp-service answered on DDS domain " +
+                               std::to_string(o.domain) + " within " + Seconds(o.wait_s));
   }
   // A robot still executing an order (another client's) moves on: planned from where it stops.
   bool idle = WaitInterruptibly(
@@ -263,16 +271,17 @@ int RunExecute(const ExecuteCommand& o) {
   out["execution"] = ExecutionJson(result);
   out["status"] = client::ToString(result.status);
   out["message"] = result.message;
-  WillAnswer();
-  if (o.json) {
-    std::cout << out.dump(-1, ' ', false, fg::cli::kReplaceInvalidUtf8) << "\n";
-  } else {
-    std::cout << "execute on " << result.robot << ": " << client::ToString(result.status) << "\n  "
-              << result.message << "\n  grasped " << (result.grasped ? "yes" : "no")
-              << ", force closure " << result.force_closure << ", " << result.collisions
-              << " collisions, min clearance " << result.min_clearance_m * 1000.0 << " mm ("
-              << result.min_clearance_pair << "), " << result.execution_time_s << " s executed\n";
-  }
+  Answer([&] {
+    if (o.json) {
+      std::cout << out.dump(-1, ' ', false, fg::cli::kReplaceInvalidUtf8) << "\n";
+    } else {
+      std::cout << "execute on " << result.robot << ": " << client::ToString(result.status)
+                << "\n  " << result.message << "\n  grasped " << (result.grasped ? "yes" : "no")
+                << ", force closure " << result.force_closure << ", " << result.collisions
+                << " collisions, min clearance " << result.min_clearance_m * 1000.0 << " mm ("
+                << result.min_clearance_pair << "), " << result.execution_time_s << " s executed\n";
+    }
+  });
   return result.ok() ? 0 : 1;
 }
 

@@ -381,12 +381,15 @@ int RunPlan(const PlanCommand& o) {
     std::ofstream probe(o.trajectory_csv, std::ios::app);
     if (!probe) {
       const std::string message = "cannot write --trajectory-csv '" + o.trajectory_csv + "': " + std::strerror(errno);
-      WillAnswer();
-      if (o.json) {
-        std::cout << nlohmann::json{{"status", "invalid_options"}, {"message", message}}.dump(-1, ' ', false, fg::cli::kReplaceInvalidUtf8) << "\n";
-      } else {
-        std::cerr << "fluentgrasp plan: " << message << "\n";
-      }
+      Answer([&] {
+        if (o.json) {
+          std::cout << nlohmann::json{{"status", "invalid_options"}, {"message", message}}.dump(
+                           -1, ' ', false, fg::cli::kReplaceInvalidUtf8)
+                    << "\n";
+        } else {
+          std::cerr << "fluentgrasp plan: " << message << "\n";
+        }
+      });
       return 1;
     }
   }
@@ -400,8 +403,9 @@ int RunPlan(const PlanCommand& o) {
     // A header row: the time column and the DoF each column holds (the model's order).
     csv << "time_s";
     for (int i = 0; i < reply.q_trajectory.rows(); ++i) {
-      std::string name = i < static_cast<int>(reply.dof_names.size()) ? reply.dof_names[static_cast<size_t>(i)]
-                                                                      : "dof" + std::to_string(i);
+      std::string name = i < static_cast<int>(reply.dof_names.size())
+                             ? reply.dof_names[static_cast<size_t>(i)]
+                             : "dof" + std::to_string(i);
       if (name.find_first_of(",\"\r\n") != std::string::npos) {  // quoted as RFC 4180 says
         std::string quoted = "\"";
         for (const char c : name) quoted += c == '"' ? std::string("\"\"") : std::string(1, c);
@@ -419,49 +423,54 @@ int RunPlan(const PlanCommand& o) {
     if (!csv) {
       csv_failed = true;
       out["trajectory_csv_error"] = "could not write '" + o.trajectory_csv + "'";
-      std::cerr << "fluentgrasp plan: could not write the trajectory to '" << o.trajectory_csv << "'\n";
+      std::cerr << "fluentgrasp plan: could not write the trajectory to '" << o.trajectory_csv
+                << "'\n";
     } else {
       out["trajectory_csv"] = o.trajectory_csv;
     }
   }
-  WillAnswer();
-  if (o.json) {
-    std::cout << out.dump(-1, ' ', false, fg::cli::kReplaceInvalidUtf8) << "\n";
-  } else {
-    const std::string what = o.robot_file.empty() ? o.scenario + " (" + o.placement + ")"
-                                                  : "for " + reply.robot + " (" + o.robot_file + ") in the perceived scene";
-    std::cout << "plan " << what << " by " << reply.service_id << ": "
-              << out["status"].get<std::string>() << "\n  " << reply.message << "\n";
-    if (!reply.term_names.empty()) {
-      std::cout << "  costs:";
-      for (size_t i = 0; i < reply.term_names.size() && i < reply.term_values.size(); ++i) {
-        std::cout << " " << reply.term_names[i] << "=" << reply.term_values[i];
+  Answer([&] {
+    if (o.json) {
+      std::cout << out.dump(-1, ' ', false, fg::cli::kReplaceInvalidUtf8) << "\n";
+    } else {
+      const std::string what = o.robot_file.empty() ? o.scenario + " (" + o.placement + ")"
+                                                    : "for " + reply.robot + " (" + o.robot_file +
+                                                          ") in the perceived scene";
+      std::cout << "plan " << what << " by " << reply.service_id << ": "
+                << out["status"].get<std::string>() << "\n  " << reply.message << "\n";
+      if (!reply.term_names.empty()) {
+        std::cout << "  costs:";
+        for (size_t i = 0; i < reply.term_names.size() && i < reply.term_values.size(); ++i) {
+          std::cout << " " << reply.term_names[i] << "=" << reply.term_values[i];
+        }
+        std::cout << "\n  " << reply.iterations << " iterations, plan time " << reply.plan_time_ms
+                  << " ms, minimum clearance " << reply.min_clearance_m * 1000.0 << " mm\n";
       }
-      std::cout << "\n  " << reply.iterations << " iterations, plan time " << reply.plan_time_ms
-                << " ms, minimum clearance " << reply.min_clearance_m * 1000.0 << " mm\n";
-    }
-    if (reply.perception.present) {
-      const client::PerceptionReport& p = reply.perception;
-      std::cout << "  perception: " << p.status << " — " << p.message << "; " << p.obstacle_voxels
-                << " obstacle cells (" << p.unmodelled_voxels << " the scene model lacks)\n";
-    }
-    if (reply.grasp.used_task_map) {
-      const client::GraspReport& g = reply.grasp;
-      std::cout << "  task map " << g.taskmap_signature << (g.taskmap_cache_hit ? " (from the store)" : " (built)")
-                << ": grasp " << g.grasp_sample << " of cluster " << g.cluster << ", quality " << g.grasp_quality
-                << (g.force_closure ? " (force closure)" : " (no force closure)") << ", "
-                << g.map_distance_m * 1000.0 << " mm from the map\n";
-      for (const auto& c : g.clusters) {
-        std::cout << "    cluster " << c.index << ": " << (c.reachable ? "reachable" : "unreachable") << ", comfort "
-                  << c.comfort << (c.index == g.comfort_cluster ? " (comfort choice)" : "");
-        if (c.planned) std::cout << ", planned: " << c.status << ", cost " << c.cost;
-        if (!c.why.empty()) std::cout << " — " << c.why;
-        std::cout << "\n";
+      if (reply.perception.present) {
+        const client::PerceptionReport& p = reply.perception;
+        std::cout << "  perception: " << p.status << " — " << p.message << "; " << p.obstacle_voxels
+                  << " obstacle cells (" << p.unmodelled_voxels << " the scene model lacks)\n";
+      }
+      if (reply.grasp.used_task_map) {
+        const client::GraspReport& g = reply.grasp;
+        std::cout << "  task map " << g.taskmap_signature
+                  << (g.taskmap_cache_hit ? " (from the store)" : " (built)") << ": grasp "
+                  << g.grasp_sample << " of cluster " << g.cluster << ", quality "
+                  << g.grasp_quality
+                  << (g.force_closure ? " (force closure)" : " (no force closure)") << ", "
+                  << g.map_distance_m * 1000.0 << " mm from the map\n";
+        for (const auto& c : g.clusters) {
+          std::cout << "    cluster " << c.index << ": "
+                    << (c.reachable ? "reachable" : "unreachable") << ", comfort " << c.comfort
+                    << (c.index == g.comfort_cluster ? " (comfort choice)" : "");
+          if (c.planned) std::cout << ", planned: " << c.status << ", cost " << c.cost;
+          if (!c.why.empty()) std::cout << " — " << c.why;
+          std::cout << "\n";
+        }
       }
     }
-  }
+  });
   // Out now, then an in-process planner finishes a task map it was building.
-  std::cout << std::flush;
   if (o.local) FinishInProcessPlanning();
   return reply.ok() && !csv_failed ? 0 : 1;
 }

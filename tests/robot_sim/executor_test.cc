@@ -103,6 +103,10 @@ TEST(ExecutorTest, InvalidOrdersAreRejectedWithoutMoving) {
   EXPECT_NE(executor.Validate(bad, Near()->q_start).find("with the approach, grasp and lift after the reach"),
             std::string::npos)
       << executor.Validate(bad, Near()->q_start);
+  bad.dt_s = 1e-19;  // (the step count overflows a long: it was accepted)
+  bad.duration_s = 1e-19;
+  EXPECT_NE(executor.Validate(bad, Near()->q_start).find("steps with the approach"), std::string::npos)
+      << executor.Validate(bad, Near()->q_start);
   bad = good;
   bad.target_object = "handle_top";  // known: accepted
   EXPECT_EQ(executor.Validate(bad, Near()->q_start), "");

@@ -644,6 +644,13 @@ TEST_F(RobotSimTest, DescribedRobotTakesANeighbouringSignaturesMap) {
   EXPECT_NE(j["perception"]["message"].get<std::string>().find("neighbouring signature"), std::string::npos) << out;
   EXPECT_FALSE(std::filesystem::exists(planning::TaskMapStore(dir / "maps").PathFor("box:60x100x160@10mm", "arm7_hand")))
       << "a map was built for the key";
+  // A plan without the task map (the fixed goal) takes no other signature's dimensions.
+  const std::string fixed = RunCommand(Env("FG_CLI_BINARY", FG_CLI_BINARY) + " plan --local --goal fixed --robot " +
+                                           robot_file + " --cloud " + cloud +
+                                           " --hint 0.52,-0.05,0.7 --json --no-progress --taskmap-dir " +
+                                           (dir / "maps").string(),
+                                       &status);
+  EXPECT_EQ(fixed.find("neighbouring signature"), std::string::npos) << fixed;
   std::filesystem::remove_all(dir);
 }
 

@@ -52,5 +52,27 @@ TEST(SceneCacheTest, TheFixedGraspTurnsWithATurnedObject) {
   EXPECT_LT((toward.approach_W + Eigen::Vector3d::UnitZ()).norm(), 1e-9) << toward.approach_W.transpose();
 }
 
+// The arm7's reference grasp is at a point before the object's face: it turns whole with the
+// object (its approach still onto that face; the projection made for the basket's bar pointed
+// it away from the object beyond a quarter turn).
+TEST(SceneCacheTest, AnOffAxisGraspTurnsWholeWithItsObject) {
+  SceneCache cache;
+  const std::shared_ptr<const models::Scenario> plain = cache.Get("arm7-box", "near", {}).scenario;
+  models::KinematicState state(plain->model);
+  state.Update(plain->q_start);
+  const Eigen::Isometry3d X_WO = state.X_WB(plain->object);
+  for (const double degrees : {40.0, 120.0, 180.0}) {
+    const Eigen::Matrix3d turn = Eigen::AngleAxisd(degrees * M_PI / 180.0, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+    ObjectPlacement turned{plain->model.body(plain->object).name, X_WO};
+    turned.X_WO.linear() = turn * X_WO.linear();
+    const models::ReferenceGrasp& g = cache.Get("arm7-box", "near", {turned}).scenario->reference_grasp;
+    EXPECT_LT((g.approach_W - turn * plain->reference_grasp.approach_W).norm(), 1e-9) << degrees << "°";
+    EXPECT_LT((g.axis_W - turn * plain->reference_grasp.axis_W).norm(), 1e-9) << degrees << "°";
+    // Onto the object: from the grasp point along the approach toward the object's origin.
+    const Eigen::Vector3d p_WG = turned.X_WO * g.p_O;
+    EXPECT_GT(g.approach_W.dot(turned.X_WO.translation() - p_WG), 0.0) << degrees << "°";
+  }
+}
+
 }  // namespace
 }  // namespace fg::service

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <filesystem>
 #include <limits>
 #include <map>
@@ -210,9 +211,12 @@ std::string Executor::Validate(const ExecuteOrder& o, const Eigen::VectorXd& q_n
     // settling, the fingers closing (at most π), the lift.
     const double after_s = options_.max_approach_m / options_.approach_speed_m_s + 2.0 * options_.settle_s +
                            M_PI / options_.finger_speed_rad_s + options_.lift_duration_s;
-    const long total = steps + std::lround(after_s / o.dt_s);
-    if (total > kMaxSteps) {
-      return "dt_s " + std::to_string(o.dt_s) + " makes " + std::to_string(total) +
+    // (In doubles: at a dt_s of 1e-19 the count overflows a long.)
+    const double total = static_cast<double>(steps) + after_s / o.dt_s;
+    if (!(total <= static_cast<double>(kMaxSteps))) {
+      char count[32];
+      std::snprintf(count, sizeof count, "%.3g", total);
+      return "dt_s " + std::to_string(o.dt_s) + " makes " + count +
              " steps with the approach, grasp and lift after the reach (" + std::to_string(steps) +
              " for the reach), more than " + std::to_string(kMaxSteps) + "; the planner's step is 0.01 s";
     }

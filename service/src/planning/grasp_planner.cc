@@ -602,7 +602,7 @@ GraspPlanResult PlanGrasp(const PlanningProblem& problem, std::shared_ptr<const 
         return std::nullopt;
       }
       if (out_of_time() || (cancel && cancel())) {
-        budget_cut = out_of_time();
+        budget_cut = budget_cut || out_of_time();
         return std::nullopt;
       }
       models::KinematicState at(scenario.model);
@@ -736,9 +736,16 @@ GraspPlanResult PlanGrasp(const PlanningProblem& problem, std::shared_ptr<const 
       co->map_distance = std::sqrt(d2);
       co->grasp_sample = proximity_map.source[static_cast<size_t>(column)];
       // A motion cut short (the budget, a cancel) is the best so far as it is: its grasp is not
-      // checked after the time is up (a check takes up to ~0.1 s where the hand ends far off).
+      // checked after the time is up (a check takes up to ~0.1 s where the hand ends far off),
+      // nor that of one done once the budget is spent (plan_all_clusters' others).
       if (r.status == PlanStatus::kTimeout || r.status == PlanStatus::kCancelled) {
+        budget_cut = budget_cut || r.status == PlanStatus::kTimeout;
         co->final_grasp.message = "not checked: the motion was cut short";
+        return;
+      }
+      if (evaluator && out_of_time()) {
+        budget_cut = true;
+        co->final_grasp.message = "not checked: the time budget was spent";
         return;
       }
       co->final_grasp = check_grasp(r.q_trajectory.col(r.q_trajectory.cols() - 1));
@@ -812,7 +819,7 @@ GraspPlanResult PlanGrasp(const PlanningProblem& problem, std::shared_ptr<const 
       size_t pos = 0;
       for (int k = 0; k <= map_options.max_fallbacks; ++k) {
         if (k > 0 && (out_of_time() || (cancel && cancel()))) {  // the first motion runs whatever is left
-          budget_cut = out_of_time();
+          budget_cut = budget_cut || out_of_time();
           break;
         }
         const std::optional<size_t> next = next_candidate(&pos);
@@ -918,11 +925,14 @@ GraspPlanResult PlanGrasp(const PlanningProblem& problem, std::shared_ptr<const 
                                                  : "");
     const bool off_map = out.map_distance > map_options.manifold_tolerance;
     const bool holds = out.final_grasp.checked ? out.final_grasp.holds : !off_map;
-    if (out.plan.status == PlanStatus::kSuccess && !holds && budget_cut) {
-      // Spent before the repair or the next candidate that might have held: the best so far.
+    const bool unverified = evaluator != nullptr && !out.final_grasp.checked;
+    if (out.plan.status == PlanStatus::kSuccess && budget_cut && (!holds || unverified)) {
+      // Spent before the check, the repair or the next candidate that might have held: the
+      // best so far, not a grasp.
       out.plan.status = PlanStatus::kTimeout;
-      out.plan.message = "time budget reached before a repair or another candidate, best so far: " + where + "; " +
-                         out.plan.message;
+      out.plan.message = std::string(unverified ? "time budget reached before the grasp was checked"
+                                                : "time budget reached before a repair or another candidate") +
+                         ", best so far: " + where + "; " + out.plan.message;
     } else if (out.plan.status == PlanStatus::kSuccess && out.final_grasp.checked && !out.final_grasp.holds) {
       out.plan.status = PlanStatus::kTargetNotReached;
       out.plan.message = "no candidate's final posture holds a grasp (force closure by ε ≥ " + Fmt(map_options.min_grasp_epsilon) + "): " + where + "; " + out.plan.message;

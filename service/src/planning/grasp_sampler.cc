@@ -5,6 +5,7 @@
 #include <chrono>
 #include <cmath>
 #include <filesystem>
+#include <fstream>
 #include <limits>
 #include <map>
 #include <mutex>
@@ -478,14 +479,19 @@ std::uint64_t ComputeHandDigest(const HandSpec& hand) {
 }  // namespace
 
 std::uint64_t HandDigest(const HandSpec& hand) {
-  // Keyed by the file as it is now (a changed file is read again) and the names.
-  std::error_code ec;
-  const auto size = std::filesystem::file_size(hand.urdf, ec);
-  const auto time = std::filesystem::last_write_time(hand.urdf, ec);
+  // Keyed by the file's bytes as they are now (a file edited in place within its time's
+  // resolution is read again; ~0.1 ms for the humanoid's 45 kB) and the names. (A mesh file
+  // the URDF names, edited in place under the same name, is not seen: its URDF is the key.)
   Digest key;
   key.Text(hand.urdf);
-  key.Int(ec ? -1 : static_cast<std::int64_t>(size));
-  key.Int(ec ? -1 : static_cast<std::int64_t>(time.time_since_epoch().count()));
+  {
+    std::ifstream in(hand.urdf, std::ios::binary);
+    char buffer[65536];
+    while (in) {
+      in.read(buffer, sizeof buffer);
+      key.Bytes(buffer, static_cast<size_t>(in.gcount()));
+    }
+  }
   key.Text(hand.root_link);
   key.Text(hand.palm_link);
   key.Text(hand.finger_dof);

@@ -106,14 +106,14 @@ planning::PlanningProblem MakeProblem(const PlanJob& job,
     }
     p.target = job.target_values;
     p.target_row_weights = job.target_weights;
-    // The feet stay where they stand unless the target names them (as with a grasp target).
+    // The feet stay where they stand (as with a grasp target), but for rows the target names.
     p.optimized_rows = planning::StandingRows(s);
     for (const int row : p.target_rows) {
       if (std::find(p.optimized_rows.begin(), p.optimized_rows.end(), row) == p.optimized_rows.end()) {
-        p.optimized_rows.clear();  // a foot is a target: every row moves
-        break;
+        p.optimized_rows.push_back(row);
       }
     }
+    std::sort(p.optimized_rows.begin(), p.optimized_rows.end());
     *target_components = job.target_components;
     return p;
   }
@@ -533,7 +533,8 @@ JobOutcome JobRunner::Run(const PlanJob& job, const planning::CancelCallback& ca
       };
       scenario = scenario_of(object);
       const planning::HandSpec hand = planning::ScenarioHandSpec(*scenario);
-      if (candidates.size() > 1 && task_maps_->Find(object.signature, hand) == nullptr) {
+      const bool map_goal = job.use_task_map && job.target_components.empty();
+      if (map_goal && candidates.size() > 1 && task_maps_->Find(object.signature, hand) == nullptr) {
         for (size_t c = 1; c < candidates.size(); ++c) {
           const auto& buckets = candidates[c].buckets;
           if (*std::min_element(buckets.begin(), buckets.end()) < 1) continue;  // (no object of 0 mm)

@@ -50,19 +50,26 @@ SceneCache::Entry SceneCache::Get(const std::string& scenario, const std::string
       FG_THROW_UNLESS(b.parent == 0 && b.joint_type == models::JointType::kFixed, "body \"", o.name,
                       "\" is not an object fixed to the world (objects: ", movable, ")");
       if (body == moved.object) {
-        // The reference grasp turns with the object: its axis along the object's (the bar
-        // stays the bar), its approach the scenario's (from the robot's side) made
-        // perpendicular to that axis — or from above where the axis points along it (a bar
-        // turned toward the robot). (Its point is in the object's frame already.)
+        // The reference grasp turns with the object. On a bar through the object's vertical
+        // axis (the basket's handle): its axis along the bar, its approach the scenario's (from
+        // the robot's side) made perpendicular to it — or from above where the bar points
+        // along it. At a point off that axis (the arm7's, before an object's face): the whole
+        // grasp turns with the object, the point with it (its point is in O already).
         const Eigen::Matrix3d turn = o.X_WO.linear() * b.X_PJ.linear().transpose();
         models::ReferenceGrasp& g = moved.reference_grasp;
+        const Eigen::Vector3d p_W_offset = b.X_PJ.linear() * g.p_O;  // from the object's origin
+        const bool on_axis = p_W_offset.head<2>().norm() < 0.01;
         g.axis_W = (turn * g.axis_W).normalized();
-        const Eigen::Vector3d choices[] = {g.approach_W, -Eigen::Vector3d::UnitZ(), turn * g.approach_W};
-        for (const Eigen::Vector3d& from : choices) {
-          const Eigen::Vector3d across = from - from.dot(g.axis_W) * g.axis_W;
-          if (across.norm() > 0.3) {
-            g.approach_W = across.normalized();
-            break;
+        if (!on_axis) {
+          g.approach_W = (turn * g.approach_W).normalized();
+        } else {
+          const Eigen::Vector3d choices[] = {g.approach_W, -Eigen::Vector3d::UnitZ(), turn * g.approach_W};
+          for (const Eigen::Vector3d& from : choices) {
+            const Eigen::Vector3d across = from - from.dot(g.axis_W) * g.axis_W;
+            if (across.norm() > 0.3) {
+              g.approach_W = across.normalized();
+              break;
+            }
           }
         }
       }
