@@ -87,6 +87,20 @@ ClientPlanReply QuickPlanFrom(PlanningClient* planner, const RobotStateInfo& sta
   return planner->Plan(r, seconds(90)).get();
 }
 
+// Waits for the robot and the service, then QuickPlanFrom the robot's state (an empty reply,
+// its message saying which did not come, if either did not).
+ClientPlanReply QuickPlanWhenReady(RobotClient* client, PlanningClient* planner) {
+  ClientPlanReply none;
+  if (!client->WaitForRobot(seconds(30))) {
+    none.message = "no robot within 30 s";
+  } else if (!planner->WaitForService(seconds(30))) {
+    none.message = "no service within 30 s";
+  } else {
+    return QuickPlanFrom(planner, *client->LatestState());
+  }
+  return none;
+}
+
 // What `fluentgrasp execute ... --json` printed: stdout, exit status and the parsed object.
 struct ExecuteOutput {
   std::string out;
@@ -264,9 +278,7 @@ TEST_F(RobotSimTest, ASlowRobotIsNotLostWhileItExecutes) {
   ChildProcess robot(args, /*quiet_stdout=*/true);
   RobotClient client(RobotOptions(domain));
   PlanningClient planner(PlanOptions(domain));
-  ASSERT_TRUE(client.WaitForRobot(seconds(30)));
-  ASSERT_TRUE(planner.WaitForService(seconds(30)));
-  const ClientPlanReply plan = QuickPlanFrom(&planner, *client.LatestState());
+  const ClientPlanReply plan = QuickPlanWhenReady(&client, &planner);
   ASSERT_GT(plan.attractors.size(), 0) << plan.status_name << ": " << plan.message;
   std::future<ExecutionResult> future = client.Execute(plan, seconds(120));
   ASSERT_EQ(future.wait_for(seconds(3)), std::future_status::timeout)
@@ -323,10 +335,7 @@ TEST_F(RobotSimTest, MalformedExecuteRequestsGetErrorReports) {
   ChildProcess robot(RobotArgs(domain, "0"), /*quiet_stdout=*/true);
   RobotClient client(RobotOptions(domain));
   PlanningClient planner(PlanOptions(domain));
-  ASSERT_TRUE(client.WaitForRobot(seconds(30)));
-  ASSERT_TRUE(planner.WaitForService(seconds(30)));
-  const RobotStateInfo state = *client.LatestState();
-  const ClientPlanReply plan = QuickPlanFrom(&planner, state);
+  const ClientPlanReply plan = QuickPlanWhenReady(&client, &planner);
   ASSERT_GT(plan.attractors.size(), 0) << plan.status_name << ": " << plan.message;
   const ExecuteOrder good = OrderFromPlan(plan);
 
@@ -386,9 +395,7 @@ TEST_F(RobotSimTest, RobotKilledMidExecutionReportedLostWithinTwoSeconds) {
   ChildProcess robot(RobotArgs(domain, "1"), /*quiet_stdout=*/true);
   RobotClient client(RobotOptions(domain));
   PlanningClient planner(PlanOptions(domain));
-  ASSERT_TRUE(client.WaitForRobot(seconds(30)));
-  ASSERT_TRUE(planner.WaitForService(seconds(30)));
-  const ClientPlanReply plan = QuickPlanFrom(&planner, *client.LatestState());
+  const ClientPlanReply plan = QuickPlanWhenReady(&client, &planner);
   ASSERT_GT(plan.attractors.size(), 0) << plan.status_name << ": " << plan.message;
 
   std::future<ExecutionResult> future = client.Execute(plan, seconds(60));
