@@ -6,8 +6,10 @@
 #include <filesystem>
 #include <iostream>
 #include <nlohmann/json.hpp>
+#include <optional>
 
 #include "cli.h"
+#include "cli_cancel.h"
 #include "fg/models/error.h"
 #include "fg/planning/task_map_builder.h"
 #include "json_out.h"
@@ -129,14 +131,38 @@ int Build(const TaskMapCommand& o) {
   }
   const bool bar = o.progress && !o.json;
   const auto start = std::chrono::steady_clock::now();
-  const planning::TaskMap map = planning::BuildTaskMap(
-      hand, spec, options, [&](int valid, int wanted) {
-        if (!bar) return;
-        const int width = 30, filled = wanted > 0 ? std::min(width, width * valid / wanted) : 0;
-        std::cerr << "\r  sampling [" << std::string(filled, '#') << std::string(width - filled, ' ') << "] " << valid
-                  << "/" << wanted << " grasps" << std::flush;
-      });
+  // Ctrl-C stops the sampling (nothing is stored) and the command answers (cli_cancel.h).
+  const InterruptScope interrupts(o.json ? QuitLine() : nullptr);
+  std::optional<planning::TaskMap> built;
+  try {
+    built = planning::BuildTaskMap(
+        hand, spec, options,
+        [&](int valid, int wanted) {
+          if (!bar) return;
+          const int width = 30, filled = wanted > 0 ? std::min(width, width * valid / wanted) : 0;
+          std::cerr << "\r  sampling [" << std::string(filled, '#') << std::string(width - filled, ' ') << "] "
+                    << valid << "/" << wanted << " grasps" << std::flush;
+        },
+        [] { return Interrupted(); });
+  } catch (const InputError&) {
+    if (!Interrupted()) throw;
+  }
   if (bar) std::cerr << "\n";
+  if (Interrupted()) {
+    const std::string message = "interrupted (Ctrl-C) while building the task map of " + spec.signature +
+                                "; nothing was stored";
+    Answer([&] {
+      if (o.json) {
+        std::cout << nlohmann::json{{"status", "cancelled"}, {"message", message}}.dump(
+                         -1, ' ', false, fg::cli::kReplaceInvalidUtf8)
+                  << "\n";
+      } else {
+        std::cerr << "fluentgrasp taskmap build: " << message << "\n";
+      }
+    });
+    return 1;
+  }
+  const planning::TaskMap& map = *built;
   const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
   const planning::TaskMapStoreStatus saved = store.Save(map);
   const nlohmann::json d = Describe(map, false);

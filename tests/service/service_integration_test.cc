@@ -727,6 +727,25 @@ TEST_F(ServiceTest, BadOptionsAreRefusedNamingThem) {
     EXPECT_NE(stderr_text.find("interrupted, stopping the plan"), std::string::npos) << stderr_text;
     std::filesystem::remove(err);
   }
+  // So does Ctrl-C during `taskmap build` (once it samples): nothing is stored, it answers.
+  {
+    const std::filesystem::path dir = std::filesystem::temp_directory_path() /
+                                      ("fg_interrupted_maps_" + std::to_string(getpid()));
+    const std::filesystem::path err = dir.string() + ".err";
+    int exit_status = 0;
+    fg::testing::RunCommand("(" + cli + " taskmap build --object basket --dir " + dir.string() + " 2>" + err.string() +
+                                " & p=$!; for i in $(seq 1000); do grep -q sampling " + err.string() +
+                                " && break; sleep 0.01; done; kill -INT $p; wait $p)",
+                            &exit_status);
+    EXPECT_NE(exit_status, 0);
+    std::ifstream in(err);
+    const std::string stderr_text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    EXPECT_NE(stderr_text.find("interrupted (Ctrl-C) while building the task map of model:basket"), std::string::npos)
+        << stderr_text;
+    EXPECT_TRUE(!std::filesystem::exists(dir) || std::filesystem::is_empty(dir)) << "a map was stored";
+    std::filesystem::remove_all(dir);
+    std::filesystem::remove(err);
+  }
   // Text that is not UTF-8 in an option's value is still one JSON object (it was an abort).
   answers(cli + " plan --json --optimizer \"$(printf '\\377')\" 2>/dev/null", "invalid_options", "--optimizer");
   // A plan that fails (no service on this domain) keeps the keys of its JSON and leaves a file
