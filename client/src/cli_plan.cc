@@ -381,15 +381,7 @@ int RunPlan(const PlanCommand& o) {
     std::ofstream probe(o.trajectory_csv, std::ios::app);
     if (!probe) {
       const std::string message = "cannot write --trajectory-csv '" + o.trajectory_csv + "': " + std::strerror(errno);
-      Answer([&] {
-        if (o.json) {
-          std::cout << nlohmann::json{{"status", "invalid_options"}, {"message", message}}.dump(
-                           -1, ' ', false, fg::cli::kReplaceInvalidUtf8)
-                    << "\n";
-        } else {
-          std::cerr << "fluentgrasp plan: " << message << "\n";
-        }
-      });
+      Answer([&] { PrintFailure(o.json, "invalid_options", message, "fluentgrasp plan"); });
       return 1;
     }
   }

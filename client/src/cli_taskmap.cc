@@ -151,15 +151,7 @@ int Build(const TaskMapCommand& o) {
   if (Interrupted()) {
     const std::string message = "interrupted (Ctrl-C) while building the task map of " + spec.signature +
                                 "; nothing was stored";
-    Answer([&] {
-      if (o.json) {
-        std::cout << nlohmann::json{{"status", "cancelled"}, {"message", message}}.dump(
-                         -1, ' ', false, fg::cli::kReplaceInvalidUtf8)
-                  << "\n";
-      } else {
-        std::cerr << "fluentgrasp taskmap build: " << message << "\n";
-      }
-    });
+    Answer([&] { PrintFailure(o.json, "cancelled", message, "fluentgrasp taskmap build"); });
     return 1;
   }
   const planning::TaskMap& map = *built;
@@ -187,11 +179,7 @@ int List(const TaskMapCommand& o) {
   std::error_code error;
   if (std::filesystem::exists(store.directory(), error) && !std::filesystem::is_directory(store.directory(), error)) {
     const std::string message = "the task-map store '" + store.directory().string() + "' is not a directory";
-    if (o.json) {
-      std::cout << nlohmann::json{{"status", "invalid_options"}, {"message", message}}.dump(-1, ' ', false, fg::cli::kReplaceInvalidUtf8) << "\n";
-    } else {
-      std::cerr << "fluentgrasp taskmap list: " << message << "\n";
-    }
+    PrintFailure(o.json, "invalid_options", message, "fluentgrasp taskmap list");
     return 1;
   }
   const auto entries = store.List();

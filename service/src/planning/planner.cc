@@ -347,24 +347,36 @@ std::vector<int> StandingRows(const models::Scenario& scenario) {
   return rows;
 }
 
-std::string StartPenetration(const PlanningProblem& problem) {
-  const models::Scenario& scenario = *problem.scenario;
+namespace {
+
+// The scenario's shared collision model if it has one (built once per scene), else one built.
+std::shared_ptr<const models::CollisionModel> CollisionModelOf(const models::Scenario& scenario) {
   const bool shared = scenario.collision != nullptr &&
                       scenario.collision->num_pairs() == static_cast<int>(scenario.pairs.size()) &&
                       scenario.collision->num_bodies() == scenario.model.num_bodies();
-  const auto collision = shared ? scenario.collision
-                                : std::make_shared<const models::CollisionModel>(scenario.model, scenario.pairs);
-  models::KinematicState state(scenario.model);
-  state.Update(problem.q_start);
+  return shared ? scenario.collision : std::make_shared<const models::CollisionModel>(scenario.model, scenario.pairs);
+}
+
+// The first pair penetrating at `state` (the start posture) and by how much, or "".
+std::string Penetration(const models::CollisionModel& collision, const models::KinematicState& state) {
   // (A query with cutoff 0 computes only what penetrates.)
-  for (int i = 0; i < collision->num_pairs(); ++i) {
-    const models::PairDistance d = collision->ComputeDistance(state, i, 0.0);
+  for (int i = 0; i < collision.num_pairs(); ++i) {
+    const models::PairDistance d = collision.ComputeDistance(state, i, 0.0);
     if (d.distance_m < 0.0) {
-      return "the start posture penetrates pair " + collision->pair(i).name + " by " + Fmt(-d.distance_m * 1000.0) +
+      return "the start posture penetrates pair " + collision.pair(i).name + " by " + Fmt(-d.distance_m * 1000.0) +
              " mm";
     }
   }
   return "";
+}
+
+}  // namespace
+
+std::string StartPenetration(const PlanningProblem& problem) {
+  const models::Scenario& scenario = *problem.scenario;
+  models::KinematicState state(scenario.model);
+  state.Update(problem.q_start);
+  return Penetration(*CollisionModelOf(scenario), state);
 }
 
 PlanResult Plan(const PlanningProblem& problem, const PlannerOptions& options_in,
@@ -400,16 +412,11 @@ PlanResult Plan(const PlanningProblem& problem, const PlannerOptions& options_in
   if (!problem.target.allFinite()) return Fail(PlanStatus::kInvalidInput, "the target has a non-finite value");
 
   try {
-    // The scenario's shared collision model if it has one (built once per scene).
-    const bool shared = scenario.collision != nullptr &&
-                        scenario.collision->num_pairs() == static_cast<int>(scenario.pairs.size()) &&
-                        scenario.collision->num_bodies() == model.num_bodies();
-    auto collision = shared ? scenario.collision
-                            : std::make_shared<const models::CollisionModel>(model, scenario.pairs);
+    const auto collision = CollisionModelOf(scenario);
     models::KinematicState state(model);
     state.Update(problem.q_start);
     // Start in collision: a penetrating pair at q_start cannot be planned out of reliably.
-    if (std::string why = StartPenetration(problem); !why.empty()) {
+    if (std::string why = Penetration(*collision, state); !why.empty()) {
       return Fail(PlanStatus::kStartInCollision, std::move(why));
     }
     // Target out of reach: farther from the first joint of the effector's chain than the chain
