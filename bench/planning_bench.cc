@@ -70,6 +70,23 @@ BENCHMARK(BM_PlanPaperBasket)
     ->Args({1, 1, 1, -1})
     ->Unit(benchmark::kMillisecond);
 
+// The default plan on one core and with the cost terms on a second (PlannerOptions::
+// use_cost_helper): the same plan, the time. Argument: the helper allowed.
+void BM_PlanPaperBasketCores(benchmark::State& bench) {
+  const planning::PlanningProblem problem = planning::MakeHandleTargetProblem(Scenario());
+  planning::PlannerOptions options;
+  options.use_cost_helper = bench.range(0) != 0;
+  planning::PlanResult result;
+  for (auto _ : bench) {
+    result = planning::Plan(problem, options);
+    benchmark::DoNotOptimize(static_cast<const planning::PlanResult&>(result));
+  }
+  bench.counters["cost"] = result.cost;
+  bench.counters["iterations"] = result.iterations;
+  bench.SetLabel(options.use_cost_helper ? "costs beside the dynamics (two cores)" : "one core");
+}
+BENCHMARK(BM_PlanPaperBasketCores)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond);
+
 // The trivial plan of dds_bench (one attractor, two control steps, one iteration): what
 // Plan() costs besides the optimization itself, the service's per-request overhead.
 void BM_PlanTrivial(benchmark::State& bench) {
@@ -128,22 +145,26 @@ struct Passes {
 };
 
 // Arguments: gradient bookkeeping, collision term, at the optimum (else the linear
-// initialization, which collides).
+// initialization, which collides), the cost terms beside the dynamics on a second core.
 void BM_ForwardPass(benchmark::State& bench) {
   Passes p(bench.range(1) != 0);
   if (bench.range(2) != 0) p.AtOptimum();
   const bool gradient = bench.range(0) != 0;
+  p.rollout->set_cost_helper(bench.range(3) != 0 ? planning::CostHelperUse::kAlways : planning::CostHelperUse::kNever);
   for (auto _ : bench) benchmark::DoNotOptimize(p.rollout->Forward(p.problem.q_start, p.attractors, gradient));
   bench.SetLabel(std::string(gradient ? "with" : "without") + " gradient bookkeeping, " +
                  (bench.range(1) ? "with" : "without") + " collision term, " +
-                 (bench.range(2) ? "at the optimum" : "at the linear initialization"));
+                 (bench.range(2) ? "at the optimum" : "at the linear initialization") +
+                 (bench.range(3) ? ", costs on a second core" : ", one core"));
 }
 BENCHMARK(BM_ForwardPass)
-    ->Args({0, 1, 0})
-    ->Args({1, 1, 0})
-    ->Args({1, 0, 0})
-    ->Args({1, 1, 1})
-    ->Args({1, 0, 1})
+    ->Args({0, 1, 0, 0})
+    ->Args({1, 1, 0, 0})
+    ->Args({1, 1, 0, 1})
+    ->Args({1, 0, 0, 0})
+    ->Args({1, 1, 1, 0})
+    ->Args({1, 1, 1, 1})
+    ->Args({1, 0, 1, 0})
     ->Unit(benchmark::kMillisecond);
 
 void BM_BackwardPass(benchmark::State& bench) {

@@ -7,6 +7,7 @@ add_library(fg_planning
   src/planning/controller.cc
   src/planning/cost.cc
   src/planning/rollout.cc
+  src/planning/cost_helper.cc
   src/planning/planner.cc
   src/planning/comfort.cc
   src/planning/task_map_cost.cc

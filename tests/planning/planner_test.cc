@@ -79,6 +79,23 @@ TEST(PlannerTest, PaperScenarioConvergesCollisionFree) {
   EXPECT_LT(result.coarse_forward_ms, result.forward_ms);
 }
 
+// The cost terms on a second core (PlannerOptions::use_cost_helper) change the plan's time,
+// not the plan: the same iterations, cost and motion to the bit as on one core.
+TEST(PlannerTest, TheCostHelperLeavesThePlanAsItIs) {
+  const PlanningProblem problem = MakeHandleTargetProblem(Basket("far"));
+  PlannerOptions options;
+  options.max_iterations = 40;
+  const PlanResult two = Plan(problem, options);
+  options.use_cost_helper = false;
+  const PlanResult one = Plan(problem, options);
+  EXPECT_EQ(two.iterations, one.iterations);
+  EXPECT_EQ(two.cost, one.cost);
+  EXPECT_TRUE(two.attractors == one.attractors);
+  EXPECT_TRUE(two.q_trajectory == one.q_trajectory);
+  EXPECT_EQ(two.min_clearance_m, one.min_clearance_m);
+  std::cout << "one core " << one.plan_time_ms << " ms, with the helper when free " << two.plan_time_ms << " ms\n";
+}
+
 // Fine only (coarse_factor 1) reaches a collision-free motion to the target as well.
 TEST(PlannerTest, FineOnlyPlanSucceeds) {
   const PlanningProblem problem = MakeHandleTargetProblem(Basket());

@@ -8,7 +8,9 @@
 #include <cstdlib>
 #include <iostream>
 #include <random>
+#include <thread>
 
+#include "fg/models/error.h"
 #include "fg/models/scenario.h"
 #include "fg/planning/planner.h"
 #include "fg/planning/rollout.h"
@@ -166,6 +168,102 @@ TEST(RolloutAbortTest, StopsOnlyWhereTheTotalWouldBeAbove) {
   const double total = unbounded.Forward(s.problem.q_start, s.attractors, false);
   EXPECT_EQ(unbounded.Forward(s.problem.q_start, s.attractors, false, 0.0), total);
   EXPECT_FALSE(unbounded.aborted());
+}
+
+// The cost terms evaluated on the helper thread beside the dynamics (Rollout::Forward's
+// pipeline) give what they give on the caller's thread, to the bit: the cost, each term, the
+// motion, the gradient, and where a pass told to abort stops.
+TEST(RolloutHelperTest, CostsBesideTheDynamicsAreTheSameToTheBit) {
+  GradientSetup s = MakeSetup(1.0, 6);
+  GradientSetup alone = MakeSetup(1.0, 6);
+  // (kAlways: the helper also when other tests keep the machine's cores busy.)
+  const bool two_cores = std::thread::hardware_concurrency() >= 2;
+  s.rollout->set_cost_helper(CostHelperUse::kAlways);
+  alone.rollout->set_cost_helper(CostHelperUse::kNever);
+  // Where the terms ran: the helper's thread when it is free (on a machine with two cores).
+  struct Where : CostTerm {
+    std::thread::id* id;
+    explicit Where(std::thread::id* i) : id(i) {}
+    std::string name() const override { return "where"; }
+    double StepCost(const StepContext&, Eigen::Ref<Eigen::VectorXd>) override {
+      *id = std::this_thread::get_id();
+      return 0.0;
+    }
+    std::unique_ptr<CostTerm> Clone() const override { return std::make_unique<Where>(id); }
+  };
+  std::mt19937 rng(7);
+  std::normal_distribution<double> noise(0.0, 0.02);
+  int aborted = 0;
+  for (int trial = 0; trial < 10; ++trial) {
+    Eigen::MatrixXd x = s.attractors;
+    for (int k = 1; k < x.cols(); ++k) {
+      for (int i = 0; i < x.rows(); ++i) x(i, k) += noise(rng);
+    }
+    const double c = s.rollout->Forward(s.problem.q_start, x, true);
+    EXPECT_EQ(s.rollout->used_cost_helper(), two_cores);
+    ASSERT_EQ(c, alone.rollout->Forward(s.problem.q_start, x, true));
+    EXPECT_FALSE(alone.rollout->used_cost_helper());
+    EXPECT_EQ(s.rollout->term_values(), alone.rollout->term_values());
+    EXPECT_TRUE(s.rollout->q_trajectory() == alone.rollout->q_trajectory());
+    for (const GradientMode mode : {GradientMode::kExact, GradientMode::kFirstOrder}) {
+      Eigen::MatrixXd g, g_alone;
+      s.rollout->Backward(mode, &g);
+      alone.rollout->Backward(mode, &g_alone);
+      EXPECT_TRUE(g == g_alone) << ToString(mode) << " gradient differs by " << (g - g_alone).cwiseAbs().maxCoeff();
+    }
+    for (const double f : {0.3, 0.9, 0.999999, 1.000001}) {
+      const double c1 = s.rollout->Forward(s.problem.q_start, x, true, f * c);
+      const double c2 = alone.rollout->Forward(s.problem.q_start, x, true, f * c);
+      EXPECT_EQ(c1, c2);
+      EXPECT_EQ(s.rollout->aborted(), alone.rollout->aborted()) << "threshold " << f << " × the total";
+      aborted += s.rollout->aborted();
+    }
+  }
+  EXPECT_GT(aborted, 10);
+  if (two_cores) {
+    std::thread::id where;
+    std::vector<std::unique_ptr<CostTerm>> terms;
+    terms.push_back(std::make_unique<TrajectoryLengthCost>(1.0));
+    terms.push_back(std::make_unique<Where>(&where));
+    Rollout r(s.scenario->model, s.rollout->controller(), s.rollout->attractor_options(), std::move(terms));
+    r.set_cost_helper(CostHelperUse::kAlways);
+    r.Forward(s.problem.q_start, s.attractors, false);
+    EXPECT_NE(where, std::this_thread::get_id()) << "the terms ran on the caller's thread";
+    r.set_cost_helper(CostHelperUse::kNever);
+    r.Forward(s.problem.q_start, s.attractors, false);
+    EXPECT_EQ(where, std::this_thread::get_id());
+  }
+}
+
+// A term that throws on the helper's thread makes Forward throw that, on the caller's thread;
+// the chain stops, and the next pass runs as usual (the helper is free again).
+TEST(RolloutHelperTest, ATermsErrorReachesTheCaller) {
+  GradientSetup s = MakeSetup(1.0, 6);
+  struct Throws : CostTerm {
+    std::string name() const override { return "throws"; }
+    double StepCost(const StepContext& ctx, Eigen::Ref<Eigen::VectorXd>) override {
+      FG_THROW_UNLESS(ctx.t != 40, "no cost at step ", ctx.t);
+      return 0.0;
+    }
+    std::unique_ptr<CostTerm> Clone() const override { return std::make_unique<Throws>(); }
+  };
+  for (const bool helper : {true, false}) {
+    std::vector<std::unique_ptr<CostTerm>> terms;
+    terms.push_back(std::make_unique<TrajectoryLengthCost>(1.0));
+    terms.push_back(std::make_unique<Throws>());
+    Rollout r(s.scenario->model, s.rollout->controller(), s.rollout->attractor_options(), std::move(terms));
+    r.set_cost_helper(helper ? CostHelperUse::kAlways : CostHelperUse::kNever);
+    for (int pass = 0; pass < 3; ++pass) {
+      try {
+        r.Forward(s.problem.q_start, s.attractors, true);
+        ADD_FAILURE() << "no error";
+      } catch (const InputError& e) {
+        EXPECT_STREQ(e.what(), "no cost at step 40");
+      }
+    }
+  }
+  const double c = s.rollout->Forward(s.problem.q_start, s.attractors, true);
+  EXPECT_TRUE(std::isfinite(c));
 }
 
 }  // namespace

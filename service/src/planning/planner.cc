@@ -477,6 +477,7 @@ PlanResult Plan(const PlanningProblem& problem, const PlannerOptions& options_in
     };
     WholeBodyController controller(model, scenario.task, options.controller);
     Rollout rollout(model, controller, options.attractor, make_terms());
+    rollout.set_cost_helper(options.use_cost_helper ? CostHelperUse::kWhenFree : CostHelperUse::kNever);
     // The coarse stage's rollout: the same movement at coarse_factor × dt.
     std::unique_ptr<Rollout> coarse;
     if (options.coarse_factor > 1) {
@@ -487,6 +488,7 @@ PlanResult Plan(const PlanningProblem& problem, const PlannerOptions& options_in
         coarse_controller.null_space_gain *= options.coarse_factor;
         coarse = std::make_unique<Rollout>(model, WholeBodyController(model, scenario.task, coarse_controller),
                                            coarse_attractor, make_terms());
+        coarse->set_cost_helper(options.use_cost_helper ? CostHelperUse::kWhenFree : CostHelperUse::kNever);
       }
     }
 

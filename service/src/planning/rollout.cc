@@ -5,8 +5,16 @@
 
 #include "fg/models/error.h"
 #include "fg/models/task_derivatives.h"
+#include "cost_helper.h"
 
 namespace fg::planning {
+namespace {
+
+// Shorter rollouts evaluate their costs themselves: the helper's start would cost more than
+// it saves.
+constexpr int kMinPipelinedSteps = 16;
+
+}  // namespace
 
 const char* ToString(GradientMode mode) {
   switch (mode) {
@@ -67,15 +75,12 @@ double Rollout::Forward(const Eigen::Ref<const Eigen::VectorXd>& q_start,
   const bool may_abort = std::isfinite(remaining) && abort_above < std::numeric_limits<double>::infinity();
   dCdq_.setZero();
 
-  q_.col(0) = q_start;
-  states_[0].Update(q_start);
-  controller_.Linearize(states_[0], &steps_[0]);
-  x_.col(0) = steps_[0].x;
+  // The costs of step t's state, added to the terms' sums.
   StepContext ctx;
   ctx.num_steps = T_;
   ctx.dt_s = dt;
   ctx.need_gradient = need_gradient;
-  for (int t = 0;; ++t) {
+  auto step_costs = [&](int t) {
     ctx.t = t;
     ctx.state = &states_[static_cast<size_t>(t)];
     ctx.x = &steps_[t].x;
@@ -83,30 +88,113 @@ double Rollout::Forward(const Eigen::Ref<const Eigen::VectorXd>& q_start,
     for (size_t i = 0; i < terms_.size(); ++i) {
       term_values_[i] += terms_[i]->StepCost(ctx, dCdq_.col(t));
     }
-    if (t == T_) break;
+  };
+  // The costs of the transition q_t → q_{t+1}; true if the sums show the total will be above
+  // abort_above (sums of costs ≥ 0 only grow, rounding too: it cannot come back below).
+  auto transition_costs = [&](int t) {
+    for (size_t i = 0; i < terms_.size(); ++i) {
+      term_values_[i] += terms_[i]->TransitionCost(t, T_, dt, q_.col(t), q_.col(t + 1),
+                                                   need_gradient, dCdq_.col(t), dCdq_.col(t + 1));
+    }
+    if (!may_abort) return false;
+    double so_far = remaining;
+    for (const double v : term_values_) so_far += v;
+    return so_far > abort_above;
+  };
+  // The dynamics from step t to t + 1: q_{t+1}; false if it diverged.
+  auto dynamics = [&](int t) {
     // (A.3, A.4) x_{t+1} = x_t + a (r_{t+1} − x_t) + b (x_t − x_{t−1}),  x_{−1} = x_0
     Reference(attractors, t + 1, T_, r_);
     const auto x_prev = x_.col(t > 0 ? t - 1 : 0);
     x_.col(t + 1) = x_.col(t) + a * (r_ - x_.col(t)) + b * (x_.col(t) - x_prev);
     // (A.2)
     controller_.Step(q_.col(t), x_.col(t + 1), &steps_[t], q_.col(t + 1));
-    for (size_t i = 0; i < terms_.size(); ++i) {
-      term_values_[i] += terms_[i]->TransitionCost(t, T_, dt, q_.col(t), q_.col(t + 1),
-                                                   need_gradient, dCdq_.col(t), dCdq_.col(t + 1));
-    }
-    FG_THROW_UNLESS(q_.col(t + 1).allFinite(), "the rollout diverged at step ", t + 1);
-    if (may_abort) {
-      // Sums of costs ≥ 0 only grow (rounding too), so the total cannot come back below.
-      double so_far = remaining;
-      for (const double v : term_values_) so_far += v;
-      if (so_far > abort_above) {
+    return static_cast<bool>(q_.col(t + 1).allFinite());
+  };
+  // The kinematics at step t, which its costs and the next step's dynamics need.
+  auto kinematics = [&](int t) {
+    models::KinematicState& state = states_[static_cast<size_t>(t)];
+    state.Update(q_.col(t));
+    controller_.Linearize(state, &steps_[t]);
+  };
+  auto diverged = [](int t) {
+    return InputError(::fg::internal::Concat("the rollout diverged at step ", t));
+  };
+
+  const internal::CostHelper::Chain chain;
+  q_.col(0) = q_start;
+  kinematics(0);
+  x_.col(0) = steps_[0].x;
+  internal::CostHelper* helper =
+      cost_helper_ != CostHelperUse::kNever && T_ >= kMinPipelinedSteps
+          ? internal::CostHelper::TryClaim(cost_helper_ == CostHelperUse::kWhenFree)
+          : nullptr;
+  used_cost_helper_ = helper != nullptr;
+  if (helper == nullptr) {
+    for (int t = 0;; ++t) {
+      step_costs(t);
+      if (t == T_) break;
+      const bool finite = dynamics(t);
+      const bool abort = transition_costs(t);
+      if (!finite) throw diverged(t + 1);
+      if (abort) {
         aborted_ = true;
         return std::numeric_limits<double>::infinity();
       }
+      kinematics(t + 1);
     }
-    models::KinematicState& next = states_[static_cast<size_t>(t + 1)];
-    next.Update(q_.col(t + 1));
-    controller_.Linearize(next, &steps_[t + 1]);
+  } else {
+    // The helper evaluates the costs in the order above (the same sums, to the bit) as the
+    // steps' kinematics become ready; the chain stops once the helper has stopped early (it
+    // found the total will be above abort_above, or a term threw).
+    bool abort = false;  // the helper's finding, read after Join()
+    auto costs = [&] {
+      for (int t = 0;; ++t) {
+        if (!helper->WaitFor(t)) return;
+        step_costs(t);
+        if (t == T_) return;
+        if (!helper->WaitFor(t + 1)) return;
+        if (transition_costs(t)) {
+          abort = true;
+          return;
+        }
+      }
+    };
+    // Whatever ends the chain (a throw from the dynamics too), the helper has stopped before
+    // what it uses goes out of scope.
+    struct Joined {
+      internal::CostHelper* helper;
+      bool joined = false;
+      void Join() {
+        joined = true;
+        helper->Join();
+      }
+      ~Joined() {
+        if (joined) return;
+        try {
+          Join();
+        } catch (...) {  // the exception under way is the one to report
+        }
+      }
+    } joined{helper};
+    helper->Start(costs);
+    helper->Publish(0);
+    int diverged_at = -1;
+    for (int t = 0; t < T_ && !helper->StoppedEarly(); ++t) {
+      if (!dynamics(t)) {
+        diverged_at = t + 1;
+        break;
+      }
+      kinematics(t + 1);
+      helper->Publish(t + 1);
+    }
+    joined.Join();  // rethrows what a term threw
+    // As alone: an abort before the divergence is an abort.
+    if (abort) {
+      aborted_ = true;
+      return std::numeric_limits<double>::infinity();
+    }
+    if (diverged_at >= 0) throw diverged(diverged_at);
   }
   double total = 0.0;
   for (const double v : term_values_) total += v;

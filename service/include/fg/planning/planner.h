@@ -61,6 +61,11 @@ struct PlannerOptions {
   /// only. A movement with fewer than kMinCoarseSteps coarse steps, or whose gains have no valid
   /// coarse equivalent, is planned fine only. ≥ 1.
   int coarse_factor = 4;
+  /// Whether the rollouts may evaluate their cost terms on a second core beside the dynamics
+  /// (Rollout::set_cost_helper: kWhenFree, else kNever): the same plan, to the bit, in less
+  /// time when a core is free; it is used only then (not beside another plan of the process,
+  /// nor on a machine whose cores are busy).
+  bool use_cost_helper = true;
   bool IsValid(int num_dofs, std::string* why) const;
 };
 

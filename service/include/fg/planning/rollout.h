@@ -26,6 +26,13 @@ enum class GradientMode {
 };
 const char* ToString(GradientMode mode);
 
+/// Where Rollout::Forward() evaluates the cost terms.
+enum class CostHelperUse {
+  kNever,     ///< on the caller's thread, step by step with the dynamics
+  kWhenFree,  ///< on the process's helper thread beside the dynamics, when a core is free for it
+  kAlways,    ///< on the helper whenever no other rollout has it, however busy the machine
+};
+
 class Rollout {
  public:
   /// `model` must outlive the rollout. Cost terms are owned.
@@ -50,6 +57,14 @@ class Rollout {
   double Forward(const Eigen::Ref<const Eigen::VectorXd>& q_start,
                  const Eigen::Ref<const Eigen::MatrixXd>& attractors, bool need_gradient,
                  double abort_above = std::numeric_limits<double>::infinity());
+  /// Whether Forward() hands the cost terms to the process's helper thread, which evaluates
+  /// them beside the dynamics (default kWhenFree: not beside another rollout of the process
+  /// on a machine of two cores, nor while other threads keep the cores busy). The results are
+  /// the same to the bit; a movement's forward pass takes ~0.8 of the time (planning_bench
+  /// BM_ForwardPass). Movements of fewer than 16 steps run alone.
+  void set_cost_helper(CostHelperUse use) { cost_helper_ = use; }
+  /// Whether the last Forward() evaluated its costs on the helper.
+  bool used_cost_helper() const { return used_cost_helper_; }
   /// Whether the last Forward() stopped early (abort_above).
   bool aborted() const { return aborted_; }
   /// Evaluates the step costs of term `i` again over the last Forward()'s steps (which must
@@ -84,6 +99,8 @@ class Rollout {
   Eigen::MatrixXd nu_, dCdx_, G_;
   Eigen::VectorXd lambda_, lambdaN_, PlambdaN_, g_, contracted_;
   bool aborted_ = false;
+  CostHelperUse cost_helper_ = CostHelperUse::kWhenFree;
+  bool used_cost_helper_ = false;
 };
 
 }  // namespace fg::planning
