@@ -7,6 +7,7 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <chrono>
 #include <filesystem>
 #include <fstream>
 #include <iostream>
@@ -125,6 +126,29 @@ TEST(Arm7Test, HandDigestSeesTheHandAndOnlyTheHand) {
   ASSERT_TRUE(link != std::string::npos && collision != std::string::npos && length != std::string::npos);
   finger_edit.replace(length, std::string("length=\"0.04\"").size(), "length=\"0.05\"");
   EXPECT_NE(digest_of(finger_edit, "finger_edit.urdf"), original);
+  // The same segment's collision a mesh file: edited in place under its name (a longer
+  // segment), the URDF unchanged, another hand.
+  auto write_mesh = [&](double length) {
+    std::ofstream obj(dir / "distal.obj");
+    for (const double z : {0.0, length}) {
+      obj << "v -0.01 -0.01 " << z << "\nv 0.01 -0.01 " << z << "\nv 0.01 0.01 " << z << "\nv -0.01 0.01 " << z << "\n";
+    }
+    obj << "f 1 3 2\nf 1 4 3\nf 5 6 7\nf 5 7 8\nf 1 2 6\nf 1 6 5\nf 2 3 7\nf 2 7 6\nf 3 4 8\nf 3 8 7\nf 4 1 5\nf 4 5 8\n";
+  };
+  std::string mesh_edit = urdf;
+  const size_t cylinder = mesh_edit.find("<cylinder", collision);
+  const size_t end = mesh_edit.find("/>", cylinder);
+  ASSERT_TRUE(cylinder != std::string::npos && end != std::string::npos);
+  mesh_edit.replace(cylinder, end + 2 - cylinder, "<mesh filename=\"distal.obj\"/>");
+  write_mesh(0.04);
+  const std::uint64_t with_mesh = digest_of(mesh_edit, "mesh_edit.urdf");
+  EXPECT_NE(with_mesh, original);
+  EXPECT_EQ(digest_of(mesh_edit, "mesh_edit.urdf"), with_mesh);
+  write_mesh(0.05);
+  // (A modification time the file system tells apart from the first.)
+  std::filesystem::last_write_time(dir / "distal.obj",
+                                   std::filesystem::last_write_time(dir / "distal.obj") + std::chrono::seconds(2));
+  EXPECT_NE(digest_of(mesh_edit, "mesh_edit.urdf"), with_mesh);
   std::filesystem::remove_all(dir);
 }
 

@@ -12,6 +12,8 @@
 #include <random>
 #include <thread>
 
+#include <sys/stat.h>
+
 #include "fg/models/collision.h"
 #include "fg/models/error.h"
 #include "fg/models/kinematics.h"
@@ -429,7 +431,28 @@ class Digest {
   std::uint64_t h_ = 1469598103934665603ull;
 };
 
-std::uint64_t ComputeHandDigest(const HandSpec& hand) {
+// A file's size and modification time (ns), or −1s for one that cannot be read.
+struct FileStamp {
+  std::string path;
+  std::int64_t size = -1, modified_ns = -1;
+  bool operator==(const FileStamp& o) const {
+    return path == o.path && size == o.size && modified_ns == o.modified_ns;
+  }
+};
+
+FileStamp StampOf(const std::string& path) {
+  FileStamp stamp;
+  stamp.path = path;
+  struct stat st;
+  if (::stat(path.c_str(), &st) == 0) {
+    stamp.size = static_cast<std::int64_t>(st.st_size);
+    stamp.modified_ns = static_cast<std::int64_t>(st.st_mtim.tv_sec) * 1000000000 + st.st_mtim.tv_nsec;
+  }
+  return stamp;
+}
+
+// The hand's digest, and the stamps of the mesh files its shapes were read from.
+std::uint64_t ComputeHandDigest(const HandSpec& hand, std::vector<FileStamp>* meshes) {
   models::ModelBuilder builder;
   models::UrdfOptions options;
   options.floating_base = true;
@@ -459,6 +482,7 @@ std::uint64_t ComputeHandDigest(const HandSpec& hand) {
       d.Vector(s.box_size);
       d.Pose(s.X_BS);
       if (s.mesh) {
+        if (!s.mesh->source.empty()) meshes->push_back(StampOf(s.mesh->source));
         d.Int(static_cast<std::int64_t>(s.mesh->vertices.size()));
         for (const Eigen::Vector3d& v : s.mesh->vertices) d.Vector(v);
         for (const Eigen::Vector3i& t : s.mesh->triangles) {
@@ -479,9 +503,9 @@ std::uint64_t ComputeHandDigest(const HandSpec& hand) {
 }  // namespace
 
 std::uint64_t HandDigest(const HandSpec& hand) {
-  // Keyed by the file's bytes as they are now (a file edited in place within its time's
-  // resolution is read again; ~0.1 ms for the humanoid's 45 kB) and the names. (A mesh file
-  // the URDF names, edited in place under the same name, is not seen: its URDF is the key.)
+  // Keyed by the file's bytes as they are now (~0.1 ms for the humanoid's 45 kB) and the
+  // names; an entry holds while the mesh files the hand's shapes came from keep their size and
+  // modification time (a mesh edited in place under its name is read again).
   Digest key;
   key.Text(hand.urdf);
   {
@@ -497,18 +521,27 @@ std::uint64_t HandDigest(const HandSpec& hand) {
   key.Text(hand.finger_dof);
   key.Text(hand.palm_body);
   key.Vector(hand.grasp_point_H);
+  struct Known {
+    std::uint64_t digest;
+    std::vector<FileStamp> meshes;
+  };
   static std::mutex mutex;
-  static std::map<std::uint64_t, std::uint64_t> known;
+  static std::map<std::uint64_t, Known> known;
   {
     std::lock_guard<std::mutex> lock(mutex);
     const auto it = known.find(key.value());
-    if (it != known.end()) return it->second;
+    if (it != known.end() &&
+        std::all_of(it->second.meshes.begin(), it->second.meshes.end(),
+                    [](const FileStamp& m) { return StampOf(m.path) == m; })) {
+      return it->second.digest;
+    }
   }
-  const std::uint64_t digest = ComputeHandDigest(hand);
+  Known k;
+  k.digest = ComputeHandDigest(hand, &k.meshes);
   std::lock_guard<std::mutex> lock(mutex);
   if (known.size() >= 256) known.clear();  // (a long-running service meeting many hand files)
-  known[key.value()] = digest;
-  return digest;
+  known[key.value()] = k;
+  return k.digest;
 }
 
 HandSpec HumanoidRightHand() {

@@ -41,7 +41,8 @@ struct HandSpec {
 /// centre `hand` names. The same for the same hand whichever file holds it, and whatever the
 /// rest of that file holds; another for a hand changed in any of these. A stored task map
 /// records it (TaskMapBuildOptions::hand_digest) and is rebuilt for another hand of its name.
-/// Kept per file (its path and bytes) once computed. Thread-safe.
+/// Kept per file (its path and bytes) once computed, while the mesh files its shapes came from
+/// keep their size and modification time. Thread-safe.
 /// @returns a value < 2⁶³. @throws InputError as models::AddUrdf for a hand that does not load.
 std::uint64_t HandDigest(const HandSpec& hand);
 
