@@ -6,7 +6,9 @@
 //  - BM_Ours: the full pipeline, PlanGrasp (end-state comfort over the task map's clusters, then
 //    the attractor optimization with the map's proximity and quality costs), the map built once
 //    and cached in the task-map store ($FLUENTGRASP_TASKMAP_DIR); BM_OursShort stops the
-//    optimization at 40 iterations, BM_OursAllClusters optimizes from every reachable cluster.
+//    optimization at 40 iterations, BM_OursOneCore runs on one thread (the baseline does; the
+//    others use both cores for the comfort candidates and the cost terms),
+//    BM_OursAllClusters optimizes from every reachable cluster.
 //  - BM_Baseline: what a user of a MoveIt-style pipeline would do with the same map: the map's
 //    grasps ordered by quality (force closure first), each solved by inverse kinematics (our
 //    controller's, EvaluateEndStateComfort, to the grasp's 5-D hand task value), the first one
@@ -288,10 +290,12 @@ std::vector<RunRecord>& Records() {
 struct OursVariant {
   int max_iterations = 0;     // ≤ 0: the planner's default (150); else a shorter optimization
   bool all_clusters = false;  // optimize from every reachable cluster (on every core), keep the best
+  bool one_core = false;      // one thread, as the baseline (TaskMapPlanOptions::threads = 1)
   std::string Name() const {
     std::string name = "ours";
     if (max_iterations > 0) name += "-" + std::to_string(max_iterations) + "it";
     if (all_clusters) name += "-all-clusters";
+    if (one_core) name += "-1core";
     return name;
   }
 };
@@ -312,7 +316,7 @@ RunRecord RunOurs(const Fixture& f, int run, const OursVariant& variant) {
   if (variant.max_iterations > 0) options.max_iterations = variant.max_iterations;
   planning::TaskMapPlanOptions map_options;
   map_options.plan_all_clusters = variant.all_clusters;
-  map_options.threads = Config().threads;
+  map_options.threads = variant.one_core ? 1 : Config().threads;
   // The map's roll checks are kept with it, as the map itself is (the service does the same).
   static const auto checks = std::make_shared<planning::GraspCheckCache>();
   map_options.check_cache = checks;
@@ -931,6 +935,10 @@ int main(int argc, char** argv) {
           ->Unit(benchmark::kMillisecond)
           ->UseRealTime();
     }
+    benchmark::RegisterBenchmark(("BM_OursOneCore/" + p).c_str(), BM_Ours, kBasket, p, OursVariant{0, false, true})
+        ->Iterations(cfg.runs)
+        ->Unit(benchmark::kMillisecond)
+        ->UseRealTime();
     benchmark::RegisterBenchmark(("BM_OursAllClusters/" + p).c_str(), BM_Ours, kBasket, p, OursVariant{0, true})
         ->Iterations(cfg.runs)
         ->Unit(benchmark::kMillisecond)

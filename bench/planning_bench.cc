@@ -71,11 +71,11 @@ BENCHMARK(BM_PlanPaperBasket)
     ->Unit(benchmark::kMillisecond);
 
 // The default plan on one core and with the cost terms on a second (PlannerOptions::
-// use_cost_helper): the same plan, the time. Argument: the helper allowed.
+// cost_helper): the same plan, the time. Argument: the helper used.
 void BM_PlanPaperBasketCores(benchmark::State& bench) {
   const planning::PlanningProblem problem = planning::MakeHandleTargetProblem(Scenario());
   planning::PlannerOptions options;
-  options.use_cost_helper = bench.range(0) != 0;
+  options.cost_helper = bench.range(0) != 0 ? planning::CostHelperUse::kAlways : planning::CostHelperUse::kNever;
   planning::PlanResult result;
   for (auto _ : bench) {
     result = planning::Plan(problem, options);
@@ -83,7 +83,8 @@ void BM_PlanPaperBasketCores(benchmark::State& bench) {
   }
   bench.counters["cost"] = result.cost;
   bench.counters["iterations"] = result.iterations;
-  bench.SetLabel(options.use_cost_helper ? "costs beside the dynamics (two cores)" : "one core");
+  bench.counters["cost_helper_passes"] = result.cost_helper_passes;
+  bench.SetLabel(bench.range(0) != 0 ? "costs beside the dynamics (two cores)" : "one core");
 }
 BENCHMARK(BM_PlanPaperBasketCores)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond);
 

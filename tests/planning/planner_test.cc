@@ -10,6 +10,7 @@
 
 #include <iostream>
 #include <limits>
+#include <thread>
 
 #include "fg/models/scenario.h"
 
@@ -79,21 +80,26 @@ TEST(PlannerTest, PaperScenarioConvergesCollisionFree) {
   EXPECT_LT(result.coarse_forward_ms, result.forward_ms);
 }
 
-// The cost terms on a second core (PlannerOptions::use_cost_helper) change the plan's time,
-// not the plan: the same iterations, cost and motion to the bit as on one core.
+// The cost terms on a second core (PlannerOptions::cost_helper) change the plan's time, not
+// the plan: the same iterations, cost and motion to the bit as on one core.
 TEST(PlannerTest, TheCostHelperLeavesThePlanAsItIs) {
   const PlanningProblem problem = MakeHandleTargetProblem(Basket("far"));
   PlannerOptions options;
   options.max_iterations = 40;
+  options.cost_helper = CostHelperUse::kAlways;  // (also while other tests keep the cores busy)
   const PlanResult two = Plan(problem, options);
-  options.use_cost_helper = false;
+  if (std::thread::hardware_concurrency() >= 2) {
+    EXPECT_EQ(two.cost_helper_passes, two.forward_passes + two.coarse_forward_passes);
+  }
+  options.cost_helper = CostHelperUse::kNever;
   const PlanResult one = Plan(problem, options);
+  EXPECT_EQ(one.cost_helper_passes, 0);
   EXPECT_EQ(two.iterations, one.iterations);
   EXPECT_EQ(two.cost, one.cost);
   EXPECT_TRUE(two.attractors == one.attractors);
   EXPECT_TRUE(two.q_trajectory == one.q_trajectory);
   EXPECT_EQ(two.min_clearance_m, one.min_clearance_m);
-  std::cout << "one core " << one.plan_time_ms << " ms, with the helper when free " << two.plan_time_ms << " ms\n";
+  std::cout << "one core " << one.plan_time_ms << " ms, costs beside the dynamics " << two.plan_time_ms << " ms\n";
 }
 
 // Fine only (coarse_factor 1) reaches a collision-free motion to the target as well.

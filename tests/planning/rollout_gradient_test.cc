@@ -7,6 +7,7 @@
 #include <cmath>
 #include <cstdlib>
 #include <iostream>
+#include <limits>
 #include <random>
 #include <thread>
 
@@ -260,10 +261,60 @@ TEST(RolloutHelperTest, ATermsErrorReachesTheCaller) {
       } catch (const InputError& e) {
         EXPECT_STREQ(e.what(), "no cost at step 40");
       }
+      EXPECT_EQ(r.used_cost_helper(), helper && std::thread::hardware_concurrency() >= 2);
     }
   }
+  s.rollout->set_cost_helper(CostHelperUse::kAlways);
   const double c = s.rollout->Forward(s.problem.q_start, s.attractors, true);
   EXPECT_TRUE(std::isfinite(c));
+  EXPECT_EQ(s.rollout->used_cost_helper(), std::thread::hardware_concurrency() >= 2);
+}
+
+// A rollout that diverges ends as it does alone: the same error at the same step, or the same
+// abort where the threshold is crossed first, or the error of a term that refuses the
+// non-finite step (alone its transition's costs come before the divergence is reported).
+TEST(RolloutHelperTest, ADivergenceEndsThePassAsAlone) {
+  GradientSetup s = MakeSetup(1.0, 6);
+  struct RefusesNonFinite : CostTerm {
+    std::string name() const override { return "refuses"; }
+    double TransitionCost(int t, int, double, const Eigen::Ref<const Eigen::VectorXd>&,
+                          const Eigen::Ref<const Eigen::VectorXd>& q_next, bool, Eigen::Ref<Eigen::VectorXd>,
+                          Eigen::Ref<Eigen::VectorXd>) override {
+      FG_THROW_UNLESS(q_next.allFinite(), "step ", t + 1, " is not finite");
+      return 0.0;
+    }
+    double MinimumRemaining() const override { return 0.0; }
+    std::unique_ptr<CostTerm> Clone() const override { return std::make_unique<RefusesNonFinite>(); }
+  };
+  int divergences = 0, refusals = 0;
+  for (const bool refuse : {false, true}) {
+    for (const double scale : {1e100, 1e200, 1e300}) {
+      Eigen::MatrixXd x = s.attractors;
+      x.block(0, 1, 3, x.cols() - 1).array() += scale;
+      for (const double above : {std::numeric_limits<double>::infinity(), 1e3, 1e30}) {
+        std::string outcome[2];
+        for (const bool helper : {false, true}) {
+          std::vector<std::unique_ptr<CostTerm>> terms;
+          terms.push_back(std::make_unique<TrajectoryLengthCost>(1.0));
+          if (refuse) terms.push_back(std::make_unique<RefusesNonFinite>());
+          Rollout r(s.scenario->model, s.rollout->controller(), s.rollout->attractor_options(), std::move(terms));
+          r.set_cost_helper(helper ? CostHelperUse::kAlways : CostHelperUse::kNever);
+          try {
+            const double c = r.Forward(s.problem.q_start, x, true, above);
+            outcome[helper] = "cost " + std::to_string(c) + (r.aborted() ? " aborted" : "");
+          } catch (const InputError& e) {
+            outcome[helper] = e.what();
+          }
+        }
+        EXPECT_EQ(outcome[1], outcome[0]) << "attractors + " << scale << ", abort above " << above;
+        divergences += outcome[0].find("diverged") != std::string::npos;
+        refusals += outcome[0].find("is not finite") != std::string::npos;
+      }
+    }
+  }
+  std::cout << divergences << " passes diverged, " << refusals << " refused by the term\n";
+  EXPECT_GT(divergences, 0);
+  EXPECT_GT(refusals, 0);
 }
 
 }  // namespace

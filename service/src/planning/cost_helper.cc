@@ -1,5 +1,6 @@
 #include "cost_helper.h"
 
+#include <algorithm>
 #include <atomic>
 #include <chrono>
 #include <condition_variable>
@@ -9,6 +10,7 @@
 #include <thread>
 
 #include <fcntl.h>
+#include <sched.h>
 #include <unistd.h>
 
 namespace fg::planning::internal {
@@ -23,9 +25,9 @@ constexpr std::chrono::microseconds kStepSpin{30};
 // How long the helper spins for the next job before it sleeps: an optimizer's passes follow
 // each other within a backward pass (~0.4 ms), and a sleeping thread takes tens of µs to wake.
 constexpr std::chrono::microseconds kIdleSpin{1500};
-// A sleeping job is woken once this many steps are ready past the one it waits for (one
-// wake-up per few steps, not per step, when the chain's core is shared).
-constexpr int kWakeBatch = 4;
+// A sleeping job is woken once the chain is this far past what it waits for (Rollout: half
+// steps; one wake-up per few steps, not per step, when the chain's core is shared).
+constexpr int kWakeBatch = 8;
 
 // Spins until done() or `spin` has passed; @returns done().
 template <class Done>
@@ -33,8 +35,26 @@ bool Spin(std::chrono::microseconds spin, const Done& done) {
   const auto until = Clock::now() + spin;
   for (int i = 0;; ++i) {
     if (done()) return true;
+#if defined(__x86_64__) || defined(__i386__)
+    __builtin_ia32_pause();  // (leaves a hyperthread sibling its share of the core)
+#endif
     if ((i & 31) == 31 && Clock::now() >= until) return done();
   }
+}
+
+// The cores this process may run on: its CPU affinity, within a cgroup's CPU quota.
+int UsableCores() {
+  int cores = static_cast<int>(std::thread::hardware_concurrency());
+  cpu_set_t set;
+  if (sched_getaffinity(0, sizeof(set), &set) == 0) cores = CPU_COUNT(&set);
+  if (std::FILE* f = std::fopen("/sys/fs/cgroup/cpu.max", "r")) {  // "max 100000" or "200000 100000"
+    long long quota = 0, period = 0;
+    if (std::fscanf(f, "%lld %lld", &quota, &period) == 2 && quota > 0 && period > 0) {
+      cores = std::min(cores, static_cast<int>((quota + period - 1) / period));
+    }
+    std::fclose(f);
+  }
+  return std::max(cores, 1);
 }
 
 // The chains running in the process (CostHelper::Chain).
@@ -66,8 +86,8 @@ struct CostHelper::State {
   std::atomic<bool> pending{false};  // a job posted, not yet taken
   std::atomic<bool> idle_spinning{false};
   std::atomic<bool> claimed{false};
-  // The job under way: the last step ready, the chain's end, the step a sleeping job waits
-  // for (−1: none sleeps), the job's end and what it threw.
+  // The job under way: the chain's progress, its end, the progress a sleeping job waits for
+  // (−1: none sleeps), the job's end and what it threw.
   std::atomic<int> ready{-1};
   std::atomic<bool> chain_stopped{false};
   std::atomic<int> sleeping_for{-1};
@@ -77,15 +97,28 @@ struct CostHelper::State {
 };
 
 CostHelper::CostHelper() : state_(new State) {
-  state_->thread = std::thread([this] { Loop(); });
+  try {
+    state_->thread = std::thread([this] { Loop(); });
+  } catch (...) {
+    delete state_;
+    throw;
+  }
 }
 
 CostHelper* CostHelper::TryClaim(bool when_core_free) {
-  static const int cores = static_cast<int>(std::thread::hardware_concurrency());
+  static const int cores = UsableCores();
   if (cores < 2 || (when_core_free && g_chains.load(std::memory_order_relaxed) + 1 > cores)) return nullptr;
   // Never destroyed: a plan still running while the process exits keeps a valid helper (its
-  // thread ends with the process).
-  static CostHelper* const helper = new CostHelper;
+  // thread ends with the process). A thread that cannot be started (a limit on threads)
+  // leaves the rollouts alone.
+  static CostHelper* const helper = []() -> CostHelper* {
+    try {
+      return new CostHelper;
+    } catch (const std::exception&) {
+      return nullptr;
+    }
+  }();
+  if (helper == nullptr) return nullptr;
   State& s = *helper->state_;
   // Nor while the machine's cores are busy with other threads (the helper waiting for a job
   // is one of them, but its core is the one it would use).
@@ -111,13 +144,13 @@ void CostHelper::Start(void (*run)(void*), void* job) {
   s.job_posted.notify_one();
 }
 
-void CostHelper::Publish(int step) {
+void CostHelper::Publish(int progress) {
   State& s = *state_;
-  // (Sequentially consistent with WaitFor's: either the job sees this step before it sleeps,
-  // or this sees it sleeping and wakes it.)
-  s.ready.store(step);
+  // (Sequentially consistent with WaitFor's: either the job sees this progress before it
+  // sleeps, or this sees it sleeping and wakes it.)
+  s.ready.store(progress);
   const int waiting = s.sleeping_for.load();
-  if (waiting >= 0 && step >= waiting + kWakeBatch - 1) {
+  if (waiting >= 0 && progress >= waiting + kWakeBatch - 1) {
     std::lock_guard<std::mutex> lock(s.mutex);
     s.step_ready.notify_one();
   }
@@ -141,16 +174,16 @@ void CostHelper::Join() {
   if (failure) std::rethrow_exception(failure);
 }
 
-bool CostHelper::WaitFor(int step) {
+bool CostHelper::WaitFor(int progress) {
   State& s = *state_;
-  auto arrived = [&] { return s.ready.load() >= step || s.chain_stopped.load(); };
+  auto arrived = [&] { return s.ready.load() >= progress || s.chain_stopped.load(); };
   if (!Spin(kStepSpin, arrived)) {
     std::unique_lock<std::mutex> lock(s.mutex);
-    s.sleeping_for.store(step);
+    s.sleeping_for.store(progress);
     s.step_ready.wait(lock, arrived);
     s.sleeping_for.store(-1);
   }
-  return s.ready.load() >= step;
+  return s.ready.load() >= progress;
 }
 
 void CostHelper::Loop() {

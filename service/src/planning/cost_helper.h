@@ -25,20 +25,22 @@ class CostHelper {
   static CostHelper* TryClaim(bool when_core_free);
 
   /// The chain's side. Start runs job() on the helper's thread (`job` must live until Join();
-  /// nothing is allocated); Publish says the steps up to `step` are ready (from 0, rising);
-  /// StoppedEarly whether the job has ended before the last step (it found the chain need not
-  /// go on, or threw); Join that no more steps come: it waits for the job's end, frees the
-  /// helper and rethrows what the job threw.
+  /// nothing is allocated); Publish says the chain's progress has reached `progress` (from 0,
+  /// rising; what a unit of progress is, chain and job agree on); StoppedEarly whether the job
+  /// has ended before the chain's end (it found the chain need not go on, or threw); Join that
+  /// no more progress comes: it waits for the job's end, frees the helper and rethrows what the
+  /// job threw.
   template <class Job>
   void Start(Job& job) {
     Start([](void* j) { (*static_cast<Job*>(j))(); }, &job);
   }
-  void Publish(int step);
+  void Publish(int progress);
   bool StoppedEarly() const;
   void Join();
 
-  /// The job's side: waits until `step` is ready (true) or the chain has stopped before it (false).
-  bool WaitFor(int step);
+  /// The job's side: waits until the chain's progress has reached `progress` (true) or the
+  /// chain has stopped short of it (false).
+  bool WaitFor(int progress);
 
   CostHelper(const CostHelper&) = delete;
   CostHelper& operator=(const CostHelper&) = delete;

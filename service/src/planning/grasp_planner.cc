@@ -326,7 +326,7 @@ GraspPlanResult PlanGrasp(const PlanningProblem& problem, std::shared_ptr<const 
   bool budget_cut = false;  // a repair or fallback was left out for the budget
   auto with_rest_of_budget = [&] {
     PlannerOptions o = options;
-    if (map_options.threads == 1) o.use_cost_helper = false;  // one thread: one core
+    if (map_options.threads == 1) o.cost_helper = CostHelperUse::kNever;  // one thread: one core
     o.time_budget_s = std::max(1e-3, std::chrono::duration<double>(deadline - std::chrono::steady_clock::now()).count());
     return o;
   };

@@ -40,6 +40,7 @@ struct Objective {
   std::vector<int> rows;       // optimized task rows
   double forward_ms = 0.0, backward_ms = 0.0;
   int forwards = 0, backwards = 0;
+  int helper_passes = 0;  // forwards whose costs ran on the helper thread
   // The variables of the last pass that ran to the end, and its cost: the rollout holds that motion.
   Eigen::VectorXd last_v = Eigen::VectorXd();
   double last_cost = 0.0;
@@ -64,6 +65,7 @@ struct Objective {
     const double c = rollout->Forward(*q_start, attractors, gradient, abort_above);
     forward_ms += Ms(Clock::now() - t0);
     ++forwards;
+    helper_passes += rollout->used_cost_helper() ? 1 : 0;
     if (rollout->aborted()) {
       last_v.resize(0);
     } else {
@@ -477,7 +479,7 @@ PlanResult Plan(const PlanningProblem& problem, const PlannerOptions& options_in
     };
     WholeBodyController controller(model, scenario.task, options.controller);
     Rollout rollout(model, controller, options.attractor, make_terms());
-    rollout.set_cost_helper(options.use_cost_helper ? CostHelperUse::kWhenFree : CostHelperUse::kNever);
+    rollout.set_cost_helper(options.cost_helper);
     // The coarse stage's rollout: the same movement at coarse_factor × dt.
     std::unique_ptr<Rollout> coarse;
     if (options.coarse_factor > 1) {
@@ -488,7 +490,7 @@ PlanResult Plan(const PlanningProblem& problem, const PlannerOptions& options_in
         coarse_controller.null_space_gain *= options.coarse_factor;
         coarse = std::make_unique<Rollout>(model, WholeBodyController(model, scenario.task, coarse_controller),
                                            coarse_attractor, make_terms());
-        coarse->set_cost_helper(options.use_cost_helper ? CostHelperUse::kWhenFree : CostHelperUse::kNever);
+        coarse->set_cost_helper(options.cost_helper);
       }
     }
 
@@ -677,6 +679,7 @@ PlanResult Plan(const PlanningProblem& problem, const PlannerOptions& options_in
     result.forward_ms = fine.forward_ms / std::max(1, fine.forwards);
     result.backward_ms = fine.backward_ms / std::max(1, fine.backwards);
     result.forward_passes = fine.forwards;
+    result.cost_helper_passes = fine.helper_passes + rough.helper_passes;
     result.backward_passes = fine.backwards;
     if (coarse) {
       result.coarse_forward_ms = rough.forward_ms / std::max(1, rough.forwards);

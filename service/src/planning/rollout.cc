@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <exception>
 
 #include "fg/models/error.h"
 #include "fg/models/task_derivatives.h"
@@ -144,57 +145,52 @@ double Rollout::Forward(const Eigen::Ref<const Eigen::VectorXd>& q_start,
       kinematics(t + 1);
     }
   } else {
-    // The helper evaluates the costs in the order above (the same sums, to the bit) as the
-    // steps' kinematics become ready; the chain stops once the helper has stopped early (it
-    // found the total will be above abort_above, or a term threw).
-    bool abort = false;  // the helper's finding, read after Join()
+    // Progress in half steps: 2t, step t's kinematics are ready (its state's costs can be
+    // evaluated); 2t + 1, q_{t+1} is (its transition's can). The helper evaluates the costs in
+    // the order above (the same sums, to the bit) as they become ready; the chain stops once
+    // the helper has stopped early (an abort, or a term threw). What ends the pass is what
+    // would have ended it first alone: the helper's findings come from no later half step
+    // than the chain's.
+    int abort_at = -1;  // the transition whose costs showed the total above abort_above
     auto costs = [&] {
       for (int t = 0;; ++t) {
-        if (!helper->WaitFor(t)) return;
+        if (!helper->WaitFor(2 * t)) return;
         step_costs(t);
         if (t == T_) return;
-        if (!helper->WaitFor(t + 1)) return;
+        if (!helper->WaitFor(2 * t + 1)) return;
         if (transition_costs(t)) {
-          abort = true;
+          abort_at = t;
           return;
         }
       }
     };
-    // Whatever ends the chain (a throw from the dynamics too), the helper has stopped before
-    // what it uses goes out of scope.
-    struct Joined {
-      internal::CostHelper* helper;
-      bool joined = false;
-      void Join() {
-        joined = true;
-        helper->Join();
-      }
-      ~Joined() {
-        if (joined) return;
-        try {
-          Join();
-        } catch (...) {  // the exception under way is the one to report
-        }
-      }
-    } joined{helper};
     helper->Start(costs);
-    helper->Publish(0);
-    int diverged_at = -1;
-    for (int t = 0; t < T_ && !helper->StoppedEarly(); ++t) {
-      if (!dynamics(t)) {
-        diverged_at = t + 1;
-        break;
+    int diverged_at = -1;  // the step whose q is not finite
+    std::exception_ptr chain_failure;
+    try {
+      helper->Publish(0);
+      for (int t = 0; t < T_ && !helper->StoppedEarly(); ++t) {
+        const bool finite = dynamics(t);
+        // (A q_{t+1} not finite too: alone, its transition's costs come before the divergence.)
+        helper->Publish(2 * t + 1);
+        if (!finite) {
+          diverged_at = t + 1;
+          break;
+        }
+        kinematics(t + 1);
+        helper->Publish(2 * t + 2);
       }
-      kinematics(t + 1);
-      helper->Publish(t + 1);
+    } catch (...) {
+      chain_failure = std::current_exception();
     }
-    joined.Join();  // rethrows what a term threw
-    // As alone: an abort before the divergence is an abort.
-    if (abort) {
+    helper->Join();  // rethrows what a term threw
+    // Alone, a transition's divergence is reported before its abort.
+    if (abort_at >= 0 && (diverged_at < 0 || abort_at < diverged_at - 1)) {
       aborted_ = true;
       return std::numeric_limits<double>::infinity();
     }
     if (diverged_at >= 0) throw diverged(diverged_at);
+    if (chain_failure) std::rethrow_exception(chain_failure);
   }
   double total = 0.0;
   for (const double v : term_values_) total += v;

@@ -68,7 +68,7 @@ struct TaskMapPlanOptions {
   bool plan_all_clusters = false;
   /// Threads for the comfort candidates' inverse kinematics (in place of ik.threads), the roll
   /// checks and plan_all_clusters; 0: every core; 1 also keeps each motion's cost terms on its
-  /// own thread (PlannerOptions::use_cost_helper). The result does not depend on it.
+  /// own thread (PlannerOptions::cost_helper). The result does not depend on it.
   int threads = 0;
   /// Without plan_all_clusters: if the comfort choice's motion fails (or ends off the map), the
   /// next most comfortable reachable grasps (comfort candidates of any cluster) are tried, at

@@ -61,11 +61,10 @@ struct PlannerOptions {
   /// only. A movement with fewer than kMinCoarseSteps coarse steps, or whose gains have no valid
   /// coarse equivalent, is planned fine only. ≥ 1.
   int coarse_factor = 4;
-  /// Whether the rollouts may evaluate their cost terms on a second core beside the dynamics
-  /// (Rollout::set_cost_helper: kWhenFree, else kNever): the same plan, to the bit, in less
-  /// time when a core is free; it is used only then (not beside another plan of the process,
-  /// nor on a machine whose cores are busy).
-  bool use_cost_helper = true;
+  /// Where the rollouts evaluate their cost terms (Rollout::set_cost_helper): by default on a
+  /// second core beside the dynamics when one is free (not beside another plan of the
+  /// process, nor on a machine whose cores are busy). The same plan, to the bit, either way.
+  CostHelperUse cost_helper = CostHelperUse::kWhenFree;
   bool IsValid(int num_dofs, std::string* why) const;
 };
 
@@ -159,6 +158,8 @@ struct PlanResult {
   double coarse_backward_ms = 0.0;
   int coarse_forward_passes = 0;
   int coarse_backward_passes = 0;
+  /// The forward passes (both stages) whose cost terms ran beside the dynamics.
+  int cost_helper_passes = 0;
 };
 
 /// Cancellation: return true to stop (checked once per iteration).
