@@ -9,6 +9,7 @@
 #include "cli.h"
 #include "fg/models/error.h"
 #include "fg/perception/perceive.h"
+#include "fg/perception/signature.h"
 #include "json_out.h"
 
 namespace fg::cli {
@@ -102,6 +103,12 @@ int RunPerceive(const PerceiveCommand& o) {
                        {"points", e.num_points},
                        {"signature", e.signature},
                        {"target", static_cast<int>(i) == result.target}});
+    if (e.alternative) {  // a close choice: another view may take the other primitive
+      objects.back()["alternative"] = {{"primitive", perception::ToString(e.alternative->type)},
+                                       {"dims_m", Json(e.alternative->size_m)},
+                                       {"residual_m", e.alternative->rms_residual_m},
+                                       {"signature", perception::ComputeSignature(e.alternative->type, e.alternative->size_m).key}};
+    }
   }
   out["objects"] = objects;
   if (result.target >= 0) out["target"] = result.target;
@@ -129,6 +136,7 @@ int RunPerceive(const PerceiveCommand& o) {
                 << perception::ToString(e.primitive.type) << " at (" << Triple(e.center_W)
                 << ") m, " << Triple(e.dims_m, " × ") << " m, " << e.num_points << " points, "
                 << e.signature << (static_cast<int>(i) == result.target ? "  (target)" : "")
+                << (e.alternative ? std::string("; nearly a ") + perception::ToString(e.alternative->type) : "")
                 << "\n";
     }
     std::cout << "  obstacles: " << result.counts.obstacle_voxels << " voxels in the OctoMap; "

@@ -188,6 +188,9 @@ bool EstimateOptions::IsValid(std::string* why) const {
   if (!(curved_margin > 0.0 && curved_margin <= 1.0)) {
     return fail("estimate.curved_margin must be in (0, 1], got " + std::to_string(curved_margin));
   }
+  if (!(ambiguity_band >= 0.0 && ambiguity_band < 1.0)) {
+    return fail("estimate.ambiguity_band must be in [0, 1), got " + std::to_string(ambiguity_band));
+  }
   if (!(residual_inlier_fraction > 0.0 && residual_inlier_fraction <= 1.0)) {
     return fail("estimate.residual_inlier_fraction must be in (0, 1], got " +
                 std::to_string(residual_inlier_fraction));
@@ -442,30 +445,40 @@ ObjectEstimate EstimateStandingObject(const std::vector<Eigen::Vector3f>& points
   const double box_res = est.residual_m[static_cast<int>(PrimitiveType::kBox)];
   const double cyl_res = est.residual_m[static_cast<int>(PrimitiveType::kCylinder)];
   const double sph_res = est.residual_m[static_cast<int>(PrimitiveType::kSphere)];
-  int best = static_cast<int>(PrimitiveType::kBox);
-  if (std::min(cyl_res, sph_res) < options.curved_margin * box_res) {
-    best = static_cast<int>(cyl_res <= sph_res ? PrimitiveType::kCylinder : PrimitiveType::kSphere);
+  const PrimitiveType curved = cyl_res <= sph_res ? PrimitiveType::kCylinder : PrimitiveType::kSphere;
+  const double curved_res = std::min(cyl_res, sph_res);
+  const double threshold = options.curved_margin * box_res;
+  const PrimitiveType best = curved_res < threshold ? curved : PrimitiveType::kBox;
+  auto primitive = [&](PrimitiveType type) {
+    Primitive p;
+    p.type = type;
+    p.rms_residual_m = est.residual_m[static_cast<int>(type)];
+    p.X_WP = est.box.X_WB;
+    switch (type) {
+      case PrimitiveType::kBox:
+        p.size_m = est.box.size_m;
+        break;
+      case PrimitiveType::kCylinder:
+        p.radius_m = circle.radius;
+        p.length_m = top;
+        p.size_m = Eigen::Vector3d(2 * circle.radius, 2 * circle.radius, top);
+        p.X_WP.translation() = on_plane(circle.center, 0.5 * top);
+        break;
+      case PrimitiveType::kSphere:
+        p.radius_m = sphere.radius;
+        p.size_m = Eigen::Vector3d::Constant(2 * sphere.radius);
+        p.X_WP.translation() = sphere.center;
+        break;
+    }
+    return p;
+  };
+  est.primitive = primitive(best);
+  // A close choice (the curved residual within the band around the threshold) keeps the other.
+  if (std::isfinite(curved_res) && std::isfinite(box_res) &&
+      std::abs(curved_res - threshold) <= options.ambiguity_band * threshold) {
+    est.alternative = primitive(best == PrimitiveType::kBox ? curved : PrimitiveType::kBox);
   }
-  Primitive& prim = est.primitive;
-  prim.type = static_cast<PrimitiveType>(best);
-  prim.rms_residual_m = est.residual_m[best];
-  prim.X_WP = est.box.X_WB;
-  switch (prim.type) {
-    case PrimitiveType::kBox:
-      prim.size_m = est.box.size_m;
-      break;
-    case PrimitiveType::kCylinder:
-      prim.radius_m = circle.radius;
-      prim.length_m = top;
-      prim.size_m = Eigen::Vector3d(2 * circle.radius, 2 * circle.radius, top);
-      prim.X_WP.translation() = on_plane(circle.center, 0.5 * top);
-      break;
-    case PrimitiveType::kSphere:
-      prim.radius_m = sphere.radius;
-      prim.size_m = Eigen::Vector3d::Constant(2 * sphere.radius);
-      prim.X_WP.translation() = sphere.center;
-      break;
-  }
+  const Primitive& prim = est.primitive;
   est.center_W = prim.X_WP.translation();
   est.dims_m = prim.size_m;
 

@@ -147,12 +147,20 @@ std::vector<ObjectSignature> CandidateSignatureSet(PrimitiveType type, const Eig
 }
 
 std::vector<ObjectSignature> CandidateSignatureSet(const ObjectEstimate& estimate, const SignatureOptions& options) {
-  return CandidateSignatureSet(estimate.primitive.type, estimate.primitive.size_m, options);
+  std::vector<ObjectSignature> out = CandidateSignatureSet(estimate.primitive.type, estimate.primitive.size_m, options);
+  if (estimate.alternative) {  // rule 5
+    for (ObjectSignature& s : CandidateSignatureSet(estimate.alternative->type, estimate.alternative->size_m, options)) {
+      out.push_back(std::move(s));
+    }
+  }
+  return out;
 }
 
 std::vector<std::string> CandidateSignatures(const ObjectEstimate& estimate,
                                              const SignatureOptions& options) {
-  return CandidateSignatures(estimate.primitive.type, estimate.primitive.size_m, options);
+  std::vector<std::string> keys;
+  for (const ObjectSignature& s : CandidateSignatureSet(estimate, options)) keys.push_back(s.key);
+  return keys;
 }
 
 bool SignaturesMatch(const ObjectEstimate& a, const ObjectEstimate& b,

@@ -9,9 +9,11 @@
 
 #include <algorithm>
 #include <cmath>
+#include <iostream>
 #include <string>
 
 #include "fg/perception/perceive.h"
+#include "fg/perception/signature.h"
 
 namespace fg::perception {
 namespace {
@@ -136,6 +138,52 @@ TEST_F(KinectSceneTest, SensorPoseMovesTheSceneIntoTheWorld) {
     EXPECT_LT(best, 0.01);
     EXPECT_NEAR(match->box.size_m.z(), o->box.size_m.z(), 0.01);
   }
+}
+
+// The sensor rolled by a fraction of a degree about its optical axis: each of the three objects
+// in front is the same object by its signature in every view (signatures.h rules 3 and 5),
+// though the bleach bottle and the detergent fit a cylinder about as well as a box, and some
+// views take one, some the other.
+TEST_F(KinectSceneTest, ASlightlyRolledSensorSeesTheSameObjects) {
+  const PerceptionResult in_sensor = Perceive(*cloud_, Eigen::Isometry3d::Identity());
+  ASSERT_TRUE(in_sensor.ok()) << in_sensor.message;
+  Eigen::Isometry3d X_WS = Eigen::Isometry3d::Identity();
+  X_WS.linear() = Eigen::Quaterniond::FromTwoVectors(in_sensor.support.plane.normal_W, Eigen::Vector3d::UnitZ())
+                      .toRotationMatrix();
+  X_WS.translation() = Eigen::Vector3d(0.0, 0.0, in_sensor.support.sensor_height_m);
+  const PerceptionResult level = Perceive(*cloud_, X_WS);
+  ASSERT_TRUE(level.ok()) << level.message;
+  std::vector<const ObjectEstimate*> front;
+  for (const ObjectEstimate* o : Near(in_sensor, 1.0)) {
+    const Eigen::Vector3d expected = X_WS * o->center_W;
+    for (const ObjectEstimate& w : level.objects) {
+      if ((w.center_W - expected).norm() < 0.02) front.push_back(&w);
+    }
+  }
+  ASSERT_EQ(front.size(), 3u);
+  int views = 0, other_primitive = 0;
+  for (const double degrees : {-0.7, -0.5, -0.35, -0.2, 0.2, 0.35, 0.5, 0.7}) {
+    const Eigen::Isometry3d X_WR = X_WS * Eigen::AngleAxisd(degrees * M_PI / 180.0, Eigen::Vector3d::UnitZ());
+    const PerceptionResult rolled = Perceive(*cloud_, X_WR);
+    ASSERT_TRUE(rolled.ok()) << rolled.message;
+    for (const ObjectEstimate* o : front) {
+      const ObjectEstimate* match = nullptr;
+      double best = 0.03;
+      for (const ObjectEstimate& w : rolled.objects) {
+        if ((w.center_W - o->center_W).norm() < best) {
+          best = (w.center_W - o->center_W).norm();
+          match = &w;
+        }
+      }
+      ASSERT_NE(match, nullptr) << "rolled " << degrees << "°: no object near " << o->signature;
+      ++views;
+      other_primitive += match->primitive.type != o->primitive.type;
+      EXPECT_TRUE(SignaturesMatch(*o, *match))
+          << "rolled " << degrees << "°: " << o->signature << (o->alternative ? " (alternative)" : "") << " vs "
+          << match->signature << (match->alternative ? " (alternative)" : "");
+    }
+  }
+  std::cout << views << " views of the three objects, " << other_primitive << " of another primitive than level\n";
 }
 
 }  // namespace

@@ -151,5 +151,29 @@ TEST(SignatureTest, BadInput) {
                InputError);
 }
 
+// Rule 5: an estimate whose primitive was a close choice lists its own candidates first and
+// then the other primitive's; its key stays its own; without the alternative a box and a
+// cylinder of the same footprint never match.
+TEST(SignatureTest, ACloseChoiceListsTheOtherPrimitive) {
+  ObjectEstimate box_view;
+  box_view.primitive.type = PrimitiveType::kBox;
+  box_view.primitive.size_m = Eigen::Vector3d(0.12, 0.09, 0.25);
+  ObjectEstimate cylinder_view;
+  cylinder_view.primitive.type = PrimitiveType::kCylinder;
+  cylinder_view.primitive.size_m = Eigen::Vector3d(0.101, 0.101, 0.251);
+  EXPECT_FALSE(SignaturesMatch(box_view, cylinder_view));
+  box_view.alternative = cylinder_view.primitive;
+  const std::vector<std::string> keys = CandidateSignatures(box_view);
+  ASSERT_GE(keys.size(), 2u);
+  EXPECT_EQ(keys.front(), ComputeSignature(box_view).key);
+  EXPECT_EQ(ComputeSignature(box_view).key, "box:90x120x250@10mm");
+  EXPECT_TRUE(Contains(keys, "cylinder:d100xh250@10mm"));
+  EXPECT_TRUE(SignaturesMatch(box_view, cylinder_view));
+  EXPECT_TRUE(SignaturesMatch(cylinder_view, box_view));
+  const std::vector<ObjectSignature> set = CandidateSignatureSet(box_view);
+  EXPECT_EQ(set.front().type, PrimitiveType::kBox);
+  EXPECT_EQ(set.back().type, PrimitiveType::kCylinder);
+}
+
 }  // namespace
 }  // namespace fg::perception

@@ -241,19 +241,23 @@ struct PerceivedObject {
 // `sig`: the estimate's signature or one of its candidates (perception/signature.h rule 3).
 PerceivedObject ObjectOf(const perception::ObjectEstimate& t, const perception::ObjectSignature& sig) {
   const perception::SignatureOptions options;
+  // The primitive the signature stands for: the estimate's, or the alternative a close choice
+  // kept (perception/signature.h rule 5).
+  const perception::Primitive& p =
+      sig.type != t.primitive.type && t.alternative && t.alternative->type == sig.type ? *t.alternative : t.primitive;
   PerceivedObject o;
   o.signature = sig.key;
-  o.X_WO = t.primitive.X_WP;
+  o.X_WO = p.X_WP;
   std::vector<double> dims;
   for (const int b : sig.buckets) dims.push_back(std::max(1, b) * options.bucket_m);
-  switch (t.primitive.type) {
+  switch (p.type) {
     case perception::PrimitiveType::kBox: {
       std::array<int, 3> axis = {0, 1, 2};
-      std::stable_sort(axis.begin(), axis.end(), [&](int a, int b) { return t.primitive.size_m[a] < t.primitive.size_m[b]; });
+      std::stable_sort(axis.begin(), axis.end(), [&](int a, int b) { return p.size_m[a] < p.size_m[b]; });
       Eigen::Matrix3d R_PO;
       for (int k = 0; k < 3; ++k) R_PO.col(k) = Eigen::Vector3d::Unit(axis[static_cast<size_t>(k)]);
       if (R_PO.determinant() < 0.0) R_PO.col(0) = -R_PO.col(0);  // O's z stays P's if it was
-      o.X_WO.linear() = t.primitive.X_WP.linear() * R_PO;
+      o.X_WO.linear() = p.X_WP.linear() * R_PO;
       o.shapes.push_back(models::Shape::Box(Eigen::Vector3d(dims[0], dims[1], dims[2])));
       break;
     }
@@ -519,7 +523,8 @@ JobOutcome JobRunner::Run(const PlanJob& job, const planning::CancelCallback& ca
       }
       // The estimate's signature, or — when its map is neither in memory nor stored — a
       // neighbouring one's whose map is (a dimension near a bucket edge falls either way in
-      // two views: perception/signature.h rule 3), before a map is built for it.
+      // two views, and so does a close choice of primitive: perception/signature.h rules 3
+      // and 5), before a map is built for it.
       const std::vector<perception::ObjectSignature> candidates = perception::CandidateSignatureSet(r.target_object());
       PerceivedObject object = ObjectOf(r.target_object(), candidates.front());
       auto scenario_of = [&](const PerceivedObject& o) {

@@ -14,6 +14,7 @@
 #include <Eigen/Geometry>
 #include <array>
 #include <limits>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -65,6 +66,10 @@ struct ObjectEstimate {
   /// The best of the fitted primitives: the box, unless a cylinder or sphere has a residual
   /// below EstimateOptions::curved_margin times the box's (then the better of those two).
   Primitive primitive;
+  /// The other choice when the choice was close (EstimateOptions::ambiguity_band): the curved
+  /// primitive that nearly beat the box, or the box the curved one nearly lost to. Another
+  /// view of the object may choose it (its signature is among the candidates, signature.h).
+  std::optional<Primitive> alternative;
   /// Trimmed RMS residual [m] of each candidate (as Primitive::rms_residual_m), indexed by
   /// PrimitiveType; +∞ where it was not fitted or the fit was implausible (e.g. a sphere
   /// that does not rest on the plane).
@@ -106,6 +111,9 @@ struct EstimateOptions {
   /// this fraction of the box's (so a box with a gable top or rounded edges stays a box);
   /// (0, 1].
   double curved_margin = 0.85;
+  /// A choice is close when the curved primitive's residual is within this fraction of the
+  /// curved_margin threshold, on either side (ObjectEstimate::alternative); [0, 1).
+  double ambiguity_band = 0.15;
   bool compute_hull = true;
   bool IsValid(std::string* why) const;
 };

@@ -17,7 +17,11 @@
 ///     by less than edge_margin_m in every dimension, the key of one is among the candidates
 ///     of the other. A store looks up the key, then the other candidates.
 ///  4. Objects whose dimensions differ by more than b + edge_margin_m in some dimension (or
-///     whose types differ) never share a key or a candidate.
+///     whose types differ, but for rule 5) never share a key or a candidate.
+///  5. The primitive's choice has an edge too: an object that fits a cylinder (or sphere)
+///     about as well as its box can be either in two views. An estimate whose choice was close
+///     (ObjectEstimate::alternative) lists after its own candidates those of the other
+///     primitive. Its key stays the chosen primitive's.
 /// Choose b larger than twice the estimation error expected (a few millimetres at 1 m with a
 /// Kinect-class sensor) and edge_margin_m about that error.
 
@@ -57,7 +61,8 @@ ObjectSignature ComputeSignature(const ObjectEstimate& estimate,
 /// The key first, then the keys with dimensions near a bucket edge moved across it (rule 3).
 std::vector<std::string> CandidateSignatures(PrimitiveType type, const Eigen::Vector3d& size_m,
                                              const SignatureOptions& options = {});
-/// The same candidates as whole signatures (their buckets: the dimensions each stands for).
+/// The same candidates as whole signatures (their buckets: the dimensions each stands for;
+/// their type: of an estimate, that of its primitive or of its alternative, rule 5).
 std::vector<ObjectSignature> CandidateSignatureSet(PrimitiveType type, const Eigen::Vector3d& size_m,
                                                    const SignatureOptions& options = {});
 std::vector<ObjectSignature> CandidateSignatureSet(const ObjectEstimate& estimate,
