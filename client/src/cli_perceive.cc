@@ -105,6 +105,7 @@ int RunPerceive(const PerceiveCommand& o) {
                        {"target", static_cast<int>(i) == result.target}});
     if (e.alternative) {  // a close choice: another view may take the other primitive
       objects.back()["alternative"] = {{"primitive", perception::ToString(e.alternative->type)},
+                                       {"center_m", Json(e.alternative->X_WP.translation())},
                                        {"dims_m", Json(e.alternative->size_m)},
                                        {"residual_m", e.alternative->rms_residual_m},
                                        {"signature", perception::ComputeSignature(e.alternative->type, e.alternative->size_m).key}};

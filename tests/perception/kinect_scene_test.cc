@@ -141,9 +141,10 @@ TEST_F(KinectSceneTest, SensorPoseMovesTheSceneIntoTheWorld) {
 }
 
 // The sensor rolled by a fraction of a degree about its optical axis: each of the three objects
-// in front is the same object by its signature in every view (signatures.h rules 3 and 5),
-// though the bleach bottle and the detergent fit a cylinder about as well as a box, and some
-// views take one, some the other.
+// in front is the same object by its signature in every view (signature.h rules 3 and 5),
+// though the milk carton and the bleach bottle fit a cylinder about as well as a box, and some
+// views take one, some the other. (Objects are matched by their points' centroid: the
+// primitive's centre moves with the primitive chosen.)
 TEST_F(KinectSceneTest, ASlightlyRolledSensorSeesTheSameObjects) {
   const PerceptionResult in_sensor = Perceive(*cloud_, Eigen::Isometry3d::Identity());
   ASSERT_TRUE(in_sensor.ok()) << in_sensor.message;
@@ -155,9 +156,9 @@ TEST_F(KinectSceneTest, ASlightlyRolledSensorSeesTheSameObjects) {
   ASSERT_TRUE(level.ok()) << level.message;
   std::vector<const ObjectEstimate*> front;
   for (const ObjectEstimate* o : Near(in_sensor, 1.0)) {
-    const Eigen::Vector3d expected = X_WS * o->center_W;
+    const Eigen::Vector3d expected = X_WS * o->centroid_W;
     for (const ObjectEstimate& w : level.objects) {
-      if ((w.center_W - expected).norm() < 0.02) front.push_back(&w);
+      if ((w.centroid_W - expected).norm() < 0.02) front.push_back(&w);
     }
   }
   ASSERT_EQ(front.size(), 3u);
@@ -170,8 +171,8 @@ TEST_F(KinectSceneTest, ASlightlyRolledSensorSeesTheSameObjects) {
       const ObjectEstimate* match = nullptr;
       double best = 0.03;
       for (const ObjectEstimate& w : rolled.objects) {
-        if ((w.center_W - o->center_W).norm() < best) {
-          best = (w.center_W - o->center_W).norm();
+        if ((w.centroid_W - o->centroid_W).norm() < best) {
+          best = (w.centroid_W - o->centroid_W).norm();
           match = &w;
         }
       }
@@ -184,6 +185,7 @@ TEST_F(KinectSceneTest, ASlightlyRolledSensorSeesTheSameObjects) {
     }
   }
   std::cout << views << " views of the three objects, " << other_primitive << " of another primitive than level\n";
+  EXPECT_GT(other_primitive, 0) << "no view chose another primitive: the test no longer shows rule 5";
 }
 
 }  // namespace

@@ -227,6 +227,42 @@ TEST(EstimateStandingObjectTest, CylinderOnATiltedPlane) {
   EXPECT_DOUBLE_EQ(s.radius, e.primitive.radius_m);
 }
 
+// A close choice keeps the other primitive (ObjectEstimate::alternative): the same cylinder's
+// points with the threshold (curved_margin) moved just above and just below its residual
+// ratio: chosen a cylinder with the box as alternative, then a box with the cylinder; far
+// from it, no alternative. The choice itself is what it was without the band.
+TEST(EstimateStandingObjectTest, ACloseChoiceKeepsTheOtherPrimitive) {
+  std::mt19937 rng(6);
+  const Ground ground;
+  const Eigen::Isometry3d X_WO = ground.Frame(-0.1, 0.04, 0.0);
+  const std::vector<Eigen::Vector3f> points = Transform(X_WO, CylinderView(0.035, 0.20, 0.001, &rng));
+  const ObjectEstimate plain = EstimateStandingObject(points, ground.Plane());
+  ASSERT_EQ(plain.primitive.type, PrimitiveType::kCylinder);
+  EXPECT_FALSE(plain.alternative);  // a clear cylinder
+  const double ratio = plain.residual_m[static_cast<int>(PrimitiveType::kCylinder)] /
+                       plain.residual_m[static_cast<int>(PrimitiveType::kBox)];
+  EstimateOptions o;
+  o.curved_margin = std::min(1.0, ratio * 1.05);  // just chosen
+  const ObjectEstimate cylinder = EstimateStandingObject(points, ground.Plane(), o);
+  ASSERT_EQ(cylinder.primitive.type, PrimitiveType::kCylinder);
+  ASSERT_TRUE(cylinder.alternative);
+  EXPECT_EQ(cylinder.alternative->type, PrimitiveType::kBox);
+  EXPECT_TRUE(cylinder.alternative->size_m.isApprox(cylinder.box.size_m));
+  EXPECT_TRUE(cylinder.alternative->X_WP.isApprox(cylinder.box.X_WB));
+  o.curved_margin = ratio / 1.05;  // just not
+  const ObjectEstimate box = EstimateStandingObject(points, ground.Plane(), o);
+  ASSERT_EQ(box.primitive.type, PrimitiveType::kBox);
+  ASSERT_TRUE(box.alternative);
+  EXPECT_EQ(box.alternative->type, PrimitiveType::kCylinder);
+  EXPECT_NEAR(box.alternative->radius_m, 0.035, 0.0015);
+  EXPECT_TRUE(box.alternative->X_WP.isApprox(cylinder.primitive.X_WP));
+  o.ambiguity_band = 0.0;
+  EXPECT_FALSE(EstimateStandingObject(points, ground.Plane(), o).alternative);
+  o.curved_margin = ratio / 1.5;  // far from it
+  o.ambiguity_band = 0.15;
+  EXPECT_FALSE(EstimateStandingObject(points, ground.Plane(), o).alternative);
+}
+
 TEST(EstimateStandingObjectTest, SphereOnATiltedPlane) {
   std::mt19937 rng(7);
   const Ground ground;

@@ -546,7 +546,17 @@ JobOutcome JobRunner::Run(const PlanJob& job, const planning::CancelCallback& ca
           if (task_maps_->Find(candidates[c].key, hand) == nullptr) continue;
           object = ObjectOf(r.target_object(), candidates[c]);
           scenario = scenario_of(object);
-          out.perception->message += "; the task map of the neighbouring signature " + object.signature + " is used";
+          const perception::ObjectEstimate& t = r.target_object();
+          if (candidates[c].type != t.primitive.type && t.alternative) {
+            // The object is modelled as the other primitive of a close choice (rule 5).
+            out.perception->target_primitive = perception::ToString(t.alternative->type);
+            out.perception->target_center_W = t.alternative->X_WP.translation();
+            out.perception->target_dims_m = t.alternative->size_m;
+            out.perception->message += "; the object is modelled as the " + out.perception->target_primitive +
+                                       " it fits nearly as well, whose task map " + object.signature + " is stored";
+          } else {
+            out.perception->message += "; the task map of the neighbouring signature " + object.signature + " is used";
+          }
           break;
         }
       }

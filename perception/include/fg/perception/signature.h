@@ -20,8 +20,11 @@
 ///     whose types differ, but for rule 5) never share a key or a candidate.
 ///  5. The primitive's choice has an edge too: an object that fits a cylinder (or sphere)
 ///     about as well as its box can be either in two views. An estimate whose choice was close
-///     (ObjectEstimate::alternative) lists after its own candidates those of the other
-///     primitive. Its key stays the chosen primitive's.
+///     (ObjectEstimate::alternative: the curved residual within EstimateOptions::ambiguity_band
+///     of the threshold) lists after its own candidates those of the other primitive. Its key
+///     stays the chosen primitive's. Guarantee, as in rule 3: two views that choose differently
+///     with curved-to-box residual ratios closer than the band's width both keep the other, so
+///     the key of each is among the candidates of the other (dimensions permitting).
 /// Choose b larger than twice the estimation error expected (a few millimetres at 1 m with a
 /// Kinect-class sensor) and edge_margin_m about that error.
 
