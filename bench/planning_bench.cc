@@ -24,6 +24,17 @@ std::shared_ptr<const models::Scenario> Scenario() {
   return s;
 }
 
+// The benchmark's loop over Plan(problem, options); @returns the last plan.
+planning::PlanResult TimedPlans(benchmark::State& bench, const planning::PlanningProblem& problem,
+                                const planning::PlannerOptions& options) {
+  planning::PlanResult result;
+  for (auto _ : bench) {
+    result = planning::Plan(problem, options);
+    benchmark::DoNotOptimize(static_cast<const planning::PlanResult&>(result));
+  }
+  return result;
+}
+
 void BM_PlanPaperBasket(benchmark::State& bench) {
   const planning::PlanningProblem problem = planning::MakeHandleTargetProblem(Scenario());
   planning::PlannerOptions options;
@@ -31,11 +42,7 @@ void BM_PlanPaperBasket(benchmark::State& bench) {
   options.gradient = static_cast<planning::GradientMode>(bench.range(1));
   options.coarse_factor = static_cast<int>(bench.range(2));
   if (bench.range(3) >= 0) options.polish_gradient = static_cast<planning::GradientMode>(bench.range(3));
-  planning::PlanResult result;
-  for (auto _ : bench) {
-    result = planning::Plan(problem, options);
-    benchmark::DoNotOptimize(static_cast<const planning::PlanResult&>(result));
-  }
+  const planning::PlanResult result = TimedPlans(bench, problem, options);
   bench.counters["iterations"] = result.iterations;
   bench.counters["cost"] = result.cost;
   bench.counters["success"] = result.status == planning::PlanStatus::kSuccess;
@@ -76,11 +83,7 @@ void BM_PlanPaperBasketCores(benchmark::State& bench) {
   const planning::PlanningProblem problem = planning::MakeHandleTargetProblem(Scenario());
   planning::PlannerOptions options;
   options.cost_helper = bench.range(0) != 0 ? planning::CostHelperUse::kAlways : planning::CostHelperUse::kNever;
-  planning::PlanResult result;
-  for (auto _ : bench) {
-    result = planning::Plan(problem, options);
-    benchmark::DoNotOptimize(static_cast<const planning::PlanResult&>(result));
-  }
+  const planning::PlanResult result = TimedPlans(bench, problem, options);
   bench.counters["cost"] = result.cost;
   bench.counters["iterations"] = result.iterations;
   bench.counters["cost_helper_passes"] = result.cost_helper_passes;
@@ -96,11 +99,7 @@ void BM_PlanTrivial(benchmark::State& bench) {
   options.max_iterations = 1;
   options.attractor.num_attractors = 1;
   options.attractor.duration_s = 0.02;
-  planning::PlanResult result;
-  for (auto _ : bench) {
-    result = planning::Plan(problem, options);
-    benchmark::DoNotOptimize(static_cast<const planning::PlanResult&>(result));
-  }
+  const planning::PlanResult result = TimedPlans(bench, problem, options);
   bench.counters["forward_ms"] = result.forward_ms;
   bench.counters["backward_ms"] = result.backward_ms;
 }
