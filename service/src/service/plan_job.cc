@@ -236,9 +236,10 @@ struct PerceivedObject {
   std::vector<models::Shape> shapes;  // in O
   Eigen::Isometry3d X_WO = Eigen::Isometry3d::Identity();
   std::string signature;
+  perception::Primitive primitive;  // the estimate's (or its alternative) the object is modelled as
 };
 
-// `sig`: the estimate's signature or one of its candidates (perception/signature.h rule 3).
+// `sig`: the estimate's signature or one of its candidates (perception/signature.h rules 3, 5).
 PerceivedObject ObjectOf(const perception::ObjectEstimate& t, const perception::ObjectSignature& sig) {
   const perception::SignatureOptions options;
   // The primitive the signature stands for: the estimate's, or the alternative a close choice
@@ -247,6 +248,7 @@ PerceivedObject ObjectOf(const perception::ObjectEstimate& t, const perception::
       sig.type != t.primitive.type && t.alternative && t.alternative->type == sig.type ? *t.alternative : t.primitive;
   PerceivedObject o;
   o.signature = sig.key;
+  o.primitive = p;
   o.X_WO = p.X_WP;
   std::vector<double> dims;
   for (const int b : sig.buckets) dims.push_back(std::max(1, b) * options.bucket_m);
@@ -546,12 +548,11 @@ JobOutcome JobRunner::Run(const PlanJob& job, const planning::CancelCallback& ca
           if (task_maps_->Find(candidates[c].key, hand) == nullptr) continue;
           object = ObjectOf(r.target_object(), candidates[c]);
           scenario = scenario_of(object);
-          const perception::ObjectEstimate& t = r.target_object();
-          if (candidates[c].type != t.primitive.type && t.alternative) {
+          if (object.primitive.type != r.target_object().primitive.type) {
             // The object is modelled as the other primitive of a close choice (rule 5).
-            out.perception->target_primitive = perception::ToString(t.alternative->type);
-            out.perception->target_center_W = t.alternative->X_WP.translation();
-            out.perception->target_dims_m = t.alternative->size_m;
+            out.perception->target_primitive = perception::ToString(object.primitive.type);
+            out.perception->target_center_W = object.primitive.X_WP.translation();
+            out.perception->target_dims_m = object.primitive.size_m;
             out.perception->message += "; the object is modelled as the " + out.perception->target_primitive +
                                        " it fits nearly as well, whose task map " + object.signature + " is stored";
           } else {

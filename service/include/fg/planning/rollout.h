@@ -60,7 +60,7 @@ class Rollout {
   /// Whether Forward() hands the cost terms to the process's helper thread, which evaluates
   /// them beside the dynamics (default kWhenFree: not beside another rollout of the process
   /// on a machine of two cores, nor while other threads keep the cores busy). The results are
-  /// the same to the bit; a movement's forward pass takes ~0.8 of the time (planning_bench
+  /// the same to the bit; a movement's forward pass takes 0.55–0.9 of the time (planning_bench
   /// BM_ForwardPass). Movements of fewer than 16 steps run alone.
   void set_cost_helper(CostHelperUse use) { cost_helper_ = use; }
   /// Whether the last Forward() evaluated its costs on the helper.
