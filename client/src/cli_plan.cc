@@ -62,7 +62,11 @@ nlohmann::json ToJson(const client::ClientPlanReply& r, const PlanCommand& o) {
   out["costs"] = costs;
   out["optimizer"] = o.optimizer;
   out["gradient"] = o.gradient;
-  nlohmann::json timing = {{"forward_passes", r.forward_passes}, {"backward_passes", r.backward_passes}};
+  nlohmann::json timing = {{"forward_passes", r.forward_passes},
+                           {"backward_passes", r.backward_passes},
+                           {"coarse_forward_passes", r.coarse_forward_passes},
+                           {"coarse_backward_passes", r.coarse_backward_passes},
+                           {"cost_helper_passes", r.cost_helper_passes}};
   for (const auto& t : r.timings_ms) timing[t.stage] = t.ms;
   out["timing_ms"] = timing;
   if (r.attractors.size() > 0) {

@@ -183,6 +183,20 @@ TEST_F(ServiceTest, PaperBasketNearSucceeds) {
   EXPECT_EQ(static_cast<int>(reply.history.size()), reply.iterations + 1);
   EXPECT_EQ(reply.target_components.size(), static_cast<size_t>(reply.target_residual.size()));
   EXPECT_FALSE(reply.cache_hit);
+  // The rollouts of both stages are counted; the cost helper ran beside some of them or none
+  // (only when a core was free), never beside more than ran.
+  EXPECT_GT(reply.forward_passes, 0);
+  EXPECT_GT(reply.backward_passes, 0);
+  EXPECT_GT(reply.coarse_forward_passes, 0);
+  EXPECT_GT(reply.coarse_backward_passes, 0);
+  EXPECT_GE(reply.cost_helper_passes, 0);
+  EXPECT_LE(reply.cost_helper_passes, reply.forward_passes + reply.coarse_forward_passes);
+  const auto stage = [&](const std::string& name) {
+    return std::count_if(reply.timings_ms.begin(), reply.timings_ms.end(),
+                         [&](const StageTime& t) { return t.stage == name && t.ms > 0.0; });
+  };
+  EXPECT_EQ(stage("forward_pass"), 1);
+  EXPECT_EQ(stage("coarse_forward_pass"), 1);
   // The grasp came from the basket's task map, built for this request (the store was empty).
   EXPECT_TRUE(reply.grasp.used_task_map);
   EXPECT_EQ(reply.grasp.taskmap_signature, "model:basket");

@@ -179,6 +179,9 @@ ClientPlanReply TranslateReply(const idl::PlanReply& w) {
   for (const idl::NamedValue& t : w.timings_ms()) r.timings_ms.push_back({t.name(), t.value()});
   r.forward_passes = w.forward_passes();
   r.backward_passes = w.backward_passes();
+  r.coarse_forward_passes = w.coarse_forward_passes();
+  r.coarse_backward_passes = w.coarse_backward_passes();
+  r.cost_helper_passes = w.cost_helper_passes();
   r.cache_hit = w.cache_hit();
   const idl::PerceptionReport& pr = w.perception();
   r.perception.present = !pr.status().empty();

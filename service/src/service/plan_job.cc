@@ -682,6 +682,10 @@ JobOutcome JobRunner::Run(const PlanJob& job, const planning::CancelCallback& ca
     out.timings_ms.push_back({"optimize", Ms(Clock::now() - setup_done)});
     out.timings_ms.push_back({"forward_pass", out.result.forward_ms});
     out.timings_ms.push_back({"backward_pass", out.result.backward_ms});
+    if (out.result.coarse_forward_passes > 0) {
+      out.timings_ms.push_back({"coarse_forward_pass", out.result.coarse_forward_ms});
+      out.timings_ms.push_back({"coarse_backward_pass", out.result.coarse_backward_ms});
+    }
     out.status = FromPlanStatus(out.result.status);
     out.message = out.result.message;
     if (out.status == JobStatus::kTimeout) out.message += map_note();

@@ -485,6 +485,9 @@ void TranslateReply(const JobOutcome& o, const std::string& request_id,
                                              r.target_residual.data() + r.target_residual.size()));
   reply->forward_passes(r.forward_passes);
   reply->backward_passes(r.backward_passes);
+  reply->coarse_forward_passes(r.coarse_forward_passes);
+  reply->coarse_backward_passes(r.coarse_backward_passes);
+  reply->cost_helper_passes(r.cost_helper_passes);
 }
 
 }  // namespace fg::service

@@ -253,8 +253,11 @@ struct ClientPlanReply {
   std::vector<std::string> target_components;
   Eigen::VectorXd target_residual;
   std::vector<StageTime> timings_ms;
-  int forward_passes = 0;
+  int forward_passes = 0;          ///< the final (fine) stage's rollouts
   int backward_passes = 0;
+  int coarse_forward_passes = 0;   ///< the coarse stage's (0 without one)
+  int coarse_backward_passes = 0;
+  int cost_helper_passes = 0;      ///< forward passes whose cost terms ran on a second core
   bool cache_hit = false;
   GraspReport grasp;
   PerceptionReport perception;
