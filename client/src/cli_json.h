@@ -18,6 +18,7 @@ inline nlohmann::json PerceptionJson(const client::PerceptionReport& p) {
           {"target_center_m", {p.target_center_W.x(), p.target_center_W.y(), p.target_center_W.z()}},
           {"target_dims_m", {p.target_dims_m.x(), p.target_dims_m.y(), p.target_dims_m.z()}},
           {"target_signature", p.target_signature},
+          {"target_alternative_signature", p.target_alternative_signature},
           {"target_offset_m", p.target_offset_m},
           {"obstacle_voxels", p.obstacle_voxels},
           {"unmodelled_voxels", p.unmodelled_voxels},

@@ -661,6 +661,59 @@ TEST_F(RobotSimTest, DescribedRobotTakesANeighbouringSignaturesMap) {
   std::filesystem::remove_all(dir);
 }
 
+// A close choice of primitive (perception/signature.h rule 5) end to end: the real Kinect
+// scene's milk carton fits a cylinder (its estimate) nearly as well as a box (its alternative,
+// which a slightly rolled sensor chooses). With only the box's map stored, the service plans
+// with that map, the carton modelled as the box, and builds none for the cylinder.
+TEST_F(RobotSimTest, DescribedRobotTakesTheStoredMapOfTheOtherPrimitive) {
+  const std::filesystem::path dir =
+      std::filesystem::temp_directory_path() / ("fg_alternative_maps_" + std::to_string(getpid()));
+  std::filesystem::remove_all(dir);
+  const std::string robot_file = std::string(FG_TESTS_DATA_DIR) + "/robots/arm7_kinect_floor.json";
+  const std::string plan = Env("FG_CLI_BINARY", FG_CLI_BINARY) + " plan --local --robot " + robot_file +
+                           " --cloud " + FG_SHARED_DATA_DIR +
+                           "/milk_cartoon_all_small_clorox.pcd --hint 0.45,0,0.12 --json --no-progress "
+                           "--time-budget 120 --taskmap-dir " + (dir / "maps").string();
+  int status = 0;
+  // The estimate and its alternative, as the service perceives them (a fixed goal: no map).
+  const nlohmann::json seen = nlohmann::json::parse(RunCommand(plan + " --goal fixed", &status), nullptr, false);
+  ASSERT_FALSE(seen.is_discarded());
+  const std::string own = seen["perception"]["target_signature"];
+  const std::string other = seen["perception"]["target_alternative_signature"];
+  ASSERT_EQ(own.rfind("cylinder:", 0), 0u) << seen.dump();
+  ASSERT_EQ(other.rfind("box:", 0), 0u) << "the carton's choice is no longer close: " << seen.dump();
+  int mm[3] = {0, 0, 0};
+  ASSERT_EQ(std::sscanf(other.c_str(), "box:%dx%dx%d@10mm", &mm[0], &mm[1], &mm[2]), 3) << other;
+  {
+    // The box's map, as the service builds one: the box at its signature's dimensions.
+    const models::RobotDescription robot = models::LoadRobotDescription(robot_file);
+    models::PerceivedScene scene;
+    models::Shape box = models::Shape::Box(Eigen::Vector3d(mm[0], mm[1], mm[2]) * 1e-3);
+    box.name = "object";
+    scene.object_shapes = {box};
+    const planning::HandSpec hand = planning::ScenarioHandSpec(models::MakeRobotScenario(robot, scene));
+    const planning::TaskMap map =
+        planning::BuildTaskMap(hand, scene.object_shapes, other, planning::TaskMapBuildOptionsFor(hand));
+    ASSERT_TRUE(planning::TaskMapStore(dir / "maps").Save(map).ok());
+  }
+  const std::string out = RunCommand(plan, &status);
+  const nlohmann::json j = nlohmann::json::parse(out, nullptr, false);
+  ASSERT_FALSE(j.is_discarded()) << out;
+  EXPECT_EQ(j["perception"]["target_signature"], own) << out;
+  EXPECT_EQ(j["taskmap"]["signature"], other) << out;
+  EXPECT_TRUE(j["taskmap"]["cache_hit"].get<bool>()) << out;
+  EXPECT_EQ(j["perception"]["target_primitive"], "box") << out;
+  EXPECT_NE(j["perception"]["message"].get<std::string>().find("modelled as the box"), std::string::npos) << out;
+  EXPECT_FALSE(std::filesystem::exists(planning::TaskMapStore(dir / "maps").PathFor(own, "arm7_hand")))
+      << "a map was built for the estimate's own signature";
+  // The grasp planned on the box model holds on it, without collision.
+  EXPECT_EQ(status, 0) << out;
+  EXPECT_EQ(j["status"], "success") << out;
+  EXPECT_TRUE(j["grasp"]["final_grasp"]["force_closure"].get<bool>()) << out;
+  EXPECT_GE(j["min_clearance_m"].get<double>(), 0.0) << out;
+  std::filesystem::remove_all(dir);
+}
+
 // Real sensor data: the Kinect scene of PCL's test data (a milk carton between a detergent and a
 // bleach bottle on a carpet) with an arm7 described as standing on that floor, its camera where
 // the Kinect was (tests/data/robots/arm7_kinect_floor.json). The floor is perceived at the

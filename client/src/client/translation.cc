@@ -194,6 +194,7 @@ ClientPlanReply TranslateReply(const idl::PlanReply& w) {
   r.perception.target_center_W = Eigen::Vector3d(pr.target_center_W()[0], pr.target_center_W()[1], pr.target_center_W()[2]);
   r.perception.target_dims_m = Eigen::Vector3d(pr.target_dims_m()[0], pr.target_dims_m()[1], pr.target_dims_m()[2]);
   r.perception.target_signature = pr.target_signature();
+  r.perception.target_alternative_signature = pr.target_alternative_signature();
   r.perception.target_offset_m = pr.target_offset_m();
   r.perception.obstacle_voxels = pr.obstacle_voxels();
   r.perception.unmodelled_voxels = pr.unmodelled_voxels();

@@ -208,6 +208,9 @@ JobOutcome::Perception Summary(const perception::PerceptionResult& r, const Eige
     out.target_center_W = t.center_W;
     out.target_dims_m = t.dims_m;
     out.target_signature = t.signature;
+    if (t.alternative) {
+      out.target_alternative_signature = perception::ComputeSignature(t.alternative->type, t.alternative->size_m).key;
+    }
     out.target_offset_m = (t.center_W.head<2>() - hint_W.head<2>()).norm();
   }
   return out;

@@ -127,6 +127,7 @@ struct JobOutcome {
     Eigen::Vector3d target_center_W = Eigen::Vector3d::Zero();
     Eigen::Vector3d target_dims_m = Eigen::Vector3d::Zero();
     std::string target_signature;
+    std::string target_alternative_signature;  ///< of a close choice's other primitive, or ""
     double target_offset_m = 0.0;  ///< perceived target centre to the modelled object's
     int obstacle_voxels = 0;
     /// Obstacle cells the scene model does not explain (3 cm outside every modelled shape's

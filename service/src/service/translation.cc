@@ -383,6 +383,7 @@ void TranslateReply(const JobOutcome& o, const std::string& request_id,
     w.target_center_W({p.target_center_W.x(), p.target_center_W.y(), p.target_center_W.z()});
     w.target_dims_m({p.target_dims_m.x(), p.target_dims_m.y(), p.target_dims_m.z()});
     w.target_signature(p.target_signature);
+    w.target_alternative_signature(p.target_alternative_signature);
     w.target_offset_m(p.target_offset_m);
     w.obstacle_voxels(p.obstacle_voxels);
     w.unmodelled_voxels(p.unmodelled_voxels);

@@ -218,6 +218,9 @@ struct PerceptionReport {
   Eigen::Vector3d target_center_W = Eigen::Vector3d::Zero();
   Eigen::Vector3d target_dims_m = Eigen::Vector3d::Zero();
   std::string target_signature;
+  /// A close choice of primitive: the other one's signature ("" without one); its stored map is
+  /// taken when the estimate's own has none, the object then modelled as it (target_primitive).
+  std::string target_alternative_signature;
   double target_offset_m = 0.0;
   int obstacle_voxels = 0;
   int unmodelled_voxels = 0;  ///< obstacle cells the model does not explain: planned around
