@@ -29,7 +29,7 @@ target_link_libraries(fg_service PUBLIC fg::idl PRIVATE fg::planning fg::percept
                       ${OCTOMAP_LIBRARIES})
 
 add_executable(fluentgrasp-service ${FG_SERVICE_DIR}/src/service/service_main.cc)
-target_link_libraries(fluentgrasp-service PRIVATE fg::service CLI11::CLI11)
+target_link_libraries(fluentgrasp-service PRIVATE fg::service fg::models CLI11::CLI11)
 target_compile_features(fluentgrasp-service PRIVATE cxx_std_17)
 
 install(TARGETS fg_service EXPORT fluentgraspTargets

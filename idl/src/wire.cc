@@ -164,6 +164,14 @@ eprosima::fastdds::dds::DomainParticipantQos ParticipantQos(const std::string& p
                                                              const std::string& name,
                                                              std::uint32_t shm_segment_bytes) {
   using eprosima::fastrtps::types::ReturnCode_t;
+  // Fast DDS opens a FIFO or device named as a profiles file and waits on it for ever.
+  auto require_readable = [](const std::string& file, const char* given_by) {
+    const std::string why = file.empty() ? "" : UnreadableFileReason(file);
+    FG_THROW_UNLESS(why.empty(), "cannot read the Fast DDS profiles file \"", file, "\" (", given_by, "): ", why);
+  };
+  const char* env_file = std::getenv("FASTRTPS_DEFAULT_PROFILES_FILE");
+  require_readable(env_file != nullptr ? env_file : "", "FASTRTPS_DEFAULT_PROFILES_FILE");
+  require_readable(profile_file, "the profile option");
   auto* factory = eprosima::fastdds::dds::DomainParticipantFactory::get_instance();
   factory->load_profiles();  // FASTRTPS_DEFAULT_PROFILES_FILE, before any default QoS is read
   eprosima::fastdds::dds::DomainParticipantQos qos = factory->get_default_participant_qos();

@@ -2,6 +2,22 @@
 
 #include <cstdio>
 #include <cstdlib>
+#include <filesystem>
+#include <fstream>
+
+namespace fg {
+
+std::string UnreadableFileReason(const std::string& path) {
+  std::error_code ec;
+  const std::filesystem::file_status status = std::filesystem::status(path, ec);
+  if (ec || !std::filesystem::exists(status)) return "it does not exist";
+  if (std::filesystem::is_directory(status)) return "it is a directory";
+  if (!std::filesystem::is_regular_file(status)) return "it is not a regular file (a FIFO, socket or device)";
+  if (!std::ifstream(path, std::ios::binary).good()) return "it cannot be opened";
+  return "";
+}
+
+}  // namespace fg
 
 namespace fg::internal {
 

@@ -144,6 +144,8 @@ std::string Digest(const std::vector<std::string>& files) {
 }  // namespace
 
 RobotDescription LoadRobotDescription(const std::string& path) {
+  const std::string why = UnreadableFileReason(path);
+  FG_THROW_UNLESS(why.empty(), "robot description ", path, ": cannot be read: ", why);
   std::ifstream in(path);
   FG_THROW_UNLESS(in.good(), "robot description ", path, ": cannot be read");
   Json j;

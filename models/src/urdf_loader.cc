@@ -416,6 +416,9 @@ class Loader {
                             std::to_string(scale.y()) + "," + std::to_string(scale.z());
     const auto cached = meshes_.find(key);
     if (cached != meshes_.end()) return cached->second;
+    const std::string why = UnreadableFileReason(path);
+    FG_THROW_UNLESS(why.empty(), source_, ": <link name=\"", link.name, "\"> mesh \"", uri, "\" (", path,
+                    ") cannot be read: ", why);
     Assimp::Importer importer;
     // URDF meshes are in the link frame as written: no COLLADA up-axis rotation.
     importer.SetPropertyBool(AI_CONFIG_IMPORT_COLLADA_IGNORE_UP_DIRECTION, true);
@@ -519,6 +522,8 @@ class Loader {
 std::string ReadFile(const std::string& path) {
   FG_THROW_UNLESS(fs::exists(path), path, ": no such file");
   FG_THROW_UNLESS(!fs::is_directory(path), path, ": is a directory, not a URDF file");
+  const std::string why = UnreadableFileReason(path);
+  FG_THROW_UNLESS(why.empty(), path, ": cannot be read as a URDF file: ", why);
   std::ifstream in(path, std::ios::binary);
   FG_THROW_UNLESS(in.good(), path, ": cannot be opened");
   std::ostringstream text;

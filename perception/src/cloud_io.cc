@@ -9,6 +9,7 @@
 
 #include <algorithm>
 #include <cctype>
+#include <cmath>
 #include <cstring>
 #include <cstdlib>
 #include <filesystem>
@@ -333,6 +334,7 @@ unsigned long long CheckPlyHeader(const std::string& path) {
     unsigned long long count = 0;
     unsigned long long min_bytes = 0;  // per item, binary: scalars plus each list's count field
     int properties = 0;
+    std::vector<bool> lists;  // per property in order: a list (a count, then that many values)
     bool x = false, y = false, z = false;
   };
   std::vector<Element> elements;
@@ -375,10 +377,12 @@ unsigned long long CheckPlyHeader(const std::string& path) {
                      "' / '" + item_type + "'");
         }
         e.min_bytes += static_cast<unsigned long long>(type_size(count_type));
+        e.lists.push_back(true);
       } else {
         words >> name;
         if (type_size(type) == 0) throw fail("property '" + name + "' of element '" + e.name + "' has unknown type '" + type + "'");
         e.min_bytes += static_cast<unsigned long long>(type_size(type));
+        e.lists.push_back(false);
         e.x |= name == "x";
         e.y |= name == "y";
         e.z |= name == "z";
@@ -410,6 +414,49 @@ unsigned long long CheckPlyHeader(const std::string& path) {
                (elements.size() > 1 ? " and more elements" : "") + ", at least " +
                std::to_string(static_cast<unsigned long long>(needed)) + " bytes, but " + std::to_string(data) +
                " bytes follow the header");
+  }
+  if (format == "ascii") {
+    // Each item a line of its properties' numbers (PCL's reader makes NaN of what is not one,
+    // and the cloud would lose those points quietly; it refuses an empty line with no word of
+    // where): a line that is not is named.
+    in.clear();
+    in.seekg(static_cast<std::streamoff>(header_bytes));
+    unsigned long long number = 0;  // the body's line
+    for (const Element& e : elements) {
+      for (unsigned long long item = 0; item < e.count; ++item) {
+        if (!std::getline(in, line)) {
+          throw fail("truncated: the body ends after " + std::to_string(item) + " of the " + std::to_string(e.count) +
+                     " '" + e.name + "' items its header declares");
+        }
+        ++number;
+        const char* c = line.c_str();
+        auto next_number = [&](double* value) {
+          while (*c == ' ' || *c == '\t' || *c == '\r') ++c;
+          if (*c == '\0') return false;
+          char* end = nullptr;
+          *value = std::strtod(c, &end);
+          if (end == c || !(*end == '\0' || *end == ' ' || *end == '\t' || *end == '\r')) {
+            throw fail("body line " + std::to_string(number) + " ('" + e.name + "' " + std::to_string(item) + ") has '" +
+                       std::string(c, std::min<size_t>(std::strcspn(c, " \t\r"), 24)) + "' where a number is expected");
+          }
+          c = end;
+          return true;
+        };
+        auto short_line = [&](const std::string& what) {
+          return fail("body line " + std::to_string(number) + " ('" + e.name + "' " + std::to_string(item) + ") " + what);
+        };
+        double v = 0.0;
+        for (size_t k = 0; k < e.lists.size(); ++k) {
+          if (!next_number(&v)) throw short_line("has fewer values than the header's " + std::to_string(e.properties) + " properties");
+          if (!e.lists[k]) continue;
+          if (!(v >= 0.0 && v <= 1e6 && v == std::floor(v))) throw short_line("has list count '" + std::to_string(v) + "'");
+          for (long n = static_cast<long>(v); n > 0; --n) {
+            if (!next_number(&v)) throw short_line("ends inside a list");
+          }
+        }
+        if (next_number(&v)) throw short_line("has more values than the header's " + std::to_string(e.properties) + " properties");
+      }
+    }
   }
   return vertex->count;
 }

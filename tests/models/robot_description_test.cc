@@ -6,7 +6,10 @@
 
 #include <filesystem>
 #include <fstream>
+#include <sys/stat.h>
 #include <unistd.h>
+
+#include <functional>
 
 #include "fg/models/error.h"
 #include "fg/models/robot_description.h"
@@ -98,6 +101,40 @@ std::string Arm7With(const std::string& from, const std::string& to) {
   const size_t urdf = text.find("\"../../models/urdf/arm7.urdf\"");
   if (urdf != std::string::npos) text.replace(urdf, 29, "\"" + ModelPath("arm7") + "\"");
   return text;
+}
+
+// A FIFO or a device named as a description, as its URDF, or as a mesh the URDF names: refused,
+// naming it (a FIFO blocked the reader until a writer came, /dev/zero read until memory ran out).
+TEST(RobotDescriptionTest, FifosAndDevicesAreRefusedNotRead) {
+  const std::string fifo = (std::filesystem::temp_directory_path() / ("fg_fifo_" + std::to_string(getpid()))).string();
+  std::filesystem::remove(fifo);
+  ASSERT_EQ(mkfifo(fifo.c_str(), 0600), 0);
+  auto error_of = [](const std::function<void()>& load) {
+    try {
+      load();
+    } catch (const InputError& e) {
+      return std::string(e.what());
+    }
+    return std::string("no error");
+  };
+  const std::string description = error_of([&] { LoadRobotDescription(fifo); });
+  EXPECT_NE(description.find(fifo + ": cannot be read: it is not a regular file"), std::string::npos) << description;
+  const std::string urdf = error_of([&] { LoadUrdf(fifo); });
+  EXPECT_NE(urdf.find(fifo + ": cannot be read as a URDF file: it is not a regular file"), std::string::npos) << urdf;
+  const std::string zero = error_of([&] { LoadUrdf("/dev/zero"); });
+  EXPECT_NE(zero.find("/dev/zero: cannot be read as a URDF file: it is not a regular file"), std::string::npos) << zero;
+  const std::string described = error_of([&] {
+    LoadRobotDescription(TempFile(Arm7With("\"urdf\": \"../../models/urdf/arm7.urdf\"", "\"urdf\": \"" + fifo + "\"")).path);
+  });
+  EXPECT_NE(described.find("not a regular file"), std::string::npos) << described;
+  // A mesh: the URDF's only link's collision mesh is the FIFO.
+  const std::string urdf_file = fifo + ".urdf";
+  std::ofstream(urdf_file) << "<robot name=\"r\"><link name=\"a\"><collision><geometry><mesh filename=\"" << fifo
+                           << "\"/></geometry></collision></link></robot>";
+  const std::string mesh = error_of([&] { LoadUrdf(urdf_file); });
+  std::filesystem::remove(urdf_file);
+  EXPECT_NE(mesh.find("not a regular file"), std::string::npos) << mesh;
+  std::filesystem::remove(fifo);
 }
 
 TEST(RobotDescriptionTest, BrokenFilesAreRefusedNamingTheProblem) {

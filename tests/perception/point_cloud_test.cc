@@ -3,6 +3,7 @@
 #include "fg/perception/point_cloud.h"
 
 #include <gtest/gtest.h>
+#include <sys/stat.h>
 
 #include <cmath>
 #include <cstdio>
@@ -234,6 +235,42 @@ TEST(PointCloudTest, DirectoriesAndBadAsciiLinesAreInputErrorsNamingThem) {
   WriteFile(fine, header + "0.1 0.2 0.3\n\n0.4 0.5 nan\n0.7 0.8 0.9\n");
   const PointCloud loaded = LoadPointCloud(fine);
   EXPECT_EQ(loaded.points.size(), 3u);
+}
+
+// ASCII PLY lines that are not numbers, or not as many as the properties (PCL's reader made
+// NaN of them, and the points were lost without a word), and a FIFO named like a cloud (its
+// reader would wait for a writer): refused, naming why. A list property (faces) is counted.
+TEST(PointCloudTest, BadAsciiPlyLinesAndFifosAreInputErrorsNamingThem) {
+  const std::string header = "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\n"
+                             "property float z\n";
+  const std::string garbage = TempPath("garbage_token.ply");
+  WriteFile(garbage, header + "end_header\n0.1 0.2 0.3\n0.4abc 0.5 0.6\n0.7 0.8 0.9\n");
+  ExpectInputErrorNaming(garbage, "body line 2 ('vertex' 1) has '0.4abc' where a number is expected");
+  const std::string few = TempPath("few_values.ply");
+  WriteFile(few, header + "end_header\n0.1 0.2 0.3\n0.4 0.5\n0.7 0.8 0.9\n");
+  ExpectInputErrorNaming(few, "body line 2 ('vertex' 1) has fewer values");
+  const std::string many = TempPath("many_values.ply");
+  WriteFile(many, header + "end_header\n0.1 0.2 0.3 0.4\n0.4 0.5 0.6\n0.7 0.8 0.9\n");
+  ExpectInputErrorNaming(many, "body line 1 ('vertex' 0) has more values");
+  const std::string faces = header + "element face 1\nproperty list uchar int vertex_indices\nend_header\n"
+                                     "0.1 0.2 0.3\n0.4 0.5 nan\n0.7 0.8 0.9\n";
+  const std::string fine = TempPath("fine_faces.ply");
+  WriteFile(fine, faces + "3 0 1 2\n");
+  EXPECT_EQ(LoadPointCloud(fine).points.size(), 3u);
+  const std::string cut_list = TempPath("cut_list.ply");
+  WriteFile(cut_list, faces + "3 0 1\n");
+  ExpectInputErrorNaming(cut_list, "ends inside a list");
+  const std::string no_faces = TempPath("no_faces.ply");
+  WriteFile(no_faces, faces);
+  ExpectInputErrorNaming(no_faces, "0 of the 1 'face' items");
+  const std::string empty_line = TempPath("empty_line.ply");
+  WriteFile(empty_line, header + "end_header\n0.1 0.2 0.3\n\n0.4 0.5 0.6\n0.7 0.8 0.9\n");
+  ExpectInputErrorNaming(empty_line, "body line 2 ('vertex' 1) has fewer values");
+  const std::string fifo = TempPath("a_fifo.ply");
+  std::filesystem::remove(fifo);
+  ASSERT_EQ(mkfifo(fifo.c_str(), 0600), 0);
+  ExpectInputErrorNaming(fifo, "not a regular file");
+  std::filesystem::remove(fifo);
 }
 
 TEST(PointCloudTest, CorruptFilesAreInputErrorsNamingThem) {

@@ -8,6 +8,7 @@
 
 #include <fcntl.h>
 #include <gtest/gtest.h>
+#include <sys/stat.h>
 #include <signal.h>
 #include <sys/types.h>
 #include <sys/wait.h>
@@ -810,6 +811,26 @@ TEST_F(ServiceTest, BadOptionsAreRefusedNamingThem) {
     EXPECT_NE(started.find("workers, queue"), std::string::npos) << started;
     EXPECT_EQ(started.find("does not exist"), std::string::npos) << started;
     std::filesystem::remove_all(std::filesystem::temp_directory_path() / ("fg_config_maps_" + std::to_string(getpid())));
+  }
+  // A FIFO given as a file (its reader waited for a writer, and the first SIGTERM did not end
+  // the wait): every executable refuses it at once, naming it.
+  {
+    const std::string fifo = (std::filesystem::temp_directory_path() / ("fg_fifo_" + std::to_string(getpid()))).string();
+    std::filesystem::remove(fifo);
+    ASSERT_EQ(mkfifo(fifo.c_str(), 0600), 0);
+    const std::string domain = " --domain " + std::to_string(DomainFor(11));
+    for (const std::string& command :
+         {ServiceBinary() + domain + " --config " + fifo, ServiceBinary() + domain + " --profile " + fifo,
+          ServiceBinary() + domain + " --robot " + fifo,
+          Env("FG_ROBOT_SIM_BINARY", FG_ROBOT_SIM_BINARY) + domain + " --profile " + fifo,
+          cli + " plan --json --wait 0.2" + domain + " --profile " + fifo, cli + " models --json --urdf " + fifo,
+          cli + " plan --local --json --robot " + fifo + " --cloud " + fifo + " --hint 0,0,0"}) {
+      const std::string refused = fg::testing::RunCommand("timeout -k 2 20 " + command + " 2>&1", &status);
+      EXPECT_NE(status, 0) << command << ": " << refused;
+      EXPECT_NE(WEXITSTATUS(status), 124) << command << ": it waited on the FIFO";
+      EXPECT_NE(refused.find("not a regular file"), std::string::npos) << command << ": " << refused;
+    }
+    std::filesystem::remove(fifo);
   }
   // $FG_DOMAIN_ID is every executable's --domain default: a value that is not a domain id is
   // refused naming the variable (it was read as domain 0), and --help still answers.

@@ -11,9 +11,10 @@ target_compile_features(service_integration_test PRIVATE cxx_std_17)
 target_compile_definitions(service_integration_test PRIVATE
   FG_SERVICE_BINARY="$<TARGET_FILE:fluentgrasp-service>"
   FG_CLI_BINARY="$<TARGET_FILE:fluentgrasp>"
+  FG_ROBOT_SIM_BINARY="$<TARGET_FILE:fluentgrasp-robot-sim>"
   FG_LOCALHOST_PROFILE="${CMAKE_CURRENT_LIST_DIR}/../../deploy/profiles/localhost.xml"
   FG_DEPLOY_DIR="${CMAKE_CURRENT_LIST_DIR}/../../deploy")
-add_dependencies(service_integration_test fluentgrasp-service fluentgrasp)
+add_dependencies(service_integration_test fluentgrasp-service fluentgrasp fluentgrasp-robot-sim)
 set_target_properties(service_integration_test PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/tests)
 add_test(NAME service_integration_test COMMAND service_integration_test)
 # Each run takes its DDS domain ids from its PID (FG_TEST_DOMAIN_ID overrides); RUN_SERIAL

@@ -14,6 +14,7 @@
 #include <string>
 
 #include "fg/idl/wire.h"
+#include "fg/models/error.h"
 #include "fg/service/planning_service.h"
 
 namespace {
@@ -32,14 +33,20 @@ bool OnCommandLine(int argc, char** argv, const std::string& name) {
   return false;
 }
 
-// The directory of the --config file argv names, or empty.
-std::filesystem::path ConfigDirectory(int argc, char** argv) {
+// The --config file argv names, or empty.
+std::string ConfigFile(int argc, char** argv) {
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
-    if (a == "--config" && i + 1 < argc) return std::filesystem::absolute(argv[i + 1]).parent_path();
-    if (a.compare(0, 9, "--config=") == 0) return std::filesystem::absolute(a.substr(9)).parent_path();
+    if (a == "--config" && i + 1 < argc) return argv[i + 1];
+    if (a.compare(0, 9, "--config=") == 0) return a.substr(9);
   }
   return {};
+}
+
+// The directory of the --config file argv names, or empty.
+std::filesystem::path ConfigDirectory(int argc, char** argv) {
+  const std::string file = ConfigFile(argc, argv);
+  return file.empty() ? std::filesystem::path() : std::filesystem::absolute(file).parent_path();
 }
 
 // A relative path the configuration file gives is taken from the file's own directory (so
@@ -99,6 +106,13 @@ int main(int argc, char** argv) {
                  "task-map store (default: $FLUENTGRASP_TASKMAP_DIR or ~/.cache/fluentgrasp/taskmaps)")
       ->transform(FromConfigDirectory(argc, argv, "--taskmap-dir"));
   app.add_flag("--verbose", options.verbose, "one line per request on stderr");
+  // The parser reads the configuration file as it meets --config: a FIFO would block it.
+  if (const std::string config = ConfigFile(argc, argv); !config.empty()) {
+    if (const std::string why = fg::UnreadableFileReason(config); !why.empty()) {
+      std::fprintf(stderr, "fluentgrasp-service: --config %s cannot be read: %s\n", config.c_str(), why.c_str());
+      return 2;
+    }
+  }
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

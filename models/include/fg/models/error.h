@@ -18,6 +18,11 @@ class InputError : public std::runtime_error {
   explicit InputError(const std::string& what) : std::runtime_error(what) {}
 };
 
+/// Why `path` cannot be read as an input file, or "" if it can: "it does not exist", "it is a
+/// directory", "it is not a regular file (a FIFO, socket or device)" (a FIFO blocks its
+/// reader, a device may never end), or "it cannot be opened". Symbolic links are followed.
+std::string UnreadableFileReason(const std::string& path);
+
 namespace internal {
 [[noreturn]] void DemandFailed(const char* condition, const char* file, int line);
 
