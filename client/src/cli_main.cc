@@ -72,10 +72,16 @@ int Run(int argc, char** argv) {
   const std::vector<const CLI::App*> commands = static_cast<const CLI::App&>(app).get_subcommands(every);
   const bool named = argc > 1 && std::any_of(commands.begin(), commands.end(),
                                              [&](const CLI::App* sub) { return sub->check_name(argv[1]); });
-  if (argc > 1 && argv[1][0] != '-' && !named) {
+  // So is an option before any subcommand that is none of the program's own (--help).
+  const std::string first = argc > 1 ? std::string(argv[1]).substr(0, std::string(argv[1]).find('=')) : "";
+  const bool stray_option = argc > 1 && argv[1][0] == '-' && app.get_option_no_throw(first) == nullptr;
+  if (argc > 1 && ((argv[1][0] != '-' && !named) || stray_option)) {
     std::string known;
     for (const CLI::App* sub : commands) known += (known.empty() ? "" : ", ") + sub->get_name();
-    const std::string message = std::string("unknown subcommand '") + argv[1] + "' (known: " + known + ")";
+    const std::string message =
+        stray_option ? "unknown option '" + first + "' before the subcommand: options follow it (fluentgrasp plan " +
+                           first + " ...; subcommands: " + known + ")"
+                     : std::string("unknown subcommand '") + argv[1] + "' (known: " + known + ")";
     if (WantsJson(argc, argv)) {
       std::cout << nlohmann::json{{"status", "invalid_options"}, {"message", message}}.dump(-1, ' ', false, fg::cli::kReplaceInvalidUtf8)
                 << "\n";

@@ -182,6 +182,8 @@ int List(const TaskMapCommand& o) {
     PrintFailure(o.json, "invalid_options", message, "fluentgrasp taskmap list");
     return 1;
   }
+  // (A store no map was built into yet has no directory: said, a mistyped --dir shows.)
+  const bool exists = std::filesystem::exists(store.directory(), error);
   const auto entries = store.List();
   nlohmann::json list = nlohmann::json::array();
   for (const auto& e : entries) {
@@ -194,11 +196,14 @@ int List(const TaskMapCommand& o) {
                     {"num_clusters", e.num_clusters}});
   }
   if (o.json) {
-    std::cout << nlohmann::json{{"status", "success"}, {"directory", store.directory().string()}, {"maps", list}}.dump(-1, ' ', false, fg::cli::kReplaceInvalidUtf8)
+    std::cout << nlohmann::json{{"status", "success"}, {"directory", store.directory().string()},
+                                {"directory_exists", exists}, {"maps", list}}
+                     .dump(-1, ' ', false, fg::cli::kReplaceInvalidUtf8)
               << "\n";
     return 0;
   }
-  std::cout << store.directory().string() << ": " << entries.size() << " task map file(s)\n";
+  std::cout << store.directory().string() << ": " << entries.size() << " task map file(s)"
+            << (exists ? "" : " (the directory does not exist yet: no map was stored there)") << "\n";
   for (const auto& e : entries) {
     if (e.status.ok()) {
       std::cout << "  " << e.object_signature << "  hand " << e.hand_name << ", " << e.num_samples << " grasps, "

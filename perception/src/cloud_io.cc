@@ -174,6 +174,12 @@ pcl::PCLPointCloud2 ToPcl(const PointCloud& cloud) {
 void CheckSavable(const PointCloud& cloud, const std::string& path) {
   std::string why;
   FG_THROW_UNLESS(cloud.IsValid(&why), "cannot save '", path, "': ", why);
+  // Where the file cannot go, said (PCL's writers answer only "error -1").
+  std::error_code ec;
+  FG_THROW_UNLESS(!std::filesystem::is_directory(path, ec), "cannot save '", path, "': it is a directory");
+  const std::filesystem::path parent = std::filesystem::absolute(path, ec).parent_path();
+  FG_THROW_UNLESS(std::filesystem::is_directory(parent, ec), "cannot save '", path, "': its directory ", parent.string(),
+                  " does not exist");
 }
 
 std::string Lowercase(std::string s) {

@@ -271,6 +271,19 @@ TEST(PointCloudTest, BadAsciiPlyLinesAndFifosAreInputErrorsNamingThem) {
   ASSERT_EQ(mkfifo(fifo.c_str(), 0600), 0);
   ExpectInputErrorNaming(fifo, "not a regular file");
   std::filesystem::remove(fifo);
+  // Nor can a cloud be saved where no file can go (PCL said only "error -1").
+  const PointCloud cloud = LoadPointCloud(fine);
+  std::filesystem::create_directories(TempPath("dir.pcd"));
+  for (const auto& [path, why] : {std::pair{TempPath("dir.pcd"), std::string("it is a directory")},
+                                  std::pair{std::string("/nonexistent/dir/c.pcd"), std::string("does not exist")}}) {
+    try {
+      SavePointCloud(path, cloud);
+      ADD_FAILURE() << "saved to " << path;
+    } catch (const InputError& e) {
+      EXPECT_NE(std::string(e.what()).find(why), std::string::npos) << e.what();
+    }
+  }
+  std::filesystem::remove(TempPath("dir.pcd"));
 }
 
 TEST(PointCloudTest, CorruptFilesAreInputErrorsNamingThem) {

@@ -706,6 +706,21 @@ TEST_F(RobotSimTest, DescribedRobotTakesTheStoredMapOfTheOtherPrimitive) {
   EXPECT_NE(j["perception"]["message"].get<std::string>().find("modelled as the box"), std::string::npos) << out;
   EXPECT_FALSE(std::filesystem::exists(planning::TaskMapStore(dir / "maps").PathFor(own, "arm7_hand")))
       << "a map was built for the estimate's own signature";
+  // The store lists the one map; a store no map went into says it has no directory.
+  const nlohmann::json listed = nlohmann::json::parse(
+      RunCommand(Env("FG_CLI_BINARY", FG_CLI_BINARY) + " taskmap list --json --dir " + (dir / "maps").string(), &status),
+      nullptr, false);
+  ASSERT_FALSE(listed.is_discarded());
+  EXPECT_TRUE(listed["directory_exists"].get<bool>()) << listed.dump();
+  ASSERT_EQ(listed["maps"].size(), 1u) << listed.dump();
+  EXPECT_EQ(listed["maps"][0]["signature"], other) << listed.dump();
+  const nlohmann::json none = nlohmann::json::parse(
+      RunCommand(Env("FG_CLI_BINARY", FG_CLI_BINARY) + " taskmap list --json --dir " + (dir / "none").string(), &status),
+      nullptr, false);
+  ASSERT_FALSE(none.is_discarded());
+  EXPECT_EQ(status, 0);
+  EXPECT_FALSE(none["directory_exists"].get<bool>()) << none.dump();
+  EXPECT_TRUE(none["maps"].empty()) << none.dump();
   // The grasp planned on the box model holds on it, without collision.
   EXPECT_EQ(status, 0) << out;
   EXPECT_EQ(j["status"], "success") << out;

@@ -706,6 +706,8 @@ TEST_F(ServiceTest, BadOptionsAreRefusedNamingThem) {
           "it must be in [0, 1e6]");
   // A first word that is no subcommand is named.
   answers(cli + " frobnicate --json 2>/dev/null", "invalid_options", "unknown subcommand 'frobnicate'");
+  // And an option before any subcommand (CLI11 said only "A subcommand is required").
+  answers(cli + " --frobnicate --json 2>/dev/null", "invalid_options", "unknown option '--frobnicate' before the subcommand");
   // Ctrl-C while waiting for a service ends the wait, not the process: one JSON object saying so.
   answers("(" + cli + " plan --json --wait 20 --domain " + std::to_string(DomainFor(13)) +
               " 2>/dev/null & p=$!; sleep 3; kill -INT $p; wait $p)",
