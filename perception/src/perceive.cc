@@ -3,10 +3,13 @@
 #include <octomap/OcTree.h>
 
 #include <algorithm>
+#include <array>
 #include <chrono>
 #include <cmath>
+#include <deque>
 #include <limits>
 #include <sstream>
+#include <unordered_map>
 
 #include "fg/models/error.h"
 #include "neighbors.h"
@@ -48,6 +51,69 @@ bool InsideConvex(const std::vector<Eigen::Vector2d>& polygon, const Eigen::Vect
     if (e.x() * w.y() - e.y() * w.x() < 0.0) return false;
   }
   return true;
+}
+
+// Distance from q to the counter-clockwise convex polygon (0 inside or on it).
+double DistanceToConvex(const std::vector<Eigen::Vector2d>& polygon, const Eigen::Vector2d& q) {
+  if (InsideConvex(polygon, q)) return 0.0;
+  double best = std::numeric_limits<double>::infinity();
+  for (size_t i = 0; i < polygon.size(); ++i) {
+    const Eigen::Vector2d& a = polygon[i];
+    const Eigen::Vector2d e = polygon[(i + 1) % polygon.size()] - a;
+    const double s = e.squaredNorm() > 0.0 ? std::clamp((q - a).dot(e) / e.squaredNorm(), 0.0, 1.0) : 0.0;
+    best = std::min(best, (a + s * e - q).norm());
+  }
+  return best;
+}
+
+// Grows each cluster by the candidate points connected to it (a chain of steps of at most
+// `tolerance`, breadth first from the clusters' points): each candidate joins the cluster it
+// is reached from first. `points` holds the clusters' points and then the candidates, from
+// index `first_candidate`; the candidates reached are appended to their clusters.
+void GrowClusters(const std::vector<Eigen::Vector3f>& points, int first_candidate, double tolerance,
+                  std::vector<std::vector<int>>* clusters) {
+  const int n = static_cast<int>(points.size());
+  if (first_candidate >= n) return;
+  auto cell_of = [&](const Eigen::Vector3f& p) {
+    const Eigen::Vector3f c = (p / static_cast<float>(tolerance)).array().floor();
+    return std::array<int, 3>{static_cast<int>(c.x()), static_cast<int>(c.y()), static_cast<int>(c.z())};
+  };
+  struct CellHash {
+    size_t operator()(const std::array<int, 3>& c) const {
+      return (static_cast<size_t>(c[0]) * 73856093u) ^ (static_cast<size_t>(c[1]) * 19349663u) ^
+             (static_cast<size_t>(c[2]) * 83492791u);
+    }
+  };
+  std::unordered_map<std::array<int, 3>, std::vector<int>, CellHash> candidates;  // cell → candidate indices
+  for (int i = first_candidate; i < n; ++i) candidates[cell_of(points[i])].push_back(i);
+  std::vector<int> owner(points.size(), -1);
+  std::deque<int> queue;
+  for (size_t k = 0; k < clusters->size(); ++k) {
+    for (const int i : (*clusters)[k]) {
+      owner[i] = static_cast<int>(k);
+      queue.push_back(i);
+    }
+  }
+  const float tol2 = static_cast<float>(tolerance * tolerance);
+  while (!queue.empty()) {
+    const int i = queue.front();
+    queue.pop_front();
+    const std::array<int, 3> c = cell_of(points[i]);
+    for (int dx = -1; dx <= 1; ++dx) {
+      for (int dy = -1; dy <= 1; ++dy) {
+        for (int dz = -1; dz <= 1; ++dz) {
+          const auto it = candidates.find({c[0] + dx, c[1] + dy, c[2] + dz});
+          if (it == candidates.end()) continue;
+          for (const int j : it->second) {
+            if (owner[j] >= 0 || (points[j] - points[i]).squaredNorm() > tol2) continue;
+            owner[j] = owner[i];
+            (*clusters)[owner[i]].push_back(j);
+            queue.push_back(j);
+          }
+        }
+      }
+    }
+  }
 }
 
 // Least distance between a point of cluster a and a point of cluster b, or a value ≥ bound
@@ -186,6 +252,9 @@ bool PerceptionOptions::IsValid(std::string* why) const {
   }
   if (!(attach_distance_m >= 0.0) || !std::isfinite(attach_distance_m)) {
     return fail("attach_distance_m must be finite and ≥ 0, got " + Fmt(attach_distance_m));
+  }
+  if (!(overhang_m >= 0.0 && overhang_m <= 1.0)) {
+    return fail("overhang_m must be in [0, 1], got " + Fmt(overhang_m));
   }
   if (!positive(cluster_tolerance_m)) {
     return fail("cluster_tolerance_m must be > 0, got " + Fmt(cluster_tolerance_m));
@@ -416,11 +485,18 @@ PerceptionResult Perceive(const PointCloud& cloud_S, const Eigen::Isometry3d& X_
   t0 = Clock::now();
   std::vector<int> above;  // voxel indices
   std::vector<Eigen::Vector3f> above_points;
+  std::vector<int> overhang;  // voxels at object heights outside the extent, by ≤ overhang_m
   for (int v : kept) {
     if (label[v] != kOther) continue;
     const double h = support.plane.SignedDistance(grid.centroids[v].cast<double>());
     if (h < -options.plane_distance_m || h > options.object_max_height_m) continue;
-    if (!InsideConvex(plane_hull, to_uv(grid.centroids[v]))) continue;
+    if (!InsideConvex(plane_hull, to_uv(grid.centroids[v]))) {
+      if (h > options.object_min_height_m && options.overhang_m > 0.0 &&
+          DistanceToConvex(plane_hull, to_uv(grid.centroids[v])) <= options.overhang_m) {
+        overhang.push_back(v);
+      }
+      continue;
+    }
     if (h <= options.object_min_height_m) {
       label[v] = kPlane;  // the table's surface layer (e.g. the foot of an object), no obstacle
       continue;
@@ -527,6 +603,15 @@ PerceptionResult Perceive(const PointCloud& cloud_S, const Eigen::Isometry3d& X_
     clusters = std::move(kept_clusters);
     std::stable_sort(clusters.begin(), clusters.end(),
                      [](const auto& a, const auto& b) { return a.size() > b.size(); });
+  }
+  // Objects overhanging the extent's edge: the part beyond it, connected to them, joins them.
+  if (!clusters.empty() && !overhang.empty()) {
+    const int first = static_cast<int>(above.size());
+    for (const int v : overhang) {
+      above.push_back(v);
+      above_points.push_back(grid.centroids[v]);
+    }
+    GrowClusters(above_points, first, options.cluster_tolerance_m, &clusters);
   }
   r.timings.clustering_ms = MsSince(t0);
   if (clusters.empty()) {

@@ -493,6 +493,40 @@ TEST(SurfaceSceneTest, SomethingWellAboveAnObjectIsAnObstacleNotPartOfIt) {
   EXPECT_GT(plate_cells, 300) << "the plate is no obstacle";
 }
 
+// A pan standing near the table's edge with its handle reaching 14 cm beyond it, 6 cm above
+// the table: the handle is part of the object, not an obstacle (it was cut off at the edge of
+// the plane's extent and left an obstacle where the hand would take the handle). Something
+// beyond the edge that touches no object (a chair's back) stays an obstacle; with
+// overhang_m = 0 the object ends at the edge.
+TEST(SurfaceSceneTest, AnObjectReachingOverTheTablesEdgeIsWhole) {
+  SurfaceScene scene;
+  scene.Table();                                                 // x in [0.3, 1.3]
+  scene.Box(1.22, 0.0, 0.12, 0.7, 0.78);                          // the pan: x in [1.16, 1.28]
+  scene.Rect({1.36, 0.0, 0.76}, {0.16, 0, 0}, {0, 0.03, 0});      // its handle: x to 1.44
+  scene.Rect({1.40, 0.35, 0.85}, {0.02, 0, 0}, {0, 0.3, 0}, 0.004);  // apart, beyond the edge
+  auto cells = [](const PerceptionResult& r, double x0, double x1, double y0, double y1) {
+    int n = 0;
+    for (auto it = r.obstacles->begin_leafs(); it != r.obstacles->end_leafs(); ++it) {
+      n += r.obstacles->isNodeOccupied(*it) && it.getX() > x0 && it.getX() < x1 && it.getY() > y0 && it.getY() < y1;
+    }
+    return n;
+  };
+  const PerceptionResult r = Perceive(scene.Cloud(), scene.X_WS(), WithHint({1.22, 0.0, 0.75}));
+  ASSERT_EQ(r.status, PerceptionStatus::kSuccess) << r.message;
+  const ObjectEstimate& pan = r.target_object();
+  EXPECT_NEAR(pan.dims_m.x(), 0.28, 0.015) << pan.dims_m.transpose();
+  EXPECT_NEAR(pan.dims_m.y(), 0.12, 0.015) << pan.dims_m.transpose();
+  ASSERT_TRUE(r.obstacles != nullptr);
+  EXPECT_EQ(cells(r, 1.31, 1.45, -0.03, 0.03), 0) << "the handle beyond the edge is an obstacle";
+  EXPECT_GT(cells(r, 1.38, 1.42, 0.2, 0.5), 20) << "what stands apart beyond the edge is no obstacle";
+  PerceptionOptions clipped = WithHint({1.22, 0.0, 0.75});
+  clipped.overhang_m = 0.0;
+  const PerceptionResult c = Perceive(scene.Cloud(), scene.X_WS(), clipped);
+  ASSERT_EQ(c.status, PerceptionStatus::kSuccess) << c.message;
+  EXPECT_LT(c.target_object().dims_m.x(), 0.16) << c.target_object().dims_m.transpose();
+  EXPECT_GT(cells(c, 1.31, 1.45, -0.03, 0.03), 20);
+}
+
 // A hint at an object whose foot the view hides (it floats, to the pipeline) is answered
 // target_not_found naming that, not with the next object standing nearby.
 TEST(SurfaceSceneTest, HintAtAnObjectWithAHiddenFootIsNotTakenForAnother) {

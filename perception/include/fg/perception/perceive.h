@@ -16,7 +16,9 @@
 ///  6. what stands on the plane: voxels between object_min_height_m and object_max_height_m
 ///     above it whose projection is inside the plane's extent, split by Euclidean clustering
 ///     (nanoflann or PCL); a cluster whose centre lies in a larger one's footprint, or that
-///     floats above the plane next to one, is merged into it;
+///     floats above the plane next to one, is merged into it; an object overhanging the
+///     plane's edge keeps the part beyond it (voxels up to overhang_m outside the extent,
+///     connected to the object, grow it);
 ///  7. the target: the cluster nearest the hint point if one is given, else the largest;
 ///  8. per object an estimate (object_estimate.h) and a signature (signature.h);
 ///  9. the obstacle OctoMap of all voxels that are neither the target nor the plane (the plane
@@ -98,6 +100,11 @@ struct PerceptionOptions {
   /// attach_distance_m, else it is an obstacle, not an object. [m] > 0.
   double standing_gap_m = 0.03;
   double attach_distance_m = 0.05;  ///< [m] ≥ 0
+  /// An object standing on the plane may reach this far beyond the plane's extent (a pan's
+  /// handle, a book over the table's edge): voxels at object heights outside the extent by up
+  /// to this much, within cluster_tolerance_m of an object (or of such a voxel), are part of
+  /// it; the rest stay obstacles. 0: objects end at the extent. [m] in [0, 1].
+  double overhang_m = 0.15;
   NeighborSearch neighbor_search = NeighborSearch::kNanoflann;
 
   // -- Target and estimates
