@@ -430,8 +430,8 @@ int RunPlan(const PlanCommand& o) {
       std::cout << out.dump(-1, ' ', false, fg::cli::kReplaceInvalidUtf8) << "\n";
     } else {
       const std::string what = o.robot_file.empty() ? o.scenario + " (" + o.placement + ")"
-                                                    : "for " + reply.robot + " (" + o.robot_file +
-                                                          ") in the perceived scene";
+                                                    : "for " + (reply.robot.empty() ? "the robot" : reply.robot) +
+                                                          " (" + o.robot_file + ") in the perceived scene";
       std::cout << "plan " << what << " by " << reply.service_id << ": "
                 << out["status"].get<std::string>() << "\n  " << reply.message << "\n";
       if (!reply.term_names.empty()) {

@@ -93,6 +93,24 @@ TEST(Arm7Test, TooFewGraspsForAClusterMakeNoMap) {
   }
 }
 
+// More grasps than the clustering's linkage takes are refused before any is sampled (the build
+// failed after sampling them all: 24 s for 10 001, minutes for 100 000); single linkage takes them.
+TEST(Arm7Test, MoreGraspsThanTheClusteringTakesAreRefusedFirst) {
+  TaskMapBuildOptions build = TaskMapBuildOptionsFor(Arm7Hand());
+  ASSERT_NE(build.clustering.linkage, Linkage::kSingle);
+  build.sampler.num_samples = kMaxPointsForMatrixLinkage + 1;
+  int progress_calls = 0;
+  try {
+    BuildTaskMap(Arm7Hand(), ModelObjectTaskMapSpec("mug"), build, [&](int, int) { ++progress_calls; });
+    ADD_FAILURE() << "a map of " << build.sampler.num_samples << " grasps was made";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("cannot be clustered with"), std::string::npos) << e.what();
+  }
+  EXPECT_EQ(progress_calls, 0) << "it sampled first";
+  const std::vector<models::Shape> box = {models::Shape::Box(Eigen::Vector3d(0.06, 0.1, 0.16))};
+  EXPECT_THROW(BuildTaskMap(Arm7Hand(), box, "box:60x100x160@10mm", build), InputError);
+}
+
 // The hand's digest sees the hand's own links (a longer finger) and nothing else of its file
 // (the arm's links, comments), nor where the file is.
 TEST(Arm7Test, HandDigestSeesTheHandAndOnlyTheHand) {

@@ -11,9 +11,6 @@
 namespace fg::planning {
 namespace {
 
-// Average and complete linkage keep N(N−1)/2 doubles: 36 MB at N = 3000, 400 MB at this size.
-constexpr Eigen::Index kMaxPointsForMatrixLinkage = 10000;
-
 // A merge as the algorithms produce it: two representative point indices (any member of each
 // cluster) and the linkage distance.
 struct RawMerge {

@@ -693,9 +693,11 @@ PlanResult Plan(const PlanningProblem& problem, const PlannerOptions& options_in
     const std::string worst_dof = worst >= 0 ? model.dof(worst).name : "";
     const bool reached = result.target_error < options.target_tolerance;
     const bool free = result.min_clearance_m >= 0.0;
-    std::string summary = "cost " + Fmt(cost, 4) + " after " + std::to_string(result.iterations) +
-                          " iterations; target error " + Fmt(result.target_error * 1000.0) +
-                          " mm; minimum clearance " + Fmt(result.min_clearance_m * 1000.0) + " mm (" +
+    // (A problem without target rows, e.g. a task map's, has no target error to name.)
+    std::string summary = "cost " + Fmt(cost, 4) + " after " + std::to_string(result.iterations) + " iterations; " +
+                          (problem.target_rows.empty() ? std::string()
+                                                       : "target error " + Fmt(result.target_error * 1000.0) + " mm; ") +
+                          "minimum clearance " + Fmt(result.min_clearance_m * 1000.0) + " mm (" +
                           result.min_clearance_pair + ")";
     if (worst_limit > kLimitSlack) summary += "; joint " + worst_dof + " exceeds its limit by " + Fmt(worst_limit) + " rad";
     if (stop == PlanStatus::kCancelled || stop == PlanStatus::kTimeout) {

@@ -243,9 +243,23 @@ TaskMap MakeTaskMap(const HandSpec& hand, const std::string& signature,
   return map;
 }
 
+namespace {
+
+// More samples than the clustering takes failed only once they were sampled (minutes later).
+void RequireClusterable(const TaskMapBuildOptions& options) {
+  FG_THROW_UNLESS(options.clustering.linkage == Linkage::kSingle ||
+                      options.sampler.num_samples <= kMaxPointsForMatrixLinkage,
+                  "a task map of ", options.sampler.num_samples, " samples cannot be clustered with ",
+                  ToString(options.clustering.linkage), " linkage (at most ", kMaxPointsForMatrixLinkage,
+                  " samples; single linkage takes any number)");
+}
+
+}  // namespace
+
 TaskMap BuildTaskMap(const HandSpec& hand, const ObjectTaskMapSpec& object,
                      const TaskMapBuildOptions& options, const std::function<void(int, int)>& progress,
                      const std::function<bool()>& cancel) {
+  RequireClusterable(options);
   TaskMapBuildOptions o = options;
   if (o.sampler.sample_bodies.empty()) o.sampler.sample_bodies = object.sample_bodies;
   const GraspSamplingResult sampling = SampleGrasps(hand, object.urdf, o.sampler, progress, cancel);
@@ -258,6 +272,7 @@ TaskMap BuildTaskMap(const HandSpec& hand, const std::vector<models::Shape>& obj
                      const std::string& signature, const TaskMapBuildOptions& options,
                      const std::function<void(int, int)>& progress,
                      const std::function<bool()>& cancel) {
+  RequireClusterable(options);
   const GraspSamplingResult sampling =
       SampleGrasps(hand, object_shapes, signature, options.sampler, progress, cancel);
   FG_THROW_UNLESS(!sampling.cancelled, "building the task map of \"", signature, "\" was cancelled");

@@ -18,6 +18,10 @@
 
 namespace fg::planning {
 
+/// Average, complete and Ward linkage keep N(N−1)/2 doubles (36 MB at N = 3000, 400 MB at
+/// this size): ClusterPoints refuses more points for them.
+inline constexpr int kMaxPointsForMatrixLinkage = 10000;
+
 enum class Linkage {
   kSingle,    ///< distance of the closest pair of members (chains along elongated regions)
   kAverage,   ///< mean distance over all pairs of members (UPGMA)
