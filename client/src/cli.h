@@ -48,6 +48,8 @@ struct PlanCommand {
   std::string optimizer = "lbfgs";
   std::string gradient = "exact";
   int max_iterations = 150;
+  int num_attractors = 12;     // K attractors along the movement
+  double duration_s = 3.0;     // the movement's time [s]
   double tolerance = -1.0;     // --local: the planner's convergence tolerance; < 0 = its default
   double absolute_tolerance = -1.0;  // --local: the same, absolute; < 0 = its default
   int coarse_factor = 0;       // --local: the coarse stage's step factor; 0 = the default

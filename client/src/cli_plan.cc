@@ -77,6 +77,8 @@ nlohmann::json ToJson(const client::ClientPlanReply& r, const PlanCommand& o) {
                                                r.attractors.col(k).data() + r.attractors.rows()));
     }
     out["attractors"] = attractors;
+    out["duration_s"] = r.duration_s;  // the movement the attractors span, sampled every dt_s
+    out["dt_s"] = r.dt_s;
   }
   if (r.q_trajectory.cols() > 0 && static_cast<int>(r.dof_names.size()) == r.q_trajectory.rows()) {
     nlohmann::json final_q = nlohmann::json::object();
@@ -235,6 +237,8 @@ std::optional<client::ClientPlanReply> MakeRequest(const PlanCommand& o, client:
   request->options.optimizer = o.optimizer;
   request->options.gradient = o.gradient;
   request->options.max_iterations = o.max_iterations;
+  request->options.num_attractors = o.num_attractors;
+  request->options.duration_s = o.duration_s;
   request->options.time_budget_s = o.time_budget_s;
   request->options.goal = o.goal;
   request->options.all_clusters = o.all_clusters;
@@ -323,6 +327,13 @@ void AddPlanCommand(CLI::App* app, PlanCommand* o) {
   cmd->add_option("--gradient", o->gradient, "exact or first_order")
       ->check(CLI::IsMember({"exact", "first_order"}));
   cmd->add_option("--max-iterations", o->max_iterations, "Iteration limit")->check(CLI::Range(1, 100000));
+  cmd->add_option("--attractors", o->num_attractors,
+                  "Attractors along the movement, the optimized variables (the paper: 12 over 3 s)")
+      ->capture_default_str()
+      ->check(CLI::Range(1, 100));
+  cmd->add_option("--duration", o->duration_s, "The movement's time [s]; a longer one takes longer to optimize")
+      ->capture_default_str()
+      ->check(FiniteRange(0.1, 60.0));
   cmd->add_option("--tolerance", o->tolerance,
                   "Stop when the best cost fell by less than this fraction over 10 iterations (default 0.01)")
       ->check(PositiveUpTo(1.0, "the service's default, 0.01"));

@@ -671,6 +671,33 @@ TEST_F(ServiceTest, CliPlansFromACloudFile) {
   std::filesystem::remove_all(dir);
 }
 
+// The movement's shape from the command line: K attractors over a duration, the trajectory
+// sampled at the control step over it; out-of-range values are refused naming the option.
+TEST_F(ServiceTest, CliSetsTheMovementsAttractorsAndDuration) {
+  const std::string cli = Env("FG_CLI_BINARY", FG_CLI_BINARY);
+  const std::filesystem::path csv = std::filesystem::temp_directory_path() / ("fg_shape_" + std::to_string(getpid()) + ".csv");
+  int status = 0;
+  const std::string out = fg::testing::RunCommand(cli + " plan --local --goal fixed --attractors 4 --duration 2 "
+                                                        "--max-iterations 3 --json --trajectory-csv " + csv.string() +
+                                                        " 2>/dev/null",
+                                                  &status);
+  const nlohmann::json j = nlohmann::json::parse(out, nullptr, false);
+  ASSERT_FALSE(j.is_discarded()) << out;
+  ASSERT_TRUE(j.contains("attractors")) << out;
+  EXPECT_EQ(j["attractors"].size(), 4u) << out;
+  EXPECT_DOUBLE_EQ(j["duration_s"].get<double>(), 2.0) << out;
+  std::ifstream in(csv);
+  int rows = -1;  // the header
+  for (std::string line; std::getline(in, line);) ++rows;
+  EXPECT_EQ(rows, 201) << "2 s at 10 ms, q_0 .. q_T";
+  std::filesystem::remove(csv);
+  for (const std::string& bad : {std::string("--attractors 0"), std::string("--duration 61")}) {
+    const std::string refused = fg::testing::RunCommand(cli + " plan --local --json " + bad + " 2>/dev/null", &status);
+    EXPECT_NE(status, 0) << bad;
+    EXPECT_NE(refused.find(bad.substr(0, bad.find(' '))), std::string::npos) << refused;
+  }
+}
+
 // Options refused before anything runs, with --json one object on stdout naming the option
 // (NaN passes a plain range check), and a non-zero exit: a NaN budget, a negative wait, a
 // trajectory file that cannot be written. The service refuses a configuration key it does
