@@ -22,6 +22,7 @@
 //    palm's orientation in the object frame, so the roll about the grasp axis is the sampled one).
 //    Run i of a baseline benchmark seeds OMPL with --seed + i.
 //    --length-weight=W sets our path-length term's weight (default: the planner's, 0.1);
+//    --coarse-factor=N our coarse stage's step factor (default: the planner's, 4);
 //    --threads=N our threads (TaskMapPlanOptions::threads; default 0, every core);
 //    --optimizer=rprop|lbfgs our optimizer (default: the planner's, L-BFGS).
 //
@@ -101,6 +102,7 @@ struct Settings {
   double length_weight = -1.0;              // ours: the path-length term's weight; < 0: the default
   std::string optimizer;                    // ours: "lbfgs" or "rprop"; empty: the planner's default
   int threads = 0;                          // ours: TaskMapPlanOptions::threads (0: every core)
+  int coarse_factor = 0;                    // ours: PlannerOptions::coarse_factor; 0: the default
 };
 Settings& Config() {
   static Settings s;
@@ -311,6 +313,7 @@ RunRecord RunOurs(const Fixture& f, int run, const OursVariant& variant) {
   const auto start = std::chrono::steady_clock::now();
   planning::PlannerOptions options;
   if (Config().length_weight >= 0.0) options.weights.length = Config().length_weight;
+  if (Config().coarse_factor > 0) options.coarse_factor = Config().coarse_factor;
   if (Config().optimizer == "rprop") options.optimizer = planning::OptimizerType::kRprop;
   if (Config().optimizer == "lbfgs") options.optimizer = planning::OptimizerType::kLbfgs;
   if (variant.max_iterations > 0) options.max_iterations = variant.max_iterations;
@@ -907,6 +910,8 @@ int main(int argc, char** argv) {
       cfg.margin_m = std::atof(v.c_str());
     } else if (TakeFlag(argv[i], "--threads", &v)) {
       cfg.threads = std::max(0, std::atoi(v.c_str()));
+    } else if (TakeFlag(argv[i], "--coarse-factor", &v)) {
+      cfg.coarse_factor = std::max(0, std::atoi(v.c_str()));
     } else if (TakeFlag(argv[i], "--length-weight", &v)) {
       cfg.length_weight = std::atof(v.c_str());
     } else if (TakeFlag(argv[i], "--optimizer", &v)) {

@@ -341,7 +341,7 @@ void AddPlanCommand(CLI::App* app, PlanCommand* o) {
                   "... or when it fell by less than this (in cost units) over those iterations (default 0.1)")
       ->check(PositiveUpTo(1e9, "the service's default, 0.1"));
   cmd->add_option("--coarse-factor", o->coarse_factor,
-                  "First optimize on a rollout at this many times the control step (default 4; 1: off)")
+                  "First optimize on a rollout at this many times the control step (default 5; 1: off)")
       ->check(CLI::Range(1, 100));
   cmd->add_option("--time-budget", o->time_budget_s, "Wall-clock budget [s]; best so far at the end")
       ->check(FiniteRange(0.001, 600.0));

@@ -325,7 +325,11 @@ TEST(GraspPlannerTest, RollRepairTurnsAFailedFinalGraspToWhereItHolds) {
   auto map = std::make_shared<const TaskMap>(BasketMap());
   TaskMapPlanOptions o;
   o.orientation_weight = 3.0;
-  const GraspPlanResult r = PlanGrasp(MakeTaskMapProblem(Basket("near")), map, o, PlannerOptions{});
+  // The fixture: with the coarse stage at 4 × dt the first motion's final posture does not
+  // hold (at the default 5 it holds without a repair).
+  PlannerOptions planner;
+  planner.coarse_factor = 4;
+  const GraspPlanResult r = PlanGrasp(MakeTaskMapProblem(Basket("near")), map, o, planner);
   std::cout << "repaired: " << r.motions_planned << " motions, " << r.roll_repairs << " repairs, ended "
             << r.roll_repair_miss_m * 1000.0 << " mm, " << r.roll_repair_miss_rad << " rad from the checked pose — "
             << r.plan.message << "\n";
@@ -348,13 +352,13 @@ TEST(GraspPlannerTest, RollRepairTurnsAFailedFinalGraspToWhereItHolds) {
   // turn is found and the same motion planned.
   TaskMapPlanOptions one = o;
   one.threads = 1;
-  const GraspPlanResult serial = PlanGrasp(MakeTaskMapProblem(Basket("near")), map, one, PlannerOptions{});
+  const GraspPlanResult serial = PlanGrasp(MakeTaskMapProblem(Basket("near")), map, one, planner);
   EXPECT_EQ(serial.roll_repair_rad, r.roll_repair_rad);
   EXPECT_EQ(serial.plan.cost, r.plan.cost);
   EXPECT_EQ(serial.final_grasp.quality, r.final_grasp.quality);
 
   o.roll_repair_weight = 0.0;  // off
-  const GraspPlanResult plain = PlanGrasp(MakeTaskMapProblem(Basket("near")), map, o, PlannerOptions{});
+  const GraspPlanResult plain = PlanGrasp(MakeTaskMapProblem(Basket("near")), map, o, planner);
   std::cout << "not repaired: " << plain.motions_planned << " motions — " << plain.plan.message << "\n";
   EXPECT_EQ(plain.roll_repairs, 0);
   EXPECT_FALSE(plain.roll_repaired);

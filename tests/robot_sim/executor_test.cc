@@ -154,6 +154,10 @@ TEST(ExecutorTest, TheRobotGraspsWhatThePlannersCheckPredicts) {
   const auto map = std::make_shared<const planning::TaskMap>(
       planning::BuildTaskMap(planning::HumanoidRightHand(), planning::ModelObjectTaskMapSpec("basket"), build));
   int holding = 0, not_holding = 0;
+  // The fixture: with the coarse stage at 4 × dt two of the four final postures do not hold (at
+  // the default 5 one does not), so both outcomes are compared.
+  planning::PlannerOptions planner;
+  planner.coarse_factor = 4;
   for (const char* placement : {"near", "far"}) {
     const auto scenario = std::make_shared<const models::Scenario>(models::MakeScenario("paper-basket", placement));
     for (const double weight : {3.0, 10.0}) {
@@ -163,7 +167,7 @@ TEST(ExecutorTest, TheRobotGraspsWhatThePlannersCheckPredicts) {
       o.roll_repair_weight = 0.0;
       o.max_fallbacks = 0;
       const planning::GraspPlanResult r =
-          planning::PlanGrasp(planning::MakeTaskMapProblem(scenario), map, o, planning::PlannerOptions{});
+          planning::PlanGrasp(planning::MakeTaskMapProblem(scenario), map, o, planner);
       ASSERT_GT(r.plan.q_trajectory.cols(), 0) << r.plan.message;
       ASSERT_TRUE(r.final_grasp.checked);
       ExecuteOrder order;

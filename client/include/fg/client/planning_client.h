@@ -98,7 +98,7 @@ struct PlanRequestOptions {
   std::string goal = "taskmap";
   bool all_clusters = false;        ///< optimize from every reachable cluster, keep the best
   /// The planner's convergence test and coarse stage (fg::planning::PlannerOptions); 0 = its
-  /// default (tolerance 0.01, absolute 0.1, coarse factor 4; a factor of 1 = no coarse stage).
+  /// default (tolerance 0.01, absolute 0.1, coarse factor 5; a factor of 1 = no coarse stage).
   double tolerance = 0.0;           ///< [0, 1]
   double absolute_tolerance = 0.0;  ///< ≥ 0 [cost units]
   int coarse_factor = 0;            ///< [0, 100]

@@ -59,8 +59,10 @@ struct PlannerOptions {
   /// iterations cost about 1/coarse_factor of a fine one, until it converges or has used half
   /// the iterations; then on the fine rollout from the coarse stage's best attractors. 1: fine
   /// only. A movement with fewer than kMinCoarseSteps coarse steps, or whose gains have no valid
-  /// coarse equivalent, is planned fine only. ≥ 1.
-  int coarse_factor = 4;
+  /// coarse equivalent, is planned fine only. ≥ 1. (5 against 4, on the evaluation's 21 scenes,
+  /// evaluation_bench --coarse-factor: 10–15 % less time, every grasp holding, the basket's
+  /// paths shorter; 6 and 8 were faster still on some scenes, slower on the basket at left.)
+  int coarse_factor = 5;
   /// Where the rollouts evaluate their cost terms (Rollout::set_cost_helper): by default on a
   /// second core beside the dynamics when one is free (not beside another plan of the
   /// process, nor on a machine whose cores are busy). The same plan, to the bit, either way.
