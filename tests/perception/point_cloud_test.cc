@@ -211,6 +211,13 @@ void ExpectInputErrorNaming(const std::string& path, const std::string& what = "
   }
 }
 
+// Writes `text` to the temporary file `name`: loading it is an InputError naming it and `what`.
+void ExpectTextRefused(const std::string& name, const std::string& text, const std::string& what) {
+  const std::string path = TempPath(name);
+  WriteFile(path, text);
+  ExpectInputErrorNaming(path, what);
+}
+
 TEST(PointCloudTest, MissingFileIsAnInputErrorNamingIt) {
   ExpectInputErrorNaming(TempPath("does_not_exist.pcd"));
   ExpectInputErrorNaming(TempPath("does_not_exist.ply"));
@@ -225,12 +232,9 @@ TEST(PointCloudTest, DirectoriesAndBadAsciiLinesAreInputErrorsNamingThem) {
   std::filesystem::remove(dir);
   const std::string header = "VERSION 0.7\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nCOUNT 1 1 1\nWIDTH 3\nHEIGHT 1\n"
                              "VIEWPOINT 0 0 0 1 0 0 0\nPOINTS 3\nDATA ascii\n";
-  const std::string commas = TempPath("commas.pcd");
-  WriteFile(commas, header + "0.1 0.2 0.3\n0.4,0.5,0.6\n0.7 0.8 0.9\n");
-  ExpectInputErrorNaming(commas, "data line 2 has '0.4,0.5,0.6'");
-  const std::string cut = TempPath("cut_line.pcd");
-  WriteFile(cut, header + "0.1 0.2 0.3\n0.4 0.5 0.6\n0.7 0.8");
-  ExpectInputErrorNaming(cut, "data line 3 has 2 values");
+  ExpectTextRefused("commas.pcd", header + "0.1 0.2 0.3\n0.4,0.5,0.6\n0.7 0.8 0.9\n",
+                    "data line 2 has '0.4,0.5,0.6'");
+  ExpectTextRefused("cut_line.pcd", header + "0.1 0.2 0.3\n0.4 0.5 0.6\n0.7 0.8", "data line 3 has 2 values");
   const std::string fine = TempPath("fine_ascii.pcd");
   WriteFile(fine, header + "0.1 0.2 0.3\n\n0.4 0.5 nan\n0.7 0.8 0.9\n");
   const PointCloud loaded = LoadPointCloud(fine);
@@ -243,29 +247,21 @@ TEST(PointCloudTest, DirectoriesAndBadAsciiLinesAreInputErrorsNamingThem) {
 TEST(PointCloudTest, BadAsciiPlyLinesAndFifosAreInputErrorsNamingThem) {
   const std::string header = "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\n"
                              "property float z\n";
-  const std::string garbage = TempPath("garbage_token.ply");
-  WriteFile(garbage, header + "end_header\n0.1 0.2 0.3\n0.4abc 0.5 0.6\n0.7 0.8 0.9\n");
-  ExpectInputErrorNaming(garbage, "body line 2 ('vertex' 1) has '0.4abc' where a number is expected");
-  const std::string few = TempPath("few_values.ply");
-  WriteFile(few, header + "end_header\n0.1 0.2 0.3\n0.4 0.5\n0.7 0.8 0.9\n");
-  ExpectInputErrorNaming(few, "body line 2 ('vertex' 1) has fewer values");
-  const std::string many = TempPath("many_values.ply");
-  WriteFile(many, header + "end_header\n0.1 0.2 0.3 0.4\n0.4 0.5 0.6\n0.7 0.8 0.9\n");
-  ExpectInputErrorNaming(many, "body line 1 ('vertex' 0) has more values");
+  ExpectTextRefused("garbage_token.ply", header + "end_header\n0.1 0.2 0.3\n0.4abc 0.5 0.6\n0.7 0.8 0.9\n",
+                    "body line 2 ('vertex' 1) has '0.4abc' where a number is expected");
+  ExpectTextRefused("few_values.ply", header + "end_header\n0.1 0.2 0.3\n0.4 0.5\n0.7 0.8 0.9\n",
+                    "body line 2 ('vertex' 1) has fewer values");
+  ExpectTextRefused("many_values.ply", header + "end_header\n0.1 0.2 0.3 0.4\n0.4 0.5 0.6\n0.7 0.8 0.9\n",
+                    "body line 1 ('vertex' 0) has more values");
   const std::string faces = header + "element face 1\nproperty list uchar int vertex_indices\nend_header\n"
                                      "0.1 0.2 0.3\n0.4 0.5 nan\n0.7 0.8 0.9\n";
   const std::string fine = TempPath("fine_faces.ply");
   WriteFile(fine, faces + "3 0 1 2\n");
   EXPECT_EQ(LoadPointCloud(fine).points.size(), 3u);
-  const std::string cut_list = TempPath("cut_list.ply");
-  WriteFile(cut_list, faces + "3 0 1\n");
-  ExpectInputErrorNaming(cut_list, "ends inside a list");
-  const std::string no_faces = TempPath("no_faces.ply");
-  WriteFile(no_faces, faces);
-  ExpectInputErrorNaming(no_faces, "0 of the 1 'face' items");
-  const std::string empty_line = TempPath("empty_line.ply");
-  WriteFile(empty_line, header + "end_header\n0.1 0.2 0.3\n\n0.4 0.5 0.6\n0.7 0.8 0.9\n");
-  ExpectInputErrorNaming(empty_line, "body line 2 ('vertex' 1) has fewer values");
+  ExpectTextRefused("cut_list.ply", faces + "3 0 1\n", "ends inside a list");
+  ExpectTextRefused("no_faces.ply", faces, "0 of the 1 'face' items");
+  ExpectTextRefused("empty_line.ply", header + "end_header\n0.1 0.2 0.3\n\n0.4 0.5 0.6\n0.7 0.8 0.9\n",
+                    "body line 2 ('vertex' 1) has fewer values");
   const std::string fifo = TempPath("a_fifo.ply");
   std::filesystem::remove(fifo);
   ASSERT_EQ(mkfifo(fifo.c_str(), 0600), 0);
