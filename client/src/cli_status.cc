@@ -3,6 +3,7 @@
 
 #include <chrono>
 #include <cstdlib>
+#include <functional>
 #include <iostream>
 #include <sstream>
 #include <nlohmann/json.hpp>
@@ -44,23 +45,28 @@ int RunStatus(const StatusCommand& o) {
   // Heartbeats come every 0.25 s by default; a robot's state is TRANSIENT_LOCAL.
   const auto wait = std::chrono::milliseconds(static_cast<int>(o.wait_s * 1000));
   const auto start = std::chrono::steady_clock::now();
-  planner.WaitForService(wait);
-  // Then on while more services are still being heard: until their number stays the same for
-  // a little over two heartbeats, within the wait.
-  size_t heard = planner.Services().size();
-  auto steady_since = std::chrono::steady_clock::now();
-  while (heard > 0 && std::chrono::steady_clock::now() - start < wait &&
-         std::chrono::steady_clock::now() - steady_since < std::chrono::milliseconds(600)) {
-    std::this_thread::sleep_for(std::chrono::milliseconds(50));
-    const size_t now_heard = planner.Services().size();
-    if (now_heard != heard) {
-      heard = now_heard;
-      steady_since = std::chrono::steady_clock::now();
+  // Listens on while more are still being heard, once one is: until their number stays the
+  // same for `quiet`, within the wait.
+  auto settle = [&](const std::function<size_t()>& count, std::chrono::milliseconds quiet) {
+    size_t heard = count();
+    auto steady_since = std::chrono::steady_clock::now();
+    while (heard > 0 && std::chrono::steady_clock::now() - start < wait &&
+           std::chrono::steady_clock::now() - steady_since < quiet) {
+      std::this_thread::sleep_for(std::chrono::milliseconds(50));
+      const size_t now_heard = count();
+      if (now_heard != heard) {
+        heard = now_heard;
+        steady_since = std::chrono::steady_clock::now();
+      }
     }
-  }
+  };
+  planner.WaitForService(wait);
+  settle([&] { return planner.Services().size(); }, std::chrono::milliseconds(600));  // two heartbeats
   robot.WaitForRobot(std::chrono::milliseconds(std::min<long>(wait.count(), 1000)));
+  settle([&] { return robot.Robots().size(); }, std::chrono::milliseconds(300));  // robots publish at their rate
   const std::vector<client::ServiceInfo> services = planner.Services();
   const std::optional<client::RobotStateInfo> state = robot.LatestState();
+  const std::vector<client::RobotStateInfo> robots = robot.Robots();  // (several may share the domain)
 
   nlohmann::json out = {{"domain", o.domain}};
   nlohmann::json list = nlohmann::json::array();
@@ -86,6 +92,16 @@ int RunStatus(const StatusCommand& o) {
   } else {
     out["robot"] = nullptr;
   }
+  nlohmann::json all = nlohmann::json::array();
+  for (const client::RobotStateInfo& r : robots) {
+    all.push_back({{"name", r.robot},
+                   {"address", r.address},
+                   {"dofs", r.dof_names.size()},
+                   {"executing", r.executing},
+                   {"request_id", r.request_id},
+                   {"last_heard_s", r.age_s}});
+  }
+  out["robots"] = all;
   out["status"] = services.empty() ? "no_service" : "success";
   out["message"] = services.empty() ? "no fluentgrasp-service heartbeat on domain " + std::to_string(o.domain) + " within " +
                                           [&] {
@@ -107,12 +123,11 @@ int RunStatus(const StatusCommand& o) {
       for (const std::string& m : s.cached_maps) std::cout << " " << m;
       std::cout << (s.cached_maps.empty() ? " nothing yet" : "") << "\n";
     }
-    if (state) {
-      std::cout << "robot " << state->robot << ": " << state->dof_names.size() << " DoF, "
-                << (state->executing ? "executing " + state->request_id : std::string("idle")) << "\n";
-    } else {
-      std::cout << "no robot state on this domain\n";
+    for (const client::RobotStateInfo& r : robots) {
+      std::cout << "robot " << r.robot << " (" << r.address << "): " << r.dof_names.size() << " DoF, "
+                << (r.executing ? "executing " + r.request_id : std::string("idle")) << "\n";
     }
+    if (robots.empty()) std::cout << "no robot state on this domain\n";
   }
   return services.empty() ? 1 : 0;
 }

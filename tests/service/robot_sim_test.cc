@@ -17,6 +17,7 @@
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
+#include <set>
 #include <string>
 #include <thread>
 #include <vector>
@@ -263,7 +264,21 @@ TEST_F(RobotSimTest, AClientOfOneKindOfRobotBindsOnlyToThatKind) {
       EXPECT_EQ(client.LatestState()->robot, kind);
       std::this_thread::sleep_for(milliseconds(50));
     }
+    // It still lists both robots of the domain (RobotClient::Robots()).
+    std::multiset<std::string> names;
+    for (const RobotStateInfo& r : client.Robots()) names.insert(r.robot);
+    EXPECT_EQ(names, (std::multiset<std::string>{"arm7", "humanoid"})) << kind;
   }
+  // So does `fluentgrasp status` (it showed one of them, either).
+  int status = 0;
+  const std::string out = RunCommand(Env("FG_CLI_BINARY", FG_CLI_BINARY) + " status --json --wait 1 --domain " +
+                                         std::to_string(domain) + " 2>/dev/null",
+                                     &status);
+  const nlohmann::json j = nlohmann::json::parse(out, nullptr, false);
+  ASSERT_FALSE(j.is_discarded()) << out;
+  std::multiset<std::string> listed;
+  for (const auto& r : j["robots"]) listed.insert(r["name"].get<std::string>());
+  EXPECT_EQ(listed, (std::multiset<std::string>{"arm7", "humanoid"})) << out;
 }
 
 // A robot that executes slowly (--speed 0.01: a control step a second) with a slow state rate

@@ -126,6 +126,15 @@ class RobotClient::Impl {
   bool WaitForRobot(std::chrono::milliseconds timeout);
   bool WaitForCloud(std::chrono::milliseconds timeout);
   std::optional<RobotStateInfo> LatestState() const;
+  std::vector<RobotStateInfo> Robots() const {
+    std::lock_guard<std::mutex> lock(mutex_);
+    std::vector<RobotStateInfo> out;
+    for (const auto& [prefix, seen] : domain_) {
+      out.push_back(seen.state);
+      out.back().age_s = std::chrono::duration<double>(Clock::now() - seen.time).count();
+    }
+    return out;
+  }
   std::optional<PointCloud> LatestCloud() const {
     std::lock_guard<std::mutex> lock(mutex_);
     return cloud_;
@@ -222,6 +231,11 @@ class RobotClient::Impl {
   std::optional<rtps::GuidPrefix_t> bound_;  // the robot's participant, from its first state
   std::set<rtps::GuidPrefix_t> execute_readers_, report_writers_;  // robots matched, by participant
   std::map<rtps::GuidPrefix_t, RobotStateInfo> heard_;  // last states of robots not bound (yet)
+  struct Seen {
+    RobotStateInfo state;
+    Clock::time_point time;
+  };
+  std::map<rtps::GuidPrefix_t, Seen> domain_;  // every robot's last state (Robots())
   Clock::time_point state_time_;
   std::optional<PointCloud> cloud_;
   Clock::time_point cloud_time_;
@@ -450,9 +464,10 @@ void RobotClient::Impl::Take(Endpoint endpoint, dds::DataReader* reader) {
         s.request_id = w.request_id();
         const rtps::GuidPrefix_t prefix = info.sample_identity.writer_guid().guidPrefix;
         s.address = idl::RobotAddress(prefix);
-        if (!options_.robot.empty() && s.robot != options_.robot) continue;  // another kind of robot
         {
           std::lock_guard<std::mutex> lock(mutex_);
+          if (domain_.count(prefix) > 0 || domain_.size() < 64) domain_[prefix] = Seen{s, Clock::now()};
+          if (!options_.robot.empty() && s.robot != options_.robot) continue;  // another kind of robot
           // The first robot heard that can take orders and report is this client's (again
           // after the one it had was lost).
           if (!bound_ && ReachableLocked(prefix)) {
@@ -521,6 +536,7 @@ void RobotClient::Impl::Participant(Endpoint endpoint, const rtps::GuidPrefix_t&
     if (change < 0) {
       set.erase(prefix);
       heard_.erase(prefix);
+      domain_.erase(prefix);
       if (bound_.has_value() && *bound_ == prefix) LostLocked("it left (its endpoints are gone)");
     }
   }
@@ -590,6 +606,7 @@ bool RobotClient::WaitForRobot(std::chrono::milliseconds timeout) { return impl_
 bool RobotClient::WaitForCloud(std::chrono::milliseconds timeout) { return impl_->WaitForCloud(timeout); }
 std::optional<RobotStateInfo> RobotClient::LatestState() const { return impl_->LatestState(); }
 std::optional<PointCloud> RobotClient::LatestCloud() const { return impl_->LatestCloud(); }
+std::vector<RobotStateInfo> RobotClient::Robots() const { return impl_->Robots(); }
 std::future<ExecutionResult> RobotClient::Execute(const ExecuteOrder& order,
                                                   std::chrono::milliseconds timeout) {
   return impl_->Execute(order, timeout);

@@ -126,6 +126,10 @@ class RobotClient {
 
   std::optional<RobotStateInfo> LatestState() const;
   std::optional<PointCloud> LatestCloud() const;
+  /// Every robot heard on the domain, this client's or not and whatever its name
+  /// (RobotClientOptions::robot), each with its latest state (address order); a robot whose
+  /// endpoints left is dropped. At most 64.
+  std::vector<RobotStateInfo> Robots() const;
 
   /// Sends the order; the future resolves with the robot's report, kNoRobot at once if no
   /// robot is matched, kRobotLost within about liveliness_lease_s (≤ robot_silence_s + 0.1 s)
