@@ -124,13 +124,8 @@ PointCloud FromPcl(const pcl::PCLPointCloud2& cloud, const std::string& path) {
 
 void CheckReadable(const std::string& path, const char* kind) {
   // A directory opens as a stream too (and PCL's header reader then never ends), a FIFO blocks.
-  std::error_code ec;
-  const auto status = std::filesystem::status(path, ec);
-  FG_THROW_UNLESS(!ec && std::filesystem::exists(status), "cannot open ", kind, " file '", path, "': it does not exist");
-  FG_THROW_UNLESS(std::filesystem::is_regular_file(status), "cannot read ", kind, " file '", path, "': it is ",
-                  std::filesystem::is_directory(status) ? "a directory" : "not a regular file");
-  std::ifstream in(path, std::ios::binary);
-  FG_THROW_UNLESS(in.good(), "cannot open ", kind, " file '", path, "'");
+  const std::string why = UnreadableFileReason(path);
+  FG_THROW_UNLESS(why.empty(), "cannot read ", kind, " file '", path, "': ", why);
 }
 
 pcl::PCLPointCloud2 ToPcl(const PointCloud& cloud) {

@@ -887,6 +887,10 @@ TEST_F(ServiceTest, ClientCancelsItsRequests) {
     r.options.max_iterations = 100000;
     r.options.duration_s = 30.0;  // 3000 steps: many seconds of optimization
     r.options.time_budget_s = 60.0;
+    // Never converged: it runs until cancelled (at the default tolerances it converged in
+    // 1.2 s on a fast run, before the cancel).
+    r.options.tolerance = 1e-12;
+    r.options.absolute_tolerance = 1e-12;
     return r;
   };
   const auto sent = std::chrono::steady_clock::now();
@@ -1035,8 +1039,11 @@ TEST_F(ServiceTest, TimeBudgetHonoured) {
   ASSERT_TRUE(client.WaitForService(seconds(30)));
   ClientPlanRequest r = QuickRequest("budget");
   r.options.max_iterations = 100000;
-  // A 30 s movement (3000 steps): its optimization takes longer than the budget.
+  // A 30 s movement (3000 steps) that never converges: its optimization takes longer than
+  // the budget (at the default tolerances it converged in 1.2 s on a fast run).
   r.options.duration_s = 30.0;
+  r.options.tolerance = 1e-12;
+  r.options.absolute_tolerance = 1e-12;
   r.options.time_budget_s = 0.8;
   const ClientPlanReply reply = client.Plan(r, seconds(30)).get();
   double total_ms = -1.0;
