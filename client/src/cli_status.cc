@@ -1,6 +1,7 @@
 // `fluentgrasp status`: which fluentgrasp-service instances are alive on a DDS domain (their
 // heartbeats: load, queue, cached scenes and task maps) and which robots publish their state.
 
+#include <algorithm>
 #include <chrono>
 #include <cstdlib>
 #include <functional>
@@ -46,11 +47,12 @@ int RunStatus(const StatusCommand& o) {
   const auto wait = std::chrono::milliseconds(static_cast<int>(o.wait_s * 1000));
   const auto start = std::chrono::steady_clock::now();
   // Listens on while more are still being heard, once one is: until their number stays the
-  // same for `quiet`, within the wait.
-  auto settle = [&](const std::function<size_t()>& count, std::chrono::milliseconds quiet) {
+  // same for `quiet`, before `deadline`.
+  auto settle = [&](const std::function<size_t()>& count, std::chrono::milliseconds quiet,
+                    std::chrono::steady_clock::time_point deadline) {
     size_t heard = count();
     auto steady_since = std::chrono::steady_clock::now();
-    while (heard > 0 && std::chrono::steady_clock::now() - start < wait &&
+    while (heard > 0 && std::chrono::steady_clock::now() < deadline &&
            std::chrono::steady_clock::now() - steady_since < quiet) {
       std::this_thread::sleep_for(std::chrono::milliseconds(50));
       const size_t now_heard = count();
@@ -61,9 +63,12 @@ int RunStatus(const StatusCommand& o) {
     }
   };
   planner.WaitForService(wait);
-  settle([&] { return planner.Services().size(); }, std::chrono::milliseconds(600));  // two heartbeats
+  settle([&] { return planner.Services().size(); }, std::chrono::milliseconds(600), start + wait);  // two heartbeats
   robot.WaitForRobot(std::chrono::milliseconds(std::min<long>(wait.count(), 1000)));
-  settle([&] { return robot.Robots().size(); }, std::chrono::milliseconds(300));  // robots publish at their rate
+  // Robots publish at their control rate: a second more for the others once one is heard,
+  // even when the wait for services used it up.
+  settle([&] { return robot.Robots().size(); }, std::chrono::milliseconds(500),
+         std::max(start + wait, std::chrono::steady_clock::now() + std::chrono::seconds(1)));
   const std::vector<client::ServiceInfo> services = planner.Services();
   const std::optional<client::RobotStateInfo> state = robot.LatestState();
   const std::vector<client::RobotStateInfo> robots = robot.Robots();  // (several may share the domain)
