@@ -360,7 +360,7 @@ void AddPlanCommand(CLI::App* app, PlanCommand* o) {
       ->check(CLI::IsMember({"taskmap", "fixed"}))
       ->capture_default_str();
   cmd->add_flag("--all-clusters", o->all_clusters, "Optimize from every reachable cluster and keep the best");
-  cmd->add_option("--taskmap-dir", o->taskmap_dir, "--local: task-map store (default $FLUENTGRASP_TASKMAP_DIR or ~/.cache/fluentgrasp/taskmaps; the service has its own)");
+  cmd->add_option("--taskmap-dir", o->taskmap_dir, "--local: task-map store (default $FLUENTGRASP_TASKMAP_DIR, else $XDG_CACHE_HOME/fluentgrasp/taskmaps, else ~/.cache/fluentgrasp/taskmaps; the service has its own)");
   cmd->add_option("--cloud", o->cloud,
                   "PCD or PLY file of the scene (points in the frame of --cloud-frame): sent with the request, the "
                   "service perceives the object and the obstacles around it in it");

@@ -65,10 +65,11 @@ int RunStatus(const StatusCommand& o) {
   planner.WaitForService(wait);
   settle([&] { return planner.Services().size(); }, std::chrono::milliseconds(600), start + wait);  // two heartbeats
   robot.WaitForRobot(std::chrono::milliseconds(std::min<long>(wait.count(), 1000)));
-  // Robots publish at their control rate: a second more for the others once one is heard,
-  // even when the wait for services used it up.
-  settle([&] { return robot.Robots().size(); }, std::chrono::milliseconds(500),
-         std::max(start + wait, std::chrono::steady_clock::now() + std::chrono::seconds(1)));
+  // Robots publish at their control rate, but discovering another participant may take a
+  // moment: two seconds more for the others once one is heard (even when the wait for services
+  // used it up), a second without a new one ends it.
+  settle([&] { return robot.Robots().size(); }, std::chrono::milliseconds(1000),
+         std::max(start + wait, std::chrono::steady_clock::now() + std::chrono::seconds(2)));
   const std::vector<client::ServiceInfo> services = planner.Services();
   const std::optional<client::RobotStateInfo> state = robot.LatestState();
   const std::vector<client::RobotStateInfo> robots = robot.Robots();  // (several may share the domain)

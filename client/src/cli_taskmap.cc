@@ -254,7 +254,7 @@ void AddTaskMapCommand(CLI::App* app, TaskMapCommand* o) {
       ->capture_default_str()
       ->check(CLI::IsMember({"humanoid", "arm7"}));
   cmd->add_option("--signature", o->signature, "show: the map of this object signature");
-  cmd->add_option("--dir", o->directory, "task-map store directory (default: $FLUENTGRASP_TASKMAP_DIR or ~/.cache/fluentgrasp/taskmaps)");
+  cmd->add_option("--dir", o->directory, "task-map store directory (default: $FLUENTGRASP_TASKMAP_DIR, else $XDG_CACHE_HOME/fluentgrasp/taskmaps, else ~/.cache/fluentgrasp/taskmaps)");
   cmd->add_option("--samples", o->samples, "build: valid grasps to sample")->capture_default_str()->check(CLI::Range(1, 100000));
   cmd->add_option("--seed", o->seed, "build: sampler seed")->capture_default_str();
   cmd->add_option("--threads", o->threads, "build: threads (0 = every core)")->capture_default_str()->check(CLI::Range(0, 256));

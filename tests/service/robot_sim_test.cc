@@ -264,9 +264,14 @@ TEST_F(RobotSimTest, AClientOfOneKindOfRobotBindsOnlyToThatKind) {
       EXPECT_EQ(client.LatestState()->robot, kind);
       std::this_thread::sleep_for(milliseconds(50));
     }
-    // It still lists both robots of the domain (RobotClient::Robots()).
+    // It still lists both robots of the domain (RobotClient::Robots()), once it has discovered
+    // the other (a new participant may take a moment).
     std::multiset<std::string> names;
-    for (const RobotStateInfo& r : client.Robots()) names.insert(r.robot);
+    for (int i = 0; i < 200 && names.size() < 2; ++i) {
+      if (i > 0) std::this_thread::sleep_for(milliseconds(50));
+      names.clear();
+      for (const RobotStateInfo& r : client.Robots()) names.insert(r.robot);
+    }
     EXPECT_EQ(names, (std::multiset<std::string>{"arm7", "humanoid"})) << kind;
   }
   // So does `fluentgrasp status` (it showed one of them, either).

@@ -103,7 +103,7 @@ int main(int argc, char** argv) {
       ->transform(FromConfigDirectory(argc, argv, "--robot"))
       ->check(CLI::ExistingFile);
   app.add_option("--taskmap-dir", options.taskmap_directory,
-                 "task-map store (default: $FLUENTGRASP_TASKMAP_DIR or ~/.cache/fluentgrasp/taskmaps)")
+                 "task-map store (default: $FLUENTGRASP_TASKMAP_DIR, else $XDG_CACHE_HOME/fluentgrasp/taskmaps, else ~/.cache/fluentgrasp/taskmaps)")
       ->transform(FromConfigDirectory(argc, argv, "--taskmap-dir"));
   app.add_flag("--verbose", options.verbose, "one line per request on stderr");
   // The parser reads the configuration file as it meets --config: a FIFO would block it.
