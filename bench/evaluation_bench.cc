@@ -22,7 +22,8 @@
 //    palm's orientation in the object frame, so the roll about the grasp axis is the sampled one).
 //    Run i of a baseline benchmark seeds OMPL with --seed + i.
 //    --length-weight=W sets our path-length term's weight (default: the planner's, 0.1);
-//    --coarse-factor=N our coarse stage's step factor (default: the planner's, 4);
+//    --detour-weight=W our detour term's weight (default: the planner's);
+//    --coarse-factor=N our coarse stage's step factor (default: the planner's, 5);
 //    --threads=N our threads (TaskMapPlanOptions::threads; default 0, every core);
 //    --optimizer=rprop|lbfgs our optimizer (default: the planner's, L-BFGS).
 //
@@ -100,6 +101,7 @@ struct Settings {
   int short_iterations = 40;                // BM_OursShort: our planner stopped early; 0: not run
   int arm7_runs = -1;                       // runs per arm7 scene and pipeline; < 0: as runs; 0: none
   double length_weight = -1.0;              // ours: the path-length term's weight; < 0: the default
+  double detour_weight = -1.0;              // ours: the detour term's weight; < 0: the default
   std::string optimizer;                    // ours: "lbfgs" or "rprop"; empty: the planner's default
   int threads = 0;                          // ours: TaskMapPlanOptions::threads (0: every core)
   int coarse_factor = 0;                    // ours: PlannerOptions::coarse_factor; 0: the default
@@ -313,6 +315,7 @@ RunRecord RunOurs(const Fixture& f, int run, const OursVariant& variant) {
   const auto start = std::chrono::steady_clock::now();
   planning::PlannerOptions options;
   if (Config().length_weight >= 0.0) options.weights.length = Config().length_weight;
+  if (Config().detour_weight >= 0.0) options.weights.detour = Config().detour_weight;
   if (Config().coarse_factor > 0) options.coarse_factor = Config().coarse_factor;
   if (Config().optimizer == "rprop") options.optimizer = planning::OptimizerType::kRprop;
   if (Config().optimizer == "lbfgs") options.optimizer = planning::OptimizerType::kLbfgs;
@@ -914,6 +917,8 @@ int main(int argc, char** argv) {
       cfg.coarse_factor = std::max(0, std::atoi(v.c_str()));
     } else if (TakeFlag(argv[i], "--length-weight", &v)) {
       cfg.length_weight = std::atof(v.c_str());
+    } else if (TakeFlag(argv[i], "--detour-weight", &v)) {
+      cfg.detour_weight = std::atof(v.c_str());
     } else if (TakeFlag(argv[i], "--optimizer", &v)) {
       if (v != "rprop" && v != "lbfgs") {
         std::fprintf(stderr, "evaluation_bench: --optimizer must be rprop or lbfgs, got '%s'\n", v.c_str());

@@ -367,7 +367,7 @@ void AddPlanCommand(CLI::App* app, PlanCommand* o) {
   cmd->add_option("--cloud-frame", o->cloud_frame, "The scenario body the cloud's points are in")->capture_default_str();
   cmd->add_option("--weight", o->weights,
                   "NAME=VALUE[,...]: cost-term weights instead of the planner's (target, collision, joint_limits, "
-                  "length, final_velocity), e.g. length=1 for shorter motions")
+                  "length, final_velocity, detour), e.g. length=1 for shorter motions")
       ->delimiter(',');
   cmd->add_option("--robot", o->robot_file,
                   "Robot description file (JSON, e.g. deploy/robots/arm7.json) instead of a scenario: plans for that "

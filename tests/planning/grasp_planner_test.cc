@@ -325,10 +325,11 @@ TEST(GraspPlannerTest, RollRepairTurnsAFailedFinalGraspToWhereItHolds) {
   auto map = std::make_shared<const TaskMap>(BasketMap());
   TaskMapPlanOptions o;
   o.orientation_weight = 3.0;
-  // The fixture: with the coarse stage at 4 × dt the first motion's final posture does not
-  // hold (at the default 5 it holds without a repair).
+  // The fixture: with the coarse stage at 4 × dt and no detour term the first motion's final
+  // posture does not hold (at the defaults it holds without a repair).
   PlannerOptions planner;
   planner.coarse_factor = 4;
+  planner.weights.detour = 0.0;
   const GraspPlanResult r = PlanGrasp(MakeTaskMapProblem(Basket("near")), map, o, planner);
   std::cout << "repaired: " << r.motions_planned << " motions, " << r.roll_repairs << " repairs, ended "
             << r.roll_repair_miss_m * 1000.0 << " mm, " << r.roll_repair_miss_rad << " rad from the checked pose — "
@@ -363,6 +364,32 @@ TEST(GraspPlannerTest, RollRepairTurnsAFailedFinalGraspToWhereItHolds) {
   EXPECT_EQ(plain.roll_repairs, 0);
   EXPECT_FALSE(plain.roll_repaired);
   EXPECT_GT(plain.motions_planned, 1);  // the first motion's final posture did not hold
+}
+
+// The detour term straightens the path; where it pulls every candidate's final posture off its
+// grasp (here: weighted 1000 instead of 10), the candidates are planned again without it, and
+// that is the plan returned: the one planned without the term from the start.
+TEST(GraspPlannerTest, WhereTheDetourTermLosesEveryGraspItIsDropped) {
+  auto map = std::make_shared<const TaskMap>(BasketMap());
+  PlannerOptions heavy;
+  heavy.weights.detour = 1000.0;
+  const GraspPlanResult r = PlanGrasp(MakeTaskMapProblem(Basket("near")), map, TaskMapPlanOptions{}, heavy);
+  std::cout << r.motions_planned << " motions — " << r.plan.message << "\n";
+  EXPECT_TRUE(r.detour_dropped);
+  EXPECT_EQ(r.plan.status, PlanStatus::kSuccess) << r.plan.message;
+  EXPECT_TRUE(r.final_grasp.holds) << r.final_grasp.message;
+  EXPECT_EQ(r.plan.message.find("without the detour term"), 0u) << r.plan.message;
+  PlannerOptions none;
+  none.weights.detour = 0.0;
+  const GraspPlanResult straight = PlanGrasp(MakeTaskMapProblem(Basket("near")), map, TaskMapPlanOptions{}, none);
+  EXPECT_FALSE(straight.detour_dropped);
+  EXPECT_EQ(r.plan.cost, straight.plan.cost);
+  EXPECT_EQ(r.final_grasp.quality, straight.final_grasp.quality);
+  EXPECT_GT(r.motions_planned, straight.motions_planned);  // both rounds counted
+  // At the default weight the grasp holds with the term: nothing dropped.
+  const GraspPlanResult normal = PlanGrasp(MakeTaskMapProblem(Basket("near")), map, TaskMapPlanOptions{}, PlannerOptions{});
+  EXPECT_FALSE(normal.detour_dropped);
+  EXPECT_TRUE(normal.final_grasp.holds) << normal.final_grasp.message;
 }
 
 // A final grasp that holds by less than repair_below_epsilon is repaired too, and the repair is

@@ -67,6 +67,7 @@ GradientSetup MakeSetup(double duration_s, int K) {
   terms.push_back(std::make_unique<JointLimitCost>(m, 0.05, options.weights.joint_limits));
   terms.push_back(std::make_unique<TrajectoryLengthCost>(options.weights.length));
   terms.push_back(std::make_unique<FinalVelocityCost>(options.weights.final_velocity));
+  terms.push_back(std::make_unique<DetourCost>(1.0, options.controller.inverse_weights));
   s.rollout = std::make_unique<Rollout>(
       m, WholeBodyController(m, s.scenario->task, options.controller), options.attractor,
       std::move(terms));
@@ -124,6 +125,66 @@ TEST(RolloutGradientTest, FirstOrderModeErrorIsMeasured) {
   const double cosine = (analytic.array() * numeric.array()).sum() / (analytic.norm() * numeric.norm());
   std::cout << "cosine to the true gradient " << cosine << "\n";
   EXPECT_GT(cosine, 0.5);
+}
+
+// The detour term alone on a wandering path: its transitions sum to the path's length beyond
+// the straight line over the counted DoF, each adds ≥ 0, and its partials are the finite
+// differences of that sum.
+TEST(DetourCostTest, IsThePathBeyondTheStraightLineWithItsPartials) {
+  const int n = 5, T = 40;
+  Eigen::VectorXd counted = Eigen::VectorXd::Ones(n);
+  counted[3] = 0.0;  // as a finger: moves, not counted
+  std::mt19937 rng(11);
+  std::normal_distribution<double> noise(0.0, 0.05);
+  Eigen::MatrixXd q(n, T + 1);
+  q.col(0).setZero();
+  for (int t = 1; t <= T; ++t) {
+    for (int i = 0; i < n; ++i) q(i, t) = q(i, t - 1) + 0.02 * (i + 1) + noise(rng);
+  }
+  const double eps = 1e-4;
+  DetourCost term(2.0, counted, eps);
+  auto total = [&](const Eigen::MatrixXd& path, Eigen::MatrixXd* grad) {
+    double c = 0.0;
+    Eigen::MatrixXd g = Eigen::MatrixXd::Zero(n, T + 1);
+    for (int t = 0; t < T; ++t) {
+      const double step = term.TransitionCost(t, T, 0.01, path.col(t), path.col(t + 1), grad != nullptr,
+                                              g.col(t), g.col(t + 1));
+      EXPECT_GE(step, 0.0) << "transition " << t;
+      c += step;
+    }
+    if (grad != nullptr) *grad = g;
+    return c;
+  };
+  Eigen::MatrixXd grad;
+  const double c = total(q, &grad);
+  // The same by hand over the counted DoF, ε-smoothed.
+  auto smooth = [&](const Eigen::VectorXd& v) { return std::sqrt(v.cwiseProduct(counted).squaredNorm() + eps * eps); };
+  double path = 0.0;
+  for (int t = 0; t < T; ++t) path += smooth(q.col(t + 1) - q.col(t));
+  const double expected = 2.0 * (path - (smooth(q.col(T) - q.col(0)) - eps));
+  EXPECT_NEAR(c, expected, 1e-12 * expected);
+  EXPECT_GT(c, 0.1) << "a wandering path has a detour";
+  // A straight path (at constant speed along one direction) has none, but for the smoothing:
+  // the first step's ε, and ε²/2‖Δq‖ a step.
+  Eigen::MatrixXd straight(n, T + 1);
+  for (int t = 0; t <= T; ++t) straight.col(t) = t * 0.01 * Eigen::VectorXd::LinSpaced(n, 1.0, 2.0);
+  EXPECT_LT(total(straight, nullptr), 2.0 * 1.5 * eps);
+  // Partials against central differences, every step after the fixed start.
+  const double h = 1e-6;
+  double worst = 0.0;
+  for (int t = 1; t <= T; ++t) {
+    for (int i = 0; i < n; ++i) {
+      Eigen::MatrixXd p = q, m = q;
+      p(i, t) += h;
+      m(i, t) -= h;
+      const double numeric = (total(p, nullptr) - total(m, nullptr)) / (2 * h);
+      worst = std::max(worst, std::abs(numeric - grad(i, t)));
+      if (i == 3) {
+        EXPECT_EQ(grad(i, t), 0.0) << "an uncounted DoF has no partial";
+      }
+    }
+  }
+  EXPECT_LT(worst, 1e-6 * grad.cwiseAbs().maxCoeff()) << "largest |analytic − numeric| " << worst;
 }
 
 // A forward pass told to abort above a cost stops early only where the whole pass would have

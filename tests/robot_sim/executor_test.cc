@@ -154,10 +154,11 @@ TEST(ExecutorTest, TheRobotGraspsWhatThePlannersCheckPredicts) {
   const auto map = std::make_shared<const planning::TaskMap>(
       planning::BuildTaskMap(planning::HumanoidRightHand(), planning::ModelObjectTaskMapSpec("basket"), build));
   int holding = 0, not_holding = 0;
-  // The fixture: with the coarse stage at 4 × dt two of the four final postures do not hold (at
-  // the default 5 one does not), so both outcomes are compared.
+  // The fixture: with the coarse stage at 4 × dt and no detour term two of the four final
+  // postures do not hold (at the defaults one or none), so both outcomes are compared.
   planning::PlannerOptions planner;
   planner.coarse_factor = 4;
+  planner.weights.detour = 0.0;
   for (const char* placement : {"near", "far"}) {
     const auto scenario = std::make_shared<const models::Scenario>(models::MakeScenario("paper-basket", placement));
     for (const double weight : {3.0, 10.0}) {

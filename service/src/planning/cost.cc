@@ -1,5 +1,6 @@
 #include "fg/planning/cost.h"
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 
@@ -223,6 +224,38 @@ double TrajectoryLengthCost::TransitionCost(int, int, double dt_s,
 std::unique_ptr<CostTerm> TrajectoryLengthCost::Clone() const {
   return std::make_unique<TrajectoryLengthCost>(*this);
 }
+
+DetourCost::DetourCost(double weight, const Eigen::VectorXd& dof_weights, double epsilon)
+    : weight_(weight), epsilon_(epsilon) {
+  if (dof_weights.size() > 0) mask_ = (dof_weights.array() > 0.0).cast<double>().matrix();
+}
+
+double DetourCost::TransitionCost(int t, int, double, const Eigen::Ref<const Eigen::VectorXd>& q,
+                                  const Eigen::Ref<const Eigen::VectorXd>& q_next, bool need_gradient,
+                                  Eigen::Ref<Eigen::VectorXd> grad, Eigen::Ref<Eigen::VectorXd> grad_next) {
+  const bool masked = mask_.size() == q.size();
+  if (t == 0) q0_ = q;  // the rollouts' transitions come in order, from q_0
+  const double eps2 = epsilon_ * epsilon_;
+  // The step's length, and the straight distances from q_0 before and after it.
+  dq_ = q_next - q;
+  if (masked) dq_.array() *= mask_.array();
+  const double step = std::sqrt(dq_.squaredNorm() + eps2);
+  from_start_ = q - q0_;
+  if (masked) from_start_.array() *= mask_.array();
+  const double s_before = std::sqrt(from_start_.squaredNorm() + eps2);
+  if (need_gradient) {
+    // ∂/∂q_t: −Δq/step + (q_t − q_0)/s_t (q_0 is the fixed start: its own partial is not used)
+    grad.noalias() += (weight_ / s_before) * from_start_ - (weight_ / step) * dq_;
+    grad_next.noalias() += (weight_ / step) * dq_;
+  }
+  from_start_ += dq_;  // q_{t+1} − q_0 over the counted DoF
+  const double s_after = std::sqrt(from_start_.squaredNorm() + eps2);
+  if (need_gradient) grad_next.noalias() -= (weight_ / s_after) * from_start_;
+  // (≥ 0 by the triangle inequality; the clamp keeps rounding from making it −1e-17)
+  return weight_ * std::max(0.0, step - (s_after - s_before));
+}
+
+std::unique_ptr<CostTerm> DetourCost::Clone() const { return std::make_unique<DetourCost>(*this); }
 
 FinalVelocityCost::FinalVelocityCost(double weight) : weight_(weight) {}
 

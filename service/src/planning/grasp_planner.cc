@@ -296,9 +296,11 @@ PlanningProblem MakeTaskMapProblem(std::shared_ptr<const models::Scenario> scena
   return p;
 }
 
-GraspPlanResult PlanGrasp(const PlanningProblem& problem, std::shared_ptr<const TaskMap> map,
-                          const TaskMapPlanOptions& map_options, const PlannerOptions& options,
-                          const CancelCallback& cancel, const ProgressCallback& progress) {
+namespace {
+
+GraspPlanResult PlanGraspOnce(const PlanningProblem& problem, std::shared_ptr<const TaskMap> map,
+                              const TaskMapPlanOptions& map_options, const PlannerOptions& options,
+                              const CancelCallback& cancel, const ProgressCallback& progress) {
   const auto start = std::chrono::steady_clock::now();
   auto ms_since = [](std::chrono::steady_clock::time_point t) {
     return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t).count();
@@ -955,6 +957,41 @@ GraspPlanResult PlanGrasp(const PlanningProblem& problem, std::shared_ptr<const 
     out.plan = Failed(PlanStatus::kInvalidInput, e.what());
     return out;
   }
+}
+
+}  // namespace
+
+GraspPlanResult PlanGrasp(const PlanningProblem& problem, std::shared_ptr<const TaskMap> map,
+                          const TaskMapPlanOptions& map_options, const PlannerOptions& options,
+                          const CancelCallback& cancel, const ProgressCallback& progress) {
+  const auto start = std::chrono::steady_clock::now();
+  GraspPlanResult first = PlanGraspOnce(problem, map, map_options, options, cancel, progress);
+  const double spent_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  const bool none_held = first.plan.status == PlanStatus::kTargetNotReached && first.final_grasp.checked &&
+                         !first.final_grasp.holds;
+  if (!none_held || !(options.weights.detour > 0.0) || spent_s >= options.time_budget_s || (cancel && cancel())) {
+    return first;
+  }
+  PlannerOptions straight = options;
+  straight.weights.detour = 0.0;
+  straight.time_budget_s = options.time_budget_s - spent_s;
+  GraspPlanResult again = PlanGraspOnce(problem, map, map_options, straight, cancel, progress);
+  // Taken if it holds, or at least ends no worse; the work of both is counted.
+  const bool better = again.plan.status == PlanStatus::kSuccess || again.plan.status == PlanStatus::kTargetNotReached;
+  GraspPlanResult& kept = better ? again : first;
+  kept.detour_dropped = better;
+  kept.motions_planned = first.motions_planned + again.motions_planned;
+  kept.roll_repairs = first.roll_repairs + again.roll_repairs;
+  kept.goal_checks = first.goal_checks + again.goal_checks;
+  kept.optimize_ms = first.optimize_ms + again.optimize_ms;
+  kept.grasp_check_ms = first.grasp_check_ms + again.grasp_check_ms;
+  kept.comfort_ms = first.comfort_ms + again.comfort_ms;
+  kept.roll_check_ms = first.roll_check_ms + again.roll_check_ms;
+  if (better) {
+    kept.plan.message = "without the detour term (with it no candidate's grasp held): " + kept.plan.message;
+  }
+  kept.total_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
+  return kept;
 }
 
 }  // namespace fg::planning

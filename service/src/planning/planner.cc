@@ -267,7 +267,8 @@ bool PlannerOptions::IsValid(int num_dofs, std::string* why) const {
                                 {"collision", weights.collision},
                                 {"joint_limits", weights.joint_limits},
                                 {"length", weights.length},
-                                {"final_velocity", weights.final_velocity}}) {
+                                {"final_velocity", weights.final_velocity},
+                                {"detour", weights.detour}}) {
     if (!(w >= 0.0) || !std::isfinite(w)) {
       return fail(std::string("weight '") + name + "' must be finite and ≥ 0, got " + Fmt(w));
     }
@@ -474,6 +475,7 @@ PlanResult Plan(const PlanningProblem& problem, const PlannerOptions& options_in
                                                        options.controller.inverse_weights));
       terms.push_back(std::make_unique<TrajectoryLengthCost>(options.weights.length));
       terms.push_back(std::make_unique<FinalVelocityCost>(options.weights.final_velocity));
+      terms.push_back(std::make_unique<DetourCost>(options.weights.detour, options.controller.inverse_weights));
       for (const auto& extra : problem.extra_terms) terms.push_back(extra->Clone());
       return terms;
     };

@@ -202,9 +202,10 @@ void TranslateOptions(const idl::PlanOptions& o, const RequestLimits& limits,
                      : w.name() == "joint_limits"   ? &p.weights.joint_limits
                      : w.name() == "length"         ? &p.weights.length
                      : w.name() == "final_velocity" ? &p.weights.final_velocity
+                     : w.name() == "detour"         ? &p.weights.detour
                                                     : nullptr;
     BadOption(weight != nullptr, "options.weights: unknown cost term \"", w.name(),
-              "\" (known: target, collision, joint_limits, length, final_velocity)");
+              "\" (known: target, collision, joint_limits, length, final_velocity, detour)");
     BadOption(weighted.insert(w.name()).second, "options.weights: ", w.name(), " given twice");
     // (Beyond 1e6 the costs reach 1e300 and overflow the optimizer's arithmetic.)
     BadOption(w.value() >= 0.0 && w.value() <= 1e6, "options.weights ", w.name(), " is ", Fmt(w.value()),

@@ -103,7 +103,7 @@ struct PlanRequestOptions {
   double absolute_tolerance = 0.0;  ///< ≥ 0 [cost units]
   int coarse_factor = 0;            ///< [0, 100]
   /// Cost-term weights overriding the planner's (fg::planning::CostWeights), by name: target,
-  /// collision, joint_limits, length, final_velocity; each ≥ 0.
+  /// collision, joint_limits, length, final_velocity, detour; each ≥ 0.
   std::vector<std::pair<std::string, double>> weights;
 };
 

@@ -151,6 +151,29 @@ class TrajectoryLengthCost : public CostTerm {
   Eigen::VectorXd dq_, Mdq_;  // per transition, sized once
 };
 
+/// h: the motion's detour in joint space, weight · (Σ_t ‖q_{t+1} − q_t‖ − ‖q_T − q_0‖), the
+/// path's length beyond the straight line from the start to where it ends (norms smoothed by
+/// ε: ‖v‖ ≈ √(‖v‖² + ε²)). Unlike the length term it does not pull the final posture towards
+/// the start: it straightens the way there. Transition t adds the growth of the detour so far,
+/// √(‖Δq_t‖² + ε²) − (s_{t+1} − s_t) with s_t = √(‖q_t − q_0‖² + ε²), which the triangle
+/// inequality keeps ≥ 0 (so partial sums bound the total from below). DoF with
+/// dof_weights[i] ≤ 0 (e.g. the fingers) do not count; an empty dof_weights counts all.
+class DetourCost : public CostTerm {
+ public:
+  explicit DetourCost(double weight, const Eigen::VectorXd& dof_weights = {}, double epsilon = 1e-4);
+  std::string name() const override { return "detour"; }
+  double TransitionCost(int t, int num_steps, double dt_s, const Eigen::Ref<const Eigen::VectorXd>& q,
+                        const Eigen::Ref<const Eigen::VectorXd>& q_next, bool need_gradient,
+                        Eigen::Ref<Eigen::VectorXd> grad, Eigen::Ref<Eigen::VectorXd> grad_next) override;
+  std::unique_ptr<CostTerm> Clone() const override;
+  double MinimumRemaining() const override { return weight_ >= 0.0 ? 0.0 : -std::numeric_limits<double>::infinity(); }
+
+ private:
+  double weight_, epsilon_;
+  Eigen::VectorXd mask_;                 // 1 for a counted DoF, 0 otherwise; empty: all
+  Eigen::VectorXd q0_, dq_, from_start_;  // q_0 of the rollout; per transition, sized once
+};
+
 /// h at the end: velocity at the last step, weight · ‖(q_T − q_{T−1}) / dt‖².
 class FinalVelocityCost : public CostTerm {
  public:

@@ -232,10 +232,16 @@ struct GraspPlanResult {
   /// Whether another cluster's optimization beat the comfort choice (with plan_all_clusters,
   /// or a fallback after the comfort choice failed).
   bool beat_comfort_choice = false;
+  /// No candidate's grasp held with the detour term (CostWeights::detour), so the motions
+  /// were planned again without it, and this is that plan (the counts and times of both).
+  bool detour_dropped = false;
 };
 
 /// Plans the reach to a grasp of `map` (the map of the problem's object). Never throws for bad
-/// input: every problem becomes plan.status and plan.message.
+/// input: every problem becomes plan.status and plan.message. When no candidate's final
+/// posture holds with the detour term weighted (it straightens the path, and may pull the
+/// final posture off a marginal grasp), the candidates are planned again without it, within
+/// the same budget (detour_dropped).
 GraspPlanResult PlanGrasp(const PlanningProblem& problem, std::shared_ptr<const TaskMap> map,
                           const TaskMapPlanOptions& map_options, const PlannerOptions& options,
                           const CancelCallback& cancel = nullptr,

@@ -24,6 +24,11 @@ struct CostWeights {
   double joint_limits = 1000.0;  ///< joint-limit proximity, ≥ 0
   double length = 0.1;          ///< joint-space trajectory length, ≥ 0
   double final_velocity = 1.0;  ///< velocity at the end [s²], ≥ 0
+  /// The joint-space path beyond the straight line from start to end [1/rad], ≥ 0
+  /// (DetourCost). 10: on the evaluation's 21 scenes the paths 31 % shorter in all than
+  /// without (the basket's 4.45 / 5.05 / 5.56 → 2.93 / 3.72 / 2.59 rad), every final grasp
+  /// still holding, the total time the same (docs/results.md).
+  double detour = 10.0;
 };
 
 struct PlannerOptions {
