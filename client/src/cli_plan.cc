@@ -367,7 +367,8 @@ void AddPlanCommand(CLI::App* app, PlanCommand* o) {
   cmd->add_option("--cloud-frame", o->cloud_frame, "The scenario body the cloud's points are in")->capture_default_str();
   cmd->add_option("--weight", o->weights,
                   "NAME=VALUE[,...]: cost-term weights instead of the planner's (target, collision, joint_limits, "
-                  "length, final_velocity, detour), e.g. length=1 for shorter motions")
+                  "length, final_velocity, detour), e.g. detour=0 for the attractors' own way (default 10: the path "
+                  "beyond the straight line in joint space), length=1 for motions that move less")
       ->delimiter(',');
   cmd->add_option("--robot", o->robot_file,
                   "Robot description file (JSON, e.g. deploy/robots/arm7.json) instead of a scenario: plans for that "

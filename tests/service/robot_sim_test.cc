@@ -322,6 +322,34 @@ TEST_F(RobotSimTest, ASlowRobotIsNotLostWhileItExecutes) {
   EXPECT_EQ(future.get().status, ExecutionStatus::kRobotLost);
 }
 
+// An order that timed out is still executed by the robot; sent again under the same id, the
+// second order resolves with its own report, not the first's (reports are matched by the
+// order's sample, not by the id alone). The robot runs in real time, so the second report
+// comes an execution after the first.
+TEST_F(RobotSimTest, AReportIsOfItsOwnOrderNotOfAnEarlierOneOfTheSameId) {
+  const int domain = DomainFor(10);
+  ChildProcess service(ServiceArgs(domain));
+  ChildProcess robot(RobotArgs(domain, "1"), /*quiet_stdout=*/true);
+  RobotClient client(RobotOptions(domain));
+  PlanningClient planner(PlanOptions(domain));
+  const ClientPlanReply plan = QuickPlanWhenReady(&client, &planner);
+  ASSERT_GT(plan.attractors.size(), 0) << plan.status_name << ": " << plan.message;
+  ExecuteOrder order = OrderFromPlan(plan);
+  order.request_id = "again";
+  const ExecutionResult first = client.Execute(order, milliseconds(200)).get();
+  ASSERT_EQ(first.status, ExecutionStatus::kReportTimeout) << first.message;
+  const ExecutionResult second = client.Execute(order, seconds(60)).get();
+  std::printf("[ again ] %s after %.0f ms, the execution %.2f s: %s\n", ToString(second.status),
+              second.round_trip_ms, second.execution_time_s, second.message.c_str());
+  ASSERT_TRUE(second.status == ExecutionStatus::kSuccess || second.status == ExecutionStatus::kFailed)
+      << ToString(second.status) << ": " << second.message;
+  EXPECT_EQ(second.request_id, "again");
+  ASSERT_GT(second.execution_time_s, 1.0);
+  // Queued behind the first: the rest of its execution and then its own.
+  EXPECT_GT(second.round_trip_ms, 1.5e3 * second.execution_time_s)
+      << "resolved by the first order's report";
+}
+
 // A client whose robot is lost takes the next robot it hears that can take orders: a
 // restarted robot-sim (a new participant) was ignored for good before.
 TEST_F(RobotSimTest, ClientTakesTheNextRobotAfterItsOwnIsLost) {

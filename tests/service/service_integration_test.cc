@@ -60,13 +60,13 @@ std::string Env(const char* name, const char* fallback) {
 std::string ServiceBinary() { return Env("FG_SERVICE_BINARY", FG_SERVICE_BINARY); }
 std::string LocalhostProfile() { return Env("FG_LOCALHOST_PROFILE", FG_LOCALHOST_PROFILE); }
 
-// Domain ids: [base, base + 8) for this process, one per test, so that a service killed by one
+// Domain ids: [base, base + 16) for this process, one per test, so that a service killed by one
 // test (whose participant lingers in the others' discovery for its lease) never meets the next.
 int DomainFor(int test_index) {
   static const int base = [] {
     const char* v = std::getenv("FG_TEST_DOMAIN_ID");
     if (v != nullptr && *v != '\0') return std::atoi(v);
-    return 10 + static_cast<int>(getpid() % 25) * 8;  // [10, 210)
+    return 10 + static_cast<int>(getpid() % 13) * 16;  // [10, 218)
   }();
   return base + test_index;
 }
@@ -283,6 +283,63 @@ TEST_F(ServiceTest, FourClientsTwentyFiveRequestsEachAllMatchedOnce) {
   for (const std::string& f : failures) ADD_FAILURE() << f;
   EXPECT_EQ(static_cast<int>(replies_per_id.size()), kClients * kRequests);
   for (const auto& [id, count] : replies_per_id) EXPECT_EQ(count, 1) << id;
+}
+
+// Two clients that name their requests alike ("same-0", "same-1", … in both, at once): each
+// sees the progress of its own requests only, every iteration once, in order (progress is
+// related to the request's sample, as the reply is).
+TEST_F(ServiceTest, ClientsWithTheSameRequestIdsGetOnlyTheirOwnProgress) {
+  const int domain = DomainFor(15);
+  ServiceProcess service(domain, 2, 64);
+  ASSERT_TRUE(service.started());
+  constexpr int kClients = 2, kRequests = 6;
+  std::mutex mutex;
+  std::vector<std::string> failures;
+  std::vector<std::thread> threads;
+  for (int c = 0; c < kClients; ++c) {
+    threads.emplace_back([&, c] {
+      PlanningClient client(OptionsFor(domain, "same-" + std::to_string(c)));
+      if (!client.WaitForService(seconds(30))) {
+        std::lock_guard<std::mutex> lock(mutex);
+        failures.push_back("client " + std::to_string(c) + ": no service");
+        return;
+      }
+      std::map<std::string, std::vector<int>> seen;  // request id → iterations, as they came
+      std::mutex seen_mutex;
+      std::vector<std::pair<std::string, std::future<ClientPlanReply>>> futures;
+      for (int i = 0; i < kRequests; ++i) {
+        const std::string id = "same-" + std::to_string(i);
+        futures.emplace_back(id, client.Plan(QuickRequest(id), seconds(120), [&, id](const PlanProgress& p) {
+          std::lock_guard<std::mutex> lock(seen_mutex);
+          seen[id].push_back(p.request_id == id ? p.iteration : -1000);
+        }));
+      }
+      std::map<std::string, ClientPlanReply> replies;
+      for (auto& [id, future] : futures) replies[id] = future.get();
+      // (The last progress may come just after its reply, on the other reader.)
+      const Clock::time_point settle = Clock::now() + seconds(2);
+      for (bool all = false; !all && Clock::now() < settle; std::this_thread::sleep_for(std::chrono::milliseconds(20))) {
+        std::lock_guard<std::mutex> lock(seen_mutex);
+        all = std::all_of(replies.begin(), replies.end(), [&](const auto& r) {
+          return seen[r.first].size() >= static_cast<size_t>(r.second.iterations) + 1;
+        });
+      }
+      for (const auto& [id, reply] : replies) {
+        std::vector<int> expected(static_cast<size_t>(reply.iterations) + 1);
+        for (size_t k = 0; k < expected.size(); ++k) expected[k] = static_cast<int>(k);
+        std::lock_guard<std::mutex> lock(seen_mutex);
+        if (!Planned(reply.status) || seen[id] != expected) {
+          std::string got;
+          for (const int k : seen[id]) got += " " + std::to_string(k);
+          std::lock_guard<std::mutex> failures_lock(mutex);
+          failures.push_back("client " + std::to_string(c) + " " + id + ": " + reply.status_name + ", " +
+                             std::to_string(reply.iterations) + " iterations, progress seen:" + got);
+        }
+      }
+    });
+  }
+  for (std::thread& t : threads) t.join();
+  for (const std::string& f : failures) ADD_FAILURE() << f;
 }
 
 // (c) Malformed and invalid requests are answered with errors naming the problem, while the
@@ -1029,6 +1086,30 @@ TEST_F(ServiceTest, LateReplyIsNotTheNextRequestsOfItsId) {
   EXPECT_TRUE(Planned(again.status)) << again.status_name << ": " << again.message;
   EXPECT_EQ(again.request_id, "same-id");
   EXPECT_GE(client.stats().unmatched_replies, 1u) << "the first request's late reply";
+}
+
+// A request the client gives up on (its timeout) is cancelled at the service: a one-worker
+// service is free for the next request at once, not after the first one's 30 s budget.
+TEST_F(ServiceTest, ARequestTimedOutAtTheClientIsCancelledAtTheService) {
+  const int domain = DomainFor(16);
+  ServiceProcess service(domain, 1, 4);
+  ASSERT_TRUE(service.started());
+  PlanningClient client(OptionsFor(domain, "give-up-client"));
+  ASSERT_TRUE(client.WaitForService(seconds(30)));
+  ClientPlanRequest r = QuickRequest("given-up");
+  r.options.max_iterations = 100000;
+  r.options.duration_s = 30.0;  // a movement that does not converge within its budget
+  r.options.tolerance = 1e-12;
+  r.options.absolute_tolerance = 1e-12;
+  r.options.time_budget_s = 30.0;
+  const ClientPlanReply gone = client.Plan(r, std::chrono::milliseconds(500)).get();
+  EXPECT_EQ(gone.status, ReplyStatus::kReplyTimeout) << gone.status_name << ": " << gone.message;
+  EXPECT_NE(gone.message.find("cancelled at the service"), std::string::npos) << gone.message;
+  const ClientPlanReply next = client.Plan(QuickRequest("next"), seconds(20)).get();
+  std::printf("[ timing ] the next request after a given-up one: %s in %.0f ms\n", next.status_name.c_str(),
+              next.round_trip_ms);
+  EXPECT_TRUE(Planned(next.status)) << next.status_name << ": " << next.message;
+  EXPECT_LT(next.round_trip_ms, 10e3) << "the worker was still planning the request given up";
 }
 
 TEST_F(ServiceTest, TimeBudgetHonoured) {

@@ -576,7 +576,17 @@ void PlanningClient::Impl::TakeProgress(dds::DataReader* reader) {
     ProgressCallback callback;
     {
       std::lock_guard<std::mutex> lock(mutex_);
-      const auto it = pending_.find(wire.request_id());
+      // Progress names the request's sample as its reply does: another client's request of the
+      // same id is not ours (a service that does not relate it is matched by the id alone).
+      const rtps::SampleIdentity& related = info.related_sample_identity;
+      if (related != rtps::SampleIdentity::unknown() && related.writer_guid() != writer_guid_) continue;
+      const auto by_id = by_identity_.find(related);
+      // (Of an earlier request of ours resolved already, not of a newer one reusing its id.)
+      if (related != rtps::SampleIdentity::unknown() && by_id == by_identity_.end() &&
+          !(last_recorded_ < related.sequence_number())) {
+        continue;
+      }
+      const auto it = pending_.find(by_id != by_identity_.end() ? by_id->second : wire.request_id());
       if (it == pending_.end() || !it->second.progress) continue;
       if (PrefixOf(info.publication_handle) != it->second.service) continue;
       callback = it->second.progress;
@@ -671,17 +681,42 @@ void PlanningClient::Impl::Watch() {
                                " ms");
       }
     }
+    // A request given up on is cancelled at the service too (its worker is freed at the next
+    // iteration): the cancel is written before the caller hears of the timeout, so that a
+    // request the caller sends again under the same id is not the one cancelled.
+    struct GivenUp {
+      idl::PlanCancel cancel;
+      std::promise<ClientPlanReply> promise;
+      ClientPlanReply reply;
+    };
+    std::vector<GivenUp> given_up;
     for (auto it = pending_.begin(); it != pending_.end();) {
       auto next = std::next(it);
       if (now >= it->second.deadline) {
-        ResolveLocked(
-            it,
-            Local(ReplyStatus::kReplyTimeout, it->first,
-                  "no reply from " + it->second.service_id + " within " +
-                      std::to_string(static_cast<int>(Ms(it->second.deadline - it->second.sent))) +
-                      " ms"));
+        Pending& p = it->second;
+        GivenUp g;
+        g.reply = Local(ReplyStatus::kReplyTimeout, it->first,
+                        "no reply from " + p.service_id + " within " +
+                            std::to_string(static_cast<int>(Ms(p.deadline - p.sent))) +
+                            " ms (the request is cancelled at the service)");
+        g.reply.round_trip_ms = Ms(now - p.sent);
+        g.reply.service_id = p.service_id;
+        g.cancel.request_id(it->first);
+        g.cancel.service_id(p.service_id);
+        g.promise = std::move(p.promise);
+        if (p.has_identity) by_identity_.erase(p.identity);
+        pending_.erase(it);
+        given_up.push_back(std::move(g));
       }
       it = next;
+    }
+    if (!given_up.empty()) {
+      lock.unlock();  // (a write may deliver in this process: the listeners take the lock)
+      for (GivenUp& g : given_up) {
+        cancel_writer_->write(&g.cancel);
+        g.promise.set_value(std::move(g.reply));
+      }
+      lock.lock();
     }
   }
 }

@@ -186,6 +186,9 @@ class RobotClient::Impl {
     std::promise<ExecutionResult> promise;
     Clock::time_point sent;
     Clock::time_point deadline;
+    // The order's sample, once written: a report related to another (an earlier order of the
+    // same id, timed out, that the robot went on to execute) is not this order's.
+    rtps::SampleIdentity identity = rtps::SampleIdentity::unknown();
   };
 
   void CreateEntities();
@@ -400,11 +403,13 @@ std::future<ExecutionResult> RobotClient::Impl::Execute(const ExecuteOrder& orde
   wire.target_object(order.target_object);
   rtps::WriteParams params;
   const bool written = execute_writer_->write(&wire, params);
-  if (!written) {
+  {
     std::lock_guard<std::mutex> lock(mutex_);
     const auto it = pending_.find(id);
-    if (it != pending_.end()) {
+    if (it != pending_.end() && !written) {
       ResolveLocked(it, Local(ExecutionStatus::kSendFailed, id, "the execute request could not be written"));
+    } else if (it != pending_.end()) {
+      it->second.identity = params.sample_identity();
     }
   }
   return future;
@@ -450,7 +455,13 @@ void RobotClient::Impl::Take(Endpoint endpoint, dds::DataReader* reader) {
                                                       static_cast<Eigen::Index>(w.final_q().size()));
         std::lock_guard<std::mutex> lock(mutex_);
         const auto it = pending_.find(w.request_id());
-        if (it != pending_.end()) ResolveLocked(it, std::move(r));
+        if (it == pending_.end()) continue;
+        const rtps::SampleIdentity& related = info.related_sample_identity;
+        if (related != rtps::SampleIdentity::unknown() && it->second.identity != rtps::SampleIdentity::unknown() &&
+            related != it->second.identity) {
+          continue;  // the report of an earlier order of this id
+        }
+        ResolveLocked(it, std::move(r));
       } else if (endpoint == kState) {
         idl::RobotState w;
         if (reader->take_next_sample(&w, &info) != ReturnCode_t::RETCODE_OK) return;

@@ -195,7 +195,8 @@ class PlanningService::Impl {
   std::deque<LateReply> late_;
   bool late_stop_ = false;
   std::thread late_replier_;
-  void PublishProgress(const PlanJob& job, const planning::IterationRecord& record);
+  void PublishProgress(const PlanJob& job, const rtps::SampleIdentity& identity,
+                       const planning::IterationRecord& record);
   void PublishStatus();
   void ReplyReaderMatched(const rtps::InstanceHandle_t& handle);
   void ReplyReaderUnmatched(const rtps::InstanceHandle_t& handle);
@@ -489,7 +490,7 @@ void PlanningService::Impl::RunJob(const PlanJob& job, const rtps::SampleIdentit
     const planning::CancelCallback cancel = [this, &cancelled] { return pool_->stopping() || cancelled.load(); };
     planning::ProgressCallback progress;
     if (job.progress) {
-      progress = [this, &job](const planning::IterationRecord& r) { PublishProgress(job, r); };
+      progress = [this, &job, &identity](const planning::IterationRecord& r) { PublishProgress(job, identity, r); };
     }
     outcome = runner_.Run(job, cancel, progress);
     if (cancelled.load() && outcome.status == JobStatus::kCancelled) {
@@ -596,7 +597,7 @@ void PlanningService::Impl::RunLateReplies() {
   }
 }
 
-void PlanningService::Impl::PublishProgress(const PlanJob& job,
+void PlanningService::Impl::PublishProgress(const PlanJob& job, const rtps::SampleIdentity& identity,
                                             const planning::IterationRecord& record) {
   idl::PlanProgress p;
   p.request_id(job.request_id);
@@ -606,7 +607,10 @@ void PlanningService::Impl::PublishProgress(const PlanJob& job,
   p.total(record.total);
   p.terms(record.terms);
   p.time_ms(record.time_ms);
-  progress_writer_->write(&p);
+  // Related to the request's sample, as the reply: two clients may use the same request id.
+  rtps::WriteParams params;
+  params.related_sample_identity(identity);
+  progress_writer_->write(&p, params);
 }
 
 void PlanningService::Impl::PublishStatus() {

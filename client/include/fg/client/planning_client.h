@@ -349,7 +349,9 @@ class PlanningClient {
   /// Sends the request to the least loaded live service and returns the reply's future. It
   /// resolves with kNoService at once if no live service is matched, with kServiceLost within
   /// about liveliness_lease_s (≤ service_silence_s) if that service dies, and with
-  /// kReplyTimeout after `timeout`. `progress`, if given, is called per optimizer iteration.
+  /// kReplyTimeout after `timeout` (the request is then cancelled at the service, which stops
+  /// planning it at its next iteration). `progress`, if given, is called per optimizer
+  /// iteration, for this request only.
   std::future<ClientPlanReply> Plan(const ClientPlanRequest& request,
                                     std::chrono::milliseconds timeout,
                                     ProgressCallback progress = nullptr);
