@@ -38,6 +38,8 @@
 #include "fg/idl/wire.h"
 #include <fastdds/dds/domain/DomainParticipantFactory.hpp>
 #include <fastdds/dds/publisher/DataWriter.hpp>
+#include <fastdds/dds/subscriber/DataReader.hpp>
+#include <fastdds/dds/subscriber/SampleInfo.hpp>
 #include "fg/models/kinematics.h"
 #include "fg/models/scenario.h"
 #include "fg/perception/depth_camera.h"
@@ -1066,6 +1068,86 @@ TEST_F(ServiceTest, RejectionsToARequesterWithoutAReplyReaderHoldNoOneUp) {
   EXPECT_LT(waited_ms, 900.0);
   bare.participant->delete_contained_entities();
   dds::DomainParticipantFactory::get_instance()->delete_participant(bare.participant);
+}
+
+// A cancel that overtakes its request (written first here; with a large cloud the request's
+// fragments come after a small cancel) is kept until the request comes, which is answered
+// cancelled; a cancel naming a request that was answered already is not kept for the next.
+TEST_F(ServiceTest, ACancelThatComesBeforeItsRequestCancelsIt) {
+  namespace dds = eprosima::fastdds::dds;
+  const int domain = DomainFor(17);
+  ServiceProcess service(domain, 1, 4);
+  ASSERT_TRUE(service.started());
+  fg::idl::Participant raw = fg::idl::CreateParticipant(domain, LocalhostProfile(), "", "raw-requester");
+  const fg::idl::PlanTopics topics = fg::idl::CreatePlanTopics(raw.participant);
+  dds::DataWriter* requests = raw.publisher->create_datawriter(
+      topics.request, fg::idl::RequestWriterQos(raw.publisher->get_default_datawriter_qos()));
+  dds::DataWriter* cancels = raw.publisher->create_datawriter(
+      topics.cancel, fg::idl::RequestWriterQos(raw.publisher->get_default_datawriter_qos()));
+  dds::DataReader* replies = raw.subscriber->create_datareader(
+      topics.reply, fg::idl::ReplyReaderQos(raw.subscriber->get_default_datareader_qos(), 1.0));
+  ASSERT_TRUE(requests != nullptr && cancels != nullptr && replies != nullptr);
+  for (int i = 0; i < 100; ++i) {
+    dds::PublicationMatchedStatus a, b;
+    dds::SubscriptionMatchedStatus c;
+    requests->get_publication_matched_status(a);
+    cancels->get_publication_matched_status(b);
+    replies->get_subscription_matched_status(c);
+    if (a.current_count > 0 && b.current_count > 0 && c.current_count > 0) break;
+    std::this_thread::sleep_for(std::chrono::milliseconds(100));
+  }
+  std::this_thread::sleep_for(std::chrono::milliseconds(300));  // the service's reply writer too
+  auto request = [](const std::string& id) {
+    fg::idl::PlanRequest r;
+    r.request_id(id);
+    r.scene().scenario("paper-basket");
+    r.scene().placement("near");
+    r.options().max_iterations(3);
+    r.options().goal("fixed");
+    r.options().time_budget_s(60.0);
+    return r;
+  };
+  auto reply_to = [&](const std::string& id) {
+    const Clock::time_point until = Clock::now() + seconds(30);
+    while (Clock::now() < until) {
+      fg::idl::PlanReply r;
+      dds::SampleInfo info;
+      if (replies->take_next_sample(&r, &info) == eprosima::fastrtps::types::ReturnCode_t::RETCODE_OK) {
+        if (info.valid_data && r.request_id() == id) return r;
+      } else {
+        std::this_thread::sleep_for(std::chrono::milliseconds(10));
+      }
+    }
+    return fg::idl::PlanReply();
+  };
+  // The cancel of the writer's first request (sequence number 1), then the request.
+  fg::idl::PlanCancel early;
+  early.request_id("first");
+  early.request_sequence(1);
+  ASSERT_TRUE(cancels->write(&early));
+  std::this_thread::sleep_for(std::chrono::milliseconds(300));
+  fg::idl::PlanRequest first = request("first");
+  ASSERT_TRUE(requests->write(&first));
+  const fg::idl::PlanReply r1 = reply_to("first");
+  EXPECT_EQ(r1.code(), fg::idl::STATUS_CANCELLED) << r1.message();
+  EXPECT_NE(r1.message().find("before the request arrived"), std::string::npos) << r1.message();
+  // Planned and answered, then a cancel of it comes (too late): the next request of the id plans.
+  fg::idl::PlanRequest second = request("second");
+  ASSERT_TRUE(requests->write(&second));
+  const fg::idl::PlanReply r2 = reply_to("second");
+  EXPECT_NE(r2.code(), fg::idl::STATUS_CANCELLED) << r2.message();
+  fg::idl::PlanCancel late;
+  late.request_id("second");
+  late.request_sequence(2);
+  ASSERT_TRUE(cancels->write(&late));
+  std::this_thread::sleep_for(std::chrono::milliseconds(300));
+  fg::idl::PlanRequest again = request("second");
+  ASSERT_TRUE(requests->write(&again));
+  const fg::idl::PlanReply r3 = reply_to("second");
+  EXPECT_NE(r3.code(), fg::idl::STATUS_CANCELLED) << r3.message();
+  EXPECT_GT(r3.iterations(), 0) << r3.message();
+  raw.participant->delete_contained_entities();
+  dds::DomainParticipantFactory::get_instance()->delete_participant(raw.participant);
 }
 
 // A reply that comes after its request timed out at the client is dropped, not taken for the

@@ -341,6 +341,8 @@ bool PlanningClient::Impl::Cancel(const std::string& request_id) {
     if (it == pending_.end()) return false;  // resolved already, or never sent
     cancel.request_id(request_id);
     cancel.service_id(it->second.service_id);
+    // (So that the service keeps a cancel that overtakes its request.)
+    if (it->second.has_identity) cancel.request_sequence(it->second.identity.sequence_number().to64long());
   }
   // The cancel topic's endpoints match at discovery, as the request's do; a cancel written
   // before that would be lost (the topic keeps no history), so wait for it, up to a second.
@@ -521,6 +523,8 @@ void PlanningClient::Impl::Take(Endpoint endpoint, dds::DataReader* reader) {
     }
   } catch (const std::exception& e) {
     std::fprintf(stderr, "fg::client %s: %s\n", name_.c_str(), e.what());
+  } catch (...) {  // (a user's progress callback may throw anything; not through DDS's thread)
+    std::fprintf(stderr, "fg::client %s: a callback threw\n", name_.c_str());
   }
 }
 
@@ -563,7 +567,14 @@ void PlanningClient::Impl::TakeReplies(dds::DataReader* reader) {
       continue;
     }
     ++stats_.replies;
-    ResolveLocked(it, TranslateReply(wire));
+    // (A reply that cannot be taken in still resolves its request, naming why.)
+    ClientPlanReply reply;
+    try {
+      reply = TranslateReply(wire);
+    } catch (const std::exception& e) {
+      reply = Local(ReplyStatus::kProtocolError, it->first, std::string("the reply could not be read: ") + e.what());
+    }
+    ResolveLocked(it, std::move(reply));
   }
 }
 
@@ -599,7 +610,7 @@ void PlanningClient::Impl::TakeProgress(dds::DataReader* reader) {
     p.total = wire.total();
     p.terms = wire.terms();
     p.time_ms = wire.time_ms();
-    callback(p);  // outside the lock: it may take its time
+    callback(p);  // outside the lock; on the thread that takes the replies too (kept short)
   }
 }
 
@@ -703,6 +714,7 @@ void PlanningClient::Impl::Watch() {
         g.reply.service_id = p.service_id;
         g.cancel.request_id(it->first);
         g.cancel.service_id(p.service_id);
+        if (p.has_identity) g.cancel.request_sequence(p.identity.sequence_number().to64long());
         g.promise = std::move(p.promise);
         if (p.has_identity) by_identity_.erase(p.identity);
         pending_.erase(it);

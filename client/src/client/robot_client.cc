@@ -518,6 +518,8 @@ void RobotClient::Impl::Take(Endpoint endpoint, dds::DataReader* reader) {
     }
   } catch (const std::exception& e) {
     std::fprintf(stderr, "fg::client %s: %s\n", name_.c_str(), e.what());
+  } catch (...) {  // (a user's state callback may throw anything; not through DDS's thread)
+    std::fprintf(stderr, "fg::client %s: a callback threw\n", name_.c_str());
   }
 }
 

@@ -225,6 +225,17 @@ class PlanningService::Impl {
   CancelListener cancel_listener_{this};
   std::mutex jobs_mutex_;
   std::map<JobKey, std::shared_ptr<LiveJob>> jobs_;
+  // A cancel can overtake its request (a large cloud still arriving): one that names a
+  // request sequence number beyond the participant's latest request is kept (a minute, 4096 at
+  // most) until the request comes, which is then answered cancelled. One that comes while its
+  // request is between arrival and Register marks it in arriving_.
+  struct EarlyCancel {
+    int64_t sequence = 0;
+    Clock::time_point when;
+  };
+  std::map<JobKey, EarlyCancel> early_cancels_;
+  std::map<rtps::GuidPrefix_t, int64_t> request_sequence_;  // the latest request's, per participant
+  std::map<JobKey, bool> arriving_;                          // cancelled while arriving?
   ReplyWriterListener reply_listener_{this};
 
   std::mutex match_mutex_;
@@ -395,14 +406,26 @@ void PlanningService::Impl::TakeCancelsUnguarded(dds::DataReader* reader) {
     if (reader->take_next_sample(&cancel, &info) != ReturnCode_t::RETCODE_OK) return;
     if (!info.valid_data) continue;
     if (!cancel.service_id().empty() && cancel.service_id() != instance_id_) continue;  // not ours
-    const JobKey key{info.sample_identity.writer_guid().guidPrefix, cancel.request_id()};
+    const rtps::GuidPrefix_t& prefix = info.sample_identity.writer_guid().guidPrefix;
+    const JobKey key{prefix, cancel.request_id()};
     std::shared_ptr<LiveJob> live;
     {
       std::lock_guard<std::mutex> lock(jobs_mutex_);
       const auto it = jobs_.find(key);
-      if (it != jobs_.end()) live = it->second;
+      if (it != jobs_.end()) {
+        live = it->second;
+      } else if (const auto a = arriving_.find(key); a != arriving_.end()) {
+        a->second = true;  // Register answers it
+      } else if (const auto s = request_sequence_.find(prefix);
+                 cancel.request_sequence() > 0 && (s == request_sequence_.end() || cancel.request_sequence() > s->second)) {
+        const Clock::time_point now = Clock::now();
+        for (auto e = early_cancels_.begin(); e != early_cancels_.end();) {
+          e = now - e->second.when > std::chrono::minutes(1) ? early_cancels_.erase(e) : std::next(e);
+        }
+        if (early_cancels_.size() < 4096) early_cancels_[key] = EarlyCancel{cancel.request_sequence(), now};
+      }
     }
-    if (!live) continue;  // not queued or running (answered already, or another's)
+    if (!live) continue;  // not queued or running (answered already, or another's; or kept)
     live->cancelled.store(true);
     if (live->Leave(LiveJob::kAnswered)) {
       Answer(Rejection(JobStatus::kCancelled, "cancelled by the client before planning began"),
@@ -424,6 +447,12 @@ std::shared_ptr<PlanningService::Impl::LiveJob> PlanningService::Impl::Register(
   std::shared_ptr<LiveJob>& slot = jobs_[key];
   if (slot) slot->cancelled.store(true);
   slot = live;
+  // Cancelled while it arrived: answered as a queued one is (the caller does not queue it).
+  const auto a = arriving_.find(key);
+  if (a != arriving_.end()) {
+    if (a->second) live->cancelled.store(true);
+    arriving_.erase(a);
+  }
   return live;
 }
 
@@ -439,13 +468,40 @@ void PlanningService::Impl::Accept(idl::PlanRequest* request_in, const dds::Samp
   if (!request.service_id().empty() && request.service_id() != instance_id_) return;  // not ours
   ++received_;
   const rtps::SampleIdentity identity = info.sample_identity;
+  // Its cancel may have come first; else it is arriving (until Register or its rejection).
+  const JobKey key{identity.writer_guid().guidPrefix, request.request_id()};
+  bool cancelled_first = false;
+  {
+    std::lock_guard<std::mutex> lock(jobs_mutex_);
+    const int64_t sequence = identity.sequence_number().to64long();
+    int64_t& latest = request_sequence_[key.first];
+    latest = std::max(latest, sequence);
+    const auto early = early_cancels_.find(key);
+    if (early != early_cancels_.end() && early->second.sequence == sequence) {
+      early_cancels_.erase(early);
+      cancelled_first = true;
+    } else {
+      arriving_[key] = false;
+    }
+  }
+  auto not_arriving = [&] {
+    std::lock_guard<std::mutex> lock(jobs_mutex_);
+    arriving_.erase(key);
+  };
+  if (cancelled_first) {
+    Answer(Rejection(JobStatus::kCancelled, "cancelled by the client before the request arrived"),
+           request.request_id(), identity, received, From::kListener);
+    return;
+  }
   if (stopping_.load()) {
+    not_arriving();
     Answer(Rejection(JobStatus::kShuttingDown, "the service is stopping"), request.request_id(),
            identity, received, From::kListener);
     return;
   }
   Translation translation = TranslateRequest(request_in, limits_, defaults_, received);
   if (translation.status != JobStatus::kSuccess) {
+    not_arriving();
     Answer(Rejection(translation.status, translation.message), request.request_id(), identity,
            received, From::kListener);
     return;
@@ -453,8 +509,13 @@ void PlanningService::Impl::Accept(idl::PlanRequest* request_in, const dds::Samp
   translation.job.accepted = Clock::now();
   auto job = std::make_shared<const PlanJob>(std::move(translation.job));
   // Cancels come from the requester's participant (its cancel writer), under the request's id.
-  const JobKey key{identity.writer_guid().guidPrefix, job->request_id};
   const std::shared_ptr<LiveJob> live = Register(key, job, identity);
+  if (live->cancelled.load() && live->Leave(LiveJob::kAnswered)) {  // cancelled while it arrived
+    Answer(Rejection(JobStatus::kCancelled, "cancelled by the client before planning began"), job->request_id,
+           identity, received, From::kListener);
+    Unregister(key, live);
+    return;
+  }
   WorkerPool::Task task;
   task.run = [this, job, identity, key, live] {
     if (live->Leave(LiveJob::kRunning)) RunJob(*job, identity, live->cancelled);

@@ -359,8 +359,9 @@ class PlanningClient {
   /// Asks the service that has the request to stop it: its future then resolves with
   /// kCancelled and the best motion so far (none if planning had not begun). `request_id` is
   /// the one the request was sent with (ClientPlanRequest::request_id: give one to be able to
-  /// cancel). @returns false if the request is not pending here (already resolved, or unknown)
-  /// or the cancel could not be written.
+  /// cancel). A cancel that reaches the service before its request (a large cloud's is still
+  /// arriving) is kept there until the request comes. @returns false if the request is not
+  /// pending here (already resolved, or unknown) or the cancel could not be written.
   bool Cancel(const std::string& request_id);
 
   /// The live service instances, least loaded first.
