@@ -185,8 +185,9 @@ int RunExecute(const ExecuteCommand& o) {
   if (interrupted)
     return fail("service", "interrupted (Ctrl-C) while waiting for a service", "cancelled");
   if (!service_found) {
-    return fail("service", "no fluentgrasp-service answered on DDS domain " +
-                               std::to_string(o.domain) + " within " + Seconds(o.wait_s));
+    const std::string why = planner.stats().incompatible_why;
+    return fail("service", "no fluentgrasp-service answered on DDS domain " + std::to_string(o.domain) + " within " +
+                               Seconds(o.wait_s) + (why.empty() ? "" : " (" + why + ")"));
   }
   // A robot still executing an order (another client's) moves on: planned from where it stops.
   bool idle = WaitInterruptibly(

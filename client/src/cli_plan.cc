@@ -304,7 +304,10 @@ client::ClientPlanReply PlanRemote(const PlanCommand& o) {
                       w << o.wait_s;
                       return w.str();
                     }() +
-                    " s (start one, or plan in this process with --local)";
+                    " s (" +
+                    (planning_client.stats().incompatible_why.empty() ? std::string("start one, or plan in this process with --local")
+                                                             : planning_client.stats().incompatible_why) +
+                    ")";
     return reply;
   }
   const bool bar = o.progress && !o.json;

@@ -114,7 +114,10 @@ int RunStatus(const StatusCommand& o) {
                                             std::ostringstream w;
                                             w << o.wait_s;
                                             return w.str();
-                                          }() + " s"
+                                          }() + " s" +
+                                          (planner.stats().incompatible_why.empty()
+                                               ? std::string()
+                                               : " (" + planner.stats().incompatible_why + ")")
                                     : std::to_string(services.size()) + " planning service(s) on domain " +
                                           std::to_string(o.domain);
   if (o.json) {

@@ -62,13 +62,13 @@ std::string Env(const char* name, const char* fallback) {
 std::string ServiceBinary() { return Env("FG_SERVICE_BINARY", FG_SERVICE_BINARY); }
 std::string LocalhostProfile() { return Env("FG_LOCALHOST_PROFILE", FG_LOCALHOST_PROFILE); }
 
-// Domain ids: [base, base + 16) for this process, one per test, so that a service killed by one
+// Domain ids: [base, base + 24) for this process, one per test, so that a service killed by one
 // test (whose participant lingers in the others' discovery for its lease) never meets the next.
 int DomainFor(int test_index) {
   static const int base = [] {
     const char* v = std::getenv("FG_TEST_DOMAIN_ID");
     if (v != nullptr && *v != '\0') return std::atoi(v);
-    return 10 + static_cast<int>(getpid() % 13) * 16;  // [10, 218)
+    return 10 + static_cast<int>(getpid() % 9) * 24;  // [10, 226)
   }();
   return base + test_index;
 }
@@ -76,9 +76,16 @@ int DomainFor(int test_index) {
 // One fluentgrasp-service child process (killed at the end of the test if it still runs).
 class ServiceProcess : public fg::testing::ChildProcess {
  public:
-  ServiceProcess(int domain, int workers, int queue)
-      : ChildProcess({ServiceBinary(), "--domain", std::to_string(domain), "--workers",
-                      std::to_string(workers), "--queue", std::to_string(queue)}) {}
+  ServiceProcess(int domain, int workers, int queue, const std::vector<std::string>& more = {})
+      : ChildProcess(Args(domain, workers, queue, more)) {}
+
+ private:
+  static std::vector<std::string> Args(int domain, int workers, int queue, const std::vector<std::string>& more) {
+    std::vector<std::string> args = {ServiceBinary(), "--domain", std::to_string(domain), "--workers",
+                                     std::to_string(workers), "--queue", std::to_string(queue)};
+    args.insert(args.end(), more.begin(), more.end());
+    return args;
+  }
 };
 
 // Cleans the SHM segments left by killed processes once all tests ran.
@@ -1148,6 +1155,29 @@ TEST_F(ServiceTest, ACancelThatComesBeforeItsRequestCancelsIt) {
   EXPECT_GT(r3.iterations(), 0) << r3.message();
   raw.participant->delete_contained_entities();
   dds::DomainParticipantFactory::get_instance()->delete_participant(raw.participant);
+}
+
+// A service whose liveliness lease is longer than the client's readers request is never
+// matched (DDS finds the QoS incompatible): the client says so instead of "no service".
+TEST_F(ServiceTest, AServiceWithALongerLeaseIsNamedNotMissing) {
+  const int domain = DomainFor(18);
+  ServiceProcess service(domain, 1, 4, {"--lease", "3", "--heartbeat", "0.5"});
+  ASSERT_TRUE(service.started());
+  PlanningClient client(OptionsFor(domain, "short-lease-client"));
+  EXPECT_FALSE(client.WaitForService(seconds(4)));
+  const ClientPlanReply r = client.Plan(QuickRequest("unmatched"), seconds(5)).get();
+  EXPECT_EQ(r.status, ReplyStatus::kNoService) << r.status_name << ": " << r.message;
+  EXPECT_NE(r.message.find("offers a liveliness lease longer than this client's 1 s"), std::string::npos) << r.message;
+  EXPECT_GE(client.stats().incompatible_services, 1u);
+  // A client that requests the longer lease plans with it.
+  ClientOptions patient = OptionsFor(domain, "long-lease-client");
+  patient.liveliness_lease_s = 3.0;
+  patient.service_silence_s = 3.0;
+  PlanningClient other(patient);
+  ASSERT_TRUE(other.WaitForService(seconds(30)));
+  const ClientPlanReply ok = other.Plan(QuickRequest("matched"), seconds(60)).get();
+  EXPECT_TRUE(Planned(ok.status)) << ok.status_name << ": " << ok.message;
+  EXPECT_TRUE(other.stats().incompatible_why.empty()) << other.stats().incompatible_why;
 }
 
 // A reply that comes after its request timed out at the client is dropped, not taken for the

@@ -24,6 +24,7 @@
 #include <fastdds/dds/topic/Topic.hpp>
 #include <fastdds/dds/topic/TypeSupport.hpp>
 #include <map>
+#include <sstream>
 #include <mutex>
 #include <set>
 #include <stdexcept>
@@ -189,11 +190,31 @@ class PlanningClient::Impl {
         impl_->Lost(PrefixOf(s.last_publication_handle), "its liveliness was lost");
       }
     }
+    void on_requested_incompatible_qos(dds::DataReader*, const dds::RequestedIncompatibleQosStatus& s) override {
+      if (s.total_count_change > 0 && endpoint_ == kStatus) impl_->Incompatible(s.last_policy_id);
+    }
 
    private:
     Impl* impl_;
     Endpoint endpoint_;
   };
+  void Incompatible(dds::QosPolicyId_t policy) {
+    std::string why;
+    if (policy == dds::LIVELINESS_QOS_POLICY_ID) {
+      std::ostringstream lease;
+      lease << options_.liveliness_lease_s;
+      why = "a fluentgrasp-service on domain " + std::to_string(options_.domain_id) +
+            " offers a liveliness lease longer than this client's " + lease.str() +
+            " s: start it with --lease ≤ " + lease.str() + ", or raise ClientOptions::liveliness_lease_s";
+    } else {
+      why = "a fluentgrasp-service on domain " + std::to_string(options_.domain_id) +
+            " offers QoS this client's readers cannot match (policy id " + std::to_string(static_cast<int>(policy)) +
+            "; another version?)";
+    }
+    std::lock_guard<std::mutex> lock(mutex_);
+    ++stats_.incompatible_services;
+    stats_.incompatible_why = why;
+  }
 
   struct Instance {
     ServiceInfo info;
@@ -306,7 +327,8 @@ void PlanningClient::Impl::CreateEntities() {
 
   const double lease = options_.liveliness_lease_s;
   dds::StatusMask reader_mask = dds::StatusMask::data_available();
-  reader_mask << dds::StatusMask::subscription_matched() << dds::StatusMask::liveliness_changed();
+  reader_mask << dds::StatusMask::subscription_matched() << dds::StatusMask::liveliness_changed()
+              << dds::StatusMask::requested_incompatible_qos();
   readers_[kReply] =
       idl::Require(subscriber_->create_datareader(
                reply_topic, idl::ReplyReaderQos(subscriber_->get_default_datareader_qos(), lease),
@@ -439,7 +461,8 @@ std::future<ClientPlanReply> PlanningClient::Impl::Plan(const ClientPlanRequest&
       immediate.set_value(Local(ReplyStatus::kNoService, request_id,
                                 "no live fluentgrasp-service is matched on domain " +
                                     std::to_string(options_.domain_id) +
-                                    " (start one, or WaitForService() first)"));
+                                    (stats_.incompatible_why.empty() ? " (start one, or WaitForService() first)"
+                                                                     : " (" + stats_.incompatible_why + ")")));
       return immediate.get_future();
     }
     if (pending_.count(request_id) > 0) {

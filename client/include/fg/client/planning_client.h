@@ -304,6 +304,11 @@ struct ClientStats {
   std::uint64_t unmatched_replies = 0;  ///< replies to this client matching no pending request
                                         ///< (late after a timeout or loss, or duplicates)
   std::uint64_t progress = 0;           ///< progress samples delivered to callbacks
+  /// Services heard whose writers this client's readers cannot match (an incompatible QoS,
+  /// e.g. a liveliness lease longer than ClientOptions::liveliness_lease_s), and why, for the
+  /// last one ("" if none): such a service is never matched.
+  std::uint64_t incompatible_services = 0;
+  std::string incompatible_why;
 };
 
 struct ClientOptions {
