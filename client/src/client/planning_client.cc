@@ -219,7 +219,7 @@ class PlanningClient::Impl {
   struct Instance {
     ServiceInfo info;
     Clock::time_point last_heard;
-    bool lost = false;
+    bool lost = false;  // (forgotten a minute after it was lost: restarts do not pile up)
   };
 
   struct Pending {
@@ -349,7 +349,10 @@ void PlanningClient::Impl::CreateEntities() {
                request_topic, idl::RequestWriterQos(publisher_->get_default_datawriter_qos()),
                &writer_listener_, dds::StatusMask::publication_matched()),
            "request writer");
-  writer_guid_ = request_writer_->guid();
+  {
+    std::lock_guard<std::mutex> lock(mutex_);  // (the readers' listeners run already)
+    writer_guid_ = request_writer_->guid();
+  }
   cancel_writer_ = idl::Require(
       publisher_->create_datawriter(topics.cancel, idl::RequestWriterQos(publisher_->get_default_datawriter_qos())),
       "cancel writer");
@@ -708,6 +711,10 @@ void PlanningClient::Impl::Watch() {
     changed_.wait_for(lock, std::chrono::milliseconds(20));
     if (stop_) break;
     const Clock::time_point now = Clock::now();
+    for (auto it = instances_.begin(); it != instances_.end();) {
+      it = it->second.lost && now - it->second.last_heard > std::chrono::minutes(1) ? instances_.erase(it)
+                                                                                      : std::next(it);
+    }
     for (auto& [prefix, instance] : instances_) {
       if (!instance.lost && now - instance.last_heard > silence) {
         LostLocked(prefix, "its heartbeat has been silent for " +

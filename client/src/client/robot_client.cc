@@ -307,6 +307,7 @@ void RobotClient::Impl::CreateEntities() {
                                     idl::ExecuteWriterQos(publisher_->get_default_datawriter_qos()),
                                     &writer_listener_, dds::StatusMask::publication_matched()),
       "execute writer");
+  std::lock_guard<std::mutex> lock(mutex_);  // (the readers' listeners run already)
   writer_guid_ = execute_writer_->guid();
 }
 
@@ -431,13 +432,13 @@ void RobotClient::Impl::Take(Endpoint endpoint, dds::DataReader* reader) {
         idl::ExecutionReport w;
         if (reader->take_next_sample(&w, &info) != ReturnCode_t::RETCODE_OK) return;
         if (!info.valid_data) continue;
-        // Another client's execution, or another robot's answer: not ours to resolve.
-        if (info.related_sample_identity.writer_guid() != writer_guid_ &&
-            info.related_sample_identity != rtps::SampleIdentity::unknown()) {
-          continue;
-        }
         {
           std::lock_guard<std::mutex> lock(mutex_);
+          // Another client's execution, or another robot's answer: not ours to resolve.
+          if (info.related_sample_identity.writer_guid() != writer_guid_ &&
+              info.related_sample_identity != rtps::SampleIdentity::unknown()) {
+            continue;
+          }
           if (!OursLocked(info.sample_identity.writer_guid().guidPrefix)) continue;
         }
         ExecutionResult r;

@@ -41,6 +41,7 @@ enum class ReplyStatus {
   // From the service
   kMalformedRequest,  ///< sizes, NaN, empty id, a broken cloud; the message names the field
   kInvalidRequest,    ///< unknown scenario, placement, robot, object, DoF or task component
+                      ///< (and, from this client, a request id that is pending here already)
   kBusy,              ///< all workers busy and the queue full: retry later
   kInternalError,
   kShuttingDown,
