@@ -1127,30 +1127,29 @@ TEST_F(ServiceTest, ACancelThatComesBeforeItsRequestCancelsIt) {
     }
     return fg::idl::PlanReply();
   };
+  // Each written, then a moment for the service to take it.
+  auto cancel = [&](const std::string& id, int64_t sequence) {
+    fg::idl::PlanCancel c;
+    c.request_id(id);
+    c.request_sequence(sequence);
+    EXPECT_TRUE(cancels->write(&c));
+    std::this_thread::sleep_for(std::chrono::milliseconds(300));
+  };
+  auto plan = [&](const std::string& id) {
+    fg::idl::PlanRequest r = request(id);
+    EXPECT_TRUE(requests->write(&r));
+    return reply_to(id);
+  };
   // The cancel of the writer's first request (sequence number 1), then the request.
-  fg::idl::PlanCancel early;
-  early.request_id("first");
-  early.request_sequence(1);
-  ASSERT_TRUE(cancels->write(&early));
-  std::this_thread::sleep_for(std::chrono::milliseconds(300));
-  fg::idl::PlanRequest first = request("first");
-  ASSERT_TRUE(requests->write(&first));
-  const fg::idl::PlanReply r1 = reply_to("first");
+  cancel("first", 1);
+  const fg::idl::PlanReply r1 = plan("first");
   EXPECT_EQ(r1.code(), fg::idl::STATUS_CANCELLED) << r1.message();
   EXPECT_NE(r1.message().find("before the request arrived"), std::string::npos) << r1.message();
   // Planned and answered, then a cancel of it comes (too late): the next request of the id plans.
-  fg::idl::PlanRequest second = request("second");
-  ASSERT_TRUE(requests->write(&second));
-  const fg::idl::PlanReply r2 = reply_to("second");
+  const fg::idl::PlanReply r2 = plan("second");
   EXPECT_NE(r2.code(), fg::idl::STATUS_CANCELLED) << r2.message();
-  fg::idl::PlanCancel late;
-  late.request_id("second");
-  late.request_sequence(2);
-  ASSERT_TRUE(cancels->write(&late));
-  std::this_thread::sleep_for(std::chrono::milliseconds(300));
-  fg::idl::PlanRequest again = request("second");
-  ASSERT_TRUE(requests->write(&again));
-  const fg::idl::PlanReply r3 = reply_to("second");
+  cancel("second", 2);
+  const fg::idl::PlanReply r3 = plan("second");
   EXPECT_NE(r3.code(), fg::idl::STATUS_CANCELLED) << r3.message();
   EXPECT_GT(r3.iterations(), 0) << r3.message();
   raw.participant->delete_contained_entities();
