@@ -392,6 +392,23 @@ TEST_F(ServiceTest, MalformedAndInvalidRequestsAnsweredWhileOthersSucceed) {
     r.cloud = MakeXyzCloud(Eigen::Matrix3Xf::Ones(3, 100), "camera");
     r.cloud->row_step = 100;  // less than width × point_step
   });
+  add("malformed-cloud-padding", ReplyStatus::kMalformedRequest, "bytes beyond width × point_step",
+      [](ClientPlanRequest& r) {  // 1 point in 1 MB: padding the points do not need
+        r.cloud = MakeXyzCloud(Eigen::Matrix3Xf::Ones(3, 1), "camera");
+        r.cloud->row_step = 1u << 20;
+        r.cloud->data.resize(r.cloud->row_step);
+      });
+  add("malformed-target-weight", ReplyStatus::kMalformedRequest, "target.weights[0] is 1e+300",
+      [](ClientPlanRequest& r) {
+        r.target_components = {"hand_position.x"};
+        r.target_values = Eigen::VectorXd::Constant(1, 0.3);
+        r.target_weights = Eigen::VectorXd::Constant(1, 1e300);
+      });
+  add("malformed-far-start", ReplyStatus::kMalformedRequest, "start.q[0] is 1e+09",
+      [](ClientPlanRequest& r) {
+        r.start_dof_names = {"base_x"};
+        r.q_start = Eigen::VectorXd::Constant(1, 1e9);
+      });
   add("invalid-placement", ReplyStatus::kInvalidRequest, "on_the_moon",
       [](ClientPlanRequest& r) { r.placement = "on_the_moon"; });
   add("invalid-scenario", ReplyStatus::kInvalidRequest, "kitchen",
@@ -1152,6 +1169,21 @@ TEST_F(ServiceTest, ACancelThatComesBeforeItsRequestCancelsIt) {
   const fg::idl::PlanReply r3 = plan("second");
   EXPECT_NE(r3.code(), fg::idl::STATUS_CANCELLED) << r3.message();
   EXPECT_GT(r3.iterations(), 0) << r3.message();
+  // A long request under way (the writer's 4th), and the cancel of its resend (the 5th) before
+  // the resend: the resend is cancelled as it comes, not the one under way again.
+  fg::idl::PlanRequest slow = request("long");
+  slow.options().max_iterations(100000);
+  slow.options().duration_s(30.0);
+  slow.options().tolerance(1e-12);
+  slow.options().absolute_tolerance(1e-12);
+  slow.options().time_budget_s(30.0);
+  ASSERT_TRUE(requests->write(&slow));
+  std::this_thread::sleep_for(std::chrono::milliseconds(300));
+  cancel("long", 5);
+  ASSERT_TRUE(requests->write(&slow));
+  const fg::idl::PlanReply r4 = reply_to("long");
+  EXPECT_EQ(r4.code(), fg::idl::STATUS_CANCELLED) << r4.message();
+  EXPECT_NE(r4.message().find("before the request arrived"), std::string::npos) << r4.message();
   raw.participant->delete_contained_entities();
   dds::DomainParticipantFactory::get_instance()->delete_participant(raw.participant);
 }

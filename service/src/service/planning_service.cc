@@ -412,17 +412,35 @@ void PlanningService::Impl::TakeCancelsUnguarded(dds::DataReader* reader) {
     {
       std::lock_guard<std::mutex> lock(jobs_mutex_);
       const auto it = jobs_.find(key);
-      if (it != jobs_.end()) {
+      const int64_t sequence = cancel.request_sequence();  // 0: unknown, any request of the id
+      const int64_t live_sequence =
+          it != jobs_.end() ? static_cast<int64_t>(it->second->identity.sequence_number().to64long()) : 0;
+      if (it != jobs_.end() && sequence > 0 && live_sequence > sequence) {
+        continue;  // an earlier request's cancel: the one under way is a resend
+      }
+      if (it != jobs_.end() && (sequence == 0 || live_sequence == sequence)) {
         live = it->second;
       } else if (const auto a = arriving_.find(key); a != arriving_.end()) {
         a->second = true;  // Register answers it
       } else if (const auto s = request_sequence_.find(prefix);
-                 cancel.request_sequence() > 0 && (s == request_sequence_.end() || cancel.request_sequence() > s->second)) {
+                 sequence > 0 && (s == request_sequence_.end() || sequence > s->second)) {
+        // Before its request (or a resend of an id under way): kept, a minute, 64 a participant.
         const Clock::time_point now = Clock::now();
+        int of_participant = 0;
         for (auto e = early_cancels_.begin(); e != early_cancels_.end();) {
-          e = now - e->second.when > std::chrono::minutes(1) ? early_cancels_.erase(e) : std::next(e);
+          if (now - e->second.when > std::chrono::minutes(1)) {
+            e = early_cancels_.erase(e);
+          } else {
+            of_participant += e->first.first == prefix ? 1 : 0;
+            ++e;
+          }
         }
-        if (early_cancels_.size() < 4096) early_cancels_[key] = EarlyCancel{cancel.request_sequence(), now};
+        if (of_participant < 64 && early_cancels_.size() < 4096) {
+          early_cancels_[key] = EarlyCancel{sequence, now};
+        } else {
+          std::fprintf(stderr, "fluentgrasp-service: an early cancel of \"%s\" was dropped (too many kept)\n",
+                       cancel.request_id().c_str());
+        }
       }
     }
     if (!live) continue;  // not queued or running (answered already, or another's; or kept)
@@ -473,7 +491,7 @@ void PlanningService::Impl::Accept(idl::PlanRequest* request_in, const dds::Samp
   bool cancelled_first = false;
   {
     std::lock_guard<std::mutex> lock(jobs_mutex_);
-    const int64_t sequence = identity.sequence_number().to64long();
+    const int64_t sequence = static_cast<int64_t>(identity.sequence_number().to64long());
     int64_t& latest = request_sequence_[key.first];
     latest = std::max(latest, sequence);
     const auto early = early_cancels_.find(key);
@@ -554,7 +572,9 @@ void PlanningService::Impl::RunJob(const PlanJob& job, const rtps::SampleIdentit
       progress = [this, &job, &identity](const planning::IterationRecord& r) { PublishProgress(job, identity, r); };
     }
     outcome = runner_.Run(job, cancel, progress);
-    if (cancelled.load() && outcome.status == JobStatus::kCancelled) {
+    if (pool_->stopping() && !cancelled.load() && outcome.status == JobStatus::kCancelled) {
+      outcome.message = "stopped, the service is shutting down: " + outcome.message;
+    } else if (cancelled.load() && outcome.status == JobStatus::kCancelled) {
       const std::string planner = "cancelled";  // the planner's "cancelled, best so far: …"
       outcome.message = outcome.message.compare(0, planner.size(), planner) == 0
                             ? "cancelled by the client" + outcome.message.substr(planner.size())
@@ -726,6 +746,14 @@ void PlanningService::Impl::ReplyReaderUnmatched(const rtps::InstanceHandle_t& h
         departed_.erase(departed_order_.front());
         departed_order_.pop_front();
       }
+    }
+  }
+  {
+    // Its requests' sequence numbers and early cancels go with it.
+    std::lock_guard<std::mutex> lock(jobs_mutex_);
+    request_sequence_.erase(prefix);
+    for (auto e = early_cancels_.begin(); e != early_cancels_.end();) {
+      e = e->first.first == prefix ? early_cancels_.erase(e) : std::next(e);
     }
   }
   matched_.notify_all();

@@ -11,6 +11,8 @@
 namespace fg::service {
 namespace {
 
+constexpr std::uint64_t kMaxRowPadding = 4096;  // bytes a cloud's row may have beyond its points
+
 // A request that fails a check: thrown inside this file only, caught in TranslateRequest.
 struct Reject {
   JobStatus status;
@@ -92,9 +94,14 @@ SceneCloud ToCloud(sensor_msgs::msg::PointCloud2* cloud_in, const RequestLimits&
   Malformed(std::uint64_t{cloud.row_step()} >= std::uint64_t{cloud.width()} * cloud.point_step(),
             "cloud row_step ", cloud.row_step(), " is less than width × point_step = ",
             std::uint64_t{cloud.width()} * cloud.point_step());
+  // A row's padding is for alignment; beyond it the bytes are memory the points do not need.
+  Malformed(std::uint64_t{cloud.row_step()} <= std::uint64_t{cloud.width()} * cloud.point_step() + kMaxRowPadding,
+            "cloud row_step ", cloud.row_step(), " is more than ", kMaxRowPadding,
+            " bytes beyond width × point_step = ", std::uint64_t{cloud.width()} * cloud.point_step());
   const std::uint64_t expected = std::uint64_t{cloud.row_step()} * cloud.height();
   Malformed(cloud.data().size() == expected, "cloud data has ", cloud.data().size(),
             " bytes; row_step × height = ", expected);
+  Malformed(expected <= limits.max_cloud_bytes, "cloud has ", expected, " bytes, more than ", limits.max_cloud_bytes);
   SceneCloud out;
   const char* axes[3] = {"x", "y", "z"};
   for (int a = 0; a < 3; ++a) {
@@ -261,11 +268,16 @@ void Translate(idl::PlanRequest* request, const RequestLimits& limits,
   Malformed(target.weights().empty() || target.weights().size() == n_components, "target has ",
             target.weights().size(), " weights for ", n_components, " components (or none)");
   CheckFinite(target.values(), "target.values");
+  for (size_t i = 0; i < target.values().size(); ++i) {
+    Malformed(std::abs(target.values()[i]) <= limits.max_coordinate_m, "target.values[", i, "] is ",
+              Fmt(target.values()[i]), "; beyond ±", Fmt(limits.max_coordinate_m), " (m or rad)");
+  }
   CheckFinite(target.weights(), "target.weights");
   bool any_weight = target.weights().empty();
   for (size_t i = 0; i < target.weights().size(); ++i) {
-    Malformed(target.weights()[i] >= 0.0, "target.weights[", i, "] is ", Fmt(target.weights()[i]),
-              "; weights must be ≥ 0");
+    // (Beyond 1e6 the costs overflow the optimizer's arithmetic, as options.weights'.)
+    Malformed(target.weights()[i] >= 0.0 && target.weights()[i] <= 1e6, "target.weights[", i, "] is ",
+              Fmt(target.weights()[i]), "; weights must be in [0, 1e6]");
     any_weight = any_weight || target.weights()[i] > 0.0;
   }
   // All zero: no target at all, and every motion would "reach" it.
@@ -292,6 +304,10 @@ void Translate(idl::PlanRequest* request, const RequestLimits& limits,
   Malformed(start.dof_names().empty() || start.dof_names().size() == start.q().size(), "start has ",
             start.q().size(), " values for ", start.dof_names().size(), " DoF names");
   CheckFinite(start.q(), "start.q");
+  for (size_t i = 0; i < start.q().size(); ++i) {
+    Malformed(std::abs(start.q()[i]) <= limits.max_coordinate_m, "start.q[", i, "] is ", Fmt(start.q()[i]),
+              "; beyond ±", Fmt(limits.max_coordinate_m), " (m or rad)");
+  }
   for (const std::string& name : start.dof_names()) CheckString(name, "start.dof_names[]", limits);
   job->start_dof_names = start.dof_names();
   job->start_q = ToVector(start.q());

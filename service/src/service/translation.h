@@ -16,6 +16,9 @@ struct RequestLimits {
   int max_objects = 64;
   int max_components = 1000;
   std::uint64_t max_cloud_points = 4'000'000;  ///< 307,200 (640 × 480) fits many times
+  /// A cloud's bytes (row_step × height): 4 M points of 64 bytes; a 640 × 480 cloud of 32-byte
+  /// points is 9.8 MB.
+  std::uint64_t max_cloud_bytes = 256ull << 20;
   double max_time_budget_s = 600.0;
   int max_iterations = 100'000;
   int max_attractors = 100;
