@@ -97,7 +97,7 @@ bool ServiceOptions::IsValid(std::string* why) const {
                 "] s");
   }
   if (!(max_time_budget_s > 0.0) || !std::isfinite(max_time_budget_s)) {
-    return fail("max time budget must be > 0 s");
+    return fail("max time budget is " + std::to_string(max_time_budget_s) + " s; it must be finite and > 0");
   }
   return true;
 }
@@ -240,7 +240,7 @@ class PlanningService::Impl {
 
   std::mutex match_mutex_;
   std::condition_variable matched_;
-  std::set<rtps::GuidPrefix_t> reply_readers_;  // participants whose reply reader matched
+  std::map<rtps::GuidPrefix_t, int> reply_readers_;  // participants with matched reply readers: how many
   std::set<rtps::GuidPrefix_t> departed_;       // whose reply reader left (bounded, oldest first out)
   std::deque<rtps::GuidPrefix_t> departed_order_;
 
@@ -339,11 +339,17 @@ void PlanningService::Impl::Shutdown() {
     late_changed_.notify_all();
     if (late_replier_.joinable()) late_replier_.join();
     if (participant_ != nullptr) {
-      // Let the last replies reach their readers before the writers go.
+      // The request and cancel readers go first: a request written from here on is not
+      // acknowledged unanswered (the clients see the reader leave), then the last replies
+      // reach their readers before the writers go.
+      for (dds::DataReader** reader : {&request_reader_, &cancel_reader_}) {
+        if (*reader == nullptr) continue;
+        (*reader)->set_listener(nullptr);
+        subscriber_->delete_datareader(*reader);
+        *reader = nullptr;
+      }
       if (reply_writer_ != nullptr)
         reply_writer_->wait_for_acknowledgments(eprosima::fastrtps::Duration_t(1.0));
-      if (request_reader_ != nullptr) request_reader_->set_listener(nullptr);
-      if (cancel_reader_ != nullptr) cancel_reader_->set_listener(nullptr);
       participant_->delete_contained_entities();
       dds::DomainParticipantFactory::get_instance()->delete_participant(participant_);
       participant_ = nullptr;
@@ -502,24 +508,27 @@ void PlanningService::Impl::Accept(idl::PlanRequest* request_in, const dds::Samp
       arriving_[key] = false;
     }
   }
-  auto not_arriving = [&] {
-    std::lock_guard<std::mutex> lock(jobs_mutex_);
-    arriving_.erase(key);
-  };
+  // However Accept ends (answered, rejected, thrown): no longer arriving (Register consumes it).
+  struct NotArriving {
+    Impl* impl;
+    const JobKey& key;
+    ~NotArriving() {
+      std::lock_guard<std::mutex> lock(impl->jobs_mutex_);
+      impl->arriving_.erase(key);
+    }
+  } not_arriving{this, key};
   if (cancelled_first) {
     Answer(Rejection(JobStatus::kCancelled, "cancelled by the client before the request arrived"),
            request.request_id(), identity, received, From::kListener);
     return;
   }
   if (stopping_.load()) {
-    not_arriving();
     Answer(Rejection(JobStatus::kShuttingDown, "the service is stopping"), request.request_id(),
            identity, received, From::kListener);
     return;
   }
   Translation translation = TranslateRequest(request_in, limits_, defaults_, received);
   if (translation.status != JobStatus::kSuccess) {
-    not_arriving();
     Answer(Rejection(translation.status, translation.message), request.request_id(), identity,
            received, From::kListener);
     return;
@@ -546,7 +555,15 @@ void PlanningService::Impl::Accept(idl::PlanRequest* request_in, const dds::Samp
     Answer(Rejection(JobStatus::kShuttingDown, "the service stopped before planning this request"),
            job->request_id, identity, job->received, From::kListener);
   };
-  if (!pool_->TrySubmit(std::move(task))) {
+  bool submitted = false;
+  try {
+    submitted = pool_->TrySubmit(std::move(task));
+  } catch (...) {  // (out of memory): the caller answers it, unless a cancel has
+    Unregister(key, live);
+    if (!live->Leave(LiveJob::kAnswered)) return;
+    throw;
+  }
+  if (!submitted) {
     Unregister(key, live);
     if (!live->Leave(LiveJob::kAnswered)) return;  // cancelled meanwhile
     if (pool_->stopping()) {
@@ -725,7 +742,7 @@ void PlanningService::Impl::ReplyReaderMatched(const rtps::InstanceHandle_t& han
   {
     std::lock_guard<std::mutex> lock(match_mutex_);
     const rtps::GuidPrefix_t prefix = rtps::iHandle2GUID(handle).guidPrefix;
-    reply_readers_.insert(prefix);
+    ++reply_readers_[prefix];
     if (departed_.erase(prefix) > 0) {  // back: forgotten as departed, in the order list too
       departed_order_.erase(std::remove(departed_order_.begin(), departed_order_.end(), prefix), departed_order_.end());
     }
@@ -737,7 +754,9 @@ void PlanningService::Impl::ReplyReaderUnmatched(const rtps::InstanceHandle_t& h
   const rtps::GuidPrefix_t prefix = rtps::iHandle2GUID(handle).guidPrefix;
   {
     std::lock_guard<std::mutex> lock(match_mutex_);
-    reply_readers_.erase(prefix);  // a participant gone (one reader each)
+    const auto it = reply_readers_.find(prefix);
+    if (it != reply_readers_.end() && --it->second > 0) return;  // it has another reply reader
+    if (it != reply_readers_.end()) reply_readers_.erase(it);  // the participant gone
     // Remembered as gone (the last few hundred): an answer to it waits a moment only, not a
     // second for a reader that may not come back.
     if (departed_.insert(prefix).second) {

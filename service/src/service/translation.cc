@@ -132,6 +132,7 @@ SceneCloud ToCloud(sensor_msgs::msg::PointCloud2* cloud_in, const RequestLimits&
     }
   }
   Malformed(finite > 0, "cloud has no finite point (all ", points, " are NaN or infinite)");
+  CheckString(cloud.header().frame_id(), "cloud header.frame_id", limits);
   out.frame_id = cloud.header().frame_id();
   out.width = static_cast<int>(cloud.width());
   out.height = static_cast<int>(cloud.height());
