@@ -350,6 +350,30 @@ TEST_F(RobotSimTest, AReportIsOfItsOwnOrderNotOfAnEarlierOneOfTheSameId) {
       << "resolved by the first order's report";
 }
 
+// A robot-sim that stops (here: --exit-after 1) answers the orders still queued behind the last
+// one it executes, instead of leaving their clients to report a lost robot.
+TEST_F(RobotSimTest, OrdersQueuedWhenTheRobotStopsAreAnswered) {
+  const int domain = DomainFor(11);
+  ChildProcess service(ServiceArgs(domain));
+  std::vector<std::string> args = RobotArgs(domain, "4");
+  args.insert(args.end(), {"--exit-after", "1"});
+  ChildProcess robot(args, /*quiet_stdout=*/true);
+  RobotClient client(RobotOptions(domain));
+  PlanningClient planner(PlanOptions(domain));
+  const ClientPlanReply plan = QuickPlanWhenReady(&client, &planner);
+  ASSERT_GT(plan.attractors.size(), 0) << plan.status_name << ": " << plan.message;
+  std::vector<std::future<ExecutionResult>> orders;
+  for (int i = 0; i < 3; ++i) orders.push_back(client.Execute(plan, seconds(60)));
+  int stopping = 0;
+  for (auto& f : orders) {
+    const ExecutionResult r = f.get();
+    EXPECT_TRUE(r.status == ExecutionStatus::kSuccess || r.status == ExecutionStatus::kFailed)
+        << ToString(r.status) << ": " << r.message;
+    stopping += r.message.find("the robot-sim is stopping") != std::string::npos ? 1 : 0;
+  }
+  EXPECT_EQ(stopping, 2);
+}
+
 // A client whose robot is lost takes the next robot it hears that can take orders: a
 // restarted robot-sim (a new participant) was ignored for good before.
 TEST_F(RobotSimTest, ClientTakesTheNextRobotAfterItsOwnIsLost) {

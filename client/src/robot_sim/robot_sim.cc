@@ -195,6 +195,7 @@ class RobotSim::Impl {
   std::mutex mutex_;
   std::condition_variable changed_;
   std::deque<Queued> queue_;
+  bool closing_ = false;  // stopping: orders are refused, not queued (under mutex_)
   std::mutex report_mutex_;  // Report() from the control thread and the listener's refusals
   Eigen::VectorXd q_;             // the robot's configuration (for the camera)
   bool stop_camera_ = false;
@@ -280,12 +281,16 @@ void RobotSim::Impl::TakeRequests(dds::DataReader* reader) {
     if (idl::IsRobotAddress(wire.robot())) {
       if (wire.robot() != address_) continue;
       wire.robot("");  // this robot, by its address
+    } else if (!wire.robot().empty() && wire.robot() != robot()) {
+      continue;  // by name, for robots of another kind (the IDL: only those act on it)
     }
     Queued job{FromWire(wire), info.sample_identity, wire.client_id()};
     ExecutionOutcome busy;
+    bool closing = false;
     {
       std::lock_guard<std::mutex> lock(mutex_);
-      if (queue_.size() < kMaxQueued) {
+      closing = closing_;
+      if (!closing && queue_.size() < kMaxQueued) {
         queue_.push_back(std::move(job));
         changed_.notify_all();
         continue;
@@ -293,7 +298,8 @@ void RobotSim::Impl::TakeRequests(dds::DataReader* reader) {
       busy.final_q = q_;
     }
     // Beyond the queue: refused at once, not when the execution under way ends.
-    busy.message = "the robot is busy: " + std::to_string(kMaxQueued) + " executions are queued";
+    busy.message = closing ? std::string("not executed: the robot-sim is stopping")
+                           : "the robot is busy: " + std::to_string(kMaxQueued) + " executions are queued";
     Report(job, busy, 0.0);
   }
 }
@@ -462,12 +468,24 @@ int RobotSim::Impl::Run(const std::atomic<bool>& stop) {
     PublishState(q, zero, "");
     next = Clock::now();
   }
-  // Leaving after the last report (exit_after): its reader acknowledges it first (up to 2 s),
-  // else the process may be gone — its liveliness lost — before the report is delivered, and
-  // the client reports a lost robot for an execution that finished.
-  if (options_.exit_after > 0 && reports_ >= options_.exit_after) {
-    report_writer_->wait_for_acknowledgments(eprosima::fastrtps::Duration_t(2, 0));
+  // Orders still queued (behind --exit-after's last, or at a stop) are answered, not dropped;
+  // from here on new ones are refused.
+  std::deque<Queued> left;
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    closing_ = true;
+    left.swap(queue_);
   }
+  for (const Queued& j : left) {
+    ExecutionOutcome o;
+    o.final_q = q;
+    o.message = "not executed: the robot-sim is stopping";
+    Report(j, o, 0.0);
+  }
+  // Its readers acknowledge the last reports first (up to 2 s), else the process may be gone —
+  // its liveliness lost — before they are delivered, and the clients report a lost robot for
+  // executions that finished or were answered.
+  report_writer_->wait_for_acknowledgments(eprosima::fastrtps::Duration_t(2, 0));
   return code;
 }
 
