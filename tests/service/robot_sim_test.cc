@@ -433,6 +433,10 @@ TEST_F(RobotSimTest, MalformedExecuteRequestsGetErrorReports) {
   cases.back().order.dof_names[0] = "no_such_joint";
   cases.push_back({"an unknown object", good, "target object"});
   cases.back().order.target_object = "mug";
+  // Finite, but beyond anything the controller can follow: the motion diverges (a failure of
+  // the order, not the robot-sim's internal error).
+  cases.push_back({"an attractor at 1e300", good, "the order could not be executed"});
+  cases.back().order.attractors.setConstant(1e300);
 
   for (const Case& c : cases) {
     const ExecutionResult r = client.Execute(c.order, seconds(30)).get();

@@ -456,6 +456,10 @@ int RobotSim::Impl::Run(const std::atomic<bool>& stop) {
         held_qd = qd;
         return !stop.load();
       });
+    } catch (const InputError& e) {  // what the order made of the motion (it diverged): not a bug here
+      outcome = ExecutionOutcome();
+      outcome.final_q = q;
+      outcome.message = std::string("the order could not be executed: ") + e.what();
     } catch (const std::exception& e) {
       outcome = ExecutionOutcome();
       outcome.final_q = q;
