@@ -176,8 +176,9 @@ int RunExecute(const ExecuteCommand& o) {
   if (interrupted)
     return fail("robot", "interrupted (Ctrl-C) while waiting for a robot", "cancelled");
   if (!robot_found) {
-    return fail("robot", "no fluentgrasp-robot-sim answered on DDS domain " +
-                             std::to_string(o.domain) + " within " + Seconds(o.wait_s));
+    const std::string why = robot.IncompatibleRobot();
+    return fail("robot", "no fluentgrasp-robot-sim answered on DDS domain " + std::to_string(o.domain) + " within " +
+                             Seconds(o.wait_s) + (why.empty() ? "" : " (" + why + ")"));
   }
   const bool service_found = WaitInterruptibly(
       [&](std::chrono::milliseconds slice) { return planner.WaitForService(slice); }, Ms(o.wait_s),

@@ -374,6 +374,25 @@ TEST_F(RobotSimTest, OrdersQueuedWhenTheRobotStopsAreAnswered) {
   EXPECT_EQ(stopping, 2);
 }
 
+// A robot-sim whose liveliness lease is longer than the client's reader requests is never
+// matched: the client and `fluentgrasp execute` say so instead of "no robot".
+TEST_F(RobotSimTest, ARobotWithALongerLeaseIsNamedNotMissing) {
+  const int domain = DomainFor(12);
+  std::vector<std::string> args = RobotArgs(domain, "0");
+  args.insert(args.end(), {"--lease", "3"});
+  ChildProcess robot(args, /*quiet_stdout=*/true);
+  RobotClient client(RobotOptions(domain));
+  EXPECT_FALSE(client.WaitForRobot(seconds(4)));
+  EXPECT_NE(client.IncompatibleRobot().find("offers a liveliness lease longer than this client's 1 s"),
+            std::string::npos)
+      << client.IncompatibleRobot();
+  RobotClientOptions patient = RobotOptions(domain);
+  patient.liveliness_lease_s = 3.0;
+  RobotClient other(patient);
+  EXPECT_TRUE(other.WaitForRobot(seconds(30)));
+  EXPECT_EQ(other.IncompatibleRobot(), "");
+}
+
 // A client whose robot is lost takes the next robot it hears that can take orders: a
 // restarted robot-sim (a new participant) was ignored for good before.
 TEST_F(RobotSimTest, ClientTakesTheNextRobotAfterItsOwnIsLost) {

@@ -25,6 +25,7 @@
 #include <map>
 #include <set>
 #include <mutex>
+#include <sstream>
 #include <stdexcept>
 #include <thread>
 
@@ -126,6 +127,24 @@ class RobotClient::Impl {
   bool WaitForRobot(std::chrono::milliseconds timeout);
   bool WaitForCloud(std::chrono::milliseconds timeout);
   std::optional<RobotStateInfo> LatestState() const;
+  std::string IncompatibleRobot() const {
+    std::lock_guard<std::mutex> lock(mutex_);
+    return incompatible_;
+  }
+  void Incompatible(dds::QosPolicyId_t policy) {
+    std::ostringstream lease;
+    lease << options_.liveliness_lease_s;
+    const std::string why =
+        policy == dds::LIVELINESS_QOS_POLICY_ID
+            ? "a fluentgrasp-robot-sim on domain " + std::to_string(options_.domain_id) +
+                  " offers a liveliness lease longer than this client's " + lease.str() +
+                  " s: start it with --lease ≤ " + lease.str() + ", or raise RobotClientOptions::liveliness_lease_s"
+            : "a fluentgrasp-robot-sim on domain " + std::to_string(options_.domain_id) +
+                  " offers QoS this client's readers cannot match (policy id " +
+                  std::to_string(static_cast<int>(policy)) + "; another version?)";
+    std::lock_guard<std::mutex> lock(mutex_);
+    incompatible_ = why;
+  }
   std::vector<RobotStateInfo> Robots() const {
     std::lock_guard<std::mutex> lock(mutex_);
     std::vector<RobotStateInfo> out;
@@ -175,6 +194,9 @@ class RobotClient::Impl {
       if (endpoint_ == kReport && (s.not_alive_count_change > 0 || s.alive_count_change < 0)) {
         impl_->Lost(rtps::iHandle2GUID(s.last_publication_handle).guidPrefix, "its liveliness was lost");
       }
+    }
+    void on_requested_incompatible_qos(dds::DataReader*, const dds::RequestedIncompatibleQosStatus& s) override {
+      if (s.total_count_change > 0 && endpoint_ == kReport) impl_->Incompatible(s.last_policy_id);
     }
 
    private:
@@ -228,6 +250,7 @@ class RobotClient::Impl {
   ReaderListener camera_listener_{this, kCamera};
 
   mutable std::mutex mutex_;
+  std::string incompatible_;  // why a robot heard could not be matched (IncompatibleRobot)
   std::condition_variable changed_;
   int matched_[kEndpoints] = {0, 0, 0, 0};
   std::optional<RobotStateInfo> state_;
@@ -288,7 +311,8 @@ void RobotClient::Impl::CreateEntities() {
   subscriber_ = p.subscriber;
   const idl::RobotTopics topics = idl::CreateRobotTopics(participant_);
   dds::StatusMask mask = dds::StatusMask::data_available();
-  mask << dds::StatusMask::subscription_matched() << dds::StatusMask::liveliness_changed();
+  mask << dds::StatusMask::subscription_matched() << dds::StatusMask::liveliness_changed()
+       << dds::StatusMask::requested_incompatible_qos();
   const dds::DataReaderQos base = subscriber_->get_default_datareader_qos();
   readers_[kReport] = idl::Require(subscriber_->create_datareader(
                                topics.report, idl::ReportReaderQos(base, options_.liveliness_lease_s),
@@ -367,7 +391,8 @@ std::future<ExecutionResult> RobotClient::Impl::Execute(const ExecuteOrder& orde
       immediate.set_value(Local(ExecutionStatus::kNoRobot, id,
                                 "no live robot is matched on domain " +
                                     std::to_string(options_.domain_id) +
-                                    " (start fluentgrasp-robot-sim, or WaitForRobot() first)"));
+                                    (incompatible_.empty() ? " (start fluentgrasp-robot-sim, or WaitForRobot() first)"
+                                                           : " (" + incompatible_ + ")")));
       return immediate.get_future();
     }
     if (pending_.count(id) > 0) {
@@ -619,6 +644,7 @@ RobotClient::~RobotClient() = default;
 bool RobotClient::WaitForRobot(std::chrono::milliseconds timeout) { return impl_->WaitForRobot(timeout); }
 bool RobotClient::WaitForCloud(std::chrono::milliseconds timeout) { return impl_->WaitForCloud(timeout); }
 std::optional<RobotStateInfo> RobotClient::LatestState() const { return impl_->LatestState(); }
+std::string RobotClient::IncompatibleRobot() const { return impl_->IncompatibleRobot(); }
 std::optional<PointCloud> RobotClient::LatestCloud() const { return impl_->LatestCloud(); }
 std::vector<RobotStateInfo> RobotClient::Robots() const { return impl_->Robots(); }
 std::future<ExecutionResult> RobotClient::Execute(const ExecuteOrder& order,

@@ -125,6 +125,10 @@ class RobotClient {
   bool WaitForCloud(std::chrono::milliseconds timeout);
 
   std::optional<RobotStateInfo> LatestState() const;
+  /// Why a robot heard on the domain cannot be matched ("" if none was): its report writer's
+  /// QoS is incompatible with this client's reader (e.g. a liveliness lease longer than
+  /// RobotClientOptions::liveliness_lease_s); such a robot is never bound.
+  std::string IncompatibleRobot() const;
   std::optional<PointCloud> LatestCloud() const;
   /// Every robot heard on the domain, this client's or not and whatever its name
   /// (RobotClientOptions::robot), each with its latest state (address order); a robot whose
