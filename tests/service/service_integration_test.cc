@@ -21,6 +21,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <iterator>
 #include <limits>
 #include <map>
@@ -114,6 +115,30 @@ ClientPlanRequest QuickRequest(const std::string& id) {
   r.options.max_iterations = 3;
   r.options.time_budget_s = 60.0;
   return r;
+}
+
+// Runs body(client, c, fail) for clients c = 0 .. n − 1 at once, each on its own thread with a
+// PlanningClient named prefix-c that has found the service; fail(message) records a failure
+// (thread-safe), reported by the caller's test. @returns the failures.
+std::vector<std::string> OnClientsAtOnce(
+    int domain, int n, const std::string& prefix,
+    const std::function<void(PlanningClient&, int, const std::function<void(const std::string&)>&)>& body) {
+  std::mutex mutex;
+  std::vector<std::string> failures;
+  const auto fail = [&](const std::string& m) {
+    std::lock_guard<std::mutex> lock(mutex);
+    failures.push_back(m);
+  };
+  std::vector<std::thread> threads;
+  for (int c = 0; c < n; ++c) {
+    threads.emplace_back([&, c] {
+      PlanningClient client(OptionsFor(domain, prefix + std::to_string(c)));
+      if (!client.WaitForService(seconds(30))) return fail("client " + std::to_string(c) + ": no service");
+      body(client, c, fail);
+    });
+  }
+  for (std::thread& t : threads) t.join();
+  return failures;
 }
 
 // Statuses that mean "the planner ran and returned a plan".
@@ -247,18 +272,10 @@ TEST_F(ServiceTest, FourClientsTwentyFiveRequestsEachAllMatchedOnce) {
   constexpr int kClients = 4, kRequests = 25;
   std::mutex mutex;
   std::map<std::string, int> replies_per_id;
-  std::vector<std::string> failures;
   std::atomic<int> ready{0};
   const Clock::time_point t0 = Clock::now();
-  std::vector<std::thread> threads;
-  for (int c = 0; c < kClients; ++c) {
-    threads.emplace_back([&, c] {
-      PlanningClient client(OptionsFor(domain, "load-" + std::to_string(c)));
-      if (!client.WaitForService(seconds(30))) {
-        std::lock_guard<std::mutex> lock(mutex);
-        failures.push_back("client " + std::to_string(c) + ": no service");
-        return;
-      }
+  const std::vector<std::string> failures = OnClientsAtOnce(
+      domain, kClients, "load-", [&](PlanningClient& client, int c, const std::function<void(const std::string&)>& fail) {
       ++ready;
       std::vector<std::pair<std::string, std::future<ClientPlanReply>>> futures;
       for (int i = 0; i < kRequests; ++i) {
@@ -267,25 +284,21 @@ TEST_F(ServiceTest, FourClientsTwentyFiveRequestsEachAllMatchedOnce) {
       }
       for (auto& [id, future] : futures) {
         const ClientPlanReply reply = future.get();
-        std::lock_guard<std::mutex> lock(mutex);
-        ++replies_per_id[reply.request_id];
+        {
+          std::lock_guard<std::mutex> lock(mutex);
+          ++replies_per_id[reply.request_id];
+        }
         if (reply.request_id != id || !Planned(reply.status) || reply.iterations != 3) {
-          failures.push_back(id + " got " + reply.request_id + " " + reply.status_name + " (" +
-                             std::to_string(reply.iterations) + " iterations): " + reply.message);
+          fail(id + " got " + reply.request_id + " " + reply.status_name + " (" +
+               std::to_string(reply.iterations) + " iterations): " + reply.message);
         }
       }
       const ClientStats stats = client.stats();
-      std::lock_guard<std::mutex> lock(mutex);
-      if (stats.requests_sent != kRequests || stats.replies != kRequests ||
-          stats.unmatched_replies != 0) {
-        failures.push_back("client " + std::to_string(c) + ": sent " +
-                           std::to_string(stats.requests_sent) + ", replies " +
-                           std::to_string(stats.replies) + ", unmatched " +
-                           std::to_string(stats.unmatched_replies));
+      if (stats.requests_sent != kRequests || stats.replies != kRequests || stats.unmatched_replies != 0) {
+        fail("client " + std::to_string(c) + ": sent " + std::to_string(stats.requests_sent) + ", replies " +
+             std::to_string(stats.replies) + ", unmatched " + std::to_string(stats.unmatched_replies));
       }
     });
-  }
-  for (std::thread& t : threads) t.join();
   std::printf("[ timing ] %d × %d requests (3 iterations each): %.0f ms\n", kClients, kRequests,
               Ms(Clock::now() - t0));
   EXPECT_EQ(ready.load(), kClients);
@@ -302,17 +315,8 @@ TEST_F(ServiceTest, ClientsWithTheSameRequestIdsGetOnlyTheirOwnProgress) {
   ServiceProcess service(domain, 2, 64);
   ASSERT_TRUE(service.started());
   constexpr int kClients = 2, kRequests = 6;
-  std::mutex mutex;
-  std::vector<std::string> failures;
-  std::vector<std::thread> threads;
-  for (int c = 0; c < kClients; ++c) {
-    threads.emplace_back([&, c] {
-      PlanningClient client(OptionsFor(domain, "same-" + std::to_string(c)));
-      if (!client.WaitForService(seconds(30))) {
-        std::lock_guard<std::mutex> lock(mutex);
-        failures.push_back("client " + std::to_string(c) + ": no service");
-        return;
-      }
+  const std::vector<std::string> failures = OnClientsAtOnce(
+      domain, kClients, "same-", [&](PlanningClient& client, int c, const std::function<void(const std::string&)>& fail) {
       std::map<std::string, std::vector<int>> seen;  // request id → iterations, as they came
       std::mutex seen_mutex;
       std::vector<std::pair<std::string, std::future<ClientPlanReply>>> futures;
@@ -340,14 +344,11 @@ TEST_F(ServiceTest, ClientsWithTheSameRequestIdsGetOnlyTheirOwnProgress) {
         if (!Planned(reply.status) || seen[id] != expected) {
           std::string got;
           for (const int k : seen[id]) got += " " + std::to_string(k);
-          std::lock_guard<std::mutex> failures_lock(mutex);
-          failures.push_back("client " + std::to_string(c) + " " + id + ": " + reply.status_name + ", " +
-                             std::to_string(reply.iterations) + " iterations, progress seen:" + got);
+          fail("client " + std::to_string(c) + " " + id + ": " + reply.status_name + ", " +
+               std::to_string(reply.iterations) + " iterations, progress seen:" + got);
         }
       }
     });
-  }
-  for (std::thread& t : threads) t.join();
   for (const std::string& f : failures) ADD_FAILURE() << f;
 }
 
