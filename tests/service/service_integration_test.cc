@@ -117,6 +117,18 @@ ClientPlanRequest QuickRequest(const std::string& id) {
   return r;
 }
 
+// A request that plans until its budget or a cancel: a 30 s movement (3000 steps) whose
+// optimization never converges (at the default tolerances it converged in 1.2 s on a fast run).
+ClientPlanRequest UnendingRequest(const std::string& id, double budget_s) {
+  ClientPlanRequest r = QuickRequest(id);
+  r.options.max_iterations = 100000;
+  r.options.duration_s = 30.0;
+  r.options.tolerance = 1e-12;
+  r.options.absolute_tolerance = 1e-12;
+  r.options.time_budget_s = budget_s;
+  return r;
+}
+
 // Runs body(client, c, fail) for clients c = 0 .. n − 1 at once, each on its own thread with a
 // PlanningClient named prefix-c that has found the service; fail(message) records a failure
 // (thread-safe), reported by the caller's test. @returns the failures.
@@ -966,17 +978,7 @@ TEST_F(ServiceTest, ClientCancelsItsRequests) {
   ASSERT_TRUE(service.started());
   PlanningClient client(OptionsFor(domain, "cancel-client"));
   ASSERT_TRUE(client.WaitForService(seconds(30)));
-  auto long_request = [](const std::string& id) {
-    ClientPlanRequest r = QuickRequest(id);
-    r.options.max_iterations = 100000;
-    r.options.duration_s = 30.0;  // 3000 steps: many seconds of optimization
-    r.options.time_budget_s = 60.0;
-    // Never converged: it runs until cancelled (at the default tolerances it converged in
-    // 1.2 s on a fast run, before the cancel).
-    r.options.tolerance = 1e-12;
-    r.options.absolute_tolerance = 1e-12;
-    return r;
-  };
+  auto long_request = [](const std::string& id) { return UnendingRequest(id, 60.0); };  // until cancelled
   const auto sent = std::chrono::steady_clock::now();
   auto running = client.Plan(long_request("running"), seconds(90));
   std::this_thread::sleep_for(std::chrono::milliseconds(200));  // taken by the worker
@@ -1240,12 +1242,7 @@ TEST_F(ServiceTest, ARequestTimedOutAtTheClientIsCancelledAtTheService) {
   ASSERT_TRUE(service.started());
   PlanningClient client(OptionsFor(domain, "give-up-client"));
   ASSERT_TRUE(client.WaitForService(seconds(30)));
-  ClientPlanRequest r = QuickRequest("given-up");
-  r.options.max_iterations = 100000;
-  r.options.duration_s = 30.0;  // a movement that does not converge within its budget
-  r.options.tolerance = 1e-12;
-  r.options.absolute_tolerance = 1e-12;
-  r.options.time_budget_s = 30.0;
+  const ClientPlanRequest r = UnendingRequest("given-up", 30.0);
   const ClientPlanReply gone = client.Plan(r, std::chrono::milliseconds(500)).get();
   EXPECT_EQ(gone.status, ReplyStatus::kReplyTimeout) << gone.status_name << ": " << gone.message;
   EXPECT_NE(gone.message.find("cancelled at the service"), std::string::npos) << gone.message;
@@ -1262,14 +1259,7 @@ TEST_F(ServiceTest, TimeBudgetHonoured) {
   ASSERT_TRUE(service.started());
   PlanningClient client(OptionsFor(domain, "budget-client"));
   ASSERT_TRUE(client.WaitForService(seconds(30)));
-  ClientPlanRequest r = QuickRequest("budget");
-  r.options.max_iterations = 100000;
-  // A 30 s movement (3000 steps) that never converges: its optimization takes longer than
-  // the budget (at the default tolerances it converged in 1.2 s on a fast run).
-  r.options.duration_s = 30.0;
-  r.options.tolerance = 1e-12;
-  r.options.absolute_tolerance = 1e-12;
-  r.options.time_budget_s = 0.8;
+  const ClientPlanRequest r = UnendingRequest("budget", 0.8);  // its optimization outlasts the budget
   const ClientPlanReply reply = client.Plan(r, seconds(30)).get();
   double total_ms = -1.0;
   for (const StageTime& t : reply.timings_ms) {
