@@ -96,7 +96,7 @@ int Run(int argc, char** argv) {
     if (e.get_exit_code() != 0 && WantsJson(argc, argv)) {
       std::cout << nlohmann::json{{"status", "invalid_options"}, {"message", e.what()}}.dump(-1, ' ', false, fg::cli::kReplaceInvalidUtf8) << "\n";
     }
-    return app.exit(e);
+    return app.exit(e) == 0 ? 0 : 2;  // (--help: 0) a usage error: 2, as the other refusals, not CLI11's own codes
   }
   // $FG_DOMAIN_ID is the --domain default of every command that has the option: a value that
   // is not a domain id is refused, naming it, unless --domain overrides it.

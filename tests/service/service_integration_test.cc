@@ -800,6 +800,15 @@ TEST_F(ServiceTest, CliSetsTheMovementsAttractorsAndDuration) {
 // not know instead of ignoring it.
 TEST_F(ServiceTest, BadOptionsAreRefusedNamingThem) {
   const std::string cli = Env("FG_CLI_BINARY", FG_CLI_BINARY);
+  // An option no executable has, or a value outside its range: a usage error, exit status 2
+  // (CLI11's own codes, 105 and 109, before).
+  for (const std::string& command :
+       {cli + " plan --no-such-option", cli + " plan --attractors 0", ServiceBinary() + " --no-such-option",
+        Env("FG_ROBOT_SIM_BINARY", FG_ROBOT_SIM_BINARY) + " --rate-hz 0"}) {
+    int exit_status = 0;
+    fg::testing::RunCommand(command + " 2>/dev/null", &exit_status);
+    EXPECT_TRUE(WIFEXITED(exit_status) && WEXITSTATUS(exit_status) == 2) << command << ": " << exit_status;
+  }
   // Runs `command`: it must fail (a non-zero exit) answering one JSON object of `status` whose
   // message mentions `mentions`; the object is returned for more checks.
   auto answers = [](const std::string& command, const std::string& status, const std::string& mentions) {

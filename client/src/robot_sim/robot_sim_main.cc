@@ -92,7 +92,7 @@ int main(int argc, char** argv) {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
     if (e.get_exit_code() != 0) refuse("invalid_options", e.what());
-    return app.exit(e);
+    return app.exit(e) == 0 ? 0 : 2;  // (--help: 0) a usage error: 2, as the other refusals, not CLI11's own codes
   }
   if (centring) o.executor.centre_on_palm = true;
   if (!save_cloud.empty()) {

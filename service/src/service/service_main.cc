@@ -116,7 +116,7 @@ int main(int argc, char** argv) {
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
-    return app.exit(e);
+    return app.exit(e) == 0 ? 0 : 2;  // (--help: 0) a usage error: 2, as the other refusals, not CLI11's own codes
   }
   if (!domain_error.empty() && domain->count() == 0) {
     std::fprintf(stderr, "fluentgrasp-service: %s\n", domain_error.c_str());
