@@ -9,6 +9,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -391,6 +392,31 @@ TEST_F(RobotSimTest, ARobotWithALongerLeaseIsNamedNotMissing) {
   RobotClient other(patient);
   EXPECT_TRUE(other.WaitForRobot(seconds(30)));
   EXPECT_EQ(other.IncompatibleRobot(), "");
+}
+
+// While the robot executes its camera publishes no cloud (one would show the arm in view and
+// the head turned, and be taken after the execution for the posture then); idle, it does.
+TEST_F(RobotSimTest, NoCameraCloudWhileTheRobotExecutes) {
+  const int domain = DomainFor(13);
+  ChildProcess service(ServiceArgs(domain));
+  std::vector<std::string> args = RobotArgs(domain, "1");
+  *(std::find(args.begin(), args.end(), "--camera-hz") + 1) = "5";  // a cloud every 0.2 s
+  ChildProcess robot(args, /*quiet_stdout=*/true);
+  RobotClient client(RobotOptions(domain));
+  PlanningClient planner(PlanOptions(domain));
+  const ClientPlanReply plan = QuickPlanWhenReady(&client, &planner);
+  ASSERT_GT(plan.attractors.size(), 0) << plan.status_name << ": " << plan.message;
+  ASSERT_TRUE(client.WaitForCloud(seconds(10))) << "no cloud from the idle robot";
+  std::future<ExecutionResult> execution = client.Execute(plan, seconds(60));
+  const Clock::time_point until = Clock::now() + seconds(10);
+  while (Clock::now() < until && !(client.LatestState() && client.LatestState()->executing)) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+  ASSERT_TRUE(client.LatestState()->executing);
+  EXPECT_FALSE(client.WaitForCloud(milliseconds(1500))) << "a cloud came while the robot moved";
+  const ExecutionResult r = execution.get();
+  EXPECT_TRUE(r.status == ExecutionStatus::kSuccess || r.status == ExecutionStatus::kFailed) << r.message;
+  EXPECT_TRUE(client.WaitForCloud(seconds(5))) << "no cloud after the execution";
 }
 
 // A client whose robot is lost takes the next robot it hears that can take orders: a

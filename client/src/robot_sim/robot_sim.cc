@@ -198,6 +198,7 @@ class RobotSim::Impl {
   bool closing_ = false;  // stopping: orders are refused, not queued (under mutex_)
   std::mutex report_mutex_;  // Report() from the control thread and the listener's refusals
   Eigen::VectorXd q_;             // the robot's configuration (for the camera)
+  bool executing_ = false;        // moving: the camera renders no cloud (see CameraLoop)
   bool stop_camera_ = false;
   std::thread camera_;
   int reports_ = 0;
@@ -317,6 +318,7 @@ void RobotSim::Impl::PublishState(const Eigen::VectorXd& q, const Eigen::VectorX
   state_writer_->write(&s);
   std::lock_guard<std::mutex> lock(mutex_);
   q_ = q;
+  executing_ = !executing.empty();
 }
 
 void RobotSim::Impl::Report(const Queued& job, const ExecutionOutcome& o, double wall_s) {
@@ -378,12 +380,18 @@ void RobotSim::Impl::CameraLoop() {
   Clock::time_point next = Clock::now();
   for (;;) {
     Eigen::VectorXd q;
+    bool moving = false;
     {
       std::unique_lock<std::mutex> lock(mutex_);
       if (changed_.wait_until(lock, next, [this] { return stop_camera_; })) return;
       q = q_;
+      moving = executing_;
     }
     next += period;
+    // While it executes, no cloud: one would show the arm in view and the head turned by the
+    // gaze, and a client planning from the latest cloud after the execution would take it
+    // with the robot's posture then (the clouds carry no posture).
+    if (moving) continue;
     try {
       state.Update(q);
       const perception::PointCloud cloud = camera.Render(state, state.X_WB(camera_body_), &rng);
