@@ -103,6 +103,22 @@ ClientPlanReply QuickPlanWhenReady(RobotClient* client, PlanningClient* planner)
   return none;
 }
 
+// What most of these tests start with: the service and a robot-sim (`robot_args`) on a domain,
+// a RobotClient and a PlanningClient there, and a quick plan from the robot's state
+// (QuickPlanWhenReady: empty if either did not come).
+struct ServiceAndRobot {
+  ServiceAndRobot(int domain, const std::vector<std::string>& robot_args)
+      : service(ServiceArgs(domain)),
+        robot(robot_args, /*quiet_stdout=*/true),
+        client(RobotOptions(domain)),
+        planner(PlanOptions(domain)),
+        plan(QuickPlanWhenReady(&client, &planner)) {}
+  ChildProcess service, robot;
+  RobotClient client;
+  PlanningClient planner;
+  ClientPlanReply plan;
+};
+
 // What `fluentgrasp execute ... --json` printed: stdout, exit status and the parsed object.
 struct ExecuteOutput {
   std::string out;
@@ -293,13 +309,12 @@ TEST_F(RobotSimTest, AClientOfOneKindOfRobotBindsOnlyToThatKind) {
 // state. Orders beyond its queue are refused at once. Killed, it is reported lost as before.
 TEST_F(RobotSimTest, ASlowRobotIsNotLostWhileItExecutes) {
   const int domain = DomainFor(7);
-  ChildProcess service(ServiceArgs(domain));
   std::vector<std::string> args = RobotArgs(domain, "0.01");
   args.insert(args.end(), {"--rate-hz", "0.5"});
-  ChildProcess robot(args, /*quiet_stdout=*/true);
-  RobotClient client(RobotOptions(domain));
-  PlanningClient planner(PlanOptions(domain));
-  const ClientPlanReply plan = QuickPlanWhenReady(&client, &planner);
+  ServiceAndRobot sr(domain, args);
+  ChildProcess& robot = sr.robot;
+  RobotClient& client = sr.client;
+  const ClientPlanReply& plan = sr.plan;
   ASSERT_GT(plan.attractors.size(), 0) << plan.status_name << ": " << plan.message;
   std::future<ExecutionResult> future = client.Execute(plan, seconds(120));
   ASSERT_EQ(future.wait_for(seconds(3)), std::future_status::timeout)
@@ -329,11 +344,9 @@ TEST_F(RobotSimTest, ASlowRobotIsNotLostWhileItExecutes) {
 // comes an execution after the first.
 TEST_F(RobotSimTest, AReportIsOfItsOwnOrderNotOfAnEarlierOneOfTheSameId) {
   const int domain = DomainFor(10);
-  ChildProcess service(ServiceArgs(domain));
-  ChildProcess robot(RobotArgs(domain, "1"), /*quiet_stdout=*/true);
-  RobotClient client(RobotOptions(domain));
-  PlanningClient planner(PlanOptions(domain));
-  const ClientPlanReply plan = QuickPlanWhenReady(&client, &planner);
+  ServiceAndRobot sr(domain, RobotArgs(domain, "1"));
+  RobotClient& client = sr.client;
+  const ClientPlanReply& plan = sr.plan;
   ASSERT_GT(plan.attractors.size(), 0) << plan.status_name << ": " << plan.message;
   ExecuteOrder order = OrderFromPlan(plan);
   order.request_id = "again";
@@ -355,13 +368,11 @@ TEST_F(RobotSimTest, AReportIsOfItsOwnOrderNotOfAnEarlierOneOfTheSameId) {
 // one it executes, instead of leaving their clients to report a lost robot.
 TEST_F(RobotSimTest, OrdersQueuedWhenTheRobotStopsAreAnswered) {
   const int domain = DomainFor(11);
-  ChildProcess service(ServiceArgs(domain));
   std::vector<std::string> args = RobotArgs(domain, "4");
   args.insert(args.end(), {"--exit-after", "1"});
-  ChildProcess robot(args, /*quiet_stdout=*/true);
-  RobotClient client(RobotOptions(domain));
-  PlanningClient planner(PlanOptions(domain));
-  const ClientPlanReply plan = QuickPlanWhenReady(&client, &planner);
+  ServiceAndRobot sr(domain, args);
+  RobotClient& client = sr.client;
+  const ClientPlanReply& plan = sr.plan;
   ASSERT_GT(plan.attractors.size(), 0) << plan.status_name << ": " << plan.message;
   std::vector<std::future<ExecutionResult>> orders;
   for (int i = 0; i < 3; ++i) orders.push_back(client.Execute(plan, seconds(60)));
@@ -398,13 +409,11 @@ TEST_F(RobotSimTest, ARobotWithALongerLeaseIsNamedNotMissing) {
 // the head turned, and be taken after the execution for the posture then); idle, it does.
 TEST_F(RobotSimTest, NoCameraCloudWhileTheRobotExecutes) {
   const int domain = DomainFor(13);
-  ChildProcess service(ServiceArgs(domain));
   std::vector<std::string> args = RobotArgs(domain, "1");
   *(std::find(args.begin(), args.end(), "--camera-hz") + 1) = "5";  // a cloud every 0.2 s
-  ChildProcess robot(args, /*quiet_stdout=*/true);
-  RobotClient client(RobotOptions(domain));
-  PlanningClient planner(PlanOptions(domain));
-  const ClientPlanReply plan = QuickPlanWhenReady(&client, &planner);
+  ServiceAndRobot sr(domain, args);
+  RobotClient& client = sr.client;
+  const ClientPlanReply& plan = sr.plan;
   ASSERT_GT(plan.attractors.size(), 0) << plan.status_name << ": " << plan.message;
   ASSERT_TRUE(client.WaitForCloud(seconds(10))) << "no cloud from the idle robot";
   std::future<ExecutionResult> execution = client.Execute(plan, seconds(60));
@@ -448,11 +457,10 @@ TEST_F(RobotSimTest, ClientTakesTheNextRobotAfterItsOwnIsLost) {
 // problem; the robot keeps running and publishing.
 TEST_F(RobotSimTest, MalformedExecuteRequestsGetErrorReports) {
   const int domain = DomainFor(1);
-  ChildProcess service(ServiceArgs(domain));
-  ChildProcess robot(RobotArgs(domain, "0"), /*quiet_stdout=*/true);
-  RobotClient client(RobotOptions(domain));
-  PlanningClient planner(PlanOptions(domain));
-  const ClientPlanReply plan = QuickPlanWhenReady(&client, &planner);
+  ServiceAndRobot sr(domain, RobotArgs(domain, "0"));
+  ChildProcess& robot = sr.robot;
+  RobotClient& client = sr.client;
+  const ClientPlanReply& plan = sr.plan;
   ASSERT_GT(plan.attractors.size(), 0) << plan.status_name << ": " << plan.message;
   const ExecuteOrder good = OrderFromPlan(plan);
 
@@ -512,11 +520,10 @@ TEST_F(RobotSimTest, MalformedExecuteRequestsGetErrorReports) {
 // The robot killed while it executes (in real time) → the client reports it lost within 2 s.
 TEST_F(RobotSimTest, RobotKilledMidExecutionReportedLostWithinTwoSeconds) {
   const int domain = DomainFor(2);
-  ChildProcess service(ServiceArgs(domain));
-  ChildProcess robot(RobotArgs(domain, "1"), /*quiet_stdout=*/true);
-  RobotClient client(RobotOptions(domain));
-  PlanningClient planner(PlanOptions(domain));
-  const ClientPlanReply plan = QuickPlanWhenReady(&client, &planner);
+  ServiceAndRobot sr(domain, RobotArgs(domain, "1"));
+  ChildProcess& robot = sr.robot;
+  RobotClient& client = sr.client;
+  const ClientPlanReply& plan = sr.plan;
   ASSERT_GT(plan.attractors.size(), 0) << plan.status_name << ": " << plan.message;
 
   std::future<ExecutionResult> future = client.Execute(plan, seconds(60));
