@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cerrno>
 #include <cstdlib>
+#include <sstream>
 #include <stdexcept>
 #include <utility>
 
@@ -51,6 +52,19 @@ void RequestLiveliness(DataReaderQos* qos, double lease_s) {
 }
 
 }  // namespace
+
+std::string IncompatibleQosWhy(const std::string& peer, int domain_id, double lease_s, int policy_id,
+                               const std::string& lease_option) {
+  const std::string who = "a " + peer + " on domain " + std::to_string(domain_id);
+  if (policy_id != eprosima::fastdds::dds::LIVELINESS_QOS_POLICY_ID) {
+    return who + " offers QoS this client's readers cannot match (policy id " + std::to_string(policy_id) +
+           "; another version?)";
+  }
+  std::ostringstream lease;
+  lease << lease_s;
+  return who + " offers a liveliness lease longer than this client's " + lease.str() + " s: start it with --lease ≤ " +
+         lease.str() + ", or raise " + lease_option;
+}
 
 DataWriterQos RequestWriterQos(DataWriterQos base) {
   Common(&base, kRequestReplyDepth, false);

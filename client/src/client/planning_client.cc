@@ -24,7 +24,6 @@
 #include <fastdds/dds/topic/Topic.hpp>
 #include <fastdds/dds/topic/TypeSupport.hpp>
 #include <map>
-#include <sstream>
 #include <mutex>
 #include <set>
 #include <stdexcept>
@@ -199,18 +198,8 @@ class PlanningClient::Impl {
     Endpoint endpoint_;
   };
   void Incompatible(dds::QosPolicyId_t policy) {
-    std::string why;
-    if (policy == dds::LIVELINESS_QOS_POLICY_ID) {
-      std::ostringstream lease;
-      lease << options_.liveliness_lease_s;
-      why = "a fluentgrasp-service on domain " + std::to_string(options_.domain_id) +
-            " offers a liveliness lease longer than this client's " + lease.str() +
-            " s: start it with --lease ≤ " + lease.str() + ", or raise ClientOptions::liveliness_lease_s";
-    } else {
-      why = "a fluentgrasp-service on domain " + std::to_string(options_.domain_id) +
-            " offers QoS this client's readers cannot match (policy id " + std::to_string(static_cast<int>(policy)) +
-            "; another version?)";
-    }
+    const std::string why = idl::IncompatibleQosWhy("fluentgrasp-service", options_.domain_id, options_.liveliness_lease_s,
+                                                    static_cast<int>(policy), "ClientOptions::liveliness_lease_s");
     std::lock_guard<std::mutex> lock(mutex_);
     ++stats_.incompatible_services;
     stats_.incompatible_why = why;

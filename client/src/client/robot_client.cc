@@ -25,7 +25,6 @@
 #include <map>
 #include <set>
 #include <mutex>
-#include <sstream>
 #include <stdexcept>
 #include <thread>
 
@@ -132,16 +131,9 @@ class RobotClient::Impl {
     return incompatible_;
   }
   void Incompatible(dds::QosPolicyId_t policy) {
-    std::ostringstream lease;
-    lease << options_.liveliness_lease_s;
-    const std::string why =
-        policy == dds::LIVELINESS_QOS_POLICY_ID
-            ? "a fluentgrasp-robot-sim on domain " + std::to_string(options_.domain_id) +
-                  " offers a liveliness lease longer than this client's " + lease.str() +
-                  " s: start it with --lease ≤ " + lease.str() + ", or raise RobotClientOptions::liveliness_lease_s"
-            : "a fluentgrasp-robot-sim on domain " + std::to_string(options_.domain_id) +
-                  " offers QoS this client's readers cannot match (policy id " +
-                  std::to_string(static_cast<int>(policy)) + "; another version?)";
+    const std::string why = idl::IncompatibleQosWhy("fluentgrasp-robot-sim", options_.domain_id,
+                                                    options_.liveliness_lease_s, static_cast<int>(policy),
+                                                    "RobotClientOptions::liveliness_lease_s");
     std::lock_guard<std::mutex> lock(mutex_);
     incompatible_ = why;
   }

@@ -43,6 +43,12 @@ struct Liveliness {
   double announcement_s = 0.25;  ///< (0, 0.7 · lease_s) [s]
 };
 
+/// Why a reader requesting `lease_s` could not match a `peer`'s writer on `domain_id` (a
+/// requested-incompatible-QoS status's last policy), and what to change: for LIVELINESS the
+/// peer's `--lease` or the client's `lease_option`.
+std::string IncompatibleQosWhy(const std::string& peer, int domain_id, double lease_s, int policy_id,
+                               const std::string& lease_option);
+
 using eprosima::fastdds::dds::DataReaderQos;
 using eprosima::fastdds::dds::DataWriterQos;
 
