@@ -225,31 +225,37 @@ struct CheckPoses {
   std::vector<Eigen::Isometry3d> X_OP;
   std::vector<std::vector<planning::GraspContact>> contacts;
 };
+CheckPoses MakeCheckPoses(const models::Scenario& s, const planning::HandSpec& hand,
+                          const std::string& object, std::vector<std::string> sample_bodies) {
+  CheckPoses p;
+  models::KinematicState state(s.model);
+  state.Update(s.q_start);
+  const planning::GraspSamplerOptions check = planning::TaskMapPlanOptions::SoftPadCheck();
+  p.evaluator = std::make_unique<planning::GraspEvaluator>(
+      hand, planning::GraspEvaluator::ObjectParts(state, s.object), check);
+  planning::GraspSamplerOptions o = check;
+  o.num_samples = 64;
+  o.sample_bodies = std::move(sample_bodies);
+  const planning::GraspSamplingResult r = planning::SampleGrasps(hand, models::ModelPath(object), o);
+  for (size_t i = 0; i < r.samples.size() && p.X_OP.size() < 16; ++i) {
+    p.X_OP.push_back(r.samples[i].X_OP);
+    p.contacts.push_back(r.samples[i].contacts);
+  }
+  return p;
+}
 const CheckPoses& GraspCheckPoses() {
-  static const CheckPoses poses = [] {
-    CheckPoses p;
-    const auto& s = *Scenario();
-    models::KinematicState state(s.model);
-    state.Update(s.q_start);
-    const planning::GraspSamplerOptions check = planning::TaskMapPlanOptions::SoftPadCheck();
-    p.evaluator = std::make_unique<planning::GraspEvaluator>(
-        planning::HumanoidRightHand(), planning::GraspEvaluator::ObjectParts(state, s.object), check);
-    planning::GraspSamplerOptions o = check;
-    o.num_samples = 64;
-    o.sample_bodies = {"handle_top", "handle_left", "handle_right"};
-    const planning::GraspSamplingResult r =
-        planning::SampleGrasps(planning::HumanoidRightHand(), models::ModelPath("basket"), o);
-    for (size_t i = 0; i < r.samples.size() && p.X_OP.size() < 16; ++i) {
-      p.X_OP.push_back(r.samples[i].X_OP);
-      p.contacts.push_back(r.samples[i].contacts);
-    }
-    return p;
-  }();
+  static const CheckPoses poses = MakeCheckPoses(*Scenario(), planning::HumanoidRightHand(), "basket",
+                                                 {"handle_top", "handle_left", "handle_right"});
+  return poses;
+}
+// The arm7's three-fingered hand on the mug (its scene near), as PlanGrasp checks it there.
+const CheckPoses& Arm7MugCheckPoses() {
+  static const CheckPoses poses =
+      MakeCheckPoses(models::MakeScenario("arm7-mug", "near"), planning::Arm7Hand(), "mug", {});
   return poses;
 }
 
-void BM_GraspCheck(benchmark::State& bench) {
-  const CheckPoses& p = GraspCheckPoses();
+void GraspChecks(benchmark::State& bench, const CheckPoses& p) {
   size_t i = 0;
   int closure = 0, checks = 0;
   for (auto _ : bench) {
@@ -260,11 +266,13 @@ void BM_GraspCheck(benchmark::State& bench) {
   }
   bench.counters["force_closure_ratio"] = static_cast<double>(closure) / std::max(1, checks);
 }
+void BM_GraspCheck(benchmark::State& bench) { GraspChecks(bench, GraspCheckPoses()); }
 BENCHMARK(BM_GraspCheck)->Unit(benchmark::kMillisecond);
+void BM_GraspCheckArm7Mug(benchmark::State& bench) { GraspChecks(bench, Arm7MugCheckPoses()); }
+BENCHMARK(BM_GraspCheckArm7Mug)->Unit(benchmark::kMillisecond);
 
 // The same poses closed without scoring (GraspEvaluator::Contacts: the planner's goal check).
-void BM_GraspContactsOfCheck(benchmark::State& bench) {
-  const CheckPoses& p = GraspCheckPoses();
+void GraspContacts(benchmark::State& bench, const CheckPoses& p) {
   size_t i = 0;
   double contacts = 0;
   for (auto _ : bench) {
@@ -273,7 +281,10 @@ void BM_GraspContactsOfCheck(benchmark::State& bench) {
   }
   bench.counters["contacts"] = benchmark::Counter(contacts, benchmark::Counter::kAvgIterations);
 }
+void BM_GraspContactsOfCheck(benchmark::State& bench) { GraspContacts(bench, GraspCheckPoses()); }
 BENCHMARK(BM_GraspContactsOfCheck)->Unit(benchmark::kMillisecond);
+void BM_GraspContactsOfCheckArm7Mug(benchmark::State& bench) { GraspContacts(bench, Arm7MugCheckPoses()); }
+BENCHMARK(BM_GraspContactsOfCheckArm7Mug)->Unit(benchmark::kMillisecond);
 
 void BM_GraspQualityOfCheck(benchmark::State& bench) {
   const CheckPoses& p = GraspCheckPoses();

@@ -316,6 +316,23 @@ std::string CloseAt(const Scene& scene, const GraspSamplerOptions& o, const Eige
     return f < 0 ? -1 : (o.adaptive_fingers ? f : 0);
   };
   std::vector<bool> closing(static_cast<size_t>(groups), true);
+  // The fingers at `angle`: the distances of group `only`'s pairs computed again (−1: every
+  // closing group's). The others' stay: their bodies did not move (the palm's), or their finger
+  // has stopped and its distances are not read again.
+  std::vector<std::vector<int>> pairs_of(static_cast<size_t>(groups));
+  for (int i = 0; i < scene.collision->num_pairs(); ++i) {
+    if (group_of(i) >= 0) pairs_of[static_cast<size_t>(group_of(i))].push_back(i);
+  }
+  auto close_to = [&](double angle, int only) {
+    q[scene.finger_dof] = angle;
+    state->Update(q);
+    for (int g = 0; g < groups; ++g) {
+      if (only >= 0 ? g != only : !closing[static_cast<size_t>(g)]) continue;
+      for (const int i : pairs_of[static_cast<size_t>(g)]) {
+        (*distances)[static_cast<size_t>(i)] = scene.collision->ComputeDistance(*state, i);
+      }
+    }
+  };
   std::vector<models::PairDistance> previous = *distances;
   double finger = 0.0, first_stop = -1.0;
   auto stop = [&](int g, const std::vector<models::PairDistance>& at, double angle) {
@@ -333,7 +350,7 @@ std::string CloseAt(const Scene& scene, const GraspSamplerOptions& o, const Eige
       }
       break;
     }
-    place(retract, next);
+    close_to(next, -1);
     std::vector<double> deepest_of(static_cast<size_t>(groups), std::numeric_limits<double>::infinity());
     for (const auto& pd : *distances) {
       const int g = group_of(pd.pair);
@@ -352,7 +369,7 @@ std::string CloseAt(const Scene& scene, const GraspSamplerOptions& o, const Eige
       std::vector<models::PairDistance> at_lo = previous;
       for (int i = 0; i < kStopBisections; ++i) {
         const double mid = 0.5 * (lo + hi);
-        place(retract, mid);
+        close_to(mid, g);
         double deepest_g = std::numeric_limits<double>::infinity();
         for (const auto& pd : *distances) {
           if (group_of(pd.pair) == g) deepest_g = std::min(deepest_g, pd.distance_m);
@@ -383,14 +400,15 @@ std::string CloseAt(const Scene& scene, const GraspSamplerOptions& o, const Eige
         const double jumped = std::min(finger + steps * o.finger_step_rad, scene.finger_upper - o.finger_step_rad);
         if (jumped > finger) {
           finger = jumped;
-          place(retract, finger);
+          close_to(finger, -1);
           previous = *distances;
         }
       }
     }
   }
   if (!finger_contact) return "no finger contact";
-  place(retract, 0.0);
+  q[scene.finger_dof] = 0.0;
+  state->Update(q);
   out->X_OP = X_OW * state->X_WB(scene.palm);
   out->finger = first_stop >= 0.0 ? first_stop : finger;
   out->quality = score ? EvaluateGraspQuality(out->contacts, o.quality) : GraspQuality{};
@@ -664,16 +682,17 @@ std::string GraspEvaluator::Close(const Eigen::Isometry3d& X_OP, GraspSample* ou
   const GraspSamplerOptions& o = impl_->options;
   models::KinematicState state(scene.model);
   std::vector<models::PairDistance> distances;
-  // The open hand at the pose: how far the palm is from the object, and nothing else closer.
+  // The open hand at the pose: how far the palm is from the object (its pairs alone).
   Eigen::VectorXd q = Eigen::VectorXd::Zero(scene.model.num_dofs());
+  std::vector<int> palm_pairs;
+  for (int i = 0; i < scene.collision->num_pairs(); ++i) {
+    if (scene.collision->pair(i).body_a == scene.palm_body) palm_pairs.push_back(i);
+  }
   auto palm_distance = [&](const Eigen::Isometry3d& X_WP) {
     SetBase(X_WP * scene.X_PR, scene.base_dof, &q);
     state.Update(q);
-    scene.collision->ComputeDistances(state, &distances);
     double palm = std::numeric_limits<double>::infinity();
-    for (const auto& pd : distances) {
-      if (scene.collision->pair(pd.pair).body_a == scene.palm_body) palm = std::min(palm, pd.distance_m);
-    }
+    for (const int i : palm_pairs) palm = std::min(palm, scene.collision->ComputeDistance(state, i).distance_m);
     return palm;
   };
   // Apart: moved forward along the approach axis until the palm touches, as a hand approaching
