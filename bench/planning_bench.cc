@@ -286,20 +286,24 @@ BENCHMARK(BM_GraspContactsOfCheck)->Unit(benchmark::kMillisecond);
 void BM_GraspContactsOfCheckArm7Mug(benchmark::State& bench) { GraspContacts(bench, Arm7MugCheckPoses()); }
 BENCHMARK(BM_GraspContactsOfCheckArm7Mug)->Unit(benchmark::kMillisecond);
 
-void BM_GraspQualityOfCheck(benchmark::State& bench) {
-  const CheckPoses& p = GraspCheckPoses();
+void GraspQualities(benchmark::State& bench, const CheckPoses& p) {
   const planning::GraspQualityOptions options = planning::TaskMapPlanOptions::SoftPadCheck().quality;
   size_t i = 0;
-  double wrenches = 0, facets = 0;
+  double wrenches = 0, facets = 0, joggled = 0;
   for (auto _ : bench) {
     const planning::GraspQuality q = planning::EvaluateGraspQuality(p.contacts[i++ % p.contacts.size()], options);
     wrenches += q.num_wrenches;
     facets += q.num_facets;
+    joggled += q.joggled;
   }
+  bench.counters["joggled"] = benchmark::Counter(joggled, benchmark::Counter::kAvgIterations);
   bench.counters["wrenches"] = benchmark::Counter(wrenches, benchmark::Counter::kAvgIterations);
   bench.counters["facets"] = benchmark::Counter(facets, benchmark::Counter::kAvgIterations);
 }
+void BM_GraspQualityOfCheck(benchmark::State& bench) { GraspQualities(bench, GraspCheckPoses()); }
 BENCHMARK(BM_GraspQualityOfCheck)->Unit(benchmark::kMillisecond);
+void BM_GraspQualityOfCheckArm7Mug(benchmark::State& bench) { GraspQualities(bench, Arm7MugCheckPoses()); }
+BENCHMARK(BM_GraspQualityOfCheckArm7Mug)->Unit(benchmark::kMillisecond);
 
 }  // namespace
 
