@@ -197,6 +197,18 @@ TEST(ExecutorTest, TheRobotGraspsWhatThePlannersCheckPredicts) {
         EXPECT_EQ(held.message.find("lifted"), std::string::npos) << held.message;
         EXPECT_NE(held.message.find("no lift asked for"), std::string::npos) << held.message;
       }
+      {
+        // Addressed to the top bar alone, the hand still closes on the whole basket: a finger
+        // stops at the corner's side bar as at the top bar, and its contacts there count (these
+        // grasps touch handle_right too; the fingers closed through it unchecked before).
+        ExecuteOrder top = order;
+        top.target_object = "handle_top";
+        const ExecutionOutcome t =
+            executor.Execute(top, scenario->q_start, [](const Eigen::VectorXd&, const Eigen::VectorXd&) { return true; });
+        EXPECT_EQ(t.contact_pairs, e.contact_pairs) << "whole basket: " << e.message << "; top bar: " << t.message;
+        EXPECT_EQ(t.epsilon, e.epsilon);
+        EXPECT_EQ(t.grasped, e.grasped);
+      }
       (r.final_grasp.force_closure ? holding : not_holding) += 1;
     }
   }

@@ -73,7 +73,10 @@ struct Executor::Run {
   double dt = 0.01;
   std::vector<models::PairDistance> distances;
   std::vector<bool> penetrating;  // per scenario pair, at the last step
-  std::vector<bool> target;       // per body: the object bodies to grasp
+  // Per body: the object bodies the order names, which the palm's sensor looks for and the
+  // hand approaches; the fingers close on, and touch, any body of the object (it is one
+  // rigid thing: a finger stops at a side bar as at the top bar).
+  std::vector<bool> target;
   bool grasping = false;          // hand-object pairs are the grasp from now on, not collisions
   bool attached = false;          // the object moves with the hand: no object pair is watched
   const StepCallback* on_step = nullptr;
@@ -298,11 +301,10 @@ bool Executor::MoveHand(Run* run, const Eigen::Vector3d& offset_W, int ramp, dou
   return true;
 }
 
-double Executor::DeepestFinger(const Run& run, const models::KinematicState& state) const {
+double Executor::DeepestFinger(const models::KinematicState& state) const {
   double d = kInf;
   for (int i = 0; i < grasp_collision_->num_pairs(); ++i) {
-    const models::CollisionPair& p = grasp_collision_->pair(i);
-    if (p.body_a == palm_body_ || !run.target[p.body_b]) continue;
+    if (grasp_collision_->pair(i).body_a == palm_body_) continue;
     d = std::min(d, grasp_collision_->ComputeDistance(state, i).distance_m);
   }
   return d;
@@ -492,7 +494,7 @@ ExecutionOutcome Executor::Execute(const ExecuteOrder& order, const Eigen::Vecto
     Eigen::VectorXd q_try = run.q;
     q_try[finger_dof_] = angle;
     run.probe.Update(q_try);
-    return DeepestFinger(run, run.probe) < -options_.max_penetration_m;
+    return DeepestFinger(run.probe) < -options_.max_penetration_m;
   };
   for (bool touching = false; !touching && finger < upper;) {
     double next = std::min(upper, finger + finger_step);
@@ -517,7 +519,6 @@ ExecutionOutcome Executor::Execute(const ExecuteOrder& order, const Eigen::Vecto
   std::vector<planning::GraspContact> contacts;
   auto collect = [&](const models::KinematicState& at, int finger_group) {
     for (int i = 0; i < grasp_collision_->num_pairs(); ++i) {
-      if (!run.target[grasp_collision_->pair(i).body_b]) continue;
       if (grasp_pair_finger_[static_cast<size_t>(i)] != finger_group) continue;
       const models::PairDistance pd = grasp_collision_->ComputeDistance(at, i);
       if (pd.distance_m > options_.contact_tolerance_m) continue;
@@ -537,7 +538,7 @@ ExecutionOutcome Executor::Execute(const ExecuteOrder& order, const Eigen::Vecto
       run.probe.Update(q_try);
       double d = kInf;
       for (int i = 0; i < grasp_collision_->num_pairs(); ++i) {
-        if (grasp_pair_finger_[static_cast<size_t>(i)] != g || !run.target[grasp_collision_->pair(i).body_b]) continue;
+        if (grasp_pair_finger_[static_cast<size_t>(i)] != g) continue;
         d = std::min(d, grasp_collision_->ComputeDistance(run.probe, i).distance_m);
       }
       return d < -options_.max_penetration_m;

@@ -147,8 +147,8 @@ class Executor {
                                    bool sensor_cone) const;
   // Palm to the target bodies at `state` as the proximity sensor reads it [m].
   double PalmDistance(const Run& run, const models::KinematicState& state) const;
-  // The deepest finger segment (not the palm) against the target bodies at `state` [m].
-  double DeepestFinger(const Run& run, const models::KinematicState& state) const;
+  // The deepest finger segment (not the palm) against any body of the object at `state` [m].
+  double DeepestFinger(const models::KinematicState& state) const;
   static constexpr double kNoFinger = std::numeric_limits<double>::quiet_NaN();
 
   std::shared_ptr<const models::Scenario> scenario_;
