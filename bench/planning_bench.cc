@@ -105,6 +105,20 @@ void BM_PlanTrivial(benchmark::State& bench) {
 }
 BENCHMARK(BM_PlanTrivial)->Unit(benchmark::kMicrosecond);
 
+// The same on the arm7 (7 arm DoF and a hand, its scene near the mug).
+void BM_PlanTrivialArm7(benchmark::State& bench) {
+  static const auto arm7 = std::make_shared<const models::Scenario>(models::MakeScenario("arm7-mug", "near"));
+  const planning::PlanningProblem problem = planning::MakeHandleTargetProblem(arm7);
+  planning::PlannerOptions options;
+  options.max_iterations = 1;
+  options.attractor.num_attractors = 1;
+  options.attractor.duration_s = 0.02;
+  const planning::PlanResult result = TimedPlans(bench, problem, options);
+  bench.counters["forward_ms"] = result.forward_ms;
+  bench.counters["backward_ms"] = result.backward_ms;
+}
+BENCHMARK(BM_PlanTrivialArm7)->Unit(benchmark::kMicrosecond);
+
 // Note: benchmark 1.7.1's DoNotOptimize(double&) (an in-out asm operand) hands back a clobbered
 // value with GCC 12 (the plan's cost read 0 after the loop); results are passed by const
 // reference (an input operand) here.
