@@ -260,14 +260,22 @@ int RunExecute(const ExecuteCommand& o) {
   // To the robot planned from (the client may have taken another since, if it was lost).
   client::ExecuteOrder order = client::OrderFromPlan(plan);
   order.robot = state->address;
+  order.request_id = robot.name() + "-execute";  // known here, for a Ctrl-C to cancel it by
   std::future<client::ExecutionResult> executing = robot.Execute(order, Ms(o.timeout_s));
-  // Ctrl-C while the robot executes ends the wait (the command answers); the robot goes on.
+  // Ctrl-C while the robot executes cancels the order: the robot stops where it is and reports
+  // (awaited up to 3 s), and the command answers.
   const bool reported = WaitInterruptibly(
       [&](std::chrono::milliseconds slice) { return executing.wait_for(slice) == std::future_status::ready; },
       Ms(o.timeout_s + 5.0), &interrupted);
   if (interrupted && !reported) {
-    return fail("execution", "interrupted (Ctrl-C) while the robot executes the plan; it goes on (an execution is not "
-                             "cancelled), its report is not awaited", "cancelled");
+    robot.Cancel(order.request_id);
+    if (executing.wait_for(std::chrono::seconds(3)) == std::future_status::ready) {
+      const client::ExecutionResult result = executing.get();
+      out["execution"] = ExecutionJson(result);
+      return fail("execution", "interrupted (Ctrl-C) while the robot executes the plan: " + result.message, "cancelled");
+    }
+    return fail("execution", "interrupted (Ctrl-C) while the robot executes the plan: cancelled at the robot, whose "
+                             "report did not come within 3 s", "cancelled");
   }
   const client::ExecutionResult result = executing.get();
   out["execution"] = ExecutionJson(result);

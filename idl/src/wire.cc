@@ -300,6 +300,8 @@ RobotTopics CreateRobotTopics(eprosima::fastdds::dds::DomainParticipant* partici
   topics.state = CreateTopic(participant, TypeSupport(new RobotStatePubSubType()), kRobotStateTopic);
   topics.execute =
       CreateTopic(participant, TypeSupport(new ExecuteRequestPubSubType()), kExecuteRequestTopic);
+  topics.cancel =
+      CreateTopic(participant, TypeSupport(new ExecuteCancelPubSubType()), kExecuteCancelTopic);
   topics.report =
       CreateTopic(participant, TypeSupport(new ExecutionReportPubSubType()), kExecutionReportTopic);
   topics.camera = CreateTopic(

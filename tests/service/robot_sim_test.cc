@@ -17,6 +17,7 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <future>
 #include <nlohmann/json.hpp>
 #include <set>
 #include <string>
@@ -338,10 +339,10 @@ TEST_F(RobotSimTest, ASlowRobotIsNotLostWhileItExecutes) {
   EXPECT_EQ(future.get().status, ExecutionStatus::kRobotLost);
 }
 
-// An order that timed out is still executed by the robot; sent again under the same id, the
-// second order resolves with its own report, not the first's (reports are matched by the
-// order's sample, not by the id alone). The robot runs in real time, so the second report
-// comes an execution after the first.
+// An order that timed out at the client is cancelled at the robot, which stops it; sent again
+// under the same id, the second order resolves with its own report, not with the first's
+// ("cancelled by the client"; reports are matched by the order's sample, not by the id alone).
+// The robot runs in real time: had the first run on, the second would have waited its 3 s.
 TEST_F(RobotSimTest, AReportIsOfItsOwnOrderNotOfAnEarlierOneOfTheSameId) {
   const int domain = DomainFor(10);
   ServiceAndRobot sr(domain, RobotArgs(domain, "1"));
@@ -352,16 +353,88 @@ TEST_F(RobotSimTest, AReportIsOfItsOwnOrderNotOfAnEarlierOneOfTheSameId) {
   order.request_id = "again";
   const ExecutionResult first = client.Execute(order, milliseconds(200)).get();
   ASSERT_EQ(first.status, ExecutionStatus::kReportTimeout) << first.message;
+  EXPECT_NE(first.message.find("cancelled at the robot"), std::string::npos) << first.message;
   const ExecutionResult second = client.Execute(order, seconds(60)).get();
   std::printf("[ again ] %s after %.0f ms, the execution %.2f s: %s\n", ToString(second.status),
               second.round_trip_ms, second.execution_time_s, second.message.c_str());
   ASSERT_TRUE(second.status == ExecutionStatus::kSuccess || second.status == ExecutionStatus::kFailed)
       << ToString(second.status) << ": " << second.message;
   EXPECT_EQ(second.request_id, "again");
+  EXPECT_EQ(second.message.find("cancelled"), std::string::npos) << "resolved by the first order's report";
   ASSERT_GT(second.execution_time_s, 1.0);
-  // Queued behind the first: the rest of its execution and then its own.
-  EXPECT_GT(second.round_trip_ms, 1.5e3 * second.execution_time_s)
-      << "resolved by the first order's report";
+  EXPECT_LT(second.round_trip_ms, 1e3 * second.execution_time_s + 1500.0)
+      << "the first order ran on after its client gave up";
+}
+
+// An order that times out while queued behind another is not started: the next order after
+// the first comes right after it, not after the timed-out one's execution.
+TEST_F(RobotSimTest, AnOrderTimedOutInTheQueueIsNotExecuted) {
+  const int domain = DomainFor(14);
+  ServiceAndRobot sr(domain, RobotArgs(domain, "1"));
+  RobotClient& client = sr.client;
+  const ClientPlanReply& plan = sr.plan;
+  ASSERT_GT(plan.attractors.size(), 0) << plan.status_name << ": " << plan.message;
+  std::future<ExecutionResult> first = client.Execute(plan, seconds(60));
+  const ExecutionResult queued = client.Execute(plan, milliseconds(300)).get();
+  ASSERT_EQ(queued.status, ExecutionStatus::kReportTimeout) << queued.message;
+  const ExecutionResult done = first.get();
+  ASSERT_TRUE(done.status == ExecutionStatus::kSuccess || done.status == ExecutionStatus::kFailed)
+      << ToString(done.status) << ": " << done.message;
+  const ExecutionResult next = client.Execute(plan, seconds(60)).get();
+  ASSERT_TRUE(next.status == ExecutionStatus::kSuccess || next.status == ExecutionStatus::kFailed)
+      << ToString(next.status) << ": " << next.message;
+  ASSERT_GT(next.execution_time_s, 1.0);
+  EXPECT_LT(next.round_trip_ms, 1e3 * next.execution_time_s + 1500.0)
+      << "the timed-out order was executed before it";
+}
+
+// Ctrl-C while `fluentgrasp execute` waits for the robot cancels the order: the robot stops
+// where it is and reports, and the command answers with that report (it said the robot goes on).
+TEST_F(RobotSimTest, CtrlCWhileTheRobotExecutesCancelsTheOrder) {
+  const int domain = DomainFor(15);
+  ChildProcess service(ServiceArgs(domain));
+  ChildProcess robot(RobotArgs(domain, "0.2"), /*quiet_stdout=*/true);  // a 3 s reach takes 15 s
+  RobotClient watcher(RobotOptions(domain));
+  ASSERT_TRUE(watcher.WaitForRobot(seconds(30))) << "no robot on domain " << domain;
+  const std::filesystem::path executing =
+      std::filesystem::temp_directory_path() / ("fg_executing_" + std::to_string(getpid()));
+  std::filesystem::remove(executing);
+  const std::string cli = Env("FG_CLI_BINARY", FG_CLI_BINARY) + std::string(" execute --json --wait 30 --domain ") +
+                          std::to_string(domain);
+  // The command in the background, interrupted once the robot is seen executing.
+  std::future<ExecuteOutput> run = std::async(std::launch::async, [&] {
+    ExecuteOutput r;
+    r.out = RunCommand("(" + cli + " 2>/dev/null & p=$!; for i in $(seq 1200); do test -e " + executing.string() +
+                           " && break; sleep 0.05; done; kill -INT $p; wait $p)",
+                       &r.status);
+    r.json = nlohmann::json::parse(r.out, nullptr, false);
+    return r;
+  });
+  bool seen = false;
+  for (const auto until = Clock::now() + seconds(60); !seen && Clock::now() < until;) {
+    std::this_thread::sleep_for(milliseconds(20));
+    const std::optional<RobotStateInfo> s = watcher.LatestState();
+    seen = s.has_value() && s->executing;
+  }
+  std::ofstream(executing.string()) << "1";
+  const ExecuteOutput out = run.get();
+  std::filesystem::remove(executing);
+  ASSERT_TRUE(seen) << "the robot never executed: " << out.out;
+  ASSERT_FALSE(out.json.is_discarded()) << out.out;
+  EXPECT_EQ(out.json.value("status", ""), "cancelled") << out.out;
+  EXPECT_NE(out.status, 0);
+  ASSERT_TRUE(out.json.contains("execution")) << out.out;
+  const std::string message = out.json["execution"].value("message", "");
+  EXPECT_EQ(message.rfind("cancelled by the client", 0), 0u) << out.out;
+  EXPECT_FALSE(out.json["execution"].value("grasped", true)) << out.out;
+  // Stopped, not going on: idle again at once.
+  bool idle = false;
+  for (const auto until = Clock::now() + seconds(2); !idle && Clock::now() < until;) {
+    std::this_thread::sleep_for(milliseconds(20));
+    const std::optional<RobotStateInfo> s = watcher.LatestState();
+    idle = s.has_value() && !s->executing;
+  }
+  EXPECT_TRUE(idle) << "the robot still executes after the cancel";
 }
 
 // A robot-sim that stops (here: --exit-after 1) answers the orders still queued behind the last

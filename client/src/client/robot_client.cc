@@ -151,6 +151,7 @@ class RobotClient::Impl {
     return cloud_;
   }
   std::future<ExecutionResult> Execute(const ExecuteOrder& order, std::chrono::milliseconds timeout);
+  bool Cancel(const std::string& request_id);
   int pending() const {
     std::lock_guard<std::mutex> lock(mutex_);
     return static_cast<int>(pending_.size());
@@ -203,6 +204,7 @@ class RobotClient::Impl {
     // The order's sample, once written: a report related to another (an earlier order of the
     // same id, timed out, that the robot went on to execute) is not this order's.
     rtps::SampleIdentity identity = rtps::SampleIdentity::unknown();
+    std::string address;  // the robot it was sent to
   };
 
   void CreateEntities();
@@ -234,6 +236,7 @@ class RobotClient::Impl {
   dds::Publisher* publisher_ = nullptr;
   dds::Subscriber* subscriber_ = nullptr;
   dds::DataWriter* execute_writer_ = nullptr;
+  dds::DataWriter* cancel_writer_ = nullptr;
   dds::DataReader* readers_[kEndpoints] = {nullptr, nullptr, nullptr, nullptr};
   rtps::GUID_t writer_guid_;
   WriterListener writer_listener_{this};
@@ -323,6 +326,9 @@ void RobotClient::Impl::CreateEntities() {
                                     idl::ExecuteWriterQos(publisher_->get_default_datawriter_qos()),
                                     &writer_listener_, dds::StatusMask::publication_matched()),
       "execute writer");
+  cancel_writer_ = idl::Require(
+      publisher_->create_datawriter(topics.cancel, idl::ExecuteWriterQos(publisher_->get_default_datawriter_qos())),
+      "cancel writer");
   std::lock_guard<std::mutex> lock(mutex_);  // (the readers' listeners run already)
   writer_guid_ = execute_writer_->guid();
 }
@@ -400,6 +406,7 @@ std::future<ExecutionResult> RobotClient::Impl::Execute(const ExecuteOrder& orde
     address = state_->address;
     Pending& p = pending_[id];
     p.sent = sent;
+    p.address = address;
     // A timeout too long to add (milliseconds::max() for "no limit") waits without one.
     p.deadline = timeout >= std::chrono::duration_cast<std::chrono::milliseconds>(Clock::time_point::max() - sent)
                      ? Clock::time_point::max()
@@ -431,6 +438,21 @@ std::future<ExecutionResult> RobotClient::Impl::Execute(const ExecuteOrder& orde
     }
   }
   return future;
+}
+
+bool RobotClient::Impl::Cancel(const std::string& request_id) {
+  idl::ExecuteCancel cancel;
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    const auto it = pending_.find(request_id);
+    if (it == pending_.end()) return false;
+    cancel.request_id(request_id);
+    cancel.robot(it->second.address);
+    if (it->second.identity != rtps::SampleIdentity::unknown()) {
+      cancel.request_sequence(it->second.identity.sequence_number().to64long());
+    }
+  }
+  return cancel_writer_->write(&cancel);
 }
 
 void RobotClient::Impl::ResolveLocked(std::map<std::string, Pending>::iterator it,
@@ -617,15 +639,43 @@ void RobotClient::Impl::Watch() {
       LostLocked("its state has been silent for " + std::to_string(static_cast<int>(Ms(now - state_time_))) +
                  " ms, " + std::to_string(static_cast<int>(Ms(now - heard))) + " ms since the last order");
     }
+    // An order given up on is cancelled at the robot (ExecuteCancel: a queued one is not
+    // started, a running one stops), the cancel written before the caller hears of the timeout,
+    // so that an order sent again under the same id is not the one cancelled.
+    struct GivenUp {
+      idl::ExecuteCancel cancel;
+      std::promise<ExecutionResult> promise;
+      ExecutionResult result;
+    };
+    std::vector<GivenUp> given_up;
     for (auto it = pending_.begin(); it != pending_.end();) {
       const auto next = std::next(it);
       if (now >= it->second.deadline) {
-        ResolveLocked(it, Local(ExecutionStatus::kReportTimeout, it->first,
-                                "no execution report within " +
-                                    std::to_string(static_cast<int>(Ms(it->second.deadline - it->second.sent))) +
-                                    " ms"));
+        Pending& p = it->second;
+        GivenUp g;
+        g.result = Local(ExecutionStatus::kReportTimeout, it->first,
+                         "no execution report within " + std::to_string(static_cast<int>(Ms(p.deadline - p.sent))) +
+                             " ms (the order is cancelled at the robot)");
+        g.result.round_trip_ms = Ms(now - p.sent);
+        g.result.request_id = it->first;
+        g.cancel.request_id(it->first);
+        g.cancel.robot(p.address);
+        if (p.identity != rtps::SampleIdentity::unknown()) {
+          g.cancel.request_sequence(p.identity.sequence_number().to64long());
+        }
+        g.promise = std::move(p.promise);
+        pending_.erase(it);
+        given_up.push_back(std::move(g));
       }
       it = next;
+    }
+    if (!given_up.empty()) {
+      lock.unlock();  // (a write may deliver in this process: the listeners take the lock)
+      for (GivenUp& g : given_up) {
+        cancel_writer_->write(&g.cancel);
+        g.promise.set_value(std::move(g.result));
+      }
+      lock.lock();
     }
   }
 }
@@ -634,6 +684,7 @@ RobotClient::RobotClient(RobotClientOptions options)
     : impl_(std::make_unique<Impl>(std::move(options))) {}
 RobotClient::~RobotClient() = default;
 bool RobotClient::WaitForRobot(std::chrono::milliseconds timeout) { return impl_->WaitForRobot(timeout); }
+bool RobotClient::Cancel(const std::string& request_id) { return impl_->Cancel(request_id); }
 bool RobotClient::WaitForCloud(std::chrono::milliseconds timeout) { return impl_->WaitForCloud(timeout); }
 std::optional<RobotStateInfo> RobotClient::LatestState() const { return impl_->LatestState(); }
 std::string RobotClient::IncompatibleRobot() const { return impl_->IncompatibleRobot(); }

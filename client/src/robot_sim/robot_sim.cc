@@ -1,8 +1,9 @@
 // The DDS side of fluentgrasp-robot-sim: RobotState at the control rate (TRANSIENT_LOCAL,
 // KEEP_LAST 1), camera clouds from a thread of their own, ExecuteRequests queued by the reader's
 // listener and executed one by one on the control thread, an ExecutionReport for each (with
-// related_sample_identity set to the request's), and AUTOMATIC liveliness on the report writer
-// so that a client notices a dead robot.
+// related_sample_identity set to the request's), an ExecuteCancel taking its order out of the
+// queue or stopping it, and AUTOMATIC liveliness on the report writer so that a client notices
+// a dead robot.
 
 #include "robot_sim.h"
 
@@ -150,27 +151,36 @@ class RobotSim::Impl {
     std::string client_id;
   };
 
-  class ExecuteListener : public dds::DataReaderListener {
+  // The execute and cancel readers' listener: `take` takes what arrived.
+  class OrderListener : public dds::DataReaderListener {
    public:
-    explicit ExecuteListener(Impl* impl) : impl_(impl) {}
+    OrderListener(Impl* impl, void (Impl::*take)(dds::DataReader*), const char* what)
+        : impl_(impl), take_(take), what_(what) {}
     void on_data_available(dds::DataReader* reader) override {
       // Nothing may escape into Fast DDS's thread (std::terminate): logged, the robot runs on.
       try {
-        impl_->TakeRequests(reader);
+        (impl_->*take_)(reader);
       } catch (const std::exception& e) {
-        std::fprintf(stderr, "fluentgrasp-robot-sim: an execute request was dropped: %s\n", e.what());
+        std::fprintf(stderr, "fluentgrasp-robot-sim: an %s was dropped: %s\n", what_, e.what());
       } catch (...) {
-        std::fprintf(stderr, "fluentgrasp-robot-sim: an execute request was dropped\n");
+        std::fprintf(stderr, "fluentgrasp-robot-sim: an %s was dropped\n", what_);
       }
     }
 
    private:
     Impl* impl_;
+    void (Impl::*take_)(dds::DataReader*);
+    const char* what_;
   };
 
   void CreateEntities();
   void DeleteEntities();
   void TakeRequests(dds::DataReader* reader);
+  void TakeCancels(dds::DataReader* reader);
+  // Whether an order is for this robot (ExecuteRequest.robot: its address, its name or "").
+  bool ForThisRobot(const std::string& robot) const {
+    return idl::IsRobotAddress(robot) ? robot == address_ : robot.empty() || robot == this->robot();
+  }
   void PublishState(const Eigen::VectorXd& q, const Eigen::VectorXd& qd, const std::string& executing);
   void Report(const Queued& job, const ExecutionOutcome& outcome, double wall_s);
   void CameraLoop();
@@ -190,7 +200,9 @@ class RobotSim::Impl {
   dds::DataWriter* report_writer_ = nullptr;
   dds::DataWriter* camera_writer_ = nullptr;
   dds::DataReader* execute_reader_ = nullptr;
-  ExecuteListener execute_listener_{this};
+  dds::DataReader* cancel_reader_ = nullptr;
+  OrderListener execute_listener_{this, &Impl::TakeRequests, "execute request"};
+  OrderListener cancel_listener_{this, &Impl::TakeCancels, "execute cancel"};
 
   std::mutex mutex_;
   std::condition_variable changed_;
@@ -199,6 +211,10 @@ class RobotSim::Impl {
   std::mutex report_mutex_;  // Report() from the control thread and the listener's refusals
   Eigen::VectorXd q_;             // the robot's configuration (for the camera)
   bool executing_ = false;        // moving: the camera renders no cloud (see CameraLoop)
+  // The order being executed (under mutex_), and whether its client has cancelled it.
+  std::optional<rtps::SampleIdentity> running_;
+  std::string running_order_;  // its request_id
+  std::atomic<bool> cancel_running_{false};
   bool stop_camera_ = false;
   std::thread camera_;
   int reports_ = 0;
@@ -262,11 +278,17 @@ void RobotSim::Impl::CreateEntities() {
           topics.execute, idl::ExecuteReaderQos(subscriber_->get_default_datareader_qos()),
           &execute_listener_, dds::StatusMask::data_available()),
       "execute reader");
+  cancel_reader_ = idl::Require(
+      subscriber_->create_datareader(
+          topics.cancel, idl::ExecuteReaderQos(subscriber_->get_default_datareader_qos()),
+          &cancel_listener_, dds::StatusMask::data_available()),
+      "cancel reader");
 }
 
 void RobotSim::Impl::DeleteEntities() {
   if (participant_ == nullptr) return;
   if (execute_reader_ != nullptr) execute_reader_->set_listener(nullptr);
+  if (cancel_reader_ != nullptr) cancel_reader_->set_listener(nullptr);
   participant_->delete_contained_entities();
   dds::DomainParticipantFactory::get_instance()->delete_participant(participant_);
   participant_ = nullptr;
@@ -278,13 +300,10 @@ void RobotSim::Impl::TakeRequests(dds::DataReader* reader) {
     dds::SampleInfo info;
     if (reader->take_next_sample(&wire, &info) != ReturnCode_t::RETCODE_OK) return;
     if (!info.valid_data) continue;
-    // An order addressed to another robot of the domain is that one's: not answered here.
-    if (idl::IsRobotAddress(wire.robot())) {
-      if (wire.robot() != address_) continue;
-      wire.robot("");  // this robot, by its address
-    } else if (!wire.robot().empty() && wire.robot() != robot()) {
-      continue;  // by name, for robots of another kind (the IDL: only those act on it)
-    }
+    // An order addressed to another robot of the domain (by its address, or by name to robots
+    // of another kind) is that one's: not answered here.
+    if (!ForThisRobot(wire.robot())) continue;
+    if (idl::IsRobotAddress(wire.robot())) wire.robot("");  // this robot, by its address
     Queued job{FromWire(wire), info.sample_identity, wire.client_id()};
     ExecutionOutcome busy;
     bool closing = false;
@@ -302,6 +321,41 @@ void RobotSim::Impl::TakeRequests(dds::DataReader* reader) {
     busy.message = closing ? std::string("not executed: the robot-sim is stopping")
                            : "the robot is busy: " + std::to_string(kMaxQueued) + " executions are queued";
     Report(job, busy, 0.0);
+  }
+}
+
+void RobotSim::Impl::TakeCancels(dds::DataReader* reader) {
+  for (;;) {
+    idl::ExecuteCancel cancel;
+    dds::SampleInfo info;
+    if (reader->take_next_sample(&cancel, &info) != ReturnCode_t::RETCODE_OK) return;
+    if (!info.valid_data || !ForThisRobot(cancel.robot())) continue;
+    // Its own orders only: from the participant that sent them.
+    const rtps::GuidPrefix_t& sender = info.sample_identity.writer_guid().guidPrefix;
+    auto cancels = [&](const rtps::SampleIdentity& order, const std::string& request_id) {
+      return order.writer_guid().guidPrefix == sender && request_id == cancel.request_id() &&
+             (cancel.request_sequence() == 0 ||
+              static_cast<int64_t>(order.sequence_number().to64long()) == cancel.request_sequence());
+    };
+    std::vector<Queued> dropped;
+    ExecutionOutcome not_run;
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      for (auto it = queue_.begin(); it != queue_.end();) {
+        if (cancels(it->identity, it->order.request_id)) {
+          dropped.push_back(std::move(*it));
+          it = queue_.erase(it);
+        } else {
+          ++it;
+        }
+      }
+      if (running_ && cancels(*running_, running_order_)) {
+        cancel_running_ = true;  // the control thread stops at its next step and reports
+      }
+      not_run.final_q = q_;
+    }
+    not_run.message = "cancelled by the client: not executed";
+    for (const Queued& job : dropped) Report(job, not_run, 0.0);
   }
 }
 
@@ -419,6 +473,9 @@ int RobotSim::Impl::Run(const std::atomic<bool>& stop) {
       if (!queue_.empty()) {
         job = std::move(queue_.front());
         queue_.pop_front();
+        running_ = job->identity;
+        running_order_ = job->order.request_id;
+        cancel_running_ = false;
       }
     }
     if (!job) {
@@ -444,13 +501,18 @@ int RobotSim::Impl::Run(const std::atomic<bool>& stop) {
     Eigen::VectorXd held_q = q, held_qd = zero;
     Clock::time_point published = Clock::now();
     PublishState(q, zero, id);  // taken: executing
+    bool cancelled = false;  // stopped because its client cancelled it
+    auto go_on = [&] {
+      cancelled = cancelled || cancel_running_.load();
+      return !stop.load() && !cancelled;
+    };
     try {
       outcome = executor_.Execute(job->order, q, [&](const Eigen::VectorXd& qt, const Eigen::VectorXd& qd) {
         if (step_s > 0.0) {
-          // In slices of at most 50 ms: a stop is seen however slow the speed.
+          // In slices of at most 50 ms: a stop or a cancel is seen however slow the speed.
           const Clock::time_point due =
               start + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(++steps * step_s));
-          while (!stop.load() && Clock::now() < due) {
+          while (go_on() && Clock::now() < due) {
             std::this_thread::sleep_until(std::min(due, Clock::now() + std::chrono::milliseconds(50)));
             if (Clock::now() - published > std::chrono::milliseconds(250)) {
               PublishState(held_q, held_qd, id);
@@ -462,7 +524,7 @@ int RobotSim::Impl::Run(const std::atomic<bool>& stop) {
         published = Clock::now();
         held_q = qt;
         held_qd = qd;
-        return !stop.load();
+        return go_on();
       });
     } catch (const InputError& e) {  // what the order made of the motion (it diverged): not a bug here
       outcome = ExecutionOutcome();
@@ -473,6 +535,15 @@ int RobotSim::Impl::Run(const std::atomic<bool>& stop) {
       outcome.final_q = q;
       outcome.message = std::string("internal error while executing: ") + e.what();
       code = 1;
+    }
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      running_.reset();
+      running_order_.clear();
+    }
+    if (cancelled) {
+      outcome.success = false;
+      outcome.message = "cancelled by the client: " + outcome.message;
     }
     Report(*job, outcome, std::chrono::duration<double>(Clock::now() - start).count());
     ++reports_;  // an execution (the busy rejections above do not count toward exit_after)

@@ -32,7 +32,7 @@ enum class ExecutionStatus {
   kFailed,        ///< the robot executed or rejected it and reports failure; see message
   kRobotLost,     ///< the robot died or left while executing (liveliness or state silence)
   kNoRobot,       ///< no robot was matched when Execute() was called
-  kReportTimeout, ///< no report within the timeout given to Execute()
+  kReportTimeout, ///< no report within the timeout given to Execute(); the order is cancelled at the robot
   kClientClosed,  ///< the client was destroyed first
   kSendFailed,    ///< the request could not be written
 };
@@ -137,12 +137,18 @@ class RobotClient {
 
   /// Sends the order; the future resolves with the robot's report, kNoRobot at once if no
   /// robot is matched, kRobotLost within about liveliness_lease_s (≤ robot_silence_s + 0.1 s)
-  /// if it dies, kReportTimeout after `timeout`.
+  /// if it dies, kReportTimeout after `timeout` — and the order is then cancelled at the robot
+  /// (ExecuteCancel: not started if it is still queued, stopped where the robot is if it runs).
   std::future<ExecutionResult> Execute(const ExecuteOrder& order, std::chrono::milliseconds timeout);
   std::future<ExecutionResult> Execute(const ClientPlanReply& plan, std::chrono::milliseconds timeout) {
     return Execute(OrderFromPlan(plan), timeout);
   }
 
+  /// Asks the robot to stop a pending order (ExecuteCancel): not started if it is still queued,
+  /// stopped where the robot is if it runs. Its future then resolves with the robot's report
+  /// (success false, the message beginning "cancelled by the client"), or as it would have
+  /// (the robot lost, the timeout). @returns false if no order of that id is pending.
+  bool Cancel(const std::string& request_id);
   int pending() const;
   const std::string& name() const;
 

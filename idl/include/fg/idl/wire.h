@@ -131,11 +131,12 @@ Entity* Require(Entity* entity, const char* what) {
 // ---- The simulated robot's side (fluentgrasp-robot-sim and fg::client::RobotClient) ----
 
 inline constexpr char kExecuteRequestTopic[] = "fg/robot/execute";
+inline constexpr char kExecuteCancelTopic[] = "fg/robot/cancel";
 /// The robot's depth camera as a ROS 2 topic (sensor_msgs/PointCloud2, x y z FLOAT32, organized,
 /// header.frame_id the camera's optical frame): a ROS 2 node sees it as /fluentgrasp/camera/points.
 inline constexpr char kCameraTopic[] = "rt/fluentgrasp/camera/points";
 
-/// Execute requests, client → robot: as RequestWriterQos / RequestReaderQos.
+/// Execute requests and their cancels, client → robot: as RequestWriterQos / RequestReaderQos.
 DataWriterQos ExecuteWriterQos(DataWriterQos base);
 DataReaderQos ExecuteReaderQos(DataReaderQos base);
 /// Execution reports, robot → client, with the robot's liveliness (a dead robot is noticed by
@@ -148,10 +149,11 @@ DataReaderQos ReportReaderQos(DataReaderQos base, double lease_s);
 DataWriterQos CameraWriterQos(DataWriterQos base);
 DataReaderQos CameraReaderQos(DataReaderQos base);
 
-/// The robot's four topics, with their types registered on the participant.
+/// The robot's five topics, with their types registered on the participant.
 struct RobotTopics {
   eprosima::fastdds::dds::Topic* state = nullptr;    ///< RobotState
   eprosima::fastdds::dds::Topic* execute = nullptr;  ///< ExecuteRequest
+  eprosima::fastdds::dds::Topic* cancel = nullptr;   ///< ExecuteCancel
   eprosima::fastdds::dds::Topic* report = nullptr;   ///< ExecutionReport
   eprosima::fastdds::dds::Topic* camera = nullptr;   ///< sensor_msgs::msg::PointCloud2
 };
