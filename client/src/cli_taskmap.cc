@@ -223,12 +223,18 @@ int Show(const TaskMapCommand& o) {
   const planning::HandSpec hand = o.hand == "arm7" ? planning::Arm7Hand() : planning::HumanoidRightHand();
   const planning::TaskMapLoadResult loaded = store.Load(signature, hand.name);
   if (!loaded.status.ok()) {
+    std::string message = loaded.status.message;
+    // A model object's map that was never built (the service builds one on first use): how to.
+    if (loaded.status.code == planning::TaskMapStoreCode::kNotFound && o.signature.empty()) {
+      message += " (build it with `fluentgrasp taskmap build --object " + o.object + " --hand " + o.hand +
+                 (o.directory.empty() ? std::string() : " --dir " + o.directory) + "`)";
+    }
     if (o.json) {
       std::cout << nlohmann::json{{"status", planning::ToString(loaded.status.code)},
-                                  {"message", loaded.status.message}}.dump(-1, ' ', false, fg::cli::kReplaceInvalidUtf8)
+                                  {"message", message}}.dump(-1, ' ', false, fg::cli::kReplaceInvalidUtf8)
                 << "\n";
     } else {
-      std::cerr << "fluentgrasp taskmap show: " << loaded.status.message << "\n";
+      std::cerr << "fluentgrasp taskmap show: " << message << "\n";
     }
     return 1;
   }

@@ -895,6 +895,10 @@ TEST_F(ServiceTest, BadOptionsAreRefusedNamingThem) {
     std::filesystem::remove_all(dir);
     std::filesystem::remove(err);
   }
+  // A model object's map that was not built yet: not found, and how to build it.
+  answers(cli + " taskmap show --object mug --hand arm7 --json --dir " +
+              (std::filesystem::temp_directory_path() / ("fg_no_maps_" + std::to_string(getpid()))).string(),
+          "not_found", "(build it with `fluentgrasp taskmap build --object mug --hand arm7 --dir ");
   // Text that is not UTF-8 in an option's value is still one JSON object (it was an abort).
   answers(cli + " plan --json --optimizer \"$(printf '\\377')\" 2>/dev/null", "invalid_options", "--optimizer");
   // A plan that fails (no service on this domain) keeps the keys of its JSON and leaves a file
