@@ -18,6 +18,7 @@
 #include <cstring>
 #include <iostream>
 #include <nlohmann/json.hpp>
+#include <optional>
 #include <sstream>
 #include <thread>
 
@@ -267,17 +268,24 @@ int RunExecute(const ExecuteCommand& o) {
   const bool reported = WaitInterruptibly(
       [&](std::chrono::milliseconds slice) { return executing.wait_for(slice) == std::future_status::ready; },
       Ms(o.timeout_s + 5.0), &interrupted);
+  // (A report that came with the Ctrl-C is the execution's answer, whatever it says.)
+  std::optional<client::ExecutionResult> finished;
   if (interrupted && !reported) {
-    robot.Cancel(order.request_id);
-    if (executing.wait_for(std::chrono::seconds(3)) == std::future_status::ready) {
-      const client::ExecutionResult result = executing.get();
-      out["execution"] = ExecutionJson(result);
-      return fail("execution", "interrupted (Ctrl-C) while the robot executes the plan: " + result.message, "cancelled");
+    const bool cancelling = robot.Cancel(order.request_id);
+    if (executing.wait_for(std::chrono::seconds(3)) != std::future_status::ready) {
+      return fail("execution", std::string("interrupted (Ctrl-C) while the robot executes the plan: ") +
+                                   (cancelling ? "cancelled at the robot, whose report did not come within 3 s"
+                                               : "the order could not be cancelled (the robot takes no cancels)"),
+                  "cancelled");
     }
-    return fail("execution", "interrupted (Ctrl-C) while the robot executes the plan: cancelled at the robot, whose "
-                             "report did not come within 3 s", "cancelled");
+    finished = executing.get();
+    if (finished->message.rfind("cancelled by the client", 0) == 0) {
+      out["execution"] = ExecutionJson(*finished);
+      return fail("execution", "interrupted (Ctrl-C) while the robot executes the plan: " + finished->message,
+                  "cancelled");
+    }
   }
-  const client::ExecutionResult result = executing.get();
+  const client::ExecutionResult result = finished ? *finished : executing.get();
   out["execution"] = ExecutionJson(result);
   out["status"] = client::ToString(result.status);
   out["message"] = result.message;

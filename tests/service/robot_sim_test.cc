@@ -27,6 +27,11 @@
 #include "child_process.h"
 #include "fg/client/planning_client.h"
 #include "fg/client/robot_client.h"
+#include "fg/idl/wire.h"
+#include <fastdds/dds/domain/DomainParticipantFactory.hpp>
+#include <fastdds/dds/publisher/DataWriter.hpp>
+#include <fastdds/dds/subscriber/DataReader.hpp>
+#include <fastdds/dds/subscriber/SampleInfo.hpp>
 #include "fg/models/robot_description.h"
 #include "fg/planning/grasp_sampler.h"
 #include "fg/planning/task_map.h"
@@ -386,6 +391,112 @@ TEST_F(RobotSimTest, AnOrderTimedOutInTheQueueIsNotExecuted) {
   ASSERT_GT(next.execution_time_s, 1.0);
   EXPECT_LT(next.round_trip_ms, 1e3 * next.execution_time_s + 1500.0)
       << "the timed-out order was executed before it";
+}
+
+// A client closed while its order runs cancels it: the robot stops (it went on executing for
+// nobody). Real time, a 3 s reach.
+TEST_F(RobotSimTest, TheOrderOfAClosedClientIsCancelled) {
+  const int domain = DomainFor(17);
+  ServiceAndRobot sr(domain, RobotArgs(domain, "1"));
+  const ClientPlanReply& plan = sr.plan;
+  ASSERT_GT(plan.attractors.size(), 0) << plan.status_name << ": " << plan.message;
+  std::future<ExecutionResult> closed;
+  {
+    RobotClient other(RobotOptions(domain));
+    ASSERT_TRUE(other.WaitForRobot(seconds(30)));
+    closed = other.Execute(plan, seconds(60));
+    bool executing = false;
+    for (const auto until = Clock::now() + seconds(10); !executing && Clock::now() < until;) {
+      std::this_thread::sleep_for(milliseconds(20));
+      const std::optional<RobotStateInfo> s = sr.client.LatestState();
+      executing = s.has_value() && s->executing;
+    }
+    ASSERT_TRUE(executing) << "the robot did not start the order";
+  }
+  // Resolved at the close, or by the robot's report of the cancel if it came meanwhile.
+  const ExecutionResult r = closed.get();
+  EXPECT_TRUE(r.status == ExecutionStatus::kClientClosed ||
+              (r.status == ExecutionStatus::kFailed && r.message.rfind("cancelled by the client", 0) == 0))
+      << ToString(r.status) << ": " << r.message;
+  bool idle = false;
+  for (const auto until = Clock::now() + seconds(2); !idle && Clock::now() < until;) {
+    std::this_thread::sleep_for(milliseconds(20));
+    const std::optional<RobotStateInfo> s = sr.client.LatestState();
+    idle = s.has_value() && !s->executing;
+  }
+  EXPECT_TRUE(idle) << "the robot still executes the closed client's order";
+}
+
+// A cancel that overtakes its order (another writer's sample may come first) is kept for it:
+// the order is answered "cancelled" as it comes, not executed; the next order of that writer
+// is not touched by it. Raw DDS, the cancel written first (naming the writer's first sample).
+TEST_F(RobotSimTest, ACancelThatComesBeforeItsOrderCancelsIt) {
+  namespace dds = eprosima::fastdds::dds;
+  const int domain = DomainFor(16);
+  ServiceAndRobot sr(domain, RobotArgs(domain, "0"));
+  const ClientPlanReply& plan = sr.plan;
+  ASSERT_GT(plan.attractors.size(), 0) << plan.status_name << ": " << plan.message;
+  const ExecuteOrder order = OrderFromPlan(plan);
+  fg::idl::Participant raw = fg::idl::CreateParticipant(domain, Env("FG_LOCALHOST_PROFILE", FG_LOCALHOST_PROFILE),
+                                                        "", "raw-orderer");
+  const fg::idl::RobotTopics topics = fg::idl::CreateRobotTopics(raw.participant);
+  dds::DataWriter* orders = raw.publisher->create_datawriter(
+      topics.execute, fg::idl::ExecuteWriterQos(raw.publisher->get_default_datawriter_qos()));
+  dds::DataWriter* cancels = raw.publisher->create_datawriter(
+      topics.cancel, fg::idl::ExecuteWriterQos(raw.publisher->get_default_datawriter_qos()));
+  dds::DataReader* reports = raw.subscriber->create_datareader(
+      topics.report, fg::idl::ReportReaderQos(raw.subscriber->get_default_datareader_qos(), 1.0));
+  ASSERT_TRUE(orders != nullptr && cancels != nullptr && reports != nullptr);
+  for (int i = 0; i < 100; ++i) {
+    dds::PublicationMatchedStatus a, b;
+    dds::SubscriptionMatchedStatus c;
+    orders->get_publication_matched_status(a);
+    cancels->get_publication_matched_status(b);
+    reports->get_subscription_matched_status(c);
+    if (a.current_count > 0 && b.current_count > 0 && c.current_count > 0) break;
+    std::this_thread::sleep_for(milliseconds(100));
+  }
+  auto send = [&](const std::string& id) {
+    fg::idl::ExecuteRequest w;
+    w.request_id(id);
+    w.client_id("raw-orderer");
+    w.task_layout(order.task_layout);
+    w.num_attractors(static_cast<int32_t>(order.attractors.cols()));
+    w.dt_s(order.dt_s);
+    w.duration_s(order.duration_s);
+    w.attractors(std::vector<double>(order.attractors.data(), order.attractors.data() + order.attractors.size()));
+    w.dof_names(order.dof_names);
+    w.q_start(std::vector<double>(order.q_start.data(), order.q_start.data() + order.q_start.size()));
+    EXPECT_TRUE(orders->write(&w));
+  };
+  auto report_of = [&](const std::string& id) {
+    for (const Clock::time_point until = Clock::now() + seconds(30); Clock::now() < until;) {
+      fg::idl::ExecutionReport r;
+      dds::SampleInfo info;
+      if (reports->take_next_sample(&r, &info) == eprosima::fastrtps::types::ReturnCode_t::RETCODE_OK) {
+        if (info.valid_data && r.request_id() == id) return r;
+      } else {
+        std::this_thread::sleep_for(milliseconds(10));
+      }
+    }
+    return fg::idl::ExecutionReport();
+  };
+  fg::idl::ExecuteCancel cancel;
+  cancel.request_id("early");
+  cancel.request_sequence(1);  // the orders writer's first sample
+  ASSERT_TRUE(cancels->write(&cancel));
+  std::this_thread::sleep_for(milliseconds(300));  // taken by the robot before the order comes
+  send("early");
+  const fg::idl::ExecutionReport early = report_of("early");
+  EXPECT_FALSE(early.success()) << early.message();
+  EXPECT_EQ(early.message(), "cancelled by the client: not executed");
+  EXPECT_EQ(early.execution_time_s(), 0.0);
+  send("early");  // the writer's second sample under the same id: executed
+  const fg::idl::ExecutionReport again = report_of("early");
+  EXPECT_EQ(again.message().find("cancelled"), std::string::npos) << again.message();
+  EXPECT_GT(again.execution_time_s(), 1.0) << again.message();
+  raw.participant->delete_contained_entities();
+  dds::DomainParticipantFactory::get_instance()->delete_participant(raw.participant);
 }
 
 // Ctrl-C while `fluentgrasp execute` waits for the robot cancels the order: the robot stops

@@ -35,7 +35,7 @@ target_include_directories(task_map_cache_test PRIVATE ${CMAKE_CURRENT_LIST_DIR}
 
 # fluentgrasp-robot-sim with the service, fg::client's RobotClient and `fluentgrasp execute`.
 add_executable(robot_sim_test ${CMAKE_CURRENT_LIST_DIR}/robot_sim_test.cc)
-target_link_libraries(robot_sim_test PRIVATE fg::client fg::planning GTest::gtest GTest::gtest_main
+target_link_libraries(robot_sim_test PRIVATE fg::client fg::idl fg::planning GTest::gtest GTest::gtest_main
   nlohmann_json::nlohmann_json Threads::Threads)
 target_compile_features(robot_sim_test PRIVATE cxx_std_17)
 target_compile_definitions(robot_sim_test PRIVATE

@@ -152,6 +152,8 @@ class RobotClient::Impl {
   }
   std::future<ExecutionResult> Execute(const ExecuteOrder& order, std::chrono::milliseconds timeout);
   bool Cancel(const std::string& request_id);
+  // Whether the cancel writer is matched to a robot's cancel reader, waiting up to `wait`.
+  bool CancelMatched(std::chrono::milliseconds wait);
   int pending() const {
     std::lock_guard<std::mutex> lock(mutex_);
     return static_cast<int>(pending_.size());
@@ -205,6 +207,10 @@ class RobotClient::Impl {
     // same id, timed out, that the robot went on to execute) is not this order's.
     rtps::SampleIdentity identity = rtps::SampleIdentity::unknown();
     std::string address;  // the robot it was sent to
+    bool written = false;  // the write has returned (identity known): the timeout may cancel it
+    // Reports of this id that came while the order was being written, by the sample they
+    // answer: the order's own is taken once its identity is known, the others dropped.
+    std::vector<std::pair<rtps::SampleIdentity, ExecutionResult>> early;
   };
 
   void CreateEntities();
@@ -288,6 +294,24 @@ RobotClient::Impl::~Impl() {
   }
   changed_.notify_all();
   if (watchdog_.joinable()) watchdog_.join();
+  // The orders still pending are cancelled at the robot (their client is gone), the cancels
+  // acknowledged (up to half a second) before the participant goes.
+  std::vector<idl::ExecuteCancel> cancels;
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    for (const auto& [id, p] : pending_) {
+      if (!p.written) continue;
+      idl::ExecuteCancel c;
+      c.request_id(id);
+      c.robot(p.address);
+      c.request_sequence(p.identity.sequence_number().to64long());
+      cancels.push_back(std::move(c));
+    }
+  }
+  if (!cancels.empty() && cancel_writer_ != nullptr && CancelMatched(std::chrono::milliseconds(0))) {
+    for (idl::ExecuteCancel& c : cancels) cancel_writer_->write(&c);
+    cancel_writer_->wait_for_acknowledgments(eprosima::fastrtps::Duration_t(0, 500000000));
+  }
   DeleteEntities();
   std::lock_guard<std::mutex> lock(mutex_);
   while (!pending_.empty()) {
@@ -435,6 +459,15 @@ std::future<ExecutionResult> RobotClient::Impl::Execute(const ExecuteOrder& orde
       ResolveLocked(it, Local(ExecutionStatus::kSendFailed, id, "the execute request could not be written"));
     } else if (it != pending_.end()) {
       it->second.identity = params.sample_identity();
+      it->second.written = true;
+      std::vector<std::pair<rtps::SampleIdentity, ExecutionResult>> early;
+      early.swap(it->second.early);
+      for (auto& [related, result] : early) {
+        if (related == it->second.identity) {
+          ResolveLocked(it, std::move(result));
+          break;
+        }
+      }
     }
   }
   return future;
@@ -445,14 +478,28 @@ bool RobotClient::Impl::Cancel(const std::string& request_id) {
   {
     std::lock_guard<std::mutex> lock(mutex_);
     const auto it = pending_.find(request_id);
-    if (it == pending_.end()) return false;
+    if (it == pending_.end()) return false;  // resolved already, or never sent
     cancel.request_id(request_id);
     cancel.robot(it->second.address);
+    // (So that the robot keeps a cancel that overtakes its order.)
     if (it->second.identity != rtps::SampleIdentity::unknown()) {
       cancel.request_sequence(it->second.identity.sequence_number().to64long());
     }
   }
+  // The cancel topic's endpoints match at discovery, as the order's do; a cancel written
+  // before that would be lost (the topic keeps no history), so wait for it, up to a second.
+  if (!CancelMatched(std::chrono::seconds(1))) return false;
   return cancel_writer_->write(&cancel);
+}
+
+bool RobotClient::Impl::CancelMatched(std::chrono::milliseconds wait) {
+  const auto until = Clock::now() + wait;
+  dds::PublicationMatchedStatus matched;
+  while (cancel_writer_->get_publication_matched_status(matched) == ReturnCode_t::RETCODE_OK &&
+         matched.current_count == 0 && Clock::now() < until) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  }
+  return matched.current_count > 0;
 }
 
 void RobotClient::Impl::ResolveLocked(std::map<std::string, Pending>::iterator it,
@@ -497,8 +544,13 @@ void RobotClient::Impl::Take(Endpoint endpoint, dds::DataReader* reader) {
         const auto it = pending_.find(w.request_id());
         if (it == pending_.end()) continue;
         const rtps::SampleIdentity& related = info.related_sample_identity;
-        if (related != rtps::SampleIdentity::unknown() && it->second.identity != rtps::SampleIdentity::unknown() &&
-            related != it->second.identity) {
+        if (related != rtps::SampleIdentity::unknown() && it->second.identity == rtps::SampleIdentity::unknown()) {
+          // The order is still being written (its identity not known yet): this may be the
+          // report of an earlier order of this id (cancelled at once), kept until it is known.
+          it->second.early.emplace_back(related, std::move(r));
+          continue;
+        }
+        if (related != rtps::SampleIdentity::unknown() && related != it->second.identity) {
           continue;  // the report of an earlier order of this id
         }
         ResolveLocked(it, std::move(r));
@@ -650,12 +702,13 @@ void RobotClient::Impl::Watch() {
     std::vector<GivenUp> given_up;
     for (auto it = pending_.begin(); it != pending_.end();) {
       const auto next = std::next(it);
-      if (now >= it->second.deadline) {
+      // (Not while its write is under way: the cancel names the order's sample; next round.)
+      if (now >= it->second.deadline && it->second.written) {
         Pending& p = it->second;
         GivenUp g;
         g.result = Local(ExecutionStatus::kReportTimeout, it->first,
                          "no execution report within " + std::to_string(static_cast<int>(Ms(p.deadline - p.sent))) +
-                             " ms (the order is cancelled at the robot)");
+                             " ms");
         g.result.round_trip_ms = Ms(now - p.sent);
         g.result.request_id = it->first;
         g.cancel.request_id(it->first);
@@ -671,8 +724,11 @@ void RobotClient::Impl::Watch() {
     }
     if (!given_up.empty()) {
       lock.unlock();  // (a write may deliver in this process: the listeners take the lock)
+      const bool can_cancel = CancelMatched(std::chrono::milliseconds(0));
       for (GivenUp& g : given_up) {
-        cancel_writer_->write(&g.cancel);
+        const bool cancelled = can_cancel && cancel_writer_->write(&g.cancel);
+        g.result.message += cancelled ? " (the order is cancelled at the robot)"
+                                      : " (the order could not be cancelled: the robot takes no cancels)";
         g.promise.set_value(std::move(g.result));
       }
       lock.lock();

@@ -27,6 +27,7 @@
 #include <fastdds/dds/subscriber/SampleInfo.hpp>
 #include <fastdds/dds/subscriber/Subscriber.hpp>
 #include <iostream>
+#include <map>
 #include <mutex>
 #include <optional>
 #include <nlohmann/json.hpp>
@@ -50,6 +51,9 @@ namespace {
 
 // Queued requests beyond this are answered at once with a failure ("busy").
 constexpr size_t kMaxQueued = 16;
+// A cancel that comes before its order is kept this long, and this many at most.
+constexpr double kEarlyCancelSeconds = 10.0;
+constexpr size_t kMaxEarlyCancels = 64;
 
 ExecuteOrder FromWire(const idl::ExecuteRequest& w) {
   ExecuteOrder o;
@@ -215,6 +219,14 @@ class RobotSim::Impl {
   std::optional<rtps::SampleIdentity> running_;
   std::string running_order_;  // its request_id
   std::atomic<bool> cancel_running_{false};
+  // Cancels that came before their order (another writer's samples may overtake it), by sender
+  // participant and request id: the order's sequence number and when the cancel came. The
+  // order is answered at once when it arrives; kept kEarlyCancelSeconds, kMaxEarlyCancels at most.
+  struct EarlyCancel {
+    int64_t sequence;
+    Clock::time_point received;
+  };
+  std::map<std::pair<rtps::GuidPrefix_t, std::string>, EarlyCancel> early_cancels_;
   bool stop_camera_ = false;
   std::thread camera_;
   int reports_ = 0;
@@ -306,20 +318,28 @@ void RobotSim::Impl::TakeRequests(dds::DataReader* reader) {
     if (idl::IsRobotAddress(wire.robot())) wire.robot("");  // this robot, by its address
     Queued job{FromWire(wire), info.sample_identity, wire.client_id()};
     ExecutionOutcome busy;
-    bool closing = false;
+    bool closing = false, cancelled = false;
     {
       std::lock_guard<std::mutex> lock(mutex_);
       closing = closing_;
-      if (!closing && queue_.size() < kMaxQueued) {
+      const auto early = early_cancels_.find({info.sample_identity.writer_guid().guidPrefix, wire.request_id()});
+      if (early != early_cancels_.end() &&
+          early->second.sequence == static_cast<int64_t>(info.sample_identity.sequence_number().to64long())) {
+        early_cancels_.erase(early);
+        cancelled = true;
+      }
+      if (!closing && !cancelled && queue_.size() < kMaxQueued) {
         queue_.push_back(std::move(job));
         changed_.notify_all();
         continue;
       }
       busy.final_q = q_;
     }
-    // Beyond the queue: refused at once, not when the execution under way ends.
-    busy.message = closing ? std::string("not executed: the robot-sim is stopping")
-                           : "the robot is busy: " + std::to_string(kMaxQueued) + " executions are queued";
+    // Cancelled before it came, beyond the queue, or the robot stopping: answered at once (not
+    // when the execution under way ends).
+    busy.message = cancelled ? std::string("cancelled by the client: not executed")
+                   : closing ? std::string("not executed: the robot-sim is stopping")
+                             : "the robot is busy: " + std::to_string(kMaxQueued) + " executions are queued";
     Report(job, busy, 0.0);
   }
 }
@@ -341,8 +361,12 @@ void RobotSim::Impl::TakeCancels(dds::DataReader* reader) {
     ExecutionOutcome not_run;
     {
       std::lock_guard<std::mutex> lock(mutex_);
+      // Stopping: the queue is Run()'s to answer ("the robot-sim is stopping").
+      if (closing_) continue;
+      bool found = false;
       for (auto it = queue_.begin(); it != queue_.end();) {
         if (cancels(it->identity, it->order.request_id)) {
+          found = true;
           dropped.push_back(std::move(*it));
           it = queue_.erase(it);
         } else {
@@ -350,7 +374,20 @@ void RobotSim::Impl::TakeCancels(dds::DataReader* reader) {
         }
       }
       if (running_ && cancels(*running_, running_order_)) {
+        found = true;
         cancel_running_ = true;  // the control thread stops at its next step and reports
+      }
+      // Neither queued nor running: its order may not have come yet (kept for it), or it
+      // was answered already (the entry expires).
+      if (!found && cancel.request_sequence() != 0) {
+        const Clock::time_point now = Clock::now();
+        for (auto it = early_cancels_.begin(); it != early_cancels_.end();) {
+          it = now - it->second.received > std::chrono::duration<double>(kEarlyCancelSeconds) ? early_cancels_.erase(it)
+                                                                                              : std::next(it);
+        }
+        if (early_cancels_.size() < kMaxEarlyCancels) {
+          early_cancels_[{sender, cancel.request_id()}] = EarlyCancel{cancel.request_sequence(), now};
+        }
       }
       not_run.final_q = q_;
     }
