@@ -16,6 +16,7 @@
 #include <fstream>
 #include <limits>
 #include <new>
+#include <optional>
 #include <stdexcept>
 #include <sstream>
 #include <vector>
@@ -282,7 +283,10 @@ void CheckPcdHeader(const std::string& path) {
         ++found;
         c = end;
       }
-      if (found == 0) continue;  // an empty line
+      if (found == 0 && line.empty()) continue;  // an empty line (PCL skips it)
+      // (PCL reads a line of blanks as a point at the origin, and a real one is then dropped.)
+      FG_THROW_UNLESS(found > 0, "cannot read PCD file '", path, "': data line ", number,
+                      " has no values (only blanks)");
       FG_THROW_UNLESS(found == values, "cannot read PCD file '", path, "': data line ", number, " has ", found,
                       " values, the header's fields have ", values);
       ++read_points;
@@ -341,6 +345,7 @@ unsigned long long CheckPlyHeader(const std::string& path) {
   std::vector<Element> elements;
   std::string line, format;
   bool ended = false;
+  std::optional<unsigned long long> num_cols, num_rows;  // obj_info, an organized cloud's
   for (int n = 0; !ended && std::getline(in, line); ++n) {
     if (!line.empty() && line.back() == '\r') line.pop_back();
     if (n == 0) {
@@ -373,6 +378,9 @@ unsigned long long CheckPlyHeader(const std::string& path) {
       if (type == "list") {
         std::string count_type, item_type;
         words >> count_type >> item_type >> name;
+        // PCL sizes a vertex by its first vertex's lists: another length moves the coordinates
+        // of the rest (or writes past the cloud, an abort).
+        if (e.name == "vertex") throw fail("its vertices have a list property '" + name + "' (not read)");
         if (type_size(count_type) == 0 || type_size(item_type) == 0) {
           throw fail("property list '" + name + "' of element '" + e.name + "' has unknown types '" + count_type +
                      "' / '" + item_type + "'");
@@ -391,7 +399,17 @@ unsigned long long CheckPlyHeader(const std::string& path) {
       ++e.properties;
     } else if (key == "end_header") {
       ended = true;
-    } else if (key != "comment" && key != "obj_info" && !key.empty()) {
+    } else if (key == "obj_info") {
+      // PCL takes num_cols × num_rows as the cloud's width × height and sizes it so.
+      std::string what, value;
+      words >> what >> value;
+      if (what == "num_cols" || what == "num_rows") {
+        if (value.empty() || value.size() > 9 || !std::all_of(value.begin(), value.end(), [](unsigned char c) { return std::isdigit(c); })) {
+          throw fail("obj_info " + what + " is '" + value + "' (a whole number, at most 9 digits)");
+        }
+        (what == "num_cols" ? num_cols : num_rows) = std::stoull(value);
+      }
+    } else if (key != "comment" && !key.empty()) {
       throw fail("unknown header line '" + line.substr(0, 60) + "'");
     }
   }
@@ -410,6 +428,11 @@ unsigned long long CheckPlyHeader(const std::string& path) {
   }
   if (vertex == nullptr) throw fail("no 'element vertex'");
   if (!(vertex->x && vertex->y && vertex->z)) throw fail("its vertices have no x, y and z properties");
+  if ((num_cols || num_rows) && (!num_cols || !num_rows || *num_cols * *num_rows != vertex->count)) {
+    throw fail("its obj_info num_cols " + (num_cols ? std::to_string(*num_cols) : std::string("(none)")) +
+               " × num_rows " + (num_rows ? std::to_string(*num_rows) : std::string("(none)")) + " is not its " +
+               std::to_string(vertex->count) + " vertices");
+  }
   if (needed > static_cast<long double>(data) + 1.0L) {
     throw fail("truncated or corrupt: its header declares " + std::to_string(vertex->count) + " vertices" +
                (elements.size() > 1 ? " and more elements" : "") + ", at least " +

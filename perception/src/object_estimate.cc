@@ -181,8 +181,8 @@ bool EstimateOptions::IsValid(std::string* why) const {
   if (!(circle_inlier_m > 0.0) || !std::isfinite(circle_inlier_m)) {
     return fail("estimate.circle_inlier_m must be > 0, got " + std::to_string(circle_inlier_m));
   }
-  if (circle_ransac_iterations < 1) {
-    return fail("estimate.circle_ransac_iterations must be ≥ 1, got " +
+  if (circle_ransac_iterations < 1 || circle_ransac_iterations > 1000000) {
+    return fail("estimate.circle_ransac_iterations must be in [1, 1000000], got " +
                 std::to_string(circle_ransac_iterations));
   }
   if (!(curved_margin > 0.0 && curved_margin <= 1.0)) {

@@ -223,8 +223,9 @@ bool PerceptionOptions::IsValid(std::string* why) const {
   if (!positive(plane_distance_m)) {
     return fail("plane_distance_m must be > 0, got " + Fmt(plane_distance_m));
   }
-  if (plane_max_iterations < 1) {
-    return fail("plane_max_iterations must be ≥ 1, got " + std::to_string(plane_max_iterations));
+  // (PCL's RANSAC counts up to ten times the iterations in an int.)
+  if (plane_max_iterations < 1 || plane_max_iterations > 1000000) {
+    return fail("plane_max_iterations must be in [1, 1000000], got " + std::to_string(plane_max_iterations));
   }
   if (!(plane_min_inlier_fraction >= 0.0 && plane_min_inlier_fraction <= 1.0)) {
     return fail("plane_min_inlier_fraction must be in [0, 1], got " +
@@ -259,8 +260,9 @@ bool PerceptionOptions::IsValid(std::string* why) const {
   if (!positive(cluster_tolerance_m)) {
     return fail("cluster_tolerance_m must be > 0, got " + Fmt(cluster_tolerance_m));
   }
-  if (cluster_min_voxels < 1) {
-    return fail("cluster_min_voxels must be ≥ 1, got " + std::to_string(cluster_min_voxels));
+  // (An object's shape is estimated from at least 4 points.)
+  if (cluster_min_voxels < 4) {
+    return fail("cluster_min_voxels must be ≥ 4, got " + std::to_string(cluster_min_voxels));
   }
   if (cluster_max_voxels < cluster_min_voxels) {
     return fail("cluster_max_voxels must be ≥ cluster_min_voxels, got " +
@@ -274,6 +276,12 @@ bool PerceptionOptions::IsValid(std::string* why) const {
   }
   if (!positive(octree_resolution_m)) {
     return fail("octree_resolution_m must be > 0, got " + Fmt(octree_resolution_m));
+  }
+  // OctoMap's 16-bit keys reach ±32768 cells from the origin; beyond, a point is dropped.
+  if (crop && 32768.0 * octree_resolution_m < std::max(crop_min_W.cwiseAbs().maxCoeff(), crop_max_W.cwiseAbs().maxCoeff())) {
+    return fail("octree_resolution_m " + Fmt(octree_resolution_m) + " reaches " + Fmt(32768.0 * octree_resolution_m) +
+                " m from the origin, less than the crop box's " +
+                Fmt(std::max(crop_min_W.cwiseAbs().maxCoeff(), crop_max_W.cwiseAbs().maxCoeff())) + " m");
   }
   if (!estimate.IsValid(why)) return false;
   if (!signature.IsValid(why)) return false;
@@ -330,6 +338,7 @@ PerceptionResult Perceive(const PointCloud& cloud_S, const Eigen::Isometry3d& X_
     lo = lo.cwiseMin(p_S);
     hi = hi.cwiseMax(p_S);
     const Eigen::Vector3f p_W = R_WS * p_S + p_WS;
+    if (!p_W.allFinite()) continue;  // (a sensor pose beyond float range)
     if (options.crop &&
         ((p_W.array() < crop_lo.array()).any() || (p_W.array() > crop_hi.array()).any())) {
       continue;
@@ -612,6 +621,8 @@ PerceptionResult Perceive(const PointCloud& cloud_S, const Eigen::Isometry3d& X_
       above_points.push_back(grid.centroids[v]);
     }
     GrowClusters(above_points, first, options.cluster_tolerance_m, &clusters);
+    std::stable_sort(clusters.begin(), clusters.end(),  // largest first again, with what they grew
+                     [](const auto& a, const auto& b) { return a.size() > b.size(); });
   }
   r.timings.clustering_ms = MsSince(t0);
   if (clusters.empty()) {

@@ -635,6 +635,25 @@ TEST(BadInputTest, InconsistentLayoutOrOptionsThrow) {
   nan_pose(0, 3) = std::nan("");
   EXPECT_THROW(Perceive(PointCloud{}, nan_pose), InputError);
   EXPECT_TRUE(PerceptionOptions{}.IsValid(&why)) << why;
+  // Options that would make the estimate throw, PCL's RANSAC count overflow, or the octree
+  // drop points silently: refused, naming them.
+  auto refused = [](PerceptionOptions o, const std::string& named) {
+    std::string why;
+    EXPECT_FALSE(o.IsValid(&why)) << named;
+    EXPECT_NE(why.find(named), std::string::npos) << why;
+  };
+  PerceptionOptions o;
+  o.cluster_min_voxels = 3;  // an object's shape needs 4 points
+  refused(o, "cluster_min_voxels must be ≥ 4");
+  o = PerceptionOptions{};
+  o.plane_max_iterations = 2000000000;
+  refused(o, "plane_max_iterations must be in [1, 1000000]");
+  o = PerceptionOptions{};
+  o.estimate.circle_ransac_iterations = 2000000000;
+  refused(o, "circle_ransac_iterations must be in [1, 1000000]");
+  o = PerceptionOptions{};
+  o.octree_resolution_m = 1e-5;  // ±0.33 m of keys, inside the crop box
+  refused(o, "octree_resolution_m 1e-05 reaches");
 }
 
 }  // namespace

@@ -389,6 +389,33 @@ TEST(PointCloudTest, LyingHeadersAreRefusedBeforeTheBodyIsRead) {
   EXPECT_TRUE(LoadPointCloud(empty_ply).empty());
 }
 
+// Headers PCL would misread: an organized PLY whose obj_info grid is not its vertices (PCL
+// sized the cloud by the grid: an abort past its end, or gigabytes for one vertex), a list
+// among the vertices' properties (PCL sized every vertex by the first one's lists), an ASCII
+// PCD line of blanks (PCL made a point at the origin of it and dropped a real one).
+TEST(PointCloudTest, HeadersPclWouldMisreadAreRefused) {
+  const std::string vertex3 = "element vertex 4\nproperty float x\nproperty float y\nproperty float z\n";
+  const std::string body = "end_header\n0 0 0\n1 0 0\n0 1 0\n0 0 1\n";
+  ExpectTextRefused("grid_short.ply", "ply\nformat ascii 1.0\nobj_info num_cols 2\nobj_info num_rows 1\n" + vertex3 + body,
+                    "obj_info num_cols 2 × num_rows 1 is not its 4 vertices");
+  ExpectTextRefused("grid_huge.ply", "ply\nformat ascii 1.0\nobj_info num_cols 30000\nobj_info num_rows 30000\n" + vertex3 + body,
+                    "num_cols 30000 × num_rows 30000 is not its 4 vertices");
+  ExpectTextRefused("grid_half.ply", "ply\nformat ascii 1.0\nobj_info num_cols 4\n" + vertex3 + body,
+                    "num_rows (none)");
+  const std::string grid = TempPath("grid_fine.ply");
+  WriteFile(grid, "ply\nformat ascii 1.0\nobj_info num_cols 2\nobj_info num_rows 2\n" + vertex3 + body);
+  const PointCloud organized = LoadPointCloud(grid);
+  EXPECT_EQ(organized.points.size(), 4u);
+  ExpectTextRefused("vertex_list.ply",
+                    "ply\nformat ascii 1.0\nelement vertex 2\nproperty list uchar float extra\nproperty float x\n"
+                    "property float y\nproperty float z\nend_header\n2 5 5 0 0 0\n1 5 1 0 0\n",
+                    "its vertices have a list property 'extra'");
+  ExpectTextRefused("blank_line.pcd",
+                    "VERSION 0.7\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nCOUNT 1 1 1\nWIDTH 3\nHEIGHT 1\n"
+                    "VIEWPOINT 0 0 0 1 0 0 0\nPOINTS 3\nDATA ascii\n0.1 0.2 0.3\r\n \r\n0.4 0.5 0.6\r\n0.7 0.8 0.9\r\n",
+                    "data line 2 has no values (only blanks)");
+}
+
 TEST(PointCloudTest, KinectSceneLoads) {
   const std::string path = std::string(FG_SHARED_DATA_DIR) + "/milk_cartoon_all_small_clorox.pcd";
   const PointCloud c = LoadPcd(path);

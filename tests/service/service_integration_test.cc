@@ -411,6 +411,16 @@ TEST_F(ServiceTest, MalformedAndInvalidRequestsAnsweredWhileOthersSucceed) {
         r.cloud->row_step = 1u << 20;
         r.cloud->data.resize(r.cloud->row_step);
       });
+  add("malformed-cloud-two-x", ReplyStatus::kMalformedRequest, "two fields \"x\"", [](ClientPlanRequest& r) {
+    r.cloud = MakeXyzCloud(Eigen::Matrix3Xf::Ones(3, 100), "camera");
+    r.cloud->fields.push_back({"x", 8, 7, 1});  // a second x (the last one was read)
+  });
+  add("malformed-cloud-overlap", ReplyStatus::kMalformedRequest, "overlap", [](ClientPlanRequest& r) {
+    r.cloud = MakeXyzCloud(Eigen::Matrix3Xf::Ones(3, 100), "camera");
+    for (auto& f : r.cloud->fields) {
+      if (f.name == "y") f.offset = 2;  // y's bytes inside x's
+    }
+  });
   add("malformed-target-weight", ReplyStatus::kMalformedRequest, "target.weights[0] is 1e+300",
       [](ClientPlanRequest& r) {
         r.target_components = {"hand_position.x"};

@@ -107,7 +107,9 @@ SceneCloud ToCloud(sensor_msgs::msg::PointCloud2* cloud_in, const RequestLimits&
   for (int a = 0; a < 3; ++a) {
     const sensor_msgs::msg::PointField* field = nullptr;
     for (const auto& f : cloud.fields()) {
-      if (f.name() == axes[a]) field = &f;
+      if (f.name() != axes[a]) continue;
+      Malformed(field == nullptr, "cloud has two fields \"", axes[a], "\"");
+      field = &f;
     }
     Malformed(field != nullptr, "cloud has no field \"", axes[a], "\"");
     Malformed(field->datatype() == sensor_msgs::msg::PointField_Constants::FLOAT32,
@@ -118,6 +120,10 @@ SceneCloud ToCloud(sensor_msgs::msg::PointCloud2* cloud_in, const RequestLimits&
     Malformed(std::uint64_t{field->offset()} + 4 <= cloud.point_step(), "cloud field \"", axes[a],
               "\" at offset ", field->offset(), " does not fit in point_step ", cloud.point_step());
     out.offset[a] = static_cast<int>(field->offset());
+    for (int b = 0; b < a; ++b) {
+      Malformed(std::abs(out.offset[a] - out.offset[b]) >= 4, "cloud fields \"", axes[b], "\" (offset ",
+                out.offset[b], ") and \"", axes[a], "\" (offset ", out.offset[a], ") overlap");
+    }
   }
   // Count the finite points (the scan is the check; the points stay in the bytes).
   std::uint64_t finite = 0;

@@ -103,7 +103,7 @@ struct EstimateOptions {
   /// [m] inlier distance of the RANSAC circle (cylinder) fit, so that a handle or a spout
   /// does not pull the circle off the body; > 0.
   double circle_inlier_m = 0.004;
-  int circle_ransac_iterations = 200;  ///< ≥ 1
+  int circle_ransac_iterations = 200;  ///< [1, 1000000]
   /// The residual that picks the primitive is the RMS over this fraction of the points
   /// nearest the surface (a handle is not the body's misfit); (0, 1].
   double residual_inlier_fraction = 0.9;

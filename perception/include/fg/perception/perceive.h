@@ -72,7 +72,7 @@ struct PerceptionOptions {
 
   // -- Support plane (RANSAC)
   double plane_distance_m = 0.01;  ///< [m] inlier threshold; > 0
-  int plane_max_iterations = 300;  ///< ≥ 1
+  int plane_max_iterations = 300;  ///< [1, 1000000]
   /// Fewer inliers than this fraction of the voxels (or than plane_min_inliers) → kNoPlane;
   /// [0, 1].
   double plane_min_inlier_fraction = 0.1;
@@ -88,7 +88,7 @@ struct PerceptionOptions {
   double object_min_height_m = 0.012;  ///< [m] above the plane (clear of its inliers); > 0
   double object_max_height_m = 0.6;    ///< [m]; > object_min_height_m
   double cluster_tolerance_m = 0.02;   ///< [m] Euclidean clustering distance; > 0
-  int cluster_min_voxels = 30;         ///< smaller clusters are obstacles, not objects; ≥ 1
+  int cluster_min_voxels = 30;         ///< smaller clusters are obstacles, not objects; ≥ 4
   int cluster_max_voxels = 200'000;    ///< larger clusters are obstacles, not objects; ≥ min
   /// Merge a cluster into a larger one when its footprint's centre (on the plane) lies in the
   /// larger one's footprint rectangle: parts of one object that the view splits, e.g. the
