@@ -213,7 +213,26 @@ void CheckPcdHeader(const std::string& path) {
   } catch (const std::exception& e) {
     throw InputError("cannot read PCD file '" + path + "': " + e.what());
   }
-  FG_THROW_UNLESS(rc >= 0, "cannot read PCD file '", path, "': not a valid PCD header");
+  if (rc < 0) {
+    // PCL tells why on stderr only; the common case named here: the point count is not the
+    // cloud's width × height.
+    std::ifstream head(path, std::ios::binary);
+    std::string line;
+    long long width = -1, height = -1, points = -1;
+    for (int n = 0; n < 64 && std::getline(head, line); ++n) {
+      std::istringstream words(line);
+      std::string key;
+      long long value = -1;
+      words >> key >> value;
+      if (key == "WIDTH") width = value;
+      if (key == "HEIGHT") height = value;
+      if (key == "POINTS") points = value;
+      if (key == "DATA") break;
+    }
+    FG_THROW_UNLESS(!(width > 0 && height > 0 && points >= 0 && width * height != points), "cannot read PCD file '",
+                    path, "': its header's POINTS ", points, " is not WIDTH × HEIGHT = ", width, " × ", height);
+    throw InputError("cannot read PCD file '" + path + "': not a valid PCD header");
+  }
   FG_THROW_UNLESS(data_idx > 0, "cannot read PCD file '", path, "': its header is truncated (no DATA line)");
   {
     // PCL reads any DATA word it does not know as ascii: a typo is named instead.

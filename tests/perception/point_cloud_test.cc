@@ -414,6 +414,10 @@ TEST(PointCloudTest, HeadersPclWouldMisreadAreRefused) {
                     "VERSION 0.7\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nCOUNT 1 1 1\nWIDTH 3\nHEIGHT 1\n"
                     "VIEWPOINT 0 0 0 1 0 0 0\nPOINTS 3\nDATA ascii\n0.1 0.2 0.3\r\n \r\n0.4 0.5 0.6\r\n0.7 0.8 0.9\r\n",
                     "data line 2 has no values (only blanks)");
+  ExpectTextRefused("points_not_grid.pcd",
+                    "VERSION 0.7\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nCOUNT 1 1 1\nWIDTH 2\nHEIGHT 2\n"
+                    "VIEWPOINT 0 0 0 1 0 0 0\nPOINTS 3\nDATA ascii\n0 0 0\n1 0 0\n0 1 0\n",
+                    "its header's POINTS 3 is not WIDTH × HEIGHT = 2 × 2");
 }
 
 TEST(PointCloudTest, KinectSceneLoads) {
