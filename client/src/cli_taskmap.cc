@@ -112,8 +112,14 @@ int Build(const TaskMapCommand& o) {
   const int num_line = o.feature == "hand-pose" ? 3 : 6;  // hand axis, or the line's projector
   options.clustering.weights.setConstant(3 + num_line, o.axis_weight);
   options.clustering.weights.head<3>().setOnes();
+  std::string replaced;  // why a stored file that cannot be used is replaced
   if (!o.force) {
-    const auto found = store.Find(spec.signature, hand.name);
+    const planning::TaskMapLoadResult loaded = store.Load(spec.signature, hand.name);
+    const std::optional<planning::TaskMap>& found = loaded.map;
+    if (!found && loaded.status.code != planning::TaskMapStoreCode::kNotFound) {
+      replaced = loaded.status.message;
+      if (!o.json) std::cerr << "  the stored file is replaced: " << replaced << "\n";
+    }
     std::string stale;
     if (found && planning::TaskMapFits(*found, options, &stale)) {
       const nlohmann::json d = Describe(*found, false);
@@ -165,6 +171,7 @@ int Build(const TaskMapCommand& o) {
                           {"path", saved.path.string()},
                           {"build_time_ms", ms},
                           {"map", d}};
+    if (!replaced.empty()) out["replaced"] = replaced;
     std::cout << out.dump(-1, ' ', false, fg::cli::kReplaceInvalidUtf8) << "\n";
   } else {
     PrintSummary(d);
@@ -184,7 +191,17 @@ int List(const TaskMapCommand& o) {
   }
   // (A store no map was built into yet has no directory: said, a mistyped --dir shows.)
   const bool exists = std::filesystem::exists(store.directory(), error);
-  const auto entries = store.List();
+  if (error && error != std::errc::no_such_file_or_directory) {
+    PrintFailure(o.json, "io_error", "cannot read the task-map store '" + store.directory().string() + "': " + error.message(),
+                 "fluentgrasp taskmap list");
+    return 1;
+  }
+  planning::TaskMapStoreStatus listed;
+  const auto entries = store.List(&listed);
+  if (!listed.ok()) {
+    PrintFailure(o.json, planning::ToString(listed.code), listed.message, "fluentgrasp taskmap list");
+    return 1;
+  }
   nlohmann::json list = nlohmann::json::array();
   for (const auto& e : entries) {
     list.push_back({{"path", e.status.path.string()},

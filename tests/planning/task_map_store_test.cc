@@ -7,6 +7,7 @@
 #include <unistd.h>
 
 #include <atomic>
+#include <chrono>
 #include <cmath>
 #include <cstdlib>
 #include <cstring>
@@ -408,6 +409,67 @@ TEST_F(TaskMapStoreTest, OtherVersionIsDetected) {
       << r.status.message;
   EXPECT_NE(r.status.message.find(path.string()), std::string::npos);
   EXPECT_FALSE(store.Find("versioned", kHand).has_value());
+}
+
+// A flipped bit in the version field is corruption (the header's checksum), not another version.
+TEST_F(TaskMapStoreTest, AFlippedVersionBitIsCorruptionNotAVersion) {
+  const TaskMapStore store(dir_);
+  ASSERT_TRUE(store.Save(MakeMap("flipped", 5, 9)).ok());
+  const fs::path path = store.PathFor("flipped", kHand);
+  std::string bytes = ReadBytes(path);
+  bytes[8] = static_cast<char>(bytes[8] ^ 0x04);
+  WriteBytes(path, bytes);
+  EXPECT_EQ(store.Load("flipped", kHand).status.code, TaskMapStoreCode::kChecksumMismatch);
+}
+
+// Big files: one that is no task map is refused by its first bytes (not read whole), one with
+// the magic beyond a task map's size by its size; neither is allocated (sparse files here).
+TEST_F(TaskMapStoreTest, BigFilesAreRefusedWithoutReadingThem) {
+  const TaskMapStore store(dir_);
+  fs::create_directories(dir_);
+  const fs::path path = store.PathFor("big", kHand);
+  WriteBytes(path, "not a map");
+  fs::resize_file(path, std::uintmax_t{200} << 20);
+  EXPECT_EQ(store.Load("big", kHand).status.code, TaskMapStoreCode::kForeign);
+  WriteBytes(path, std::string("\x89" "FGTMAP\n", 8));
+  fs::resize_file(path, std::uintmax_t{300} << 20);
+  const TaskMapLoadResult huge = store.Load("big", kHand);
+  EXPECT_EQ(huge.status.code, TaskMapStoreCode::kMalformed) << huge.status.message;
+  EXPECT_NE(huge.status.message.find("more than a task map may"), std::string::npos) << huge.status.message;
+  fs::remove(path);
+}
+
+// A store path that cannot be listed (a file where the directory should be) says so.
+TEST_F(TaskMapStoreTest, AStoreThatCannotBeListedSaysSo) {
+  fs::create_directories(dir_);
+  const fs::path file = dir_ / "not_a_directory";
+  WriteBytes(file, "x");
+  TaskMapStoreStatus error;
+  EXPECT_TRUE(TaskMapStore(file).List(&error).empty());
+  EXPECT_EQ(error.code, TaskMapStoreCode::kIoError) << error.message;
+  EXPECT_NE(error.message.find("cannot list"), std::string::npos) << error.message;
+  // A store not created yet is an empty one.
+  TaskMapStore(dir_ / "later").List(&error);
+  EXPECT_TRUE(error.ok()) << error.message;
+}
+
+// A temp file an interrupted save left (older than ten minutes) goes with the next save of the
+// map; a recent one (a save under way in another process) stays.
+TEST_F(TaskMapStoreTest, TempFilesOfCrashedSavesAreRemoved) {
+  const TaskMapStore store(dir_);
+  const TaskMap map = MakeMap("crashed", 5, 3);
+  ASSERT_TRUE(store.Save(map).ok());
+  const fs::path path = store.PathFor("crashed", kHand);
+  fs::path old_temp = path, new_temp = path;
+  old_temp += ".tmp-99999-1";
+  new_temp += ".tmp-99999-2";
+  WriteBytes(old_temp, "half a map");
+  WriteBytes(new_temp, "half a map");
+  fs::last_write_time(old_temp, fs::file_time_type::clock::now() - std::chrono::hours(1));
+  ASSERT_TRUE(store.Save(map).ok());
+  EXPECT_FALSE(fs::exists(old_temp));
+  EXPECT_TRUE(fs::exists(new_temp));
+  fs::remove(new_temp);
 }
 
 // Checksums intact but the content breaks an invariant: validation still runs.

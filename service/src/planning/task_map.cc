@@ -7,6 +7,7 @@
 #include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <array>
+#include <chrono>
 #include <atomic>
 #include <cerrno>
 #include <cmath>
@@ -29,9 +30,9 @@ constexpr double kUnitTolerance = 1e-6;
 constexpr char kFileExtension[] = ".fgtm";
 constexpr size_t kMaxPrefixChars = 40;
 constexpr size_t kMaxHandPrefixChars = 24;
-// Refuse to read files beyond this size: no task map comes near it, and a corrupt length must
-// not make us allocate gigabytes.
-constexpr std::int64_t kMaxFileBytes = std::int64_t{1} << 31;
+// Refuse to read files beyond this size: no task map comes near it (100 000 samples, the CLI's
+// most, take ~35 MB), and a corrupt length must not make us allocate gigabytes.
+constexpr std::int64_t kMaxFileBytes = std::int64_t{1} << 28;
 
 // "\x89FGTMAP\n": the high byte catches 7-bit transfers, the newline text-mode conversions.
 constexpr std::array<char, 8> kMagic = {'\x89', 'F', 'G', 'T', 'M', 'A', 'P', '\n'};
@@ -357,7 +358,22 @@ TaskMapStoreStatus ReadFile(const std::filesystem::path& path, std::string* byte
                       internal::Concat(path.string(), " has ", info.st_size,
                                        " bytes, more than a task map may (", kMaxFileBytes, ")"));
   }
-  bytes->assign(static_cast<size_t>(info.st_size), '\0');
+  // A file that is no task map (its first bytes not the magic) is not read whole.
+  if (info.st_size >= static_cast<std::int64_t>(kMagic.size())) {
+    std::array<char, kMagic.size()> head{};
+    if (::pread(fd, head.data(), head.size(), 0) == static_cast<ssize_t>(head.size()) && head != kMagic) {
+      ::close(fd);
+      bytes->assign(head.data(), head.size());  // decoding names it foreign
+      return MakeStatus(TaskMapStoreCode::kOk, path, "");
+    }
+  }
+  try {
+    bytes->assign(static_cast<size_t>(info.st_size), '\0');
+  } catch (const std::bad_alloc&) {
+    ::close(fd);
+    return MakeStatus(TaskMapStoreCode::kIoError, path,
+                      internal::Concat("cannot read ", path.string(), ": ", info.st_size, " bytes do not fit in memory"));
+  }
   size_t done = 0;
   while (done < bytes->size()) {
     const ssize_t n = ::read(fd, bytes->data() + done, bytes->size() - done);
@@ -744,15 +760,16 @@ TaskMapLoadResult DecodeTaskMap(std::string_view bytes, const std::string& sourc
                 internal::Concat("only ", bytes.size(), " bytes, shorter than the ", kHeaderBytes,
                                  "-byte header"));
   }
+  // The header's checksum first: a flipped bit in the version is corruption, not a version.
+  const std::uint32_t header_crc = ReadU32At(bytes, kHeaderCrcOffset);
+  if (Crc32(bytes.substr(0, kHeaderCrcOffset)) != header_crc) {
+    return fail(TaskMapStoreCode::kChecksumMismatch, "header checksum mismatch (corrupt header)");
+  }
   const std::uint32_t version = ReadU32At(bytes, 8);
   if (version != kTaskMapFormatVersion) {
     return fail(TaskMapStoreCode::kUnsupportedVersion,
                 internal::Concat("format version ", version, ", this build reads version ",
                                  kTaskMapFormatVersion));
-  }
-  const std::uint32_t header_crc = ReadU32At(bytes, kHeaderCrcOffset);
-  if (Crc32(bytes.substr(0, kHeaderCrcOffset)) != header_crc) {
-    return fail(TaskMapStoreCode::kChecksumMismatch, "header checksum mismatch (corrupt header)");
   }
   if (ReadU32At(bytes, 12) != 0) {
     return fail(TaskMapStoreCode::kMalformed, "reserved header field is not zero");
@@ -829,6 +846,21 @@ TaskMapStoreStatus TaskMapStore::Save(const TaskMap& map) const {
                       internal::Concat("cannot create ", directory_.string(), ": ", ec.message()));
   }
   const std::string bytes = EncodeTaskMap(map);
+  // The temp files of this map's saves that a crash left (older than ten minutes: no save
+  // under way takes that long) are removed; each is as large as a map.
+  {
+    const std::string prefix = path.filename().string() + ".tmp-";
+    const auto stale = std::filesystem::file_time_type::clock::now() - std::chrono::minutes(10);
+    std::error_code list_error;
+    for (std::filesystem::directory_iterator it(directory_, list_error), end; !list_error && it != end;
+         it.increment(list_error)) {
+      std::error_code e;
+      if (it->path().filename().string().rfind(prefix, 0) == 0 && it->is_regular_file(e) &&
+          std::filesystem::last_write_time(it->path(), e) < stale && !e) {
+        std::filesystem::remove(it->path(), e);
+      }
+    }
+  }
 
   // A fresh temp file in the same directory (so rename is atomic), never shared by two saves.
   std::filesystem::path temp;
@@ -895,13 +927,20 @@ std::optional<TaskMap> TaskMapStore::Find(std::string_view signature, std::strin
   return std::move(result.map);
 }
 
-std::vector<TaskMapStoreEntry> TaskMapStore::List() const {
+std::vector<TaskMapStoreEntry> TaskMapStore::List(TaskMapStoreStatus* error) const {
   std::vector<std::filesystem::path> files;
   std::error_code ec;
   for (std::filesystem::directory_iterator it(directory_, ec), end; !ec && it != end;
        it.increment(ec)) {
     const std::filesystem::path& p = it->path();
     if (p.extension() == kFileExtension) files.push_back(p);
+  }
+  if (error != nullptr) {
+    // (A store no map was saved into yet has no directory: not an error.)
+    *error = ec && ec != std::errc::no_such_file_or_directory
+                 ? MakeStatus(TaskMapStoreCode::kIoError, directory_,
+                              internal::Concat("cannot list ", directory_.string(), ": ", ec.message()))
+                 : MakeStatus(TaskMapStoreCode::kOk, directory_, "");
   }
   std::sort(files.begin(), files.end());
   std::vector<TaskMapStoreEntry> entries;

@@ -628,7 +628,7 @@ JobOutcome JobRunner::Run(const PlanJob& job, const planning::CancelCallback& ca
       if (entry.gave_up) {
         out.timings_ms.push_back({"taskmap", Ms(Clock::now() - map_start)});
         stopped_while("the task map of " + out.taskmap_signature + " was being built", map_start);
-        out.message += ". The build goes on (in a service while it runs, in plan --local until the process ends) and is stored: the next request for this object finds it";
+        out.message += ". The build goes on (in a service while it runs, in plan --local until the process ends) and is stored (kept in memory if the store cannot take it): the next request for this object finds it";
         return out;
       }
       map = entry.map;
@@ -644,8 +644,9 @@ JobOutcome JobRunner::Run(const PlanJob& job, const planning::CancelCallback& ca
     auto map_note = [&]() -> std::string {
       if (!map_goal || out.taskmap_hit) return "";
       return " (the task map of " + out.taskmap_signature + " was built for this request in " +
-             Fmt(out.taskmap_build_ms / 1000.0) + " s of its " + Fmt(budget_s) +
-             " s budget; it is stored now, so the next request plans with the whole budget)";
+             Fmt(out.taskmap_build_ms / 1000.0) + " s of its " + Fmt(budget_s) + " s budget; " +
+             (store_note.empty() ? "it is stored now" : "it is kept in memory") +
+             ", so the next request plans with the whole budget)";
     };
     planning::PlannerOptions options = job.options;
     const Clock::time_point setup_done = Clock::now();
@@ -655,6 +656,7 @@ JobOutcome JobRunner::Run(const PlanJob& job, const planning::CancelCallback& ca
     if (options.time_budget_s <= 0.0) {
       out.status = JobStatus::kTimeout;
       out.message = "the time budget of " + Fmt(budget_s) + " s ran out before planning began" + map_note();
+      if (!store_note.empty()) out.message += "; task-map store: " + store_note;
       return out;
     }
     out.num_attractors = options.attractor.num_attractors;

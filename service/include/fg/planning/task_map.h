@@ -248,7 +248,9 @@ class TaskMapStore {
   std::optional<TaskMap> Find(std::string_view signature, std::string_view hand_name) const;
   /// Every task-map file of the directory (by file name), each checked as Load does; temp
   /// files of unfinished saves are skipped. A missing directory lists nothing.
-  std::vector<TaskMapStoreEntry> List() const;
+  /// `error` (if given) receives kIoError naming the directory if it could not be read (the
+  /// entries are then those read before), else kOk.
+  std::vector<TaskMapStoreEntry> List(TaskMapStoreStatus* error = nullptr) const;
 
  private:
   std::filesystem::path directory_;
