@@ -82,5 +82,41 @@ TEST(TaskMapCacheTest, BoundedLookupsGiveUpAndEviction) {
   std::filesystem::remove_all(store);
 }
 
+// A map that cannot be built is not built again for every request: the failure is answered
+// at once for a while (the build of an object the hand cannot grasp samples every attempt).
+TEST(TaskMapCacheTest, AFailedBuildIsRememberedNotRepeated) {
+  const std::filesystem::path store =
+      std::filesystem::temp_directory_path() / ("fg_task_map_cache_fail_" + std::to_string(getpid()));
+  std::filesystem::remove_all(store);
+  const planning::HandSpec hand = planning::ScenarioHandSpec(models::MakeScenario("arm7-mug", "near"));
+  models::Shape wall;  // a ball of 1 m radius: the fingers close on no side of it
+  wall.type = models::ShapeType::kSphere;
+  wall.radius = 1.0;
+  TaskMapCache cache(store);
+  const auto first_start = Clock::now();
+  std::string first_error;
+  try {
+    cache.Get("sphere:d2000@10mm", {wall}, hand);
+  } catch (const std::exception& e) {
+    first_error = e.what();
+  }
+  const double first_s = std::chrono::duration<double>(Clock::now() - first_start).count();
+  ASSERT_FALSE(first_error.empty()) << "a 3 m box got a task map";
+  const auto second_start = Clock::now();
+  std::string second_error;
+  try {
+    cache.Get("sphere:d2000@10mm", {wall}, hand);
+  } catch (const std::exception& e) {
+    second_error = e.what();
+  }
+  const double second_s = std::chrono::duration<double>(Clock::now() - second_start).count();
+  std::printf("[ cache ] a failed build in %.2f s, answered again in %.4f s: %s\n", first_s, second_s,
+              first_error.c_str());
+  EXPECT_EQ(second_error, first_error);
+  EXPECT_LT(second_s, 0.25 * first_s) << "built again";
+  EXPECT_TRUE(cache.Signatures().empty()) << "a failed lookup is no cached map";
+  std::filesystem::remove_all(store);
+}
+
 }  // namespace
 }  // namespace fg::service

@@ -75,6 +75,11 @@ void TaskMapCache::EvictLeastRecentlyUsed() {
   }
 }
 
+bool TaskMapCache::StoreHasFitting(const std::string& signature, const planning::HandSpec& hand) const {
+  const planning::TaskMapLoadResult loaded = store_.Load(signature, hand.name);
+  return loaded.status.ok() && planning::TaskMapFits(*loaded.map, planning::TaskMapBuildOptionsFor(hand), nullptr);
+}
+
 TaskMapCache::Entry TaskMapCache::Get(const std::string& signature, const planning::HandSpec& hand, Build build,
                                       const GiveUp& give_up) {
   const std::string key = signature + "\n" + hand.name;
@@ -84,7 +89,14 @@ TaskMapCache::Entry TaskMapCache::Get(const std::string& signature, const planni
   {
     std::lock_guard<std::mutex> lock(mutex_);
     JoinFinishedLookups();
-    const auto it = maps_.find(key);
+    auto it = maps_.find(key);
+    // A failed lookup is answered so for a while, unless the store has a map for it now (one
+    // built elsewhere, e.g. by `fluentgrasp taskmap build`).
+    if (it != maps_.end() && it->second.failed &&
+        (std::chrono::steady_clock::now() - *it->second.failed > kFailureMemory || StoreHasFitting(signature, hand))) {
+      maps_.erase(it);
+      it = maps_.end();
+    }
     if (it != maps_.end()) {
       future = it->second.future;
       told = it->second.told;
@@ -144,7 +156,14 @@ TaskMapCache::Entry TaskMapCache::Get(const std::string& signature, const planni
           {
             std::lock_guard<std::mutex> lock(mutex_);
             const auto it = maps_.find(key);
-            if (it != maps_.end() && it->second.told == told) maps_.erase(it);  // this lookup's, not a later one's
+            if (it != maps_.end() && it->second.told == told) {  // this lookup's, not a later one's
+              // Stopped by the shutdown: forgotten; else the failure is remembered a while.
+              if (stopping_.load()) {
+                maps_.erase(it);
+              } else {
+                it->second.failed = std::chrono::steady_clock::now();
+              }
+            }
           }
           *done = true;
           promise->set_exception(std::current_exception());
@@ -155,7 +174,7 @@ TaskMapCache::Entry TaskMapCache::Get(const std::string& signature, const planni
       } catch (const std::system_error& e) {  // no thread could be started
         FG_THROW_UNLESS(false, "cannot look up the task map of \"", signature, "\": ", e.what());
       }
-      maps_.emplace(key, Pending{future, told, ++use_count_});
+      maps_.emplace(key, Pending{future, told, ++use_count_, std::nullopt});
       EvictLeastRecentlyUsed();
     }
   }
@@ -183,7 +202,7 @@ std::shared_ptr<const planning::TaskMap> TaskMapCache::Find(const std::string& s
   {
     std::lock_guard<std::mutex> lock(mutex_);
     const auto it = maps_.find(key);
-    if (it != maps_.end()) {
+    if (it != maps_.end() && !it->second.failed) {  // (a failed lookup's: the store may have one)
       if (it->second.future.wait_for(std::chrono::seconds(0)) != std::future_status::ready) return nullptr;
       try {
         auto map = it->second.future.get().map;
@@ -205,8 +224,11 @@ std::shared_ptr<const planning::TaskMap> TaskMapCache::Find(const std::string& s
   found.hit = true;
   promise.set_value(std::move(found));
   std::lock_guard<std::mutex> lock(mutex_);
+  const auto failed = maps_.find(key);
+  if (failed != maps_.end() && failed->second.failed) maps_.erase(failed);  // the store's map instead
   if (maps_.count(key) == 0) {  // (a lookup of its own may have started meanwhile: that one stays)
-    maps_.emplace(key, Pending{promise.get_future().share(), std::make_shared<std::atomic<bool>>(false), ++use_count_});
+    maps_.emplace(key, Pending{promise.get_future().share(), std::make_shared<std::atomic<bool>>(false), ++use_count_,
+                               std::nullopt});
     EvictLeastRecentlyUsed();
   }
   return map;
@@ -216,7 +238,7 @@ std::vector<std::string> TaskMapCache::Signatures() const {
   std::lock_guard<std::mutex> lock(mutex_);
   std::vector<std::string> out;
   for (const auto& [key, pending] : maps_) {
-    if (pending.future.wait_for(std::chrono::seconds(0)) == std::future_status::ready) {
+    if (!pending.failed && pending.future.wait_for(std::chrono::seconds(0)) == std::future_status::ready) {
       out.push_back(key.substr(0, key.find('\n')));
     }
   }

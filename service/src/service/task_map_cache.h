@@ -9,6 +9,7 @@
 // does not), and how many maps stay in memory (the least recently used go first).
 
 #include <atomic>
+#include <chrono>
 #include <condition_variable>
 #include <cstdint>
 #include <filesystem>
@@ -17,6 +18,7 @@
 #include <map>
 #include <memory>
 #include <mutex>
+#include <optional>
 #include <string>
 #include <thread>
 #include <vector>
@@ -111,7 +113,14 @@ class TaskMapCache {
     std::shared_future<Found> future;
     std::shared_ptr<std::atomic<bool>> told;
     std::uint64_t last_used = 0;  // use_count_ at its last Get
+    // When its lookup failed (its future holds the error): answered so for kFailureMemory,
+    // not built again for every request (an object the hand can hardly grasp samples 100 000
+    // attempts each time, holding the build turn).
+    std::optional<std::chrono::steady_clock::time_point> failed;
   };
+  static constexpr std::chrono::minutes kFailureMemory{5};
+  // Whether the store holds a map of `signature` for `hand` that fits its build options.
+  bool StoreHasFitting(const std::string& signature, const planning::HandSpec& hand) const;
   std::map<std::string, Pending> maps_;
   std::uint64_t use_count_ = 0;
   std::vector<Lookup> lookups_;
