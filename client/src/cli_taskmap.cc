@@ -164,6 +164,11 @@ int Build(const TaskMapCommand& o) {
   const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
   const planning::TaskMapStoreStatus saved = store.Save(map);
   const nlohmann::json d = Describe(map, false);
+  // A map of other build options than the service's own is not one the service plans with:
+  // it builds its own on first use, in place of this one.
+  std::string unfit;
+  const bool service_uses = planning::TaskMapFits(map, planning::TaskMapBuildOptionsFor(hand), &unfit);
+  if (unfit.size() >= 9 && unfit.compare(unfit.size() - 9, 9, "; rebuilt") == 0) unfit.resize(unfit.size() - 9);
   if (o.json) {
     nlohmann::json out = {{"status", saved.ok() ? "success" : planning::ToString(saved.code)},
                           {"message", saved.message},
@@ -172,11 +177,17 @@ int Build(const TaskMapCommand& o) {
                           {"build_time_ms", ms},
                           {"map", d}};
     if (!replaced.empty()) out["replaced"] = replaced;
+    out["service_uses"] = service_uses;
+    if (!service_uses) out["service_note"] = "the service does not plan with this map: " + unfit;
     std::cout << out.dump(-1, ' ', false, fg::cli::kReplaceInvalidUtf8) << "\n";
   } else {
     PrintSummary(d);
     std::printf("built in %.0f ms; %s\n", ms,
                 saved.ok() ? ("saved to " + saved.path.string()).c_str() : saved.message.c_str());
+    if (!service_uses) {
+      std::printf("note: the service does not plan with this map (%s); it builds its own on first use, in its "
+                  "place\n", unfit.c_str());
+    }
   }
   return saved.ok() ? 0 : 1;
 }

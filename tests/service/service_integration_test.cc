@@ -909,6 +909,20 @@ TEST_F(ServiceTest, BadOptionsAreRefusedNamingThem) {
   answers(cli + " taskmap show --object mug --hand arm7 --json --dir " +
               (std::filesystem::temp_directory_path() / ("fg_no_maps_" + std::to_string(getpid()))).string(),
           "not_found", "(build it with `fluentgrasp taskmap build --object mug --hand arm7 --dir ");
+  // A map built with other options than the service's is stored, and said not to be one the
+  // service plans with (it builds its own in its place).
+  {
+    const std::filesystem::path dir = std::filesystem::temp_directory_path() / ("fg_small_maps_" + std::to_string(getpid()));
+    int exit_status = 0;
+    const std::string out = fg::testing::RunCommand(
+        cli + " taskmap build --object box --hand arm7 --samples 50 --json --dir " + dir.string() + " 2>/dev/null", &exit_status);
+    const nlohmann::json j = nlohmann::json::parse(out, nullptr, false);
+    ASSERT_FALSE(j.is_discarded()) << out;
+    EXPECT_EQ(j.value("status", ""), "success") << out;
+    EXPECT_FALSE(j.value("service_uses", true)) << out;
+    EXPECT_NE(j.value("service_note", "").find("built with 50 samples"), std::string::npos) << out;
+    std::filesystem::remove_all(dir);
+  }
   // Text that is not UTF-8 in an option's value is still one JSON object (it was an abort).
   answers(cli + " plan --json --optimizer \"$(printf '\\377')\" 2>/dev/null", "invalid_options", "--optimizer");
   // A plan that fails (no service on this domain) keeps the keys of its JSON and leaves a file
