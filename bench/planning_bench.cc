@@ -93,8 +93,8 @@ BENCHMARK(BM_PlanPaperBasketCores)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond
 
 // The trivial plan of dds_bench (one attractor, two control steps, one iteration): what
 // Plan() costs besides the optimization itself, the service's per-request overhead.
-void BM_PlanTrivial(benchmark::State& bench) {
-  const planning::PlanningProblem problem = planning::MakeHandleTargetProblem(Scenario());
+void TrivialPlans(benchmark::State& bench, std::shared_ptr<const models::Scenario> scenario) {
+  const planning::PlanningProblem problem = planning::MakeHandleTargetProblem(std::move(scenario));
   planning::PlannerOptions options;
   options.max_iterations = 1;
   options.attractor.num_attractors = 1;
@@ -103,19 +103,12 @@ void BM_PlanTrivial(benchmark::State& bench) {
   bench.counters["forward_ms"] = result.forward_ms;
   bench.counters["backward_ms"] = result.backward_ms;
 }
+void BM_PlanTrivial(benchmark::State& bench) { TrivialPlans(bench, Scenario()); }
 BENCHMARK(BM_PlanTrivial)->Unit(benchmark::kMicrosecond);
-
 // The same on the arm7 (7 arm DoF and a hand, its scene near the mug).
 void BM_PlanTrivialArm7(benchmark::State& bench) {
   static const auto arm7 = std::make_shared<const models::Scenario>(models::MakeScenario("arm7-mug", "near"));
-  const planning::PlanningProblem problem = planning::MakeHandleTargetProblem(arm7);
-  planning::PlannerOptions options;
-  options.max_iterations = 1;
-  options.attractor.num_attractors = 1;
-  options.attractor.duration_s = 0.02;
-  const planning::PlanResult result = TimedPlans(bench, problem, options);
-  bench.counters["forward_ms"] = result.forward_ms;
-  bench.counters["backward_ms"] = result.backward_ms;
+  TrivialPlans(bench, arm7);
 }
 BENCHMARK(BM_PlanTrivialArm7)->Unit(benchmark::kMicrosecond);
 

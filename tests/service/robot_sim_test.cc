@@ -125,6 +125,17 @@ struct ServiceAndRobot {
   ClientPlanReply plan;
 };
 
+// An order executed (its report a success or a failure of the robot's), for long (a second of
+// motion at least), and answered within its own execution (not after another order's): what
+// the tests of cancels check of the order after a cancelled one.
+void ExpectExecutedAlone(const ExecutionResult& r, const char* otherwise) {
+  ASSERT_TRUE(r.status == ExecutionStatus::kSuccess || r.status == ExecutionStatus::kFailed)
+      << ToString(r.status) << ": " << r.message;
+  EXPECT_EQ(r.message.find("cancelled"), std::string::npos) << r.message;
+  ASSERT_GT(r.execution_time_s, 1.0) << r.message;
+  EXPECT_LT(r.round_trip_ms, 1e3 * r.execution_time_s + 1500.0) << otherwise;
+}
+
 // What `fluentgrasp execute ... --json` printed: stdout, exit status and the parsed object.
 struct ExecuteOutput {
   std::string out;
@@ -362,13 +373,9 @@ TEST_F(RobotSimTest, AReportIsOfItsOwnOrderNotOfAnEarlierOneOfTheSameId) {
   const ExecutionResult second = client.Execute(order, seconds(60)).get();
   std::printf("[ again ] %s after %.0f ms, the execution %.2f s: %s\n", ToString(second.status),
               second.round_trip_ms, second.execution_time_s, second.message.c_str());
-  ASSERT_TRUE(second.status == ExecutionStatus::kSuccess || second.status == ExecutionStatus::kFailed)
-      << ToString(second.status) << ": " << second.message;
   EXPECT_EQ(second.request_id, "again");
-  EXPECT_EQ(second.message.find("cancelled"), std::string::npos) << "resolved by the first order's report";
-  ASSERT_GT(second.execution_time_s, 1.0);
-  EXPECT_LT(second.round_trip_ms, 1e3 * second.execution_time_s + 1500.0)
-      << "the first order ran on after its client gave up";
+  // (Resolved by the first order's report, it would say "cancelled".)
+  ExpectExecutedAlone(second, "the first order ran on after its client gave up");
 }
 
 // An order that times out while queued behind another is not started: the next order after
@@ -385,12 +392,7 @@ TEST_F(RobotSimTest, AnOrderTimedOutInTheQueueIsNotExecuted) {
   const ExecutionResult done = first.get();
   ASSERT_TRUE(done.status == ExecutionStatus::kSuccess || done.status == ExecutionStatus::kFailed)
       << ToString(done.status) << ": " << done.message;
-  const ExecutionResult next = client.Execute(plan, seconds(60)).get();
-  ASSERT_TRUE(next.status == ExecutionStatus::kSuccess || next.status == ExecutionStatus::kFailed)
-      << ToString(next.status) << ": " << next.message;
-  ASSERT_GT(next.execution_time_s, 1.0);
-  EXPECT_LT(next.round_trip_ms, 1e3 * next.execution_time_s + 1500.0)
-      << "the timed-out order was executed before it";
+  ExpectExecutedAlone(client.Execute(plan, seconds(60)).get(), "the timed-out order was executed before it");
 }
 
 // A client closed while its order runs cancels it: the robot stops (it went on executing for

@@ -89,27 +89,26 @@ TEST(TaskMapCacheTest, AFailedBuildIsRememberedNotRepeated) {
       std::filesystem::temp_directory_path() / ("fg_task_map_cache_fail_" + std::to_string(getpid()));
   std::filesystem::remove_all(store);
   const planning::HandSpec hand = planning::ScenarioHandSpec(models::MakeScenario("arm7-mug", "near"));
-  models::Shape wall;  // a ball of 1 m radius: the fingers close on no side of it
-  wall.type = models::ShapeType::kSphere;
-  wall.radius = 1.0;
+  models::Shape ball;  // of 1 m radius: the fingers close on no side of it
+  ball.type = models::ShapeType::kSphere;
+  ball.radius = 1.0;
   TaskMapCache cache(store);
-  const auto first_start = Clock::now();
-  std::string first_error;
-  try {
-    cache.Get("sphere:d2000@10mm", {wall}, hand);
-  } catch (const std::exception& e) {
-    first_error = e.what();
-  }
-  const double first_s = std::chrono::duration<double>(Clock::now() - first_start).count();
-  ASSERT_FALSE(first_error.empty()) << "a 3 m box got a task map";
-  const auto second_start = Clock::now();
-  std::string second_error;
-  try {
-    cache.Get("sphere:d2000@10mm", {wall}, hand);
-  } catch (const std::exception& e) {
-    second_error = e.what();
-  }
-  const double second_s = std::chrono::duration<double>(Clock::now() - second_start).count();
+  // The lookup's error and how long it took to come.
+  auto failing_get = [&](double* seconds) {
+    const auto start = Clock::now();
+    std::string error;
+    try {
+      cache.Get("sphere:d2000@10mm", {ball}, hand);
+    } catch (const std::exception& e) {
+      error = e.what();
+    }
+    *seconds = std::chrono::duration<double>(Clock::now() - start).count();
+    return error;
+  };
+  double first_s = 0.0, second_s = 0.0;
+  const std::string first_error = failing_get(&first_s);
+  ASSERT_FALSE(first_error.empty()) << "a ball of 2 m got a task map";
+  const std::string second_error = failing_get(&second_s);
   std::printf("[ cache ] a failed build in %.2f s, answered again in %.4f s: %s\n", first_s, second_s,
               first_error.c_str());
   EXPECT_EQ(second_error, first_error);
