@@ -1130,6 +1130,23 @@ TEST_F(ServiceTest, RejectionsToARequesterWithoutAReplyReaderHoldNoOneUp) {
   std::printf("[ listener ] a rejection behind three to a requester without a reply reader: %.0f ms\n", waited_ms);
   EXPECT_EQ(r.status, ReplyStatus::kMalformedRequest) << r.status_name << ": " << r.message;
   EXPECT_LT(waited_ms, 900.0);
+  // The bare requester's reply reader comes 1.5 s after its requests (its discovery slow): the
+  // three rejections reach it (they were written unmatched after a second, and lost).
+  std::this_thread::sleep_until(sent + std::chrono::milliseconds(1500));
+  dds::DataReader* replies = bare.subscriber->create_datareader(
+      topics.reply, fg::idl::ReplyReaderQos(bare.subscriber->get_default_datareader_qos(), 1.0));
+  ASSERT_NE(replies, nullptr);
+  int rejections = 0;
+  for (const auto until = Clock::now() + seconds(10); rejections < 3 && Clock::now() < until;) {
+    fg::idl::PlanReply reply;
+    dds::SampleInfo info;
+    if (replies->take_next_sample(&reply, &info) == eprosima::fastrtps::types::ReturnCode_t::RETCODE_OK) {
+      rejections += info.valid_data && reply.code() == fg::idl::STATUS_MALFORMED_REQUEST;
+    } else {
+      std::this_thread::sleep_for(std::chrono::milliseconds(10));
+    }
+  }
+  EXPECT_EQ(rejections, 3) << "rejections lost to a reply reader that came late";
   bare.participant->delete_contained_entities();
   dds::DomainParticipantFactory::get_instance()->delete_participant(bare.participant);
 }

@@ -188,8 +188,11 @@ class PlanningService::Impl {
     JobStatus status;
     std::string message;
     Clock::time_point received;
-    Clock::time_point until;  // its reader is waited for up to here (a second after it was queued)
+    Clock::time_point until;  // its reader is waited for up to here (kLateReplyWait after it was queued)
   };
+  // How long a listener's answer waits for its requester's reply reader (one discovered after
+  // the request writer, e.g. over a slow network's discovery): beyond, it is written anyway.
+  static constexpr std::chrono::seconds kLateReplyWait{5};
   std::mutex late_mutex_;
   std::condition_variable late_changed_;
   std::deque<LateReply> late_;
@@ -629,7 +632,7 @@ void PlanningService::Impl::Answer(JobOutcome outcome, const std::string& reques
         std::lock_guard<std::mutex> lock(late_mutex_);
         if (!late_stop_ && late_.size() < 1024) {  // (beyond that, written at once)
           late_.push_back(LateReply{std::move(reply), identity, outcome.status, outcome.message, received,
-                                    Clock::now() + std::chrono::seconds(1)});
+                                    Clock::now() + kLateReplyWait});
           late_changed_.notify_one();
           return;
         }
@@ -670,28 +673,40 @@ void PlanningService::Impl::WriteReply(idl::PlanReply* reply, const rtps::Sample
   }
 }
 
-// The listener's answers to requesters whose reply reader was not matched yet, in order, each
-// after waiting (up to a second) for that reader.
+// The listener's answers to requesters whose reply reader was not matched yet: each written
+// once its reader is (looked at every 10 ms, none waiting behind another), at the latest
+// kLateReplyWait after it was queued, or at once when the service stops.
 void PlanningService::Impl::RunLateReplies() {
   std::unique_lock<std::mutex> lock(late_mutex_);
   for (;;) {
     late_changed_.wait(lock, [this] { return late_stop_ || !late_.empty(); });
     if (late_.empty()) return;  // stopped, all written
-    LateReply late = std::move(late_.front());
-    late_.pop_front();
-    // Its own second from when it was queued (not from now, behind the others); none once the
-    // service stops.
-    const auto wait = late_stop_ ? std::chrono::milliseconds(0)
-                                 : std::max(std::chrono::milliseconds(0),
-                                            std::chrono::duration_cast<std::chrono::milliseconds>(late.until - Clock::now()));
+    std::vector<LateReply> ready;
+    for (auto it = late_.begin(); it != late_.end();) {
+      if (late_stop_ || Clock::now() >= it->until ||
+          WaitForReplyReader(it->identity.writer_guid().guidPrefix, std::chrono::milliseconds(0))) {
+        ready.push_back(std::move(*it));
+        it = late_.erase(it);
+      } else {
+        ++it;
+      }
+    }
     lock.unlock();
-    try {
-      WriteReply(&late.reply, late.identity, late.status, late.message, late.received, wait);
-    } catch (const std::exception& e) {
-      std::fprintf(stderr, "fluentgrasp-service: could not answer \"%s\": %s\n", late.reply.request_id().c_str(),
-                   e.what());
+    for (LateReply& late : ready) {
+      try {
+        if (!WaitForReplyReader(late.identity.writer_guid().guidPrefix, std::chrono::milliseconds(0))) {
+          std::fprintf(stderr,
+                       "fluentgrasp-service: no reply reader of the requester of \"%s\" matched; replying anyway\n",
+                       late.reply.request_id().c_str());
+        }
+        WriteReply(&late.reply, late.identity, late.status, late.message, late.received, std::chrono::milliseconds(0));
+      } catch (const std::exception& e) {
+        std::fprintf(stderr, "fluentgrasp-service: could not answer \"%s\": %s\n", late.reply.request_id().c_str(),
+                     e.what());
+      }
     }
     lock.lock();
+    if (!late_.empty() && !late_stop_) late_changed_.wait_for(lock, std::chrono::milliseconds(10));
   }
 }
 
